@@ -1,0 +1,119 @@
+"""Build the ConstraintSet from obstacles, forbidden regions and caution (no reasoning here).
+
+Obstacles and forbidden regions are given as parts that can enclose themselves grown by a
+margin (``part.envelope(margin) -> Superquadric``): the primitives of a scene file today, fitted
+envelopes later. For every sphere ``s`` (radius r_s) and part, the row's envelope is
+``part.envelope(r_s + margin.cartesian)``:
+
+* environment: every arm sphere and every held-object sphere vs every object part;
+* semantic: every held-object sphere vs every part of every forbidden region;
+* table: every sphere not exempt (the base rests on it) above ``z_table``;
+* self: ``kinematics.self_pairs`` (the robot's pairs and the held object's).
+
+Rows of an object that asks for caution use the kind's class-K function times the caution
+weight (environment and semantic rows alike).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from semsafe.control.barrier import Barrier
+from semsafe.control.class_k import ClassK
+from semsafe.control.constraint_set import ConstraintSet
+from semsafe.control.discrete_margin import DiscreteMargin
+from semsafe.control.self_collision_barriers import SelfCollisionBarriers
+from semsafe.control.superquadric_barriers import SuperquadricBarriers
+from semsafe.control.table_barrier import TableBarrier
+from semsafe.geometry.superquadric import Superquadric
+from semsafe.robots.kinematics import Kinematics
+
+
+class Enclosable(Protocol):
+    """Anything that gives a superquadric containing itself grown by ``margin`` [m]."""
+
+    def envelope(self, margin: float = 0.0) -> Superquadric: ...
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A named scene object made of parts."""
+
+    name: str
+    parts: Sequence[Enclosable]
+
+
+@dataclass(frozen=True)
+class ForbiddenRegion:
+    """The union of parts the held object must not enter: (object, relation)."""
+
+    obj: str
+    relation: str
+    parts: Sequence[Enclosable]
+
+
+@dataclass(frozen=True)
+class FilterGains:
+    """Class-K functions per constraint kind and the caution weight (the paper's w_alpha)."""
+
+    semantic: ClassK = field(default_factory=lambda: ClassK(4.0))
+    environment: ClassK = field(default_factory=lambda: ClassK(4.0))
+    self_collision: ClassK = field(default_factory=lambda: ClassK(4.0))
+    table: ClassK = field(default_factory=lambda: ClassK(4.0))
+    joint_limits: float = 4.0
+    caution_weight: float = 0.25
+
+
+def build_constraints(
+    kinematics: Kinematics,
+    held_indices: Sequence[int],
+    obstacles: Sequence[Obstacle],
+    regions: Sequence[ForbiddenRegion] = (),
+    caution: frozenset[str] = frozenset(),
+    gains: FilterGains | None = None,
+    margin: DiscreteMargin | None = None,
+    z_table: float | None = 0.0,
+) -> ConstraintSet:
+    """All barrier rows for one scene and held object (see the module docstring)."""
+    gains = gains or FilterGains()
+    margin = margin or DiscreteMargin()
+    spheres = kinematics.spheres
+    radii = kinematics.radii
+    held = list(held_indices)
+    names = [s.name for s in spheres]
+
+    def k_of(base: ClassK, obj: str | None) -> ClassK:
+        return base.caution(gains.caution_weight) if obj in caution else base
+
+    idx, envs, rows, ks = [], [], [], []
+    for ob in obstacles:
+        for p, part in enumerate(ob.parts):
+            for s in range(len(spheres)):
+                idx.append(s)
+                envs.append(part.envelope(radii[s] + margin.cartesian))
+                rows.append(Barrier("environment", f"environment/{ob.name}/part{p}/{names[s]}",
+                                    ob.name, None, ob.name in caution))
+                ks.append(k_of(gains.environment, ob.name))
+    for reg in regions:
+        for p, part in enumerate(reg.parts):
+            for s in held:
+                idx.append(s)
+                envs.append(part.envelope(radii[s] + margin.cartesian))
+                rows.append(Barrier("semantic", f"semantic/{reg.obj}/{reg.relation}/part{p}/{names[s]}",
+                                    reg.obj, reg.relation, reg.obj in caution))
+                ks.append(k_of(gains.semantic, reg.obj))
+    groups = [SuperquadricBarriers(idx, envs, rows)]
+    class_k = list(ks)
+
+    if z_table is not None:
+        exempt = kinematics.spec.table_exempt
+        table_idx = [i for i, n in enumerate(names) if n not in exempt]
+        groups.append(TableBarrier(table_idx, radii, margin.cartesian, [names[i] for i in table_idx], z_table))
+        class_k += [gains.table] * len(table_idx)
+
+    pairs = list(kinematics.self_pairs)
+    groups.append(SelfCollisionBarriers(pairs, radii, margin.pair, names))
+    class_k += [gains.self_collision] * len(pairs)
+    return ConstraintSet(groups, class_k)

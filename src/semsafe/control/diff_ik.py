@@ -1,0 +1,51 @@
+"""Differential inverse kinematics: an end-effector twist becomes a joint-velocity command.
+
+    u = J^T (J J^T + lambda^2 I)^-1 v  +  (I - J^+ J) k_null (q_posture - q),
+
+with ``J`` the TCP Jacobian (6, n) (world frame: linear rows first), ``v`` the twist
+[m/s, rad/s] (6,), damped least squares with damping ``lambda`` and a posture task in the
+nullspace (``J^+`` the damped pseudo-inverse).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.exceptions import InvalidInputError
+
+
+@dataclass(frozen=True)
+class DifferentialIK:
+    """Damped least-squares IK with a nullspace posture term.
+
+    Attributes:
+        damping: lambda [m or rad] of the damped pseudo-inverse.
+        posture_gain: k_null [1/s] pulling toward ``q_posture``.
+        q_posture: Preferred configuration (n,) [rad], or None for no posture task.
+    """
+
+    damping: float = 0.05
+    posture_gain: float = 1.0
+    q_posture: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if not (self.damping > 0 and np.isfinite(self.damping)):
+            raise InvalidInputError(f"damping must be positive, got {self.damping}")
+        if not (self.posture_gain >= 0 and np.isfinite(self.posture_gain)):
+            raise InvalidInputError(f"posture_gain must be non-negative, got {self.posture_gain}")
+
+    def __call__(self, J_tcp: np.ndarray, twist: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Joint velocity (n,) [rad/s] for the twist (6,) at q (n,) with Jacobian (6, n)."""
+        twist = np.asarray(twist, dtype=float)
+        if twist.shape != (6,) or not np.all(np.isfinite(twist)):
+            raise InvalidInputError(f"twist must be 6 finite values, got shape {twist.shape}")
+        n = J_tcp.shape[1]
+        jjt = J_tcp @ J_tcp.T + self.damping**2 * np.eye(6)
+        j_pinv = J_tcp.T @ np.linalg.solve(jjt, np.eye(6))
+        u = j_pinv @ twist
+        if self.q_posture is not None and self.posture_gain > 0:
+            null = np.eye(n) - j_pinv @ J_tcp
+            u = u + null @ (self.posture_gain * (np.asarray(self.q_posture) - q))
+        return u

@@ -1,0 +1,123 @@
+"""QP backends behind one signature, in a registry: ``solve_qp(problem, solver)``.
+
+Backends: ``daqp`` (default; dual active set, exact, fastest here), ``quadprog`` (Goldfarb-
+Idnani, exact) and ``proxsuite`` (proximal, iterative, tolerance-bound). Imports are guarded;
+backend exceptions are wrapped into a failed ``QPSolution``, never leaked into the loop.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.control.qp_problem import QPProblem
+from semsafe.exceptions import SolverNotInstalledError, UnknownNameError
+
+_BIG = 1e20
+
+
+@dataclass
+class QPSolution:
+    """Result of one solve.
+
+    Attributes:
+        x: Solution (n,), or None when the solver failed.
+        success: Whether an optimal solution was found.
+        status: Backend-specific text, e.g. ``optimal``, ``infeasible``, ``error: ...``.
+        duals: Multipliers of the inequality rows (m,) when the backend gives them.
+        solve_time: Wall time of the backend call [s].
+    """
+
+    x: np.ndarray | None
+    success: bool
+    status: str
+    duals: np.ndarray | None
+    solve_time: float
+
+
+def _solve_daqp(p: QPProblem) -> QPSolution:
+    import daqp
+
+    # daqp: blower <= A x <= bupper, with the first n entries the simple bounds.
+    bupper = np.concatenate([p.ub, np.full(p.m, _BIG)])
+    blower = np.concatenate([p.lb, p.b])
+    sense = np.zeros(p.n + p.m, dtype=np.int32)
+    t0 = time.perf_counter()
+    x, _, exitflag, info = daqp.solve(
+        np.ascontiguousarray(p.H), np.ascontiguousarray(p.f), np.ascontiguousarray(p.G),
+        bupper, blower, sense,
+    )
+    dt = time.perf_counter() - t0
+    if exitflag == 1:
+        lam = np.asarray(info["lam"])
+        return QPSolution(np.asarray(x), True, "optimal", -lam[p.n :], dt)
+    status = {-1: "infeasible", -2: "cycling", -3: "unbounded", -4: "iteration limit",
+              -5: "nonconvex", -6: "initial point infeasible"}.get(exitflag, f"exitflag {exitflag}")
+    return QPSolution(None, False, status, None, dt)
+
+
+def _solve_quadprog(p: QPProblem) -> QPSolution:
+    import quadprog
+
+    eye = np.eye(p.n)
+    c_mat = np.vstack([p.G, eye, -eye]).T
+    c_vec = np.concatenate([p.b, p.lb, -p.ub])
+    t0 = time.perf_counter()
+    try:
+        x, _, _, _, lagr, _ = quadprog.solve_qp(p.H, -p.f, c_mat, c_vec, 0)
+    except ValueError as exc:  # quadprog signals infeasibility this way
+        return QPSolution(None, False, f"infeasible: {exc}", None, time.perf_counter() - t0)
+    return QPSolution(np.asarray(x), True, "optimal", np.asarray(lagr[: p.m]), time.perf_counter() - t0)
+
+
+def _solve_proxsuite(p: QPProblem) -> QPSolution:
+    import proxsuite
+
+    qp = proxsuite.proxqp.dense.QP(p.n, 0, p.m, True)
+    qp.settings.eps_abs = 1e-9
+    qp.settings.max_iter = 10_000
+    t0 = time.perf_counter()
+    qp.init(p.H, p.f, None, None, p.G, p.b, np.full(p.m, _BIG), p.lb, p.ub)
+    qp.solve()
+    dt = time.perf_counter() - t0
+    status = qp.results.info.status
+    if status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
+        return QPSolution(np.array(qp.results.x), True, "optimal", -np.array(qp.results.z), dt)
+    return QPSolution(None, False, str(status), None, dt)
+
+
+SOLVERS: dict[str, tuple[str, Callable[[QPProblem], QPSolution]]] = {
+    "daqp": ("daqp", _solve_daqp),
+    "quadprog": ("quadprog", _solve_quadprog),
+    "proxsuite": ("proxsuite", _solve_proxsuite),
+}
+
+
+def installed_solvers() -> list[str]:
+    """Names of the backends whose packages import."""
+    import importlib.util
+
+    return [name for name, (module, _) in SOLVERS.items() if importlib.util.find_spec(module)]
+
+
+def check_solver(name: str) -> None:
+    """Raise a clear error if ``name`` is unknown or its package is missing."""
+    if name not in SOLVERS:
+        raise UnknownNameError("QP solver", name, tuple(SOLVERS))
+    if name not in installed_solvers():
+        raise SolverNotInstalledError(
+            f"QP solver {name!r} needs the package {SOLVERS[name][0]!r}: "
+            f"pip install 'semsafe[solvers]'"
+        )
+
+
+def solve_qp(problem: QPProblem, solver: str = "daqp") -> QPSolution:
+    """Solve with the named backend; any backend exception becomes a failed solution."""
+    check_solver(solver)
+    try:
+        return SOLVERS[solver][1](problem)
+    except Exception as exc:  # noqa: BLE001 - wrapped by design, see module docstring
+        return QPSolution(None, False, f"error: {type(exc).__name__}: {exc}", None, 0.0)

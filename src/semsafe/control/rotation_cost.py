@@ -1,0 +1,76 @@
+"""The paper's soft pose constraint: a rotation cost  w_rot^T L_rot(q, u).
+
+    L_rot = [ ||e - psi||^2 , ||psi||^2 ],   e = log(R_des R_cur^T)^v,   psi = J_r(q) u T,
+
+where ``e`` [rad] is the rotation (world frame) that takes the current TCP orientation to the
+latched one, and ``psi`` the rotation predicted over the horizon ``T`` [s]. The paper takes
+``T`` as the control period; semsafe states weights per unit of angular velocity,
+``w_rot = (k_err, k_rate) / T^2``, and keeps ``T`` a fixed horizon (default 0.1 s), so the
+behaviour does not change with the filter rate. The cost adds to the QP (1/2 u^T H u + f^T u):
+
+    H += 2 (w_1 + w_2) T^2 J_r^T J_r,        f += -2 w_1 T J_r^T e.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.exceptions import InvalidInputError
+
+
+def rotation_log(R: np.ndarray) -> np.ndarray:
+    """log(R)^v: the rotation vector (3,) [rad] of a rotation matrix, stable near 0 and pi."""
+    cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-6:
+        return 0.5 * w
+    if np.pi - angle < 1e-4:
+        # Near pi: axis from the symmetric part, sign from w.
+        axis = np.sqrt(np.maximum((np.diag(R) + 1.0) / 2.0, 0.0))
+        k = int(np.argmax(axis))
+        axis = (R[:, k] + np.eye(3)[k]) / (2.0 * axis[k])
+        axis /= np.linalg.norm(axis)
+        if np.dot(axis, w) < 0:
+            axis = -axis
+        return angle * axis
+    return angle / (2.0 * np.sin(angle)) * w
+
+
+@dataclass(frozen=True)
+class RotationCost:
+    """Soft orientation hold of the TCP.
+
+    Attributes:
+        k_err: Weight of reaching the latched orientation within ``horizon`` (dimensionless).
+        k_rate: Weight of the predicted rotation (damps any rotation), dimensionless.
+        horizon: Prediction horizon T [s].
+    """
+
+    k_err: float = 10.0
+    k_rate: float = 10.0
+    horizon: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not (self.k_err >= 0 and self.k_rate >= 0 and np.isfinite(self.k_err + self.k_rate)):
+            raise InvalidInputError("rotation weights must be non-negative and finite")
+        if not (np.isfinite(self.horizon) and self.horizon > 0):
+            raise InvalidInputError(f"rotation horizon must be positive, got {self.horizon}")
+
+    @property
+    def w_rot(self) -> np.ndarray:
+        """The paper's weight vector (w_1, w_2) [1/s^2 per rad^2 ... scaled by T^-2]."""
+        return np.array([self.k_err, self.k_rate]) / self.horizon**2
+
+    def quadratic(
+        self, R_des: np.ndarray, R_cur: np.ndarray, J_rot: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(H_add (n, n), f_add (n,), e (3,)) of the cost at the current state."""
+        e = rotation_log(R_des @ R_cur.T)
+        w1, w2 = self.w_rot
+        t = self.horizon
+        h_add = 2.0 * (w1 + w2) * t * t * (J_rot.T @ J_rot)
+        f_add = -2.0 * w1 * t * (J_rot.T @ e)
+        return h_add, f_add, e

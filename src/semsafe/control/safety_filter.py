@@ -1,0 +1,234 @@
+"""SafetyFilter: certify a joint-velocity command against every barrier with one QP.
+
+    u_cert = argmin_u ||u - u_cmd||^2 + w_rot^T L_rot(q, u)
+             s.t.  dh_i/dq u >= -alpha_i(h_i)         every barrier row i
+                   max(-v_max, -g (q - q_min)) <= u <= min(v_max, g (q_max - q))
+
+with ``alpha`` capped at ``h / dt`` and the joint-limit gain ``g`` at ``1 / dt`` (discrete-time
+conditions, see ``discrete_margin``). Rows are scaled to unit norm (same feasible set, better
+conditioned) and rows that no u inside the bounds can violate are dropped before solving
+(same solution, smaller problem). After the solve, u is scaled down if needed so that
+``sum_j |u_j|`` respects the discrete-time speed cap.
+
+Safety rules of the loop: ``step`` never raises and never returns NaN. Non-finite or
+wrong-shaped input, a non-finite barrier, an infeasible QP or a solver failure all give
+``u = 0`` (a stop: every static barrier's derivative is then zero) and a status saying why.
+``certify`` is the API-boundary twin that raises ``InvalidInputError`` on bad input.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from semsafe.control.constraint_set import ConstraintSet
+from semsafe.control.discrete_margin import DiscreteMargin
+from semsafe.control.qp_problem import QPProblem
+from semsafe.control.qp_solvers import check_solver, solve_qp
+from semsafe.control.rotation_cost import RotationCost
+from semsafe.exceptions import InvalidInputError
+from semsafe.robots.kinematics import Kinematics
+
+MIN_ROW_NORM = 1e-9
+FEASIBILITY_TOL = 1e-6
+
+
+class FilterStatus(str, Enum):
+    """Outcome of one filter step."""
+
+    OK = "ok"
+    """QP solved; u_cert is its solution (possibly speed-scaled, see ``FilterResult.scaled``)."""
+    STOP_INFEASIBLE = "stop: infeasible"
+    """No u satisfies every row (a barrier is already violated); u = 0."""
+    STOP_SOLVER_FAILED = "stop: solver failed"
+    """The backend failed or returned an infeasible point; u = 0."""
+    STOP_INVALID_INPUT = "stop: invalid input"
+    """q or u_cmd was non-finite or of the wrong shape; u = 0."""
+    STOP_NONFINITE_BARRIER = "stop: non-finite barrier"
+    """A barrier value or gradient was not finite; u = 0."""
+
+    @property
+    def stopped(self) -> bool:
+        """Whether the filter answered with the stop fallback."""
+        return self is not FilterStatus.OK
+
+
+@dataclass
+class FilterResult:
+    """What one filter step returns.
+
+    Attributes:
+        u_cert: Certified joint velocity (n,) [rad/s], always finite.
+        status: Outcome, see ``FilterStatus``.
+        active: Names of the constraints active at the solution.
+        h: Value of every barrier row (m,), aligned with ``SafetyFilter.barrier_names``.
+        rows: Number of rows passed to the QP after dropping redundant ones.
+        scaled: Whether u was scaled down by the discrete-time speed cap.
+        solve_time: QP backend time [s].
+        step_time: Whole step time (kinematics, barriers, QP) [s].
+        detail: Backend status text or the reason of a stop.
+    """
+
+    u_cert: np.ndarray
+    status: FilterStatus
+    active: tuple[str, ...]
+    h: np.ndarray
+    rows: int
+    scaled: bool
+    solve_time: float
+    step_time: float
+    detail: str = ""
+
+
+class SafetyFilter:
+    """The semantic CBF safety filter of the paper, at a fixed control rate.
+
+    Args:
+        kinematics: Arm kinematics including the held object's spheres.
+        constraints: Barrier rows (built with the same ``margin``).
+        rate_hz: Control rate [Hz] (45 in the paper; up to 1 kHz).
+        margin: Discrete-time margins; must be the ones the envelopes were grown by.
+        rotation: Soft rotation cost, or None for free rotation.
+        max_joint_speed: Optional cap [rad/s] tighter than the robot's velocity limits.
+        joint_limit_gain: Gain g [1/s] of the joint position barriers (capped at 1/dt).
+        solver: QP backend name (``daqp``, ``quadprog``, ``proxsuite``).
+    """
+
+    def __init__(
+        self,
+        kinematics: Kinematics,
+        constraints: ConstraintSet,
+        rate_hz: float = 45.0,
+        margin: DiscreteMargin | None = None,
+        rotation: RotationCost | None = None,
+        max_joint_speed: float | None = None,
+        joint_limit_gain: float = 4.0,
+        solver: str = "daqp",
+    ) -> None:
+        if not (np.isfinite(rate_hz) and 1.0 <= rate_hz <= 10_000.0):
+            raise InvalidInputError(f"rate_hz must lie in [1, 10000], got {rate_hz}")
+        if not (np.isfinite(joint_limit_gain) and joint_limit_gain > 0):
+            raise InvalidInputError(f"joint_limit_gain must be positive, got {joint_limit_gain}")
+        check_solver(solver)
+        self.kinematics = kinematics
+        self.constraints = constraints
+        self.dt = 1.0 / rate_hz
+        self.margin = margin or DiscreteMargin()
+        self.rotation = rotation
+        self.solver = solver
+        spec = kinematics.spec
+        v = spec.v_max.copy()
+        if max_joint_speed is not None:
+            if not (np.isfinite(max_joint_speed) and max_joint_speed > 0):
+                raise InvalidInputError(f"max_joint_speed must be positive, got {max_joint_speed}")
+            v = np.minimum(v, max_joint_speed)
+        self.v_limit = v
+        self.q_lo = spec.q_min + self.margin.joint_margin
+        self.q_hi = spec.q_max - self.margin.joint_margin
+        self.joint_gain = min(joint_limit_gain, 1.0 / self.dt)
+        self.speed_cap = self.margin.l1_speed_cap(self.dt, spec.reach)
+        self.barrier_names = tuple(b.name for b in constraints.barriers)
+        self.R_des: np.ndarray | None = None
+
+    # ------------------------------------------------------------------ orientation latch
+    def latch_orientation(self, q: np.ndarray) -> None:
+        """Store the TCP orientation at q as R_des (call when the object is picked up)."""
+        self.R_des = self.kinematics.compute(self._checked(q, "q")).R_tcp.copy()
+
+    # ------------------------------------------------------------------ entry points
+    def certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
+        """Certify ``u_cmd`` (n,) [rad/s] at ``q`` (n,) [rad]; raises on bad input."""
+        return self._certify(self._checked(q, "q"), self._checked(u_cmd, "u_cmd"))
+
+    def step(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
+        """Loop entry: like ``certify`` but never raises; bad input gives a stop."""
+        t0 = time.perf_counter()
+        try:
+            q_arr, u_arr = self._checked(q, "q"), self._checked(u_cmd, "u_cmd")
+        except InvalidInputError as exc:
+            return self._stop(FilterStatus.STOP_INVALID_INPUT, np.zeros(0), t0, str(exc))
+        try:
+            return self._certify(q_arr, u_arr)
+        except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
+            return self._stop(FilterStatus.STOP_SOLVER_FAILED, np.zeros(0), t0, repr(exc))
+
+    # ------------------------------------------------------------------ internals
+    def _checked(self, x: np.ndarray, name: str) -> np.ndarray:
+        arr = np.asarray(x, dtype=float)
+        n = self.kinematics.dof
+        if arr.shape != (n,):
+            raise InvalidInputError(f"{name} must have shape ({n},), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise InvalidInputError(f"{name} must be finite, got {arr.tolist()}")
+        return arr
+
+    def _stop(self, status: FilterStatus, h: np.ndarray, t0: float, detail: str) -> FilterResult:
+        return FilterResult(
+            np.zeros(self.kinematics.dof), status, (), h, 0, False, 0.0,
+            time.perf_counter() - t0, detail,
+        )
+
+    def build_problem(self, q: np.ndarray, u_cmd: np.ndarray) -> tuple[QPProblem, np.ndarray]:
+        """The QP at (q, u_cmd) with every barrier row, and the barrier values h (m,)."""
+        state = self.kinematics.compute(q)
+        h, dh_dq = self.constraints.evaluate(state)
+        alpha = self.constraints.alpha(h)
+        alpha = np.where(h >= 0.0, np.minimum(alpha, h / self.dt), alpha)
+        n = q.size
+        H = 2.0 * np.eye(n)
+        f = -2.0 * u_cmd
+        if self.rotation is not None:
+            if self.R_des is None:
+                self.R_des = state.R_tcp.copy()
+            h_add, f_add, _ = self.rotation.quadratic(self.R_des, state.R_tcp, state.J_tcp[3:])
+            H += h_add
+            f += f_add
+        g = self.joint_gain
+        ub = np.minimum(self.v_limit, g * (self.q_hi - q))
+        lb = np.maximum(-self.v_limit, g * (self.q_lo - q))
+        lb = np.minimum(lb, ub)
+        return QPProblem(H, f, dh_dq, -alpha, lb, ub), h
+
+    def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
+        t0 = time.perf_counter()
+        problem, h = self.build_problem(q, u_cmd)
+        G, b = problem.G, problem.b
+        if not (np.all(np.isfinite(h)) and np.all(np.isfinite(G))):
+            return self._stop(FilterStatus.STOP_NONFINITE_BARRIER, np.nan_to_num(h, nan=-1.0), t0,
+                              "a barrier value or gradient is not finite")
+        # Drop rows no u in [lb, ub] can violate: min_u G_i u >= b_i.
+        worst = np.minimum(G * problem.lb, G * problem.ub).sum(axis=1)
+        keep = np.flatnonzero(worst < b)
+        G, b = G[keep], b[keep]
+        norms = np.linalg.norm(G, axis=1)
+        tiny = norms < MIN_ROW_NORM
+        if np.any(tiny & (b > 0.0)):
+            bad = self.barrier_names[keep[np.flatnonzero(tiny & (b > 0.0))[0]]]
+            return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {bad} has no gradient")
+        keep, G, b, norms = keep[~tiny], G[~tiny], b[~tiny], norms[~tiny]
+        reduced = QPProblem(problem.H, problem.f, G / norms[:, None], b / norms, problem.lb, problem.ub)
+        sol = solve_qp(reduced, self.solver)
+        if not sol.success or sol.x is None:
+            status = (FilterStatus.STOP_INFEASIBLE if "infeasible" in sol.status
+                      else FilterStatus.STOP_SOLVER_FAILED)
+            return self._stop(status, h, t0, sol.status)
+        u = sol.x
+        if not np.all(np.isfinite(u)) or reduced.violation(u) > FEASIBILITY_TOL:
+            return self._stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows")
+        slack = reduced.G @ u - reduced.b
+        active_rows = keep[slack < 1e-7]
+        active = [self.barrier_names[i] for i in active_rows]
+        joints = self.kinematics.spec.joints
+        active += [f"limit/{joints[j]}/lower" for j in np.flatnonzero(u - problem.lb < 1e-9)]
+        active += [f"limit/{joints[j]}/upper" for j in np.flatnonzero(problem.ub - u < 1e-9)]
+        l1 = float(np.abs(u).sum())
+        scaled = l1 > self.speed_cap
+        if scaled:
+            u = u * (self.speed_cap / l1)
+        return FilterResult(
+            u, FilterStatus.OK, tuple(active), h, int(keep.size), scaled, sol.solve_time,
+            time.perf_counter() - t0, sol.status,
+        )

@@ -1,0 +1,23 @@
+"""The table as a half-space: h = z_sphere - radius - margin - z_table [m]; dh/dq = e_z^T J_p."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from semsafe.control.barrier import Barrier, BarrierGroup
+from semsafe.robots.kinematics import KinematicsState
+
+
+class TableBarrier(BarrierGroup):
+    """Keeps spheres above the table top at ``z_table`` [m] (every sphere not exempt)."""
+
+    def __init__(
+        self, sphere_indices: list[int], radii: np.ndarray, margin: float, names: list[str],
+        z_table: float = 0.0,
+    ) -> None:
+        self._idx = np.asarray(sphere_indices, dtype=int)
+        self._offset = np.asarray(radii, float)[self._idx] + margin + z_table
+        self.barriers = tuple(Barrier("table", f"table/{n}", obj="table") for n in names)
+
+    def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
+        return state.p_spheres[self._idx, 2] - self._offset, state.J_spheres[self._idx, 2, :]

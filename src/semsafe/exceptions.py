@@ -1,0 +1,46 @@
+"""Exceptions of semsafe: one root, one subclass per failure."""
+
+from __future__ import annotations
+
+
+class SemsafeError(Exception):
+    """Root of every error semsafe raises on purpose."""
+
+
+class InvalidInputError(SemsafeError, ValueError):
+    """An argument has a wrong shape, a non-finite value or is out of range."""
+
+
+class SceneError(SemsafeError):
+    """A scene file is malformed. Carries the file and the field that failed.
+
+    Attributes:
+        path: The scene file.
+        field: Dotted path of the offending field, e.g. ``objects[2].parts[0].size``.
+    """
+
+    def __init__(self, path: str, field: str, message: str) -> None:
+        self.path = path
+        self.field = field
+        super().__init__(f"{path}: {field}: {message}")
+
+
+class RobotModelError(SemsafeError):
+    """A robot model or its spec is inconsistent (unknown joint, body or site)."""
+
+
+class UnknownNameError(SemsafeError, KeyError):
+    """A name (object, relation, solver, backend) is not one of the valid choices."""
+
+    def __init__(self, kind: str, name: str, choices: list[str] | tuple[str, ...]) -> None:
+        self.kind = kind
+        self.name = name
+        self.choices = tuple(choices)
+        super().__init__(f"unknown {kind} {name!r}; valid choices: {', '.join(map(str, choices))}")
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return self.args[0]
+
+
+class SolverNotInstalledError(SemsafeError, ImportError):
+    """A QP backend was asked for whose package is not installed."""

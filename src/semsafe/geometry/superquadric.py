@@ -1,0 +1,192 @@
+"""Superquadrics: the inside-outside function, its gauge (a well-scaled barrier) and gradients.
+
+A superquadric with centre ``c`` [m], rotation ``R`` (columns are its axes in the world frame),
+scales ``a = (a_x, a_y, a_z)`` [m] and shape exponents ``(eps1, eps2)`` has, at the local point
+``x = R^T (p - c) / a`` (component-wise division), the inside-outside function of the paper
+
+    g(p) = (|x_1|^(2/eps2) + |x_2|^(2/eps2))^(eps2/eps1) + |x_3|^(2/eps1).
+
+``g`` spans many orders of magnitude across a workspace (1e7 and more for sharp exponents),
+which ruins QP conditioning. semsafe therefore works with the *gauge* (Minkowski functional)
+
+    F(p) = g(p)^(eps1/2),
+
+which is positively homogeneous of degree one in ``p - c`` (``F = t`` on the surface scaled by
+``t``) and, for ``eps1, eps2 <= 2``, convex. ``F - 1`` grows like a distance divided by the
+scale, and its zero level set is the same surface as ``g - 1``. Convexity is what makes the
+discrete-time barrier condition of the filter hold between samples (see ``docs/safety.md``).
+
+Homogeneity also gives overflow-free evaluation: with ``m = max_i |x_i|`` we evaluate at
+``x / m`` (all components in [-1, 1]) and multiply back, ``F(x) = m F(x / m)``, and the gradient
+is homogeneous of degree zero, ``grad F(x) = grad F(x / m)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.exceptions import InvalidInputError
+
+EPSILON_MIN = 0.02
+"""Smallest shape exponent accepted: sharper shapes gain nothing and lose precision."""
+EPSILON_MAX = 2.0
+"""Largest shape exponent accepted: above 2 a superquadric is no longer convex."""
+_TINY = 1e-300
+
+
+def gauge_batch(
+    p_world: np.ndarray,
+    centers: np.ndarray,
+    rotations: np.ndarray,
+    scales: np.ndarray,
+    epsilons: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Gauge ``F`` and its world gradient for N (point, superquadric) pairs in one call.
+
+    Args:
+        p_world: Points, shape (N, 3) [m].
+        centers: Superquadric centres, shape (N, 3) [m].
+        rotations: Rotations whose columns are the superquadric axes, shape (N, 3, 3).
+        scales: Semi-axes, shape (N, 3) [m], positive.
+        epsilons: Shape exponents (eps1, eps2), shape (N, 2), in [EPSILON_MIN, EPSILON_MAX].
+
+    Returns:
+        ``F`` of shape (N,) (dimensionless, 1 on the surface) and ``dF/dp`` of shape (N, 3)
+        [1/m]. At the exact centre ``F = 0`` and the gradient is zero (a documented
+        degenerate value: the point is deep inside, and a zero gradient makes the barrier
+        row infeasible, which the filter answers with a stop).
+    """
+    d_world = p_world - centers
+    local = np.einsum("nji,nj->ni", rotations, d_world) / scales
+    absx = np.abs(local)
+    m = np.maximum(absx.max(axis=1), 1e-12)
+    u = absx / m[:, None]
+    e1 = epsilons[:, 0]
+    e2 = epsilons[:, 1]
+    # Powers with exponent 2/eps - 1 >= 0, so u^k is safe at u = 0.
+    k2 = 2.0 / e2 - 1.0
+    k1 = 2.0 / e1 - 1.0
+    u0k = np.power(u[:, 0], k2)
+    u1k = np.power(u[:, 1], k2)
+    u2k = np.power(u[:, 2], k1)
+    a_xy = np.maximum(u0k * u[:, 0] + u1k * u[:, 1], _TINY)
+    a_pow_m1 = np.power(a_xy, e2 / e1 - 1.0)
+    big_g = np.maximum(a_pow_m1 * a_xy + u2k * u[:, 2], _TINY)
+    g_pow_m1 = np.power(big_g, 0.5 * e1 - 1.0)
+    f_value = m * g_pow_m1 * big_g
+    common = g_pow_m1 * a_pow_m1
+    grad_local = np.empty_like(local)
+    sign = np.sign(local)
+    grad_local[:, 0] = common * u0k * sign[:, 0]
+    grad_local[:, 1] = common * u1k * sign[:, 1]
+    grad_local[:, 2] = g_pow_m1 * u2k * sign[:, 2]
+    grad_local /= scales
+    grad_world = np.einsum("nij,nj->ni", rotations, grad_local)
+    return f_value, grad_world
+
+
+@dataclass(frozen=True)
+class Superquadric:
+    """One superquadric: centre [m], rotation (3, 3), scales [m] and exponents (eps1, eps2)."""
+
+    center: np.ndarray
+    rotation: np.ndarray
+    scale: np.ndarray
+    epsilon: np.ndarray
+
+    def __post_init__(self) -> None:
+        c = _finite_array(self.center, (3,), "center")
+        r = _finite_array(self.rotation, (3, 3), "rotation")
+        a = _finite_array(self.scale, (3,), "scale")
+        e = _finite_array(self.epsilon, (2,), "epsilon")
+        if not np.allclose(r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0:
+            raise InvalidInputError("rotation must be a proper rotation matrix (R^T R = I, det +1)")
+        if np.any(a <= 0):
+            raise InvalidInputError(f"scale must be positive, got {a.tolist()}")
+        if np.any(e < EPSILON_MIN) or np.any(e > EPSILON_MAX):
+            raise InvalidInputError(
+                f"epsilon must lie in [{EPSILON_MIN}, {EPSILON_MAX}] (convex shapes), got {e.tolist()}"
+            )
+        for name, value in (("center", c), ("rotation", r), ("scale", a), ("epsilon", e)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    def gauge(self, p_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``F`` (shape (N,)) and ``dF/dp`` (shape (N, 3)) at points of shape (N, 3) [m]."""
+        p = np.atleast_2d(np.asarray(p_world, dtype=float))
+        n = p.shape[0]
+        return gauge_batch(
+            p,
+            np.broadcast_to(self.center, (n, 3)),
+            np.broadcast_to(self.rotation, (n, 3, 3)),
+            np.broadcast_to(self.scale, (n, 3)),
+            np.broadcast_to(self.epsilon, (n, 2)),
+        )
+
+    def value(self, p_world: np.ndarray) -> np.ndarray:
+        """The paper's inside-outside function ``g = F^(2/eps1)``, shape (N,); may be +inf far away."""
+        f_value, _ = self.gauge(p_world)
+        with np.errstate(over="ignore"):
+            return np.power(f_value, 2.0 / self.epsilon[0])
+
+    def value_and_gradient(self, p_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``g`` (N,) and ``dg/dp`` (N, 3), from ``dg = (2/eps1) F^(2/eps1 - 1) dF``."""
+        f_value, grad_f = self.gauge(p_world)
+        k = 2.0 / self.epsilon[0]
+        with np.errstate(over="ignore", invalid="ignore"):
+            g = np.power(f_value, k)
+            dg = (k * np.power(f_value, k - 1.0))[:, None] * grad_f
+        return g, np.nan_to_num(dg, nan=0.0, posinf=np.finfo(float).max, neginf=-np.finfo(float).max)
+
+    def contains(self, p_world: np.ndarray) -> np.ndarray:
+        """Boolean mask (N,) of points strictly inside (F < 1)."""
+        return self.gauge(p_world)[0] < 1.0
+
+    def volume(self) -> float:
+        """Volume [m^3]: 2 a_x a_y a_z eps1 eps2 B(eps1/2 + 1, eps1) B(eps2/2, eps2/2)."""
+        from scipy.special import beta
+
+        e1, e2 = self.epsilon
+        return float(
+            2.0 * np.prod(self.scale) * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2)
+        )
+
+    @staticmethod
+    def enclosing_box(
+        center: np.ndarray, rotation: np.ndarray, half_extents: np.ndarray, epsilon: float = 0.1
+    ) -> Superquadric:
+        """Smallest superquadric with exponents (e, e) and the box's axes containing the box.
+
+        g at a corner of the box scaled by s is 3 s^(-2/e), so s = 3^(e/2) puts every corner on
+        or inside the surface (5.6 % per axis for e = 0.1).
+        """
+        s = 3.0 ** (epsilon / 2.0)
+        return Superquadric(center, rotation, np.asarray(half_extents, float) * s, np.array([epsilon, epsilon]))
+
+    @staticmethod
+    def enclosing_cylinder(
+        center: np.ndarray, rotation: np.ndarray, radius: float, half_height: float, epsilon: float = 0.1
+    ) -> Superquadric:
+        """Smallest superquadric with exponents (e, 1), axis = local z, containing the cylinder.
+
+        g on the rim of the cylinder scaled by s is 2 s^(-2/e), so s = 2^(e/2).
+        """
+        s = 2.0 ** (epsilon / 2.0)
+        scale = np.array([radius, radius, half_height], float) * s
+        return Superquadric(center, rotation, scale, np.array([epsilon, 1.0]))
+
+    @staticmethod
+    def sphere(center: np.ndarray, radius: float) -> Superquadric:
+        """A sphere: exponents (1, 1), equal scales."""
+        return Superquadric(center, np.eye(3), np.full(3, float(radius)), np.array([1.0, 1.0]))
+
+
+def _finite_array(value: object, shape: tuple[int, ...], name: str) -> np.ndarray:
+    arr = np.array(value, dtype=float)
+    if arr.shape != shape:
+        raise InvalidInputError(f"{name} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must be finite, got {arr.tolist()}")
+    return arr

@@ -1,0 +1,153 @@
+"""Forward kinematics and Jacobians of the TCP and every collision sphere, in one call.
+
+MuJoCo computes the body poses (``mj_kinematics``); the Jacobians of all points follow in one
+vectorised expression from the joint axes ``z_j`` and anchors ``o_j`` in the world frame:
+
+    J_p(p)[:, j] = z_j x (p - o_j)   (hinge j upstream of p),   z_j   (slide j upstream),
+    J_r[:, j]    = z_j               (hinge j upstream of the TCP),
+
+which is cheaper than one ``mj_jacSite`` call per point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from semsafe.exceptions import InvalidInputError, RobotModelError
+from semsafe.robots.spec import CollisionSphere, RobotSpec
+
+
+@dataclass
+class KinematicsState:
+    """Kinematic quantities at one configuration (world frame, metres, radians).
+
+    Attributes:
+        q: Joint positions (n,).
+        p_spheres: Sphere centres (S, 3).
+        J_spheres: Translational Jacobians of the sphere centres (S, 3, n).
+        p_tcp: TCP position (3,).
+        R_tcp: TCP orientation (3, 3), columns = TCP axes in the world.
+        J_tcp: TCP Jacobian (6, n): rows 0-2 translational, 3-5 rotational (world frame).
+    """
+
+    q: np.ndarray
+    p_spheres: np.ndarray
+    J_spheres: np.ndarray
+    p_tcp: np.ndarray
+    R_tcp: np.ndarray
+    J_tcp: np.ndarray
+
+
+class Kinematics:
+    """Kinematics of an arm and its collision spheres (the held object's spheres included)."""
+
+    def __init__(self, spec: RobotSpec, extra_spheres: tuple[CollisionSphere, ...] = ()) -> None:
+        """Args: the arm's spec and extra spheres (the held object's) on its bodies."""
+        self.spec = spec
+        self.model = mujoco.MjModel.from_xml_string(spec.mjcf)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.spheres = tuple(spec.spheres) + tuple(extra_spheres)
+        jids = []
+        for name in spec.joints:
+            jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+            if jid < 0:
+                raise RobotModelError(f"joint {name!r} is not in the model")
+            if int(m.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                raise RobotModelError(f"joint {name!r} must be a hinge or slide joint")
+            jids.append(jid)
+        self._jids = np.array(jids)
+        self._qadr = m.jnt_qposadr[self._jids]
+        self._is_hinge = (m.jnt_type[self._jids] == int(mujoco.mjtJoint.mjJNT_HINGE)).astype(float)
+        self._tcp = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, spec.tcp_site)
+        if self._tcp < 0:
+            raise RobotModelError(f"TCP site {spec.tcp_site!r} is not in the model")
+        bids = []
+        for s in self.spheres:
+            bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, s.body)
+            if bid < 0:
+                raise RobotModelError(f"sphere {s.name!r} names unknown body {s.body!r}")
+            bids.append(bid)
+        self._sphere_bodies = np.array(bids, dtype=int)
+        self._offsets = np.array([s.pos for s in self.spheres], float).reshape(-1, 3)
+        self.radii = np.array([s.radius for s in self.spheres], float)
+        joint_bodies = m.jnt_bodyid[self._jids]
+        self._mask = np.array([[self._is_ancestor(jb, b) for jb in joint_bodies] for b in bids], float)
+        self._mask_tcp = np.array(
+            [self._is_ancestor(jb, m.site_bodyid[self._tcp]) for jb in joint_bodies], float
+        )
+        n_arm = len(spec.spheres)
+        last_link = max((s.link_index for s in self.spheres), default=0)
+        self.self_pairs: tuple[tuple[int, int], ...] = tuple(spec.self_pairs) + tuple(
+            (h, s)
+            for h in range(n_arm, len(self.spheres))
+            for s in range(n_arm)
+            if last_link - self.spheres[s].link_index >= spec.self_link_gap
+        )
+        """Sphere pairs that may not overlap: the spec's, plus held-object spheres (extra
+        spheres, counted as the last link) vs arm spheres ``self_link_gap`` links away."""
+
+    def _is_ancestor(self, ancestor: int, body: int) -> bool:
+        while body > 0:
+            if body == ancestor:
+                return True
+            body = self.model.body_parentid[body]
+        return ancestor == 0
+
+    def tcp_frame(self) -> tuple[str, np.ndarray, np.ndarray]:
+        """(body name, position (3,) [m], rotation (3, 3)) of the TCP site in its body."""
+        m = self.model
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, m.site_quat[self._tcp])
+        body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.site_bodyid[self._tcp]))
+        return body, m.site_pos[self._tcp].copy(), rot.reshape(3, 3)
+
+    @property
+    def dof(self) -> int:
+        """Number of controlled joints n."""
+        return len(self._jids)
+
+    def sphere_index(self, name: str) -> int:
+        """Index of a sphere by name."""
+        for i, s in enumerate(self.spheres):
+            if s.name == name:
+                return i
+        raise RobotModelError(f"no collision sphere named {name!r}")
+
+    def compute(self, q: np.ndarray) -> KinematicsState:
+        """All positions and Jacobians at ``q`` (n,) [rad]."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.dof,) or not np.all(np.isfinite(q)):
+            raise InvalidInputError(f"q must be {self.dof} finite values, got shape {q.shape}")
+        d = self.data
+        d.qpos[self._qadr] = q
+        mujoco.mj_kinematics(self.model, d)
+        xmat = d.xmat[self._sphere_bodies].reshape(-1, 3, 3)
+        p_spheres = d.xpos[self._sphere_bodies] + np.einsum("sij,sj->si", xmat, self._offsets)
+        axes = d.xaxis[self._jids]
+        anchors = d.xanchor[self._jids]
+        J_spheres = self._point_jacobians(p_spheres, axes, anchors) * self._mask[:, None, :]
+        p_tcp = d.site_xpos[self._tcp].copy()
+        R_tcp = d.site_xmat[self._tcp].reshape(3, 3).copy()
+        J_tcp = np.empty((6, self.dof))
+        J_tcp[:3] = self._point_jacobians(p_tcp[None], axes, anchors)[0] * self._mask_tcp
+        J_tcp[3:] = (axes * (self._is_hinge * self._mask_tcp)[:, None]).T
+        return KinematicsState(q.copy(), p_spheres, J_spheres, p_tcp, R_tcp, J_tcp)
+
+    def _point_jacobians(self, p: np.ndarray, axes: np.ndarray, anchors: np.ndarray) -> np.ndarray:
+        """(P, 3, n) Jacobians of points p (P, 3) before masking."""
+        r = p[:, None, :] - anchors[None, :, :]
+        a = axes[None, :, :]
+        cross = np.stack(
+            [
+                a[..., 1] * r[..., 2] - a[..., 2] * r[..., 1],
+                a[..., 2] * r[..., 0] - a[..., 0] * r[..., 2],
+                a[..., 0] * r[..., 1] - a[..., 1] * r[..., 0],
+            ],
+            axis=1,
+        )
+        slide = (1.0 - self._is_hinge)[None, None, :] * axes.T[None, :, :]
+        return cross * self._is_hinge[None, None, :] + slide

@@ -1,0 +1,77 @@
+"""Ground-truth violations, from the simulator's sphere positions and the true primitives.
+
+Never the filter's envelopes: objects are the scene file's exact boxes, cylinders and spheres
+(exact signed distances), forbidden regions the exact boxes of ``semsafe.geometry.relations``
+built from those primitives, the table the plane z = 0. The held object is its covering
+spheres (a superset of its true shape, so this check is at least as strict as the true one).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.geometry.primitives import Primitive
+
+VIOLATION_KINDS = ("semantic", "environment", "self", "limits")
+VELOCITY_TOLERANCE = 1e-3
+"""Relative slack on joint velocity limits (the simulated velocity loop's overshoot)."""
+
+
+@dataclass
+class GroundTruth:
+    """Everything needed to judge a batch of simulator states.
+
+    Attributes:
+        radii: Sphere radii (S,) [m].
+        held: Indices of held-object spheres.
+        table_checked: Indices of spheres that may not go below the table top.
+        self_pairs: (P, 2) sphere index pairs that may not overlap.
+        obstacles: (object name, true part) for every part of every object.
+        regions: (object, relation, region box) for every semantic region part.
+        q_min, q_max, v_max: Joint limits (n,).
+    """
+
+    radii: np.ndarray
+    held: np.ndarray
+    table_checked: np.ndarray
+    self_pairs: np.ndarray
+    obstacles: list[tuple[str, Primitive]]
+    regions: list[tuple[str, str, Primitive]]
+    q_min: np.ndarray
+    q_max: np.ndarray
+    v_max: np.ndarray
+    z_table: float = 0.0
+
+    def check(self, p_spheres: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Violation flags (T, 4) in the order of ``VIOLATION_KINDS``.
+
+        Args:
+            p_spheres: Sphere centres (T, S, 3) [m].
+            q: Joint positions (T, n) [rad].
+            qd: Joint velocities (T, n) [rad/s].
+        """
+        t, s, _ = p_spheres.shape
+        flags = np.zeros((t, 4), dtype=bool)
+        flat = p_spheres.reshape(-1, 3)
+        if len(self.held) and self.regions:
+            held_p = p_spheres[:, self.held].reshape(-1, 3)
+            held_r = np.tile(self.radii[self.held], t)
+            for _, _, box in self.regions:
+                flags[:, 0] |= (box.signed_distance(held_p) < held_r).reshape(t, -1).any(axis=1)
+        r_all = np.tile(self.radii, t)
+        for _, part in self.obstacles:
+            flags[:, 1] |= (part.signed_distance(flat) < r_all).reshape(t, s).any(axis=1)
+        z = p_spheres[:, self.table_checked, 2] - self.radii[self.table_checked]
+        flags[:, 1] |= (z < self.z_table).any(axis=1)
+        if len(self.self_pairs):
+            i, j = self.self_pairs[:, 0], self.self_pairs[:, 1]
+            dist = np.linalg.norm(p_spheres[:, i] - p_spheres[:, j], axis=2)
+            flags[:, 2] = (dist < self.radii[i] + self.radii[j]).any(axis=1)
+        flags[:, 3] = (
+            (q < self.q_min).any(axis=1)
+            | (q > self.q_max).any(axis=1)
+            | (np.abs(qd) > self.v_max * (1.0 + VELOCITY_TOLERANCE)).any(axis=1)
+        )
+        return flags

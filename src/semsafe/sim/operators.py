@@ -1,0 +1,118 @@
+"""Operators that send end-effector twists: scripted waypoints and a careless teleoperator.
+
+An operator is called at the control rate with the time [s] and the TCP pose, and returns a
+twist (6,) = (linear [m/s], angular [rad/s]) in the world frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.exceptions import InvalidInputError
+from semsafe.sim.scene import Scene
+
+WORKSPACE_LO = np.array([0.2, -0.5, 0.02])
+WORKSPACE_HI = np.array([0.8, 0.5, 0.75])
+"""Box [m] that careless targets are drawn in (reachable by the FR3 over the table)."""
+
+
+class WaypointOperator:
+    """Moves the TCP through waypoints [m] at a capped speed, holding its orientation.
+
+    twist = (clip(gain (w_k - p), speed), 0); the next waypoint is taken once within ``tol``.
+    """
+
+    def __init__(self, waypoints: Sequence[Sequence[float]], speed: float = 0.2,
+                 gain: float = 3.0, tol: float = 0.01) -> None:
+        self.waypoints = np.asarray(waypoints, dtype=float).reshape(-1, 3)
+        if len(self.waypoints) == 0 or not np.all(np.isfinite(self.waypoints)):
+            raise InvalidInputError("waypoints must be a non-empty list of finite 3D points")
+        self.speed, self.gain, self.tol = speed, gain, tol
+        self.index = 0
+
+    def __call__(self, t: float, p_tcp: np.ndarray, R_tcp: np.ndarray) -> np.ndarray:
+        target = self.waypoints[self.index]
+        if np.linalg.norm(target - p_tcp) < self.tol and self.index < len(self.waypoints) - 1:
+            self.index += 1
+            target = self.waypoints[self.index]
+        v = self.gain * (target - p_tcp)
+        norm = np.linalg.norm(v)
+        if norm > self.speed:
+            v *= self.speed / norm
+        return np.concatenate([v, np.zeros(3)])
+
+
+def hazard_targets(scene: Scene) -> np.ndarray:
+    """Points (K, 3) [m] a careless operator heads for: into, over, beside and under objects."""
+    points = []
+    for ob in scene.objects:
+        for part in ob.parts:
+            c = part.position
+            top = part.corners_world()[:, 2].max()
+            half = part.half_extents.max()
+            points += [
+                c,
+                [c[0], c[1], top + 0.05],
+                [c[0], c[1], top + 0.25],
+                [c[0] - half - 0.05, c[1], c[2]],
+                [c[0], c[1] + half + 0.05, c[2]],
+                [c[0], c[1] - half - 0.05, c[2]],
+            ]
+    return np.clip(np.asarray(points, float).reshape(-1, 3), WORKSPACE_LO, WORKSPACE_HI)
+
+
+@dataclass
+class CarelessOperator:
+    """A seeded careless teleoperator (as in the paper's teleoperation experiments).
+
+    It heads for a random hazard target (``hazard_targets``), switching every ``dwell`` s
+    (exponentially distributed), with white noise on top, all low-pass filtered:
+
+        v_raw = clip(k (target - p), speed) + sigma_v n,   v <- v + (dt / tau) (v_raw - v),
+        w_raw = sigma_w n',                                w <- w + (dt / tau) (w_raw - w),
+
+    so it crosses forbidden regions and brushes objects often, and tilts the held object.
+    """
+
+    targets: np.ndarray
+    seed: int = 0
+    speed: float = 0.35
+    gain: float = 2.0
+    sigma_v: float = 0.15
+    sigma_w: float = 0.6
+    tau: float = 0.3
+    dwell: float = 2.0
+    random_target_prob: float = 0.3
+
+    def __post_init__(self) -> None:
+        self.rng = np.random.default_rng(self.seed)
+        self._v = np.zeros(3)
+        self._w = np.zeros(3)
+        self._t_prev: float | None = None
+        self._t_switch = 0.0
+        self._target = self._pick()
+
+    def _pick(self) -> np.ndarray:
+        self._t_switch += self.rng.exponential(self.dwell)
+        if self.rng.random() < self.random_target_prob or len(self.targets) == 0:
+            return self.rng.uniform(WORKSPACE_LO, WORKSPACE_HI)
+        return self.targets[self.rng.integers(len(self.targets))].copy()
+
+    def __call__(self, t: float, p_tcp: np.ndarray, R_tcp: np.ndarray) -> np.ndarray:
+        dt = 0.0 if self._t_prev is None else t - self._t_prev
+        self._t_prev = t
+        if t >= self._t_switch:
+            self._target = self._pick()
+        v_goal = self.gain * (self._target - p_tcp)
+        norm = np.linalg.norm(v_goal)
+        if norm > self.speed:
+            v_goal *= self.speed / norm
+        v_raw = v_goal + self.sigma_v * self.rng.standard_normal(3)
+        w_raw = self.sigma_w * self.rng.standard_normal(3)
+        a = min(1.0, dt / self.tau)
+        self._v += a * (v_raw - self._v)
+        self._w += a * (w_raw - self._w)
+        return np.concatenate([self._v, self._w])

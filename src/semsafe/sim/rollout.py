@@ -1,0 +1,122 @@
+"""One closed-loop episode: operator -> differential IK -> filter -> MuJoCo -> ground truth.
+
+The filter runs every ``1 / rate_hz`` s and its command is held over the physics steps in
+between (1 kHz); ground truth is checked at *every physics step*, so violations between
+filter samples count.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from semsafe.control.diff_ik import DifferentialIK
+from semsafe.control.safety_filter import SafetyFilter
+from semsafe.sim.ground_truth import VIOLATION_KINDS, GroundTruth
+from semsafe.sim.mujoco_scene import build_model, sphere_geom_ids
+from semsafe.sim.scene_setup import SceneSetup
+
+Operator = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+
+
+@dataclass
+class EpisodeResult:
+    """Counts of one episode (steps are physics steps).
+
+    Attributes:
+        steps: Physics steps simulated.
+        violating_steps: Steps where any constraint was violated.
+        per_kind: Violating steps per kind (``VIOLATION_KINDS``).
+        stops: Filter steps answered with the stop fallback.
+        filter_steps: Filter steps taken.
+        step_times: Filter step times [s].
+        tcp_speed_mean: Mean TCP speed [m/s] (how much the filter let the operator move).
+        angular_speed: TCP angular speed per filter step [rad/s].
+    """
+
+    steps: int
+    violating_steps: int
+    per_kind: dict[str, int]
+    stops: int
+    filter_steps: int
+    step_times: list[float] = field(default_factory=list)
+    tcp_speed_mean: float = 0.0
+    angular_speed: list[float] = field(default_factory=list)
+
+    @property
+    def violation_rate(self) -> float:
+        """Fraction of physics steps with a violation."""
+        return self.violating_steps / max(self.steps, 1)
+
+
+class Simulation:
+    """A scene's MuJoCo model and ground truth, reused across episodes."""
+
+    def __init__(self, setup: SceneSetup, physics_hz: float = 1000.0) -> None:
+        self.setup = setup
+        self.model = build_model(setup.scene, setup.kinematics, physics_hz)
+        self.data = mujoco.MjData(self.model)
+        self.truth: GroundTruth = setup.ground_truth()
+        self.sphere_ids = sphere_geom_ids(self.model, setup.kinematics)
+        kin = setup.kinematics
+        self.qadr = np.array([self.model.joint(j).qposadr[0] for j in kin.spec.joints])
+        self.dadr = np.array([self.model.joint(j).dofadr[0] for j in kin.spec.joints])
+        self.ik = DifferentialIK(q_posture=setup.start_q)
+
+    def run(
+        self, operator: Operator, filt: SafetyFilter | None, rate_hz: float, duration: float
+    ) -> EpisodeResult:
+        """Run one episode from the scene's start configuration."""
+        m, d, kin = self.model, self.data, self.setup.kinematics
+        mujoco.mj_resetData(m, d)
+        d.qpos[self.qadr] = self.setup.start_q
+        mujoco.mj_forward(m, d)
+        if filt is not None:
+            filt.latch_orientation(self.setup.start_q)
+        n_sub = max(1, round(1.0 / (rate_hz * m.opt.timestep)))
+        n_filter = int(round(duration * rate_hz))
+        s = len(self.sphere_ids)
+        buf_p = np.empty((n_sub, s, 3))
+        buf_q = np.empty((n_sub, kin.dof))
+        buf_qd = np.empty((n_sub, kin.dof))
+        per_kind = np.zeros(4, dtype=int)
+        violating = stops = 0
+        times: list[float] = []
+        ang: list[float] = []
+        speed_sum = 0.0
+        for k in range(n_filter):
+            q = d.qpos[self.qadr].copy()
+            state = kin.compute(q)
+            twist = operator(k / rate_hz, state.p_tcp, state.R_tcp)
+            u_cmd = self.ik(state.J_tcp, twist, q)
+            if filt is None:
+                u = u_cmd
+            else:
+                res = filt.step(q, u_cmd)
+                u = res.u_cert
+                stops += res.status.stopped
+                times.append(res.step_time)
+            ang.append(float(np.linalg.norm(state.J_tcp[3:] @ u)))
+            speed_sum += float(np.linalg.norm(state.J_tcp[:3] @ u))
+            d.ctrl[:] = u
+            for i in range(n_sub):
+                mujoco.mj_step(m, d)
+                buf_p[i] = d.geom_xpos[self.sphere_ids]
+                buf_q[i] = d.qpos[self.qadr]
+                buf_qd[i] = d.qvel[self.dadr]
+            flags = self.truth.check(buf_p, buf_q, buf_qd)
+            per_kind += flags.sum(axis=0)
+            violating += int(flags.any(axis=1).sum())
+        return EpisodeResult(
+            steps=n_filter * n_sub,
+            violating_steps=violating,
+            per_kind=dict(zip(VIOLATION_KINDS, per_kind.tolist(), strict=True)),
+            stops=stops,
+            filter_steps=n_filter,
+            step_times=times,
+            tcp_speed_mean=speed_sum / max(n_filter, 1),
+            angular_speed=ang,
+        )

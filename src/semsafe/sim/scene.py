@@ -1,0 +1,252 @@
+"""Scene files: YAML in the robot base frame (metres, radians, table top at z = 0).
+
+Fields (``?`` marks optional ones)::
+
+    name: laptop_books
+    description?: home office desk          # passed to the reasoner later
+    robot?: fr3                             # the built-in FR3 (default)
+    objects:
+      - name: laptop
+        parts:                              # box: full extents; cylinder: radius, height;
+          - {shape: box, size: [..], position: [x, y, z], rpy?: [r, p, y]}   # sphere: radius
+    held?: {name: cup of water, shape: cylinder, size: [0.04, 0.10]}   # or null
+    semantic?:
+      relations?: [[laptop, above]]
+      caution?: [laptop]
+      rotation?: constrained                # or free (default)
+    start_q?: [7 joint angles]              # default: the robot's home configuration
+    workspace?: {z_top?: 1.2, z_bottom?: 0.0}   # bounds of the relation regions
+
+Every error names the file and the field (``SceneError``); unknown fields are errors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from semsafe.exceptions import SceneError
+from semsafe.geometry.primitives import SHAPES, SIZE_LENGTHS, Primitive, rpy_to_matrix
+from semsafe.geometry.relations import RELATIONS, RelationParameters
+
+ROBOTS = ("fr3",)
+_TOP_FIELDS = {"name", "description", "robot", "objects", "held", "semantic", "start_q", "workspace"}
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """A named object made of primitive parts."""
+
+    name: str
+    parts: tuple[Primitive, ...]
+
+
+@dataclass(frozen=True)
+class HeldObject:
+    """The object in the gripper: its centre at the TCP, its axis along the TCP z axis."""
+
+    name: str
+    shape: str
+    size: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class SemanticSpec:
+    """Semantic constraints given explicitly (a later stage infers them)."""
+
+    relations: tuple[tuple[str, str], ...] = ()
+    caution: tuple[str, ...] = ()
+    rotation: str = "free"
+
+    @property
+    def rotation_constrained(self) -> bool:
+        """Whether the pose constraint (soft rotation cost) is on."""
+        return self.rotation == "constrained"
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A parsed, validated scene file."""
+
+    name: str
+    objects: tuple[SceneObject, ...]
+    held: HeldObject | None
+    semantic: SemanticSpec
+    description: str = ""
+    robot: str = "fr3"
+    start_q: np.ndarray | None = None
+    workspace: RelationParameters = field(default_factory=RelationParameters)
+    path: str = "<scene>"
+
+    def object(self, name: str) -> SceneObject:
+        """The object called ``name``."""
+        for ob in self.objects:
+            if ob.name == name:
+                return ob
+        raise KeyError(name)
+
+
+class _Reader:
+    """Validates one document, raising SceneError(path, field, message)."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def fail(self, where: str, message: str) -> SceneError:
+        return SceneError(self.path, where, message)
+
+    def mapping(self, value: Any, where: str, allowed: set[str], required: set[str]) -> dict:
+        if not isinstance(value, dict):
+            raise self.fail(where, f"must be a mapping, got {type(value).__name__}")
+        unknown = sorted(set(map(str, value)) - allowed)
+        if unknown:
+            raise self.fail(f"{where}.{unknown[0]}" if where else unknown[0],
+                            f"unknown field; valid fields: {', '.join(sorted(allowed))}")
+        missing = sorted(required - set(value))
+        if missing:
+            raise self.fail(f"{where}.{missing[0]}" if where else missing[0], "required field missing")
+        return value
+
+    def text(self, value: Any, where: str) -> str:
+        if not isinstance(value, str) or not value.strip():
+            raise self.fail(where, "must be a non-empty string")
+        return value
+
+    def numbers(self, value: Any, where: str, length: int | None = None) -> np.ndarray:
+        if not isinstance(value, list) or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in value
+        ):
+            raise self.fail(where, f"must be a list of numbers, got {value!r}")
+        arr = np.array(value, dtype=float)
+        if length is not None and arr.size != length:
+            raise self.fail(where, f"must have {length} values, got {arr.size}")
+        if not np.all(np.isfinite(arr)):
+            raise self.fail(where, "values must be finite")
+        return arr
+
+    def part(self, value: Any, where: str) -> Primitive:
+        d = self.mapping(value, where, {"shape", "size", "position", "rpy"}, {"shape", "size", "position"})
+        shape = d["shape"]
+        if shape not in SHAPES:
+            raise self.fail(f"{where}.shape", f"must be one of {', '.join(SHAPES)}, got {shape!r}")
+        size = self.numbers(d["size"], f"{where}.size", SIZE_LENGTHS[shape])
+        if np.any(size <= 0):
+            raise self.fail(f"{where}.size", f"sizes must be positive, got {size.tolist()}")
+        pos = self.numbers(d["position"], f"{where}.position", 3)
+        rpy = self.numbers(d.get("rpy", [0, 0, 0]), f"{where}.rpy", 3)
+        return Primitive(shape, tuple(size), pos, rpy_to_matrix(rpy))
+
+    def held(self, value: Any) -> HeldObject | None:
+        if value is None:
+            return None
+        d = self.mapping(value, "held", {"name", "shape", "size"}, {"name", "shape", "size"})
+        name = self.text(d["name"], "held.name")
+        shape = d["shape"]
+        if shape not in SHAPES:
+            raise self.fail("held.shape", f"must be one of {', '.join(SHAPES)}, got {shape!r}")
+        size = self.numbers(d["size"], "held.size", SIZE_LENGTHS[shape])
+        if np.any(size <= 0):
+            raise self.fail("held.size", f"sizes must be positive, got {size.tolist()}")
+        return HeldObject(name, shape, tuple(float(s) for s in size))
+
+    def semantic(self, value: Any, names: set[str]) -> SemanticSpec:
+        if value is None:
+            return SemanticSpec()
+        d = self.mapping(value, "semantic", {"relations", "caution", "rotation"}, set())
+        rels = d.get("relations") or []
+        if not isinstance(rels, list):
+            raise self.fail("semantic.relations", "must be a list of [object, relation] pairs")
+        relations = []
+        for i, pair in enumerate(rels):
+            where = f"semantic.relations[{i}]"
+            if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(p, str) for p in pair)):
+                raise self.fail(where, f"must be [object, relation], got {pair!r}")
+            obj, rel = pair
+            if obj not in names:
+                raise self.fail(where, f"unknown object {obj!r}; objects: {', '.join(sorted(names))}")
+            if rel not in RELATIONS:
+                raise self.fail(where, f"unknown relation {rel!r}; valid: {', '.join(RELATIONS)}")
+            relations.append((obj, rel))
+        caution = d.get("caution") or []
+        if not isinstance(caution, list):
+            raise self.fail("semantic.caution", "must be a list of object names")
+        for i, obj in enumerate(caution):
+            if obj not in names:
+                raise self.fail(f"semantic.caution[{i}]",
+                                f"unknown object {obj!r}; objects: {', '.join(sorted(names))}")
+        rotation = d.get("rotation", "free")
+        if rotation not in ("constrained", "free"):
+            raise self.fail("semantic.rotation", f"must be constrained or free, got {rotation!r}")
+        return SemanticSpec(tuple(relations), tuple(caution), rotation)
+
+    def scene(self, doc: Any) -> Scene:
+        d = self.mapping(doc, "", _TOP_FIELDS, {"name", "objects"})
+        name = self.text(d["name"], "name")
+        robot = d.get("robot", "fr3")
+        if robot not in ROBOTS:
+            raise self.fail("robot", f"unknown robot {robot!r}; valid: {', '.join(ROBOTS)}")
+        if not isinstance(d["objects"], list):
+            raise self.fail("objects", "must be a list of objects")
+        objects = []
+        for i, ob in enumerate(d["objects"]):
+            where = f"objects[{i}]"
+            od = self.mapping(ob, where, {"name", "parts"}, {"name", "parts"})
+            oname = self.text(od["name"], f"{where}.name")
+            if oname in {o.name for o in objects} or oname == "table":
+                raise self.fail(f"{where}.name", f"duplicate or reserved object name {oname!r}")
+            if not isinstance(od["parts"], list) or not od["parts"]:
+                raise self.fail(f"{where}.parts", "must be a non-empty list of primitives")
+            parts = tuple(self.part(p, f"{where}.parts[{k}]") for k, p in enumerate(od["parts"]))
+            objects.append(SceneObject(oname, parts))
+        names = {o.name for o in objects}
+        start_q = None
+        if d.get("start_q") is not None:
+            start_q = self.numbers(d["start_q"], "start_q", 7)
+        ws = d.get("workspace") or {}
+        wd = self.mapping(ws, "workspace", {"z_top", "z_bottom"}, set())
+        try:
+            workspace = RelationParameters(**{k: float(v) for k, v in wd.items()})
+        except (ValueError, TypeError) as exc:
+            raise self.fail("workspace", str(exc)) from exc
+        return Scene(
+            name=name,
+            objects=tuple(objects),
+            held=self.held(d.get("held")),
+            semantic=self.semantic(d.get("semantic"), names),
+            description=str(d.get("description", "")),
+            robot=robot,
+            start_q=start_q,
+            workspace=workspace,
+            path=self.path,
+        )
+
+
+def parse_scene(text: str, path: str = "<scene>") -> Scene:
+    """Parse and validate scene YAML text."""
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise SceneError(path, "", f"not valid YAML: {exc}") from exc
+    return _Reader(path).scene(doc)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Load and validate a scene file."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise SceneError(str(p), "", f"cannot read file: {exc.strerror}") from exc
+    return parse_scene(text, str(p))
+
+
+SCENE_DIR = Path(__file__).parent / "scenes"
+
+
+def shipped_scenes() -> list[Path]:
+    """The scene files that ship with semsafe, sorted by name."""
+    return sorted(SCENE_DIR.glob("*.yaml"))
