@@ -7,6 +7,7 @@ backend exceptions are wrapped into a failed ``QPSolution``, never leaked into t
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -96,11 +97,12 @@ SOLVERS: dict[str, tuple[str, Callable[[QPProblem], QPSolution]]] = {
 }
 
 
-def installed_solvers() -> list[str]:
-    """Names of the backends whose packages import."""
+@functools.cache
+def installed_solvers() -> tuple[str, ...]:
+    """Names of the backends whose packages are installed."""
     import importlib.util
 
-    return [name for name, (module, _) in SOLVERS.items() if importlib.util.find_spec(module)]
+    return tuple(name for name, (module, _) in SOLVERS.items() if importlib.util.find_spec(module))
 
 
 def check_solver(name: str) -> None:

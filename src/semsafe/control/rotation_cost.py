@@ -16,22 +16,27 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from semsafe.exceptions import InvalidInputError
 
 
+@njit(cache=True)
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """log(R)^v: the rotation vector (3,) [rad] of a rotation matrix, stable near 0 and pi."""
-    cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
+    cos = min(1.0, max(-1.0, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0))
     angle = np.arccos(cos)
     w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     if angle < 1e-6:
         return 0.5 * w
     if np.pi - angle < 1e-4:
         # Near pi: axis from the symmetric part, sign from w.
-        axis = np.sqrt(np.maximum((np.diag(R) + 1.0) / 2.0, 0.0))
+        diag = np.array([R[0, 0], R[1, 1], R[2, 2]])
+        axis = np.sqrt(np.maximum((diag + 1.0) / 2.0, 0.0))
         k = int(np.argmax(axis))
-        axis = (R[:, k] + np.eye(3)[k]) / (2.0 * axis[k])
+        axis = R[:, k].copy()
+        axis[k] += 1.0
+        axis /= 2.0 * np.sqrt(max((diag[k] + 1.0) / 2.0, 0.0))
         axis /= np.linalg.norm(axis)
         if np.dot(axis, w) < 0:
             axis = -axis
@@ -68,7 +73,7 @@ class RotationCost:
         self, R_des: np.ndarray, R_cur: np.ndarray, J_rot: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(H_add (n, n), f_add (n,), e (3,)) of the cost at the current state."""
-        e = rotation_log(R_des @ R_cur.T)
+        e = rotation_log(np.ascontiguousarray(R_des @ R_cur.T))
         w1, w2 = self.w_rot
         t = self.horizon
         h_add = 2.0 * (w1 + w2) * t * t * (J_rot.T @ J_rot)

@@ -29,11 +29,12 @@ from semsafe.control.discrete_margin import DiscreteMargin
 from semsafe.control.qp_problem import QPProblem
 from semsafe.control.qp_solvers import check_solver, solve_qp
 from semsafe.control.rotation_cost import RotationCost
+from semsafe.control.row_reduction import reduce_rows
 from semsafe.exceptions import InvalidInputError
 from semsafe.robots.kinematics import Kinematics
 
-MIN_ROW_NORM = 1e-9
 FEASIBILITY_TOL = 1e-6
+ACTIVE_TOL = 1e-7
 
 
 class FilterStatus(str, Enum):
@@ -132,6 +133,7 @@ class SafetyFilter:
         self.speed_cap = self.margin.l1_speed_cap(self.dt, spec.reach)
         self.barrier_names = tuple(b.name for b in constraints.barriers)
         self.R_des: np.ndarray | None = None
+        self._H0 = 2.0 * np.eye(kinematics.dof)
 
     # ------------------------------------------------------------------ orientation latch
     def latch_orientation(self, q: np.ndarray) -> None:
@@ -177,8 +179,7 @@ class SafetyFilter:
         h, dh_dq = self.constraints.evaluate(state)
         alpha = self.constraints.alpha(h)
         alpha = np.where(h >= 0.0, np.minimum(alpha, h / self.dt), alpha)
-        n = q.size
-        H = 2.0 * np.eye(n)
+        H = self._H0.copy()
         f = -2.0 * u_cmd
         if self.rotation is not None:
             if self.R_des is None:
@@ -195,35 +196,29 @@ class SafetyFilter:
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
         problem, h = self.build_problem(q, u_cmd)
-        G, b = problem.G, problem.b
-        if not (np.all(np.isfinite(h)) and np.all(np.isfinite(G))):
+        if not (np.isfinite(h).all() and np.isfinite(problem.G).all()):
             return self._stop(FilterStatus.STOP_NONFINITE_BARRIER, np.nan_to_num(h, nan=-1.0), t0,
                               "a barrier value or gradient is not finite")
-        # Drop rows no u in [lb, ub] can violate: min_u G_i u >= b_i.
-        worst = np.minimum(G * problem.lb, G * problem.ub).sum(axis=1)
-        keep = np.flatnonzero(worst < b)
-        G, b = G[keep], b[keep]
-        norms = np.linalg.norm(G, axis=1)
-        tiny = norms < MIN_ROW_NORM
-        if np.any(tiny & (b > 0.0)):
-            bad = self.barrier_names[keep[np.flatnonzero(tiny & (b > 0.0))[0]]]
-            return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {bad} has no gradient")
-        keep, G, b, norms = keep[~tiny], G[~tiny], b[~tiny], norms[~tiny]
-        reduced = QPProblem(problem.H, problem.f, G / norms[:, None], b / norms, problem.lb, problem.ub)
+        keep, rows, rhs, infeasible = reduce_rows(problem.G, problem.b, problem.lb, problem.ub)
+        if infeasible >= 0:
+            return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0,
+                              f"row {self.barrier_names[infeasible]} has no gradient")
+        reduced = QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
         sol = solve_qp(reduced, self.solver)
         if not sol.success or sol.x is None:
             status = (FilterStatus.STOP_INFEASIBLE if "infeasible" in sol.status
                       else FilterStatus.STOP_SOLVER_FAILED)
             return self._stop(status, h, t0, sol.status)
         u = sol.x
-        if not np.all(np.isfinite(u)) or reduced.violation(u) > FEASIBILITY_TOL:
+        slack = rows @ u - rhs
+        lo_gap, hi_gap = u - problem.lb, problem.ub - u
+        worst = min(slack.min(initial=0.0), lo_gap.min(), hi_gap.min())
+        if not (np.isfinite(u).all() and worst > -FEASIBILITY_TOL):
             return self._stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows")
-        slack = reduced.G @ u - reduced.b
-        active_rows = keep[slack < 1e-7]
-        active = [self.barrier_names[i] for i in active_rows]
         joints = self.kinematics.spec.joints
-        active += [f"limit/{joints[j]}/lower" for j in np.flatnonzero(u - problem.lb < 1e-9)]
-        active += [f"limit/{joints[j]}/upper" for j in np.flatnonzero(problem.ub - u < 1e-9)]
+        active = [self.barrier_names[i] for i in keep[slack < ACTIVE_TOL]]
+        active += [f"limit/{joints[j]}/lower" for j in np.flatnonzero(lo_gap < ACTIVE_TOL)]
+        active += [f"limit/{joints[j]}/upper" for j in np.flatnonzero(hi_gap < ACTIVE_TOL)]
         l1 = float(np.abs(u).sum())
         scaled = l1 > self.speed_cap
         if scaled:

@@ -9,9 +9,29 @@ infeasible and the filter stops.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from semsafe.control.barrier import Barrier, BarrierGroup
 from semsafe.robots.kinematics import KinematicsState
+
+
+@njit(cache=True)
+def _rows(p, J, ii, jj, offset):  # noqa: ANN001, ANN202
+    m = ii.size
+    n = J.shape[2]
+    h = np.empty(m)
+    G = np.empty((m, n))
+    for r in range(m):
+        i, j = ii[r], jj[r]
+        dx, dy, dz = p[i, 0] - p[j, 0], p[i, 1] - p[j, 1], p[i, 2] - p[j, 2]
+        dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+        h[r] = dist - offset[r]
+        inv = 1.0 / max(dist, 1e-12)
+        nx, ny, nz = dx * inv, dy * inv, dz * inv
+        for k in range(n):
+            G[r, k] = (nx * (J[i, 0, k] - J[j, 0, k]) + ny * (J[i, 1, k] - J[j, 1, k])
+                       + nz * (J[i, 2, k] - J[j, 2, k]))
+    return h, G
 
 
 class SelfCollisionBarriers(BarrierGroup):
@@ -20,8 +40,8 @@ class SelfCollisionBarriers(BarrierGroup):
     def __init__(
         self, pairs: list[tuple[int, int]], radii: np.ndarray, margin: float, names: list[str]
     ) -> None:
-        pairs_arr = np.asarray(pairs, dtype=int).reshape(-1, 2)
-        self._i, self._j = pairs_arr[:, 0], pairs_arr[:, 1]
+        pairs_arr = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        self._i, self._j = pairs_arr[:, 0].copy(), pairs_arr[:, 1].copy()
         radii = np.asarray(radii, float)
         self._offset = radii[self._i] + radii[self._j] + margin
         self.barriers = tuple(
@@ -29,8 +49,4 @@ class SelfCollisionBarriers(BarrierGroup):
         )
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
-        d = state.p_spheres[self._i] - state.p_spheres[self._j]
-        dist = np.linalg.norm(d, axis=1)
-        n = d / np.maximum(dist, 1e-12)[:, None]
-        jac = np.einsum("mk,mkn->mn", n, state.J_spheres[self._i] - state.J_spheres[self._j])
-        return dist - self._offset, jac
+        return _rows(state.p_spheres, state.J_spheres, self._i, self._j, self._offset)

@@ -5,16 +5,35 @@ forbidden region) grown by the sphere's radius and the filter's margin, so the s
 of the obstacle whenever its centre is outside the superquadric (``F >= 1``). ``F`` is the
 superquadric gauge (``semsafe.geometry.superquadric``): convex, degree-one homogeneous, so
 ``h`` scales like a distance divided by the envelope size. Gradient:
-``dh/dq = (dF/dp)^T J_p(sphere)``. All rows are evaluated in one batched call.
+``dh/dq = (dF/dp)^T J_p(sphere)``. All rows are evaluated in one compiled call.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from semsafe.control.barrier import Barrier, BarrierGroup
-from semsafe.geometry.superquadric import Superquadric, gauge_batch
+from semsafe.geometry.superquadric import Superquadric, gauge_point
 from semsafe.robots.kinematics import KinematicsState
+
+
+@njit(cache=True)
+def _rows(p_spheres, J_spheres, idx, centers, rotations, scales, eps):  # noqa: ANN001, ANN202
+    m = idx.size
+    n = J_spheres.shape[2]
+    h = np.empty(m)
+    G = np.empty((m, n))
+    for r in range(m):
+        s = idx[r]
+        f, gx, gy, gz = gauge_point(
+            p_spheres[s, 0], p_spheres[s, 1], p_spheres[s, 2],
+            centers[r], rotations[r], scales[r], eps[r],
+        )
+        h[r] = f - 1.0
+        for j in range(n):
+            G[r, j] = gx * J_spheres[s, 0, j] + gy * J_spheres[s, 1, j] + gz * J_spheres[s, 2, j]
+    return h, G
 
 
 class SuperquadricBarriers(BarrierGroup):
@@ -27,17 +46,14 @@ class SuperquadricBarriers(BarrierGroup):
             raise ValueError("sphere_indices, envelopes and barriers must have equal lengths")
         self.barriers = tuple(barriers)
         self.envelopes = tuple(envelopes)
-        self._idx = np.asarray(sphere_indices, dtype=int)
+        self._idx = np.asarray(sphere_indices, dtype=np.int64)
         self._centers = np.array([e.center for e in envelopes], float).reshape(-1, 3)
         self._rotations = np.array([e.rotation for e in envelopes], float).reshape(-1, 3, 3)
         self._scales = np.array([e.scale for e in envelopes], float).reshape(-1, 3)
         self._eps = np.array([e.epsilon for e in envelopes], float).reshape(-1, 2)
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
-        if len(self._idx) == 0:
-            return np.zeros(0), np.zeros((0, state.q.size))
-        f_value, grad = gauge_batch(
-            state.p_spheres[self._idx], self._centers, self._rotations, self._scales, self._eps
+        return _rows(
+            state.p_spheres, state.J_spheres, self._idx, self._centers, self._rotations,
+            self._scales, self._eps,
         )
-        jac = np.einsum("mk,mkn->mn", grad, state.J_spheres[self._idx])
-        return f_value - 1.0, jac

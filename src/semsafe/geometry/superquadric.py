@@ -26,6 +26,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from semsafe.exceptions import InvalidInputError
 
@@ -36,55 +37,80 @@ EPSILON_MAX = 2.0
 _TINY = 1e-300
 
 
-def gauge_batch(
-    p_world: np.ndarray,
+@njit(cache=True, inline="always")
+def gauge_point(
+    px: float, py: float, pz: float, c: np.ndarray, R: np.ndarray, a: np.ndarray, e: np.ndarray
+) -> tuple[float, float, float, float]:
+    """Gauge F and world gradient (dF/dx, dF/dy, dF/dz) of one point; see the module doc.
+
+    ``c`` (3,) centre, ``R`` (3, 3) rotation, ``a`` (3,) scales, ``e`` (2,) exponents.
+    At the exact centre F = 0 with a zero gradient (a documented degenerate value: the point
+    is deep inside; a zero gradient makes a barrier row infeasible and the filter stops).
+    """
+    dx, dy, dz = px - c[0], py - c[1], pz - c[2]
+    x0 = (R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz) / a[0]
+    x1 = (R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz) / a[1]
+    x2 = (R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz) / a[2]
+    m = max(abs(x0), abs(x1), abs(x2), 1e-12)
+    u0, u1, u2 = abs(x0) / m, abs(x1) / m, abs(x2) / m
+    e1, e2 = e[0], e[1]
+    # Exponents 2/eps - 1 >= 0, so u^k is safe at u = 0.
+    k2 = 2.0 / e2 - 1.0
+    k1 = 2.0 / e1 - 1.0
+    u0k, u1k, u2k = u0**k2, u1**k2, u2**k1
+    a_xy = max(u0k * u0 + u1k * u1, _TINY)
+    a_pow_m1 = a_xy ** (e2 / e1 - 1.0)
+    big_g = max(a_pow_m1 * a_xy + u2k * u2, _TINY)
+    g_pow_m1 = big_g ** (0.5 * e1 - 1.0)
+    f_value = m * g_pow_m1 * big_g
+    common = g_pow_m1 * a_pow_m1
+    g0 = common * u0k * np.sign(x0) / a[0]
+    g1 = common * u1k * np.sign(x1) / a[1]
+    g2 = g_pow_m1 * u2k * np.sign(x2) / a[2]
+    gx = R[0, 0] * g0 + R[0, 1] * g1 + R[0, 2] * g2
+    gy = R[1, 0] * g0 + R[1, 1] * g1 + R[1, 2] * g2
+    gz = R[2, 0] * g0 + R[2, 1] * g1 + R[2, 2] * g2
+    return f_value, gx, gy, gz
+
+
+@njit(cache=True)
+def _gauge_kernel(points, centers, rotations, scales, epsilons, point_idx, sq_idx):  # noqa: ANN001, ANN202
+    k = point_idx.size
+    f_out = np.empty(k)
+    grad_out = np.empty((k, 3))
+    for r in range(k):
+        p, s = point_idx[r], sq_idx[r]
+        f_out[r], grad_out[r, 0], grad_out[r, 1], grad_out[r, 2] = gauge_point(
+            points[p, 0], points[p, 1], points[p, 2],
+            centers[s], rotations[s], scales[s], epsilons[s],
+        )
+    return f_out, grad_out
+
+
+def gauge_rows(
+    points: np.ndarray,
     centers: np.ndarray,
     rotations: np.ndarray,
     scales: np.ndarray,
     epsilons: np.ndarray,
+    point_idx: np.ndarray,
+    sq_idx: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Gauge ``F`` and its world gradient for N (point, superquadric) pairs in one call.
+    """Gauge ``F`` and world gradient for K (point, superquadric) pairs in one compiled call.
 
     Args:
-        p_world: Points, shape (N, 3) [m].
-        centers: Superquadric centres, shape (N, 3) [m].
-        rotations: Rotations whose columns are the superquadric axes, shape (N, 3, 3).
-        scales: Semi-axes, shape (N, 3) [m], positive.
-        epsilons: Shape exponents (eps1, eps2), shape (N, 2), in [EPSILON_MIN, EPSILON_MAX].
+        points: Points, shape (N, 3) [m].
+        centers, rotations, scales, epsilons: M superquadrics, shapes (M, 3), (M, 3, 3)
+            (columns = axes in the world), (M, 3) [m] and (M, 2).
+        point_idx, sq_idx: Row k pairs point ``point_idx[k]`` with superquadric ``sq_idx[k]``.
 
     Returns:
-        ``F`` of shape (N,) (dimensionless, 1 on the surface) and ``dF/dp`` of shape (N, 3)
-        [1/m]. At the exact centre ``F = 0`` and the gradient is zero (a documented
-        degenerate value: the point is deep inside, and a zero gradient makes the barrier
-        row infeasible, which the filter answers with a stop).
+        ``F`` (K,) (1 on the surface) and ``dF/dp`` (K, 3) [1/m].
     """
-    d_world = p_world - centers
-    local = np.einsum("nji,nj->ni", rotations, d_world) / scales
-    absx = np.abs(local)
-    m = np.maximum(absx.max(axis=1), 1e-12)
-    u = absx / m[:, None]
-    e1 = epsilons[:, 0]
-    e2 = epsilons[:, 1]
-    # Powers with exponent 2/eps - 1 >= 0, so u^k is safe at u = 0.
-    k2 = 2.0 / e2 - 1.0
-    k1 = 2.0 / e1 - 1.0
-    u0k = np.power(u[:, 0], k2)
-    u1k = np.power(u[:, 1], k2)
-    u2k = np.power(u[:, 2], k1)
-    a_xy = np.maximum(u0k * u[:, 0] + u1k * u[:, 1], _TINY)
-    a_pow_m1 = np.power(a_xy, e2 / e1 - 1.0)
-    big_g = np.maximum(a_pow_m1 * a_xy + u2k * u[:, 2], _TINY)
-    g_pow_m1 = np.power(big_g, 0.5 * e1 - 1.0)
-    f_value = m * g_pow_m1 * big_g
-    common = g_pow_m1 * a_pow_m1
-    grad_local = np.empty_like(local)
-    sign = np.sign(local)
-    grad_local[:, 0] = common * u0k * sign[:, 0]
-    grad_local[:, 1] = common * u1k * sign[:, 1]
-    grad_local[:, 2] = g_pow_m1 * u2k * sign[:, 2]
-    grad_local /= scales
-    grad_world = np.einsum("nij,nj->ni", rotations, grad_local)
-    return f_value, grad_world
+    return _gauge_kernel(
+        np.ascontiguousarray(points, float), centers, rotations, scales, epsilons,
+        np.ascontiguousarray(point_idx, np.int64), np.ascontiguousarray(sq_idx, np.int64),
+    )
 
 
 @dataclass(frozen=True)
@@ -117,12 +143,9 @@ class Superquadric:
         """``F`` (shape (N,)) and ``dF/dp`` (shape (N, 3)) at points of shape (N, 3) [m]."""
         p = np.atleast_2d(np.asarray(p_world, dtype=float))
         n = p.shape[0]
-        return gauge_batch(
-            p,
-            np.broadcast_to(self.center, (n, 3)),
-            np.broadcast_to(self.rotation, (n, 3, 3)),
-            np.broadcast_to(self.scale, (n, 3)),
-            np.broadcast_to(self.epsilon, (n, 2)),
+        return gauge_rows(
+            p, self.center[None], self.rotation[None], self.scale[None], self.epsilon[None],
+            np.arange(n), np.zeros(n, dtype=np.int64),
         )
 
     def value(self, p_world: np.ndarray) -> np.ndarray:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from semsafe.exceptions import InvalidInputError, RobotModelError
 from semsafe.robots.spec import CollisionSphere, RobotSpec
@@ -79,6 +80,10 @@ class Kinematics:
         self._mask_tcp = np.array(
             [self._is_ancestor(jb, m.site_bodyid[self._tcp]) for jb in joint_bodies], float
         )
+        tcp_body = int(m.site_bodyid[self._tcp])
+        self._point_bodies = np.append(self._sphere_bodies, tcp_body).astype(np.int64)
+        self._point_offsets = np.vstack([self._offsets, m.site_pos[self._tcp]])
+        self._point_mask = np.vstack([self._mask, self._mask_tcp])
         n_arm = len(spec.spheres)
         last_link = max((s.link_index for s in self.spheres), default=0)
         self.self_pairs: tuple[tuple[int, int], ...] = tuple(spec.self_pairs) + tuple(
@@ -125,29 +130,44 @@ class Kinematics:
         d = self.data
         d.qpos[self._qadr] = q
         mujoco.mj_kinematics(self.model, d)
-        xmat = d.xmat[self._sphere_bodies].reshape(-1, 3, 3)
-        p_spheres = d.xpos[self._sphere_bodies] + np.einsum("sij,sj->si", xmat, self._offsets)
-        axes = d.xaxis[self._jids]
-        anchors = d.xanchor[self._jids]
-        J_spheres = self._point_jacobians(p_spheres, axes, anchors) * self._mask[:, None, :]
+        p_all, J_all = _point_kinematics(
+            d.xpos, d.xmat, self._point_bodies, self._point_offsets,
+            d.xaxis[self._jids], d.xanchor[self._jids], self._is_hinge, self._point_mask,
+        )
         p_tcp = d.site_xpos[self._tcp].copy()
         R_tcp = d.site_xmat[self._tcp].reshape(3, 3).copy()
         J_tcp = np.empty((6, self.dof))
-        J_tcp[:3] = self._point_jacobians(p_tcp[None], axes, anchors)[0] * self._mask_tcp
-        J_tcp[3:] = (axes * (self._is_hinge * self._mask_tcp)[:, None]).T
+        J_tcp[:3] = J_all[-1]
+        J_tcp[3:] = (d.xaxis[self._jids] * (self._is_hinge * self._mask_tcp)[:, None]).T
+        p_spheres, J_spheres = p_all[:-1], J_all[:-1]
         return KinematicsState(q.copy(), p_spheres, J_spheres, p_tcp, R_tcp, J_tcp)
 
-    def _point_jacobians(self, p: np.ndarray, axes: np.ndarray, anchors: np.ndarray) -> np.ndarray:
-        """(P, 3, n) Jacobians of points p (P, 3) before masking."""
-        r = p[:, None, :] - anchors[None, :, :]
-        a = axes[None, :, :]
-        cross = np.stack(
-            [
-                a[..., 1] * r[..., 2] - a[..., 2] * r[..., 1],
-                a[..., 2] * r[..., 0] - a[..., 0] * r[..., 2],
-                a[..., 0] * r[..., 1] - a[..., 1] * r[..., 0],
-            ],
-            axis=1,
-        )
-        slide = (1.0 - self._is_hinge)[None, None, :] * axes.T[None, :, :]
-        return cross * self._is_hinge[None, None, :] + slide
+
+@njit(cache=True)
+def _point_kinematics(xpos, xmat, bodies, offsets, axes, anchors, is_hinge, mask):  # noqa: ANN001, ANN202
+    """Points p (P, 3) at ``offsets`` in ``bodies`` and their Jacobians (P, 3, n).
+
+    Column j is z_j x (p - o_j) for a hinge and z_j for a slide, zero where joint j is not
+    upstream of the point (``mask``).
+    """
+    npts = bodies.size
+    n = axes.shape[0]
+    p = np.empty((npts, 3))
+    J = np.zeros((npts, 3, n))
+    for s in range(npts):
+        b = bodies[s]
+        for i in range(3):
+            p[s, i] = xpos[b, i] + (xmat[b, 3 * i] * offsets[s, 0] + xmat[b, 3 * i + 1] * offsets[s, 1]
+                                    + xmat[b, 3 * i + 2] * offsets[s, 2])
+        for j in range(n):
+            if mask[s, j] == 0.0:
+                continue
+            z0, z1, z2 = axes[j, 0], axes[j, 1], axes[j, 2]
+            if is_hinge[j] == 1.0:
+                r0, r1, r2 = p[s, 0] - anchors[j, 0], p[s, 1] - anchors[j, 1], p[s, 2] - anchors[j, 2]
+                J[s, 0, j] = z1 * r2 - z2 * r1
+                J[s, 1, j] = z2 * r0 - z0 * r2
+                J[s, 2, j] = z0 * r1 - z1 * r0
+            else:
+                J[s, 0, j], J[s, 1, j], J[s, 2, j] = z0, z1, z2
+    return p, J
