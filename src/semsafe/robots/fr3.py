@@ -43,7 +43,7 @@ TCP_OFFSET = 0.1034
 Q_MIN = np.array([-2.7437, -1.7837, -2.9007, -3.0421, -2.8065, 0.5445, -3.0159])
 Q_MAX = np.array([2.7437, 1.7837, 2.9007, -0.1518, 2.8065, 4.5169, 3.0159])
 V_MAX = np.array([2.62, 2.62, 2.62, 2.62, 5.26, 4.18, 5.26])
-Q_HOME = np.array([0.0, -0.4, 0.0, -2.1, 0.0, 1.7, np.pi / 4])
+Q_HOME = np.array([0.0, -0.7, 0.0, -2.4, 0.0, 1.7, np.pi / 4])
 LINK_MASSES = (2.9, 2.7, 2.7, 2.4, 2.4, 2.6, 1.5, 0.6, 0.7)
 
 # Collision spheres per body: (x, y, z, radius) in the body's DH frame [m].

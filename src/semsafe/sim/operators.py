@@ -45,31 +45,30 @@ class WaypointOperator:
         return np.concatenate([v, np.zeros(3)])
 
 
-def hazard_targets(scene: Scene) -> np.ndarray:
-    """Points (K, 3) [m] a careless operator heads for: into, over, beside and under objects."""
-    points = []
+def hazard_boxes(scene: Scene, reach: float = 0.15, height: float = 0.3) -> np.ndarray:
+    """Boxes (K, 2, 3) [m] (lo, hi) a careless operator aims into, one per object part.
+
+    Each is the part's world bounding box grown by ``reach`` sideways and ``height`` upward,
+    clipped to the workspace: aiming at a uniform point in it goes into, over and beside the
+    object, where forbidden regions and collisions are.
+    """
+    boxes = []
     for ob in scene.objects:
         for part in ob.parts:
-            c = part.position
-            top = part.corners_world()[:, 2].max()
-            half = part.half_extents.max()
-            points += [
-                c,
-                [c[0], c[1], top + 0.05],
-                [c[0], c[1], top + 0.25],
-                [c[0] - half - 0.05, c[1], c[2]],
-                [c[0], c[1] + half + 0.05, c[2]],
-                [c[0], c[1] - half - 0.05, c[2]],
-            ]
-    return np.clip(np.asarray(points, float).reshape(-1, 3), WORKSPACE_LO, WORKSPACE_HI)
+            corners = part.corners_world()
+            lo = corners.min(axis=0) - np.array([reach, reach, 0.0])
+            hi = corners.max(axis=0) + np.array([reach, reach, height])
+            boxes.append([np.clip(lo, WORKSPACE_LO, WORKSPACE_HI), np.clip(hi, WORKSPACE_LO, WORKSPACE_HI)])
+    return np.asarray(boxes, float).reshape(-1, 2, 3)
 
 
 @dataclass
 class CarelessOperator:
     """A seeded careless teleoperator (as in the paper's teleoperation experiments).
 
-    It heads for a random hazard target (``hazard_targets``), switching every ``dwell`` s
-    (exponentially distributed), with white noise on top, all low-pass filtered:
+    It heads for a target drawn uniformly in a random object's hazard box (``hazard_boxes``),
+    or anywhere in the workspace with probability ``random_target_prob``, switching every
+    ``dwell`` s (exponentially distributed), with white noise on top, all low-pass filtered:
 
         v_raw = clip(k (target - p), speed) + sigma_v n,   v <- v + (dt / tau) (v_raw - v),
         w_raw = sigma_w n',                                w <- w + (dt / tau) (w_raw - w),
@@ -77,7 +76,7 @@ class CarelessOperator:
     so it crosses forbidden regions and brushes objects often, and tilts the held object.
     """
 
-    targets: np.ndarray
+    boxes: np.ndarray
     seed: int = 0
     speed: float = 0.35
     gain: float = 2.0
@@ -85,7 +84,7 @@ class CarelessOperator:
     sigma_w: float = 0.6
     tau: float = 0.3
     dwell: float = 2.0
-    random_target_prob: float = 0.3
+    random_target_prob: float = 0.2
 
     def __post_init__(self) -> None:
         self.rng = np.random.default_rng(self.seed)
@@ -97,9 +96,10 @@ class CarelessOperator:
 
     def _pick(self) -> np.ndarray:
         self._t_switch += self.rng.exponential(self.dwell)
-        if self.rng.random() < self.random_target_prob or len(self.targets) == 0:
+        if self.rng.random() < self.random_target_prob or len(self.boxes) == 0:
             return self.rng.uniform(WORKSPACE_LO, WORKSPACE_HI)
-        return self.targets[self.rng.integers(len(self.targets))].copy()
+        lo, hi = self.boxes[self.rng.integers(len(self.boxes))]
+        return self.rng.uniform(lo, hi)
 
     def __call__(self, t: float, p_tcp: np.ndarray, R_tcp: np.ndarray) -> np.ndarray:
         dt = 0.0 if self._t_prev is None else t - self._t_prev

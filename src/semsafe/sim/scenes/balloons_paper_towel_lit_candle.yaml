@@ -1,0 +1,16 @@
+name: balloons_paper_towel_lit_candle
+description: party table
+robot: fr3
+objects:
+  - name: balloons
+    parts:
+      - {shape: sphere, size: [0.09], position: [0.52, -0.3, 0.38]}
+      - {shape: sphere, size: [0.08], position: [0.62, -0.16, 0.46]}
+  - name: paper towel
+    parts:
+      - {shape: cylinder, size: [0.06, 0.25], position: [0.45, 0.26, 0.125]}
+held: {name: lit candle, shape: cylinder, size: [0.025, 0.12]}
+semantic: 
+  relations: [[balloons, around], [balloons, below], [paper towel, around], [paper towel, below]]
+  caution: [balloons, paper towel]
+  rotation: constrained
