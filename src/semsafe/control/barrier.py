@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from semsafe.control.class_k import ClassK
 from semsafe.robots.kinematics import KinematicsState
 
 KINDS = ("semantic", "environment", "self", "table")
@@ -35,9 +36,11 @@ class BarrierGroup(ABC):
     """Barriers ``h_i(q) >= 0`` of one kind, evaluated together.
 
     ``compute`` returns ``h`` (m,) and its gradient ``dh/dq`` (m, n) at a kinematic state.
+    Each row has a class-K function (``class_k``, aligned with ``barriers``).
     """
 
     barriers: tuple[Barrier, ...]
+    class_k: tuple[ClassK, ...]
 
     @abstractmethod
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:

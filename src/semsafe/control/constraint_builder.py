@@ -104,16 +104,15 @@ def build_constraints(
                 rows.append(Barrier("semantic", f"semantic/{reg.obj}/{reg.relation}/part{p}/{names[s]}",
                                     reg.obj, reg.relation, reg.obj in caution))
                 ks.append(k_of(gains.semantic, reg.obj))
-    groups = [SuperquadricBarriers(idx, envs, rows)]
-    class_k = list(ks)
+    groups: list = [SuperquadricBarriers(idx, envs, rows, ks)]
 
     if z_table is not None:
         exempt = kinematics.spec.table_exempt
         table_idx = [i for i, n in enumerate(names) if n not in exempt]
-        groups.append(TableBarrier(table_idx, radii, margin.cartesian, [names[i] for i in table_idx], z_table))
-        class_k += [gains.table] * len(table_idx)
+        groups.append(TableBarrier(
+            table_idx, radii, margin.cartesian, [names[i] for i in table_idx], gains.table, z_table
+        ))
 
     pairs = list(kinematics.self_pairs)
-    groups.append(SelfCollisionBarriers(pairs, radii, margin.pair, names))
-    class_k += [gains.self_collision] * len(pairs)
-    return ConstraintSet(groups, class_k)
+    groups.append(SelfCollisionBarriers(pairs, radii, margin.pair, names, gains.self_collision))
+    return ConstraintSet(groups)

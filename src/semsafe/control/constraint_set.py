@@ -13,24 +13,25 @@ from semsafe.robots.kinematics import KinematicsState
 
 @dataclass
 class ConstraintSet:
-    """Barrier groups and, per row, the class-K function of its condition dh/dt >= -alpha(h).
+    """Barrier groups, each row with the class-K function of its condition dh/dt >= -alpha(h).
 
     Attributes:
         groups: Barrier groups, evaluated in order; rows are concatenated.
-        class_k: One class-K function per group row, aligned with ``barriers``.
+        barriers: Provenance of every row.
+        class_k: The class-K function of every row, aligned with ``barriers``.
     """
 
     groups: list[BarrierGroup]
-    class_k: list[ClassK]
     barriers: tuple[Barrier, ...] = field(init=False)
+    class_k: tuple[ClassK, ...] = field(init=False)
 
     def __post_init__(self) -> None:
         self.barriers = tuple(b for g in self.groups for b in g.barriers)
-        if len(self.class_k) != len(self.barriers):
-            raise ValueError("class_k must give one function per barrier row")
-        self._gain = np.array([k.gain for k in self.class_k], float)
-        self._exponent = np.array([k.exponent for k in self.class_k], float)
-        self._linear = bool(np.all(self._exponent == 1.0))
+        self.class_k = tuple(k for g in self.groups for k in g.class_k)
+        self.gains = np.array([k.gain for k in self.class_k], float)
+        """Gain of every row's class-K function (m,)."""
+        self.exponents = np.array([k.exponent for k in self.class_k], float)
+        """Exponent of every row's class-K function (m,)."""
 
     def __len__(self) -> int:
         return len(self.barriers)
@@ -41,12 +42,6 @@ class ConstraintSet:
         if not parts:
             return np.zeros(0), np.zeros((0, state.q.size))
         return np.concatenate([p[0] for p in parts]), np.vstack([p[1] for p in parts])
-
-    def alpha(self, h: np.ndarray) -> np.ndarray:
-        """alpha_i(h_i) for every row (m,)."""
-        if self._linear:
-            return self._gain * h
-        return self._gain * np.sign(h) * np.abs(h) ** self._exponent
 
     def names_of(self, kind: str) -> list[str]:
         """Names of the rows of one kind."""

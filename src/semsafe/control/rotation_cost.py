@@ -73,9 +73,13 @@ class RotationCost:
         self, R_des: np.ndarray, R_cur: np.ndarray, J_rot: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(H_add (n, n), f_add (n,), e (3,)) of the cost at the current state."""
-        e = rotation_log(np.ascontiguousarray(R_des @ R_cur.T))
         w1, w2 = self.w_rot
-        t = self.horizon
-        h_add = 2.0 * (w1 + w2) * t * t * (J_rot.T @ J_rot)
-        f_add = -2.0 * w1 * t * (J_rot.T @ e)
-        return h_add, f_add, e
+        return _quadratic(R_des, R_cur, np.ascontiguousarray(J_rot), w1, w2, self.horizon)
+
+
+@njit(cache=True)
+def _quadratic(R_des, R_cur, J_rot, w1, w2, t):  # noqa: ANN001, ANN202
+    e = rotation_log(R_des @ R_cur.T)
+    h_add = 2.0 * (w1 + w2) * t * t * (J_rot.T @ J_rot)
+    f_add = -2.0 * w1 * t * (J_rot.T @ e)
+    return h_add, f_add, e

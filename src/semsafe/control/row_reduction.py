@@ -1,13 +1,19 @@
 """Preparing barrier rows for the QP in one compiled pass.
 
-For each row  G_i u >= b_i  with joint-velocity bounds lb <= u <= ub:
+Row i of the filter is  G_i u >= b_i  with  b_i = -alpha_i(h_i),  alpha_i capped at h_i / dt
+for h_i >= 0 (the discrete-time condition), and joint-velocity bounds lb <= u <= ub. A row is
 
-* drop it when no u in the box can violate it:  sum_j min(G_ij lb_j, G_ij ub_j) >= b_i
-  (the same QP solution, a smaller problem);
-* scale it to unit norm:  (G_i / ||G_i||) u >= b_i / ||G_i||  (the same feasible set,
-  better conditioned);
-* a row with a vanishing gradient (||G_i|| < MIN_ROW_NORM) that is not redundant cannot be
-  met by any u: it is reported as infeasible.
+* dropped when no u in the box can violate it:  sum_j min(G_ij lb_j, G_ij ub_j) >= b_i;
+* dropped when no u in the optimum ellipsoid E can violate it (below);
+* scaled to unit norm otherwise (same feasible set, better conditioned);
+* infeasible when its gradient vanishes (||G_i|| < MIN_ROW_NORM) and it was not dropped.
+
+The optimum ellipsoid. The cost is 1/2 u^T H u + f^T u with H = L L^T, minimiser
+c = -H^-1 f, and cost(u) - cost(c) = 1/2 (u - c)^T H (u - c). When u = 0 is feasible (every
+h_i >= 0 and lb <= 0 <= ub), the optimum of the problem with any rows dropped costs at most
+cost(0), so lies in  E = {c + L^-T z : ||z|| <= r},  r = ||L^T c||.  On E,
+min G_i u = G_i c - r ||L^-1 G_i^T||.  Rows that
+hold on all of E are satisfied by that optimum, so dropping them changes nothing.
 """
 
 from __future__ import annotations
@@ -19,23 +25,68 @@ MIN_ROW_NORM = 1e-9
 
 
 @njit(cache=True)
-def reduce_rows(G, b, lb, ub):  # noqa: ANN001, ANN201
-    """(kept row indices (k,), unit rows (k, n), bounds (k,), first infeasible row or -1)."""
+def optimum_ellipsoid(H, f):  # noqa: ANN001, ANN201
+    """(c (n,), L^-1 (n, n), r) of the ellipsoid E for the cost (H, f)."""
+    L = np.linalg.cholesky(H)
+    L_inv = np.linalg.inv(L)
+    c = -(L_inv.T @ (L_inv @ f))
+    r = np.sqrt(np.sum((L.T @ c) ** 2))
+    return c, L_inv, r
+
+
+@njit(cache=True)
+def rhs_of(h, gain, exponent, dt):  # noqa: ANN001, ANN201
+    """b_i = -alpha_i(h_i), alpha_i = gain sign(h) |h|^exponent, capped at h / dt for h >= 0."""
+    b = np.empty(h.size)
+    for i in range(h.size):
+        if exponent[i] == 1.0:
+            a = gain[i] * h[i]
+        else:
+            a = gain[i] * np.sign(h[i]) * abs(h[i]) ** exponent[i]
+        if h[i] >= 0.0:
+            a = min(a, h[i] / dt)
+        b[i] = -a
+    return b
+
+
+@njit(cache=True)
+def reduce_rows(G, b, lb, ub, c, L_inv, r, use_ellipsoid):  # noqa: ANN001, ANN201
+    """(kept row indices (k,), unit rows (k, n), bounds (k,), first infeasible row or -1).
+
+    A non-finite entry in a row makes it infeasible (conservative: the filter then stops).
+    """
     m, n = G.shape
     keep = np.empty(m, dtype=np.int64)
     rows = np.empty((m, n))
     rhs = np.empty(m)
+    w = np.empty(n)
     k = 0
     infeasible = -1
     for i in range(m):
         worst = 0.0
         norm2 = 0.0
+        at_c = 0.0
         for j in range(n):
             g = G[i, j]
             worst += min(g * lb[j], g * ub[j])
             norm2 += g * g
+            at_c += g * c[j]
+        if not (np.isfinite(worst) and np.isfinite(b[i])):
+            if infeasible < 0:
+                infeasible = i
+            continue
         if worst >= b[i]:
             continue
+        if use_ellipsoid:
+            wn = 0.0
+            for j in range(n):
+                acc = 0.0
+                for q in range(j + 1):
+                    acc += L_inv[j, q] * G[i, q]
+                w[j] = acc
+                wn += acc * acc
+            if at_c - r * np.sqrt(wn) >= b[i]:
+                continue
         norm = np.sqrt(norm2)
         if norm < MIN_ROW_NORM:
             if infeasible < 0:

@@ -5,9 +5,9 @@
                    max(-v_max, -g (q - q_min)) <= u <= min(v_max, g (q_max - q))
 
 with ``alpha`` capped at ``h / dt`` and the joint-limit gain ``g`` at ``1 / dt`` (discrete-time
-conditions, see ``discrete_margin``). Rows are scaled to unit norm (same feasible set, better
-conditioned) and rows that no u inside the bounds can violate are dropped before solving
-(same solution, smaller problem). After the solve, u is scaled down if needed so that
+conditions, see ``discrete_margin``). Rows that cannot bind at the optimum are dropped and
+the rest scaled to unit norm (``row_reduction``): the same solution from a smaller,
+better-conditioned problem. After the solve, u is scaled down if needed so that
 ``sum_j |u_j|`` respects the discrete-time speed cap.
 
 Safety rules of the loop: ``step`` never raises and never returns NaN. Non-finite or
@@ -29,7 +29,11 @@ from semsafe.control.discrete_margin import DiscreteMargin
 from semsafe.control.qp_problem import QPProblem
 from semsafe.control.qp_solvers import check_solver, solve_qp
 from semsafe.control.rotation_cost import RotationCost
-from semsafe.control.row_reduction import reduce_rows
+from semsafe.control.row_reduction import (
+    optimum_ellipsoid,
+    reduce_rows,
+    rhs_of,
+)
 from semsafe.exceptions import InvalidInputError
 from semsafe.robots.kinematics import Kinematics
 
@@ -134,6 +138,7 @@ class SafetyFilter:
         self.barrier_names = tuple(b.name for b in constraints.barriers)
         self.R_des: np.ndarray | None = None
         self._H0 = 2.0 * np.eye(kinematics.dof)
+        self._zero = np.zeros(kinematics.dof)
 
     # ------------------------------------------------------------------ orientation latch
     def latch_orientation(self, q: np.ndarray) -> None:
@@ -173,12 +178,15 @@ class SafetyFilter:
             time.perf_counter() - t0, detail,
         )
 
-    def build_problem(self, q: np.ndarray, u_cmd: np.ndarray) -> tuple[QPProblem, np.ndarray]:
-        """The QP at (q, u_cmd) with every barrier row, and the barrier values h (m,)."""
+    def build_problem(
+        self, q: np.ndarray, u_cmd: np.ndarray
+    ) -> tuple[QPProblem, np.ndarray, tuple[np.ndarray, np.ndarray, float] | None]:
+        """The QP at (q, u_cmd) with every row, the barrier values h (m,) and the ellipsoid.
+
+        The ellipsoid (c, L^-1, r) holds the optimum when u = 0 is feasible
+        (``row_reduction``); it is None otherwise.
+        """
         state = self.kinematics.compute(q)
-        h, dh_dq = self.constraints.evaluate(state)
-        alpha = self.constraints.alpha(h)
-        alpha = np.where(h >= 0.0, np.minimum(alpha, h / self.dt), alpha)
         H = self._H0.copy()
         f = -2.0 * u_cmd
         if self.rotation is not None:
@@ -189,20 +197,28 @@ class SafetyFilter:
             f += f_add
         g = self.joint_gain
         ub = np.minimum(self.v_limit, g * (self.q_hi - q))
-        lb = np.maximum(-self.v_limit, g * (self.q_lo - q))
-        lb = np.minimum(lb, ub)
-        return QPProblem(H, f, dh_dq, -alpha, lb, ub), h
+        lb = np.minimum(np.maximum(-self.v_limit, g * (self.q_lo - q)), ub)
+        cons = self.constraints
+        h, dh_dq = cons.evaluate(state)
+        ellipsoid = None
+        if (h.size == 0 or h.min() >= 0.0) and np.all(lb <= 0.0) and np.all(ub >= 0.0):
+            ellipsoid = optimum_ellipsoid(H, f)
+        b = rhs_of(h, cons.gains, cons.exponents, self.dt)
+        return QPProblem(H, f, dh_dq, b, lb, ub), h, ellipsoid
 
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
-        problem, h = self.build_problem(q, u_cmd)
-        if not (np.isfinite(h).all() and np.isfinite(problem.G).all()):
-            return self._stop(FilterStatus.STOP_NONFINITE_BARRIER, np.nan_to_num(h, nan=-1.0), t0,
-                              "a barrier value or gradient is not finite")
-        keep, rows, rhs, infeasible = reduce_rows(problem.G, problem.b, problem.lb, problem.ub)
+        problem, h, ellipsoid = self.build_problem(q, u_cmd)
+        c, L_inv, r = ellipsoid if ellipsoid is not None else (self._zero, self._H0, 0.0)
+        keep, rows, rhs, infeasible = reduce_rows(
+            problem.G, problem.b, problem.lb, problem.ub, c, L_inv, r, ellipsoid is not None
+        )
         if infeasible >= 0:
-            return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0,
-                              f"row {self.barrier_names[infeasible]} has no gradient")
+            name = self.barrier_names[infeasible]
+            if not (np.isfinite(h[infeasible]) and np.isfinite(problem.G[infeasible]).all()):
+                return self._stop(FilterStatus.STOP_NONFINITE_BARRIER, np.nan_to_num(h, nan=-1.0),
+                                  t0, f"row {name} is not finite")
+            return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {name} has no gradient")
         reduced = QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
         sol = solve_qp(reduced, self.solver)
         if not sol.success or sol.x is None:

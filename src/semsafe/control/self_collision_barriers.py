@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit
 
 from semsafe.control.barrier import Barrier, BarrierGroup
+from semsafe.control.class_k import ClassK
 from semsafe.robots.kinematics import KinematicsState
 
 
@@ -38,7 +39,8 @@ class SelfCollisionBarriers(BarrierGroup):
     """Rows for the given sphere index pairs."""
 
     def __init__(
-        self, pairs: list[tuple[int, int]], radii: np.ndarray, margin: float, names: list[str]
+        self, pairs: list[tuple[int, int]], radii: np.ndarray, margin: float, names: list[str],
+        class_k: ClassK,
     ) -> None:
         pairs_arr = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
         self._i, self._j = pairs_arr[:, 0].copy(), pairs_arr[:, 1].copy()
@@ -47,6 +49,7 @@ class SelfCollisionBarriers(BarrierGroup):
         self.barriers = tuple(
             Barrier("self", f"self/{names[i]}/{names[j]}") for i, j in pairs_arr
         )
+        self.class_k = (class_k,) * len(self.barriers)
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
         return _rows(state.p_spheres, state.J_spheres, self._i, self._j, self._offset)

@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from semsafe.control.barrier import Barrier, BarrierGroup
+from semsafe.control.class_k import ClassK
 from semsafe.geometry.superquadric import Superquadric, gauge_point
 from semsafe.robots.kinematics import KinematicsState
 
@@ -26,10 +27,8 @@ def _rows(p_spheres, J_spheres, idx, centers, rotations, scales, eps):  # noqa: 
     G = np.empty((m, n))
     for r in range(m):
         s = idx[r]
-        f, gx, gy, gz = gauge_point(
-            p_spheres[s, 0], p_spheres[s, 1], p_spheres[s, 2],
-            centers[r], rotations[r], scales[r], eps[r],
-        )
+        px, py, pz = p_spheres[s, 0], p_spheres[s, 1], p_spheres[s, 2]
+        f, gx, gy, gz = gauge_point(px, py, pz, centers, rotations, scales, eps, r)
         h[r] = f - 1.0
         for j in range(n):
             G[r, j] = gx * J_spheres[s, 0, j] + gy * J_spheres[s, 1, j] + gz * J_spheres[s, 2, j]
@@ -37,14 +36,19 @@ def _rows(p_spheres, J_spheres, idx, centers, rotations, scales, eps):  # noqa: 
 
 
 class SuperquadricBarriers(BarrierGroup):
-    """Rows (sphere index, superquadric envelope), with provenance."""
+    """Rows (sphere index, superquadric envelope, class-K function), with provenance."""
 
     def __init__(
-        self, sphere_indices: list[int], envelopes: list[Superquadric], barriers: list[Barrier]
+        self,
+        sphere_indices: list[int],
+        envelopes: list[Superquadric],
+        barriers: list[Barrier],
+        class_k: list[ClassK],
     ) -> None:
-        if not (len(sphere_indices) == len(envelopes) == len(barriers)):
-            raise ValueError("sphere_indices, envelopes and barriers must have equal lengths")
+        if not (len(sphere_indices) == len(envelopes) == len(barriers) == len(class_k)):
+            raise ValueError("sphere_indices, envelopes, barriers and class_k must have equal lengths")
         self.barriers = tuple(barriers)
+        self.class_k = tuple(class_k)
         self.envelopes = tuple(envelopes)
         self._idx = np.asarray(sphere_indices, dtype=np.int64)
         self._centers = np.array([e.center for e in envelopes], float).reshape(-1, 3)

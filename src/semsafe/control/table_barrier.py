@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from semsafe.control.barrier import Barrier, BarrierGroup
+from semsafe.control.class_k import ClassK
 from semsafe.robots.kinematics import KinematicsState
 
 
@@ -13,11 +14,12 @@ class TableBarrier(BarrierGroup):
 
     def __init__(
         self, sphere_indices: list[int], radii: np.ndarray, margin: float, names: list[str],
-        z_table: float = 0.0,
+        class_k: ClassK, z_table: float = 0.0,
     ) -> None:
         self._idx = np.asarray(sphere_indices, dtype=int)
         self._offset = np.asarray(radii, float)[self._idx] + margin + z_table
         self.barriers = tuple(Barrier("table", f"table/{n}", obj="table") for n in names)
+        self.class_k = (class_k,) * len(self.barriers)
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
         return state.p_spheres[self._idx, 2] - self._offset, state.J_spheres[self._idx, 2, :]

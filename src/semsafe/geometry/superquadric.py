@@ -38,38 +38,60 @@ _TINY = 1e-300
 
 
 @njit(cache=True, inline="always")
+def _power(x: float, k: float) -> float:
+    """x^k for x >= 0; integral k in [0, 64] by repeated squaring (the common shapes:
+    eps = 0.1 gives k = 19, eps = 1 gives k = 1), any other k through pow."""
+    ki = int(k)
+    if ki == k and 0 <= ki <= 64:
+        result = 1.0
+        base = x
+        while ki > 0:
+            if ki & 1:
+                result *= base
+            base *= base
+            ki >>= 1
+        return result
+    return x**k
+
+
+@njit(cache=True, inline="always")
 def gauge_point(
-    px: float, py: float, pz: float, c: np.ndarray, R: np.ndarray, a: np.ndarray, e: np.ndarray
+    px: float, py: float, pz: float, centers: np.ndarray, rotations: np.ndarray,
+    scales: np.ndarray, epsilons: np.ndarray, s: int,
 ) -> tuple[float, float, float, float]:
     """Gauge F and world gradient (dF/dx, dF/dy, dF/dz) of one point; see the module doc.
 
-    ``c`` (3,) centre, ``R`` (3, 3) rotation, ``a`` (3,) scales, ``e`` (2,) exponents.
+    The superquadric is row ``s`` of ``centers`` (M, 3), ``rotations`` (M, 3, 3),
+    ``scales`` (M, 3) and ``epsilons`` (M, 2).
     At the exact centre F = 0 with a zero gradient (a documented degenerate value: the point
     is deep inside; a zero gradient makes a barrier row infeasible and the filter stops).
     """
-    dx, dy, dz = px - c[0], py - c[1], pz - c[2]
-    x0 = (R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz) / a[0]
-    x1 = (R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz) / a[1]
-    x2 = (R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz) / a[2]
+    R = rotations
+    a0, a1, a2 = scales[s, 0], scales[s, 1], scales[s, 2]
+    dx, dy, dz = px - centers[s, 0], py - centers[s, 1], pz - centers[s, 2]
+    x0 = (R[s, 0, 0] * dx + R[s, 1, 0] * dy + R[s, 2, 0] * dz) / a0
+    x1 = (R[s, 0, 1] * dx + R[s, 1, 1] * dy + R[s, 2, 1] * dz) / a1
+    x2 = (R[s, 0, 2] * dx + R[s, 1, 2] * dy + R[s, 2, 2] * dz) / a2
     m = max(abs(x0), abs(x1), abs(x2), 1e-12)
     u0, u1, u2 = abs(x0) / m, abs(x1) / m, abs(x2) / m
-    e1, e2 = e[0], e[1]
+    e1, e2 = epsilons[s, 0], epsilons[s, 1]
     # Exponents 2/eps - 1 >= 0, so u^k is safe at u = 0.
     k2 = 2.0 / e2 - 1.0
     k1 = 2.0 / e1 - 1.0
-    u0k, u1k, u2k = u0**k2, u1**k2, u2**k1
+    u0k, u1k, u2k = _power(u0, k2), _power(u1, k2), _power(u2, k1)
     a_xy = max(u0k * u0 + u1k * u1, _TINY)
-    a_pow_m1 = a_xy ** (e2 / e1 - 1.0)
+    ratio = e2 / e1 - 1.0
+    a_pow_m1 = _power(a_xy, ratio) if ratio >= 0.0 else a_xy**ratio
     big_g = max(a_pow_m1 * a_xy + u2k * u2, _TINY)
-    g_pow_m1 = big_g ** (0.5 * e1 - 1.0)
+    g_pow_m1 = 1.0 / np.sqrt(big_g) if e1 == 1.0 else big_g ** (0.5 * e1 - 1.0)
     f_value = m * g_pow_m1 * big_g
     common = g_pow_m1 * a_pow_m1
-    g0 = common * u0k * np.sign(x0) / a[0]
-    g1 = common * u1k * np.sign(x1) / a[1]
-    g2 = g_pow_m1 * u2k * np.sign(x2) / a[2]
-    gx = R[0, 0] * g0 + R[0, 1] * g1 + R[0, 2] * g2
-    gy = R[1, 0] * g0 + R[1, 1] * g1 + R[1, 2] * g2
-    gz = R[2, 0] * g0 + R[2, 1] * g1 + R[2, 2] * g2
+    g0 = common * u0k * np.sign(x0) / a0
+    g1 = common * u1k * np.sign(x1) / a1
+    g2 = g_pow_m1 * u2k * np.sign(x2) / a2
+    gx = R[s, 0, 0] * g0 + R[s, 0, 1] * g1 + R[s, 0, 2] * g2
+    gy = R[s, 1, 0] * g0 + R[s, 1, 1] * g1 + R[s, 1, 2] * g2
+    gz = R[s, 2, 0] * g0 + R[s, 2, 1] * g1 + R[s, 2, 2] * g2
     return f_value, gx, gy, gz
 
 
@@ -81,8 +103,7 @@ def _gauge_kernel(points, centers, rotations, scales, epsilons, point_idx, sq_id
     for r in range(k):
         p, s = point_idx[r], sq_idx[r]
         f_out[r], grad_out[r, 0], grad_out[r, 1], grad_out[r, 2] = gauge_point(
-            points[p, 0], points[p, 1], points[p, 2],
-            centers[s], rotations[s], scales[s], epsilons[s],
+            points[p, 0], points[p, 1], points[p, 2], centers, rotations, scales, epsilons, s
         )
     return f_out, grad_out
 

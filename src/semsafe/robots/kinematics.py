@@ -60,7 +60,7 @@ class Kinematics:
             if int(m.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
                 raise RobotModelError(f"joint {name!r} must be a hinge or slide joint")
             jids.append(jid)
-        self._jids = np.array(jids)
+        self._jids = np.array(jids, dtype=np.int64)
         self._qadr = m.jnt_qposadr[self._jids]
         self._is_hinge = (m.jnt_type[self._jids] == int(mujoco.mjtJoint.mjJNT_HINGE)).astype(float)
         self._tcp = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, spec.tcp_site)
@@ -84,6 +84,9 @@ class Kinematics:
         self._point_bodies = np.append(self._sphere_bodies, tcp_body).astype(np.int64)
         self._point_offsets = np.vstack([self._offsets, m.site_pos[self._tcp]])
         self._point_mask = np.vstack([self._mask, self._mask_tcp])
+        self._R_site = np.zeros(9)
+        mujoco.mju_quat2Mat(self._R_site, m.site_quat[self._tcp])
+        self._R_site = self._R_site.reshape(3, 3)
         n_arm = len(spec.spheres)
         last_link = max((s.link_index for s in self.spheres), default=0)
         self.self_pairs: tuple[tuple[int, int], ...] = tuple(spec.self_pairs) + tuple(
@@ -130,28 +133,23 @@ class Kinematics:
         d = self.data
         d.qpos[self._qadr] = q
         mujoco.mj_kinematics(self.model, d)
-        p_all, J_all = _point_kinematics(
-            d.xpos, d.xmat, self._point_bodies, self._point_offsets,
-            d.xaxis[self._jids], d.xanchor[self._jids], self._is_hinge, self._point_mask,
+        p_all, J_all, R_tcp, J_tcp = _point_kinematics(
+            d.xpos, d.xmat, self._point_bodies, self._point_offsets, d.xaxis, d.xanchor,
+            self._jids, self._is_hinge, self._point_mask, self._R_site,
         )
-        p_tcp = d.site_xpos[self._tcp].copy()
-        R_tcp = d.site_xmat[self._tcp].reshape(3, 3).copy()
-        J_tcp = np.empty((6, self.dof))
-        J_tcp[:3] = J_all[-1]
-        J_tcp[3:] = (d.xaxis[self._jids] * (self._is_hinge * self._mask_tcp)[:, None]).T
-        p_spheres, J_spheres = p_all[:-1], J_all[:-1]
-        return KinematicsState(q.copy(), p_spheres, J_spheres, p_tcp, R_tcp, J_tcp)
+        return KinematicsState(q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp)
 
 
 @njit(cache=True)
-def _point_kinematics(xpos, xmat, bodies, offsets, axes, anchors, is_hinge, mask):  # noqa: ANN001, ANN202
-    """Points p (P, 3) at ``offsets`` in ``bodies`` and their Jacobians (P, 3, n).
+def _point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hinge, mask, R_site):  # noqa: ANN001, ANN202, E501
+    """Points p (P, 3) at ``offsets`` in ``bodies``, their Jacobians (P, 3, n), and, for the
+    last point (the TCP), its rotation (3, 3) = R_body R_site and full Jacobian (6, n).
 
     Column j is z_j x (p - o_j) for a hinge and z_j for a slide, zero where joint j is not
-    upstream of the point (``mask``).
+    upstream of the point (``mask``); the TCP's rotational column is z_j for an upstream hinge.
     """
     npts = bodies.size
-    n = axes.shape[0]
+    n = jids.size
     p = np.empty((npts, 3))
     J = np.zeros((npts, 3, n))
     for s in range(npts):
@@ -162,12 +160,28 @@ def _point_kinematics(xpos, xmat, bodies, offsets, axes, anchors, is_hinge, mask
         for j in range(n):
             if mask[s, j] == 0.0:
                 continue
-            z0, z1, z2 = axes[j, 0], axes[j, 1], axes[j, 2]
+            jid = jids[j]
+            z0, z1, z2 = xaxis[jid, 0], xaxis[jid, 1], xaxis[jid, 2]
             if is_hinge[j] == 1.0:
-                r0, r1, r2 = p[s, 0] - anchors[j, 0], p[s, 1] - anchors[j, 1], p[s, 2] - anchors[j, 2]
+                r0 = p[s, 0] - xanchor[jid, 0]
+                r1 = p[s, 1] - xanchor[jid, 1]
+                r2 = p[s, 2] - xanchor[jid, 2]
                 J[s, 0, j] = z1 * r2 - z2 * r1
                 J[s, 1, j] = z2 * r0 - z0 * r2
                 J[s, 2, j] = z0 * r1 - z1 * r0
             else:
                 J[s, 0, j], J[s, 1, j], J[s, 2, j] = z0, z1, z2
-    return p, J
+    t = npts - 1
+    bt = bodies[t]
+    R = np.empty((3, 3))
+    for i in range(3):
+        for k in range(3):
+            R[i, k] = (xmat[bt, 3 * i] * R_site[0, k] + xmat[bt, 3 * i + 1] * R_site[1, k]
+                       + xmat[bt, 3 * i + 2] * R_site[2, k])
+    J_tcp = np.zeros((6, n))
+    for j in range(n):
+        for i in range(3):
+            J_tcp[i, j] = J[t, i, j]
+            if is_hinge[j] == 1.0 and mask[t, j] != 0.0:
+                J_tcp[3 + i, j] = xaxis[jids[j], i]
+    return p, J, R, J_tcp

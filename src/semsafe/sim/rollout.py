@@ -67,9 +67,13 @@ class Simulation:
         self.ik = DifferentialIK(q_posture=setup.start_q)
 
     def run(
-        self, operator: Operator, filt: SafetyFilter | None, rate_hz: float, duration: float
+        self, operator: Operator, filt: SafetyFilter | None, rate_hz: float, duration: float,
+        record: list[tuple[np.ndarray, np.ndarray]] | None = None,
     ) -> EpisodeResult:
-        """Run one episode from the scene's start configuration."""
+        """Run one episode from the scene's start configuration.
+
+        ``record``, if given, receives the (q, u_cmd) pair of every filter step.
+        """
         m, d, kin = self.model, self.data, self.setup.kinematics
         mujoco.mj_resetData(m, d)
         d.qpos[self.qadr] = self.setup.start_q
@@ -92,6 +96,8 @@ class Simulation:
             state = kin.compute(q)
             twist = operator(k / rate_hz, state.p_tcp, state.R_tcp)
             u_cmd = self.ik(state.J_tcp, twist, q)
+            if record is not None:
+                record.append((q, u_cmd))
             if filt is None:
                 u = u_cmd
             else:

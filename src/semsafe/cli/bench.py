@@ -1,0 +1,129 @@
+"""``semsafe bench``: filter-step timings on the cluttered 17-object scene.
+
+States come from closed-loop careless-operator episodes under the semantic filter, so the
+active sets are realistic. The whole step is timed over the recorded states in order, as a
+control loop runs it; then each phase alone over the same states (kinematics, barrier rows,
+QP = row reduction + solve); then every installed QP backend on the same reduced problems,
+compared with daqp's solution.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from semsafe.control.qp_problem import QPProblem
+from semsafe.control.qp_solvers import installed_solvers, solve_qp
+from semsafe.control.row_reduction import reduce_rows
+from semsafe.sim.operators import CarelessOperator, hazard_boxes
+from semsafe.sim.rollout import Simulation
+from semsafe.sim.scene import SCENE_DIR, load_scene
+from semsafe.sim.scene_setup import SceneSetup
+
+BENCH_SCENE = SCENE_DIR / "cluttered_desk.yaml"
+
+
+def record_states(sim: Simulation, rate_hz: float, steps: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(q, u_cmd) pairs seen by the semantic filter in careless episodes (seeds 0, 1, ...)."""
+    filt = sim.setup.make_filter("semantic", rate_hz)
+    states: list[tuple[np.ndarray, np.ndarray]] = []
+    seed = 0
+    while len(states) < steps:
+        operator = CarelessOperator(hazard_boxes(sim.setup.scene), seed=seed)
+        sim.run(operator, filt, rate_hz, min(10.0, steps / rate_hz), record=states)
+        seed += 1
+    return states[:steps]
+
+
+def _stats(samples_s: list[float]) -> dict[str, float]:
+    us = np.asarray(samples_s) * 1e6
+    return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99))}
+
+
+def _timed(fn, states: list[tuple[np.ndarray, np.ndarray]]) -> list[float]:  # noqa: ANN001
+    times = []
+    for q, u_cmd in states:
+        t0 = time.perf_counter()
+        fn(q, u_cmd)
+        times.append(time.perf_counter() - t0)
+    return times
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    """Time the filter on recorded states; print a table or JSON."""
+    setup = SceneSetup(load_scene(BENCH_SCENE))
+    states = record_states(Simulation(setup), args.rate, args.steps)
+    filt = setup.make_filter("semantic", args.rate)
+    assert filt is not None
+    filt.latch_orientation(setup.start_q)
+    kin, cons = filt.kinematics, filt.constraints
+    _timed(filt.step, states)  # warm up
+    results = []
+    t_step = _timed(lambda q, u: results.append(filt.step(q, u)), states)
+    t_kin = _timed(lambda q, u: kin.compute(q), states)
+    kin_states = [kin.compute(q) for q, _ in states]
+    t_bar = []
+    for st in kin_states:
+        t0 = time.perf_counter()
+        cons.evaluate(st)
+        t_bar.append(time.perf_counter() - t0)
+    t_qp = []
+    reduced_problems = []
+    for q, u_cmd in states:
+        problem, _, ell = filt.build_problem(q, u_cmd)
+        c, L_inv, r = ell if ell is not None else (np.zeros(kin.dof), np.eye(kin.dof), 0.0)
+        t0 = time.perf_counter()
+        _, rows, rhs, _ = reduce_rows(
+            problem.G, problem.b, problem.lb, problem.ub, c, L_inv, r, ell is not None
+        )
+        reduced = QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
+        solve_qp(reduced, filt.solver)
+        t_qp.append(time.perf_counter() - t0)
+        reduced_problems.append(reduced)
+    solvers = {}
+    for name in installed_solvers():
+        times, errors, failures = [], [], 0
+        for p in reduced_problems:
+            ref = solve_qp(p, "daqp")
+            sol = solve_qp(p, name)
+            times.append(sol.solve_time)
+            if sol.success and ref.success:
+                errors.append(float(np.max(np.abs(sol.x - ref.x))))
+            else:
+                failures += 1
+        solvers[name] = {
+            "solve_us": _stats(times),
+            "max_abs_diff_to_daqp": float(max(errors, default=0.0)),
+            "failures": failures,
+        }
+    doc = {
+        "scene": setup.scene.name,
+        "objects": len(setup.scene.objects),
+        "rate_hz": args.rate,
+        "samples": len(states),
+        "rows": len(cons),
+        "qp_rows_median": float(np.median([r.rows for r in results])),
+        "stops": sum(r.status.stopped for r in results),
+        "step_us": _stats(t_step),
+        "kinematics_us": _stats(t_kin),
+        "barriers_us": _stats(t_bar),
+        "qp_us": _stats(t_qp),
+        "solvers": solvers,
+    }
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    print(f"scene {doc['scene']} ({doc['objects']} objects), {doc['rows']} barrier rows, "
+          f"median {doc['qp_rows_median']:.0f} rows in the QP after reduction, {len(states)} states")
+    print(f"{'phase':24s} {'median [us]':>12s} {'p99 [us]':>10s}")
+    for key, label in (("kinematics_us", "kinematics"), ("barriers_us", "barrier rows"),
+                       ("qp_us", "QP (reduce + solve)"), ("step_us", "whole filter step")):
+        print(f"{label:24s} {doc[key]['median']:12.1f} {doc[key]['p99']:10.1f}")
+    print(f"\n{'QP backend':12s} {'median [us]':>12s} {'p99 [us]':>10s} {'max |x - x_daqp|':>18s} {'failures':>9s}")
+    for name, s in solvers.items():
+        print(f"{name:12s} {s['solve_us']['median']:12.1f} {s['solve_us']['p99']:10.1f} "
+              f"{s['max_abs_diff_to_daqp']:18.2e} {s['failures']:9d}")
+    return 0

@@ -1,0 +1,44 @@
+"""``semsafe demo``: the paper's Table II on the shipped scenes, as a table, JSON and a plot."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from semsafe.cli.report import as_json, format_table
+from semsafe.sim.evaluate import evaluate
+from semsafe.sim.scene import SCENE_DIR
+
+TABLE_II = (
+    "books_dry_sponge",
+    "books_cup_of_water",
+    "laptop_books_none",
+    "laptop_books_lit_candle",
+    "laptop_books_cup_of_water",
+    "balloons_paper_towel_cup_of_water",
+    "balloons_paper_towel_lit_candle",
+    "balloons_paper_towel_knife",
+)
+"""The eight (scene, held object) rows of the paper's Table II, in its order."""
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    """Run the eight rows, print the table, write demo.json and demo.png into ``--out``."""
+    paths = [SCENE_DIR / f"{name}.yaml" for name in TABLE_II]
+    results = evaluate(paths, args.episodes, args.seed, args.rate, args.duration, workers=args.workers)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    doc = as_json(results)
+    (out / "demo.json").write_text(json.dumps(doc, indent=2))
+    from semsafe.viz.plots import plot_violations
+
+    plot_violations(results, out / "demo.png")
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(f"Violating time steps (1 kHz ground truth), {args.episodes} careless-operator "
+              f"episodes per row, filter at {args.rate:g} Hz\n")
+        print(format_table(results))
+        print(f"\nwrote {out / 'demo.json'} and {out / 'demo.png'}")
+    return 0

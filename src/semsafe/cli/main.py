@@ -1,0 +1,79 @@
+"""The ``semsafe`` command: ``demo``, ``eval`` and ``bench``.
+
+Every sub-command is reachable through ``main(argv)`` (tests call it directly). User errors
+(a malformed scene file, an unknown name) print one line to stderr and exit with code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from semsafe.exceptions import SemsafeError
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
+    return value
+
+
+def _rate(text: str) -> float:
+    value = float(text)
+    if not 1.0 <= value <= 1000.0:
+        raise argparse.ArgumentTypeError(f"rate must lie in [1, 1000] Hz, got {text}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every sub-command."""
+    parser = argparse.ArgumentParser(prog="semsafe", description="Semantic safety filter for manipulators.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def episodes_args(p: argparse.ArgumentParser, episodes: int) -> None:
+        p.add_argument("--episodes", type=_positive_int, default=episodes, help="careless-operator episodes per scene and mode")
+        p.add_argument("--seed", type=int, default=0, help="seed of the first episode's operator")
+        p.add_argument("--rate", type=_rate, default=45.0, help="filter rate [Hz] (physics runs at 1 kHz)")
+        p.add_argument("--duration", type=float, default=10.0, help="episode length [s]")
+        p.add_argument("--workers", type=_positive_int, default=None, help="processes (default: all cores)")
+        p.add_argument("--json", action="store_true", help="print one JSON document")
+
+    demo = sub.add_parser("demo", help="the paper's Table II: three scenes, their held objects, three filters")
+    episodes_args(demo, 5)
+    demo.add_argument("--out", default="semsafe_out", help="folder for demo.json and demo.png")
+
+    ev = sub.add_parser("eval", help="violation rates of the three modes on scene files")
+    ev.add_argument("scenes", nargs="+", help="scene YAML files")
+    episodes_args(ev, 5)
+
+    bench = sub.add_parser("bench", help="filter step timings on a cluttered 17-object scene")
+    bench.add_argument("--steps", type=_positive_int, default=2000, help="filter steps to time")
+    bench.add_argument("--rate", type=_rate, default=45.0, help="filter rate [Hz]")
+    bench.add_argument("--json", action="store_true", help="print one JSON document")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "demo":
+            from semsafe.cli.demo import run_demo
+
+            return run_demo(args)
+        if args.command == "eval":
+            from semsafe.cli.eval_command import run_eval
+
+            return run_eval(args)
+        from semsafe.cli.bench import run_bench
+
+        return run_bench(args)
+    except SemsafeError as exc:
+        print(f"semsafe: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
