@@ -18,6 +18,8 @@ hold on all of E are satisfied by that optimum, so dropping them changes nothing
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -38,13 +40,15 @@ def optimum_ellipsoid(H, f):  # noqa: ANN001, ANN201
 def rhs_of(h, gain, exponent, dt):  # noqa: ANN001, ANN201
     """b_i = -alpha_i(h_i), alpha_i = gain sign(h) |h|^exponent, capped at h / dt for h >= 0."""
     b = np.empty(h.size)
+    inv_dt = 1.0 / dt
     for i in range(h.size):
         if exponent[i] == 1.0:
             a = gain[i] * h[i]
         else:
-            a = gain[i] * np.sign(h[i]) * abs(h[i]) ** exponent[i]
+            x = abs(h[i])
+            a = gain[i] * np.sign(h[i]) * (math.exp(exponent[i] * math.log(x)) if x > 0.0 else 0.0)
         if h[i] >= 0.0:
-            a = min(a, h[i] / dt)
+            a = min(a, h[i] * inv_dt)
         b[i] = -a
     return b
 

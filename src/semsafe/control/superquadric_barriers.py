@@ -15,12 +15,12 @@ from numba import njit
 
 from semsafe.control.barrier import Barrier, BarrierGroup
 from semsafe.control.class_k import ClassK
-from semsafe.geometry.superquadric import Superquadric, gauge_point
+from semsafe.geometry.superquadric import Superquadric, gauge_point, pack
 from semsafe.robots.kinematics import KinematicsState
 
 
 @njit(cache=True)
-def _rows(p_spheres, J_spheres, idx, centers, rotations, scales, eps):  # noqa: ANN001, ANN202
+def _rows(p_spheres, J_spheres, idx, packed):  # noqa: ANN001, ANN202
     m = idx.size
     n = J_spheres.shape[2]
     h = np.empty(m)
@@ -28,7 +28,7 @@ def _rows(p_spheres, J_spheres, idx, centers, rotations, scales, eps):  # noqa: 
     for r in range(m):
         s = idx[r]
         px, py, pz = p_spheres[s, 0], p_spheres[s, 1], p_spheres[s, 2]
-        f, gx, gy, gz = gauge_point(px, py, pz, centers, rotations, scales, eps, r)
+        f, gx, gy, gz = gauge_point(px, py, pz, packed, r)
         h[r] = f - 1.0
         for j in range(n):
             G[r, j] = gx * J_spheres[s, 0, j] + gy * J_spheres[s, 1, j] + gz * J_spheres[s, 2, j]
@@ -51,13 +51,12 @@ class SuperquadricBarriers(BarrierGroup):
         self.class_k = tuple(class_k)
         self.envelopes = tuple(envelopes)
         self._idx = np.asarray(sphere_indices, dtype=np.int64)
-        self._centers = np.array([e.center for e in envelopes], float).reshape(-1, 3)
-        self._rotations = np.array([e.rotation for e in envelopes], float).reshape(-1, 3, 3)
-        self._scales = np.array([e.scale for e in envelopes], float).reshape(-1, 3)
-        self._eps = np.array([e.epsilon for e in envelopes], float).reshape(-1, 2)
+        self._packed = pack(
+            np.array([e.center for e in envelopes], float).reshape(-1, 3),
+            np.array([e.rotation for e in envelopes], float).reshape(-1, 3, 3),
+            np.array([e.scale for e in envelopes], float).reshape(-1, 3),
+            np.array([e.epsilon for e in envelopes], float).reshape(-1, 2),
+        )
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
-        return _rows(
-            state.p_spheres, state.J_spheres, self._idx, self._centers, self._rotations,
-            self._scales, self._eps,
-        )
+        return _rows(state.p_spheres, state.J_spheres, self._idx, self._packed)

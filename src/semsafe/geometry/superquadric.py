@@ -23,6 +23,7 @@ is homogeneous of degree zero, ``grad F(x) = grad F(x / m)``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,8 +40,10 @@ _TINY = 1e-300
 
 @njit(cache=True, inline="always")
 def _power(x: float, k: float) -> float:
-    """x^k for x >= 0; integral k in [0, 64] by repeated squaring (the common shapes:
-    eps = 0.1 gives k = 19, eps = 1 gives k = 1), any other k through pow."""
+    """x^k for x >= 0 (0^k = 0 for k > 0, 1 for k = 0); integral k in [0, 64] by repeated
+    squaring (the common shapes: eps = 0.1 gives k = 19, eps = 1 gives k = 1), any other k as
+    exp(k log x). (Numba's ``**`` on floats keeps a loop from being optimised even when the
+    branch that holds it is not taken, hence no ``**`` here.)"""
     ki = int(k)
     if ki == k and 0 <= ki <= 64:
         result = 1.0
@@ -51,59 +54,71 @@ def _power(x: float, k: float) -> float:
             base *= base
             ki >>= 1
         return result
-    return x**k
+    if x <= 0.0:
+        return 0.0 if k > 0.0 else (1.0 if k == 0.0 else np.inf)
+    return math.exp(k * math.log(x))
+
+
+PACKED_WIDTH = 19
+"""Columns of a packed superquadric row: centre (3), rotation row-major (9), inverse scales
+(3), then 2/eps1 - 1, 2/eps2 - 1, eps2/eps1 - 1 and eps1/2 - 1."""
+
+
+def pack(centers: np.ndarray, rotations: np.ndarray, scales: np.ndarray, epsilons: np.ndarray
+         ) -> np.ndarray:
+    """Packed rows (M, PACKED_WIDTH) of M superquadrics, with every division done once."""
+    e1, e2 = epsilons[:, 0], epsilons[:, 1]
+    return np.ascontiguousarray(np.column_stack([
+        centers, rotations.reshape(-1, 9), 1.0 / scales,
+        2.0 / e1 - 1.0, 2.0 / e2 - 1.0, e2 / e1 - 1.0, 0.5 * e1 - 1.0,
+    ]))
 
 
 @njit(cache=True, inline="always")
-def gauge_point(
-    px: float, py: float, pz: float, centers: np.ndarray, rotations: np.ndarray,
-    scales: np.ndarray, epsilons: np.ndarray, s: int,
-) -> tuple[float, float, float, float]:
+def gauge_point(px: float, py: float, pz: float, packed: np.ndarray, s: int
+                ) -> tuple[float, float, float, float]:
     """Gauge F and world gradient (dF/dx, dF/dy, dF/dz) of one point; see the module doc.
 
-    The superquadric is row ``s`` of ``centers`` (M, 3), ``rotations`` (M, 3, 3),
-    ``scales`` (M, 3) and ``epsilons`` (M, 2).
-    At the exact centre F = 0 with a zero gradient (a documented degenerate value: the point
-    is deep inside; a zero gradient makes a barrier row infeasible and the filter stops).
+    The superquadric is row ``s`` of ``packed`` (see ``pack``). At the exact centre F = 0 with
+    a zero gradient (a documented degenerate value: the point is deep inside; a zero gradient
+    makes a barrier row infeasible and the filter stops).
     """
-    R = rotations
-    a0, a1, a2 = scales[s, 0], scales[s, 1], scales[s, 2]
-    dx, dy, dz = px - centers[s, 0], py - centers[s, 1], pz - centers[s, 2]
-    x0 = (R[s, 0, 0] * dx + R[s, 1, 0] * dy + R[s, 2, 0] * dz) / a0
-    x1 = (R[s, 0, 1] * dx + R[s, 1, 1] * dy + R[s, 2, 1] * dz) / a1
-    x2 = (R[s, 0, 2] * dx + R[s, 1, 2] * dy + R[s, 2, 2] * dz) / a2
+    P = packed
+    dx, dy, dz = px - P[s, 0], py - P[s, 1], pz - P[s, 2]
+    ia0, ia1, ia2 = P[s, 12], P[s, 13], P[s, 14]
+    x0 = (P[s, 3] * dx + P[s, 6] * dy + P[s, 9] * dz) * ia0
+    x1 = (P[s, 4] * dx + P[s, 7] * dy + P[s, 10] * dz) * ia1
+    x2 = (P[s, 5] * dx + P[s, 8] * dy + P[s, 11] * dz) * ia2
     m = max(abs(x0), abs(x1), abs(x2), 1e-12)
-    u0, u1, u2 = abs(x0) / m, abs(x1) / m, abs(x2) / m
-    e1, e2 = epsilons[s, 0], epsilons[s, 1]
+    inv_m = 1.0 / m
+    u0, u1, u2 = abs(x0) * inv_m, abs(x1) * inv_m, abs(x2) * inv_m
+    k1, k2, ratio, ge = P[s, 15], P[s, 16], P[s, 17], P[s, 18]
     # Exponents 2/eps - 1 >= 0, so u^k is safe at u = 0.
-    k2 = 2.0 / e2 - 1.0
-    k1 = 2.0 / e1 - 1.0
     u0k, u1k, u2k = _power(u0, k2), _power(u1, k2), _power(u2, k1)
     a_xy = max(u0k * u0 + u1k * u1, _TINY)
-    ratio = e2 / e1 - 1.0
-    a_pow_m1 = _power(a_xy, ratio) if ratio >= 0.0 else a_xy**ratio
+    a_pow_m1 = _power(a_xy, ratio)
     big_g = max(a_pow_m1 * a_xy + u2k * u2, _TINY)
-    g_pow_m1 = 1.0 / np.sqrt(big_g) if e1 == 1.0 else big_g ** (0.5 * e1 - 1.0)
+    g_pow_m1 = 1.0 / math.sqrt(big_g) if ge == -0.5 else _power(big_g, ge)
     f_value = m * g_pow_m1 * big_g
     common = g_pow_m1 * a_pow_m1
-    g0 = common * u0k * np.sign(x0) / a0
-    g1 = common * u1k * np.sign(x1) / a1
-    g2 = g_pow_m1 * u2k * np.sign(x2) / a2
-    gx = R[s, 0, 0] * g0 + R[s, 0, 1] * g1 + R[s, 0, 2] * g2
-    gy = R[s, 1, 0] * g0 + R[s, 1, 1] * g1 + R[s, 1, 2] * g2
-    gz = R[s, 2, 0] * g0 + R[s, 2, 1] * g1 + R[s, 2, 2] * g2
+    g0 = math.copysign(common * u0k * ia0, x0)
+    g1 = math.copysign(common * u1k * ia1, x1)
+    g2 = math.copysign(g_pow_m1 * u2k * ia2, x2)
+    gx = P[s, 3] * g0 + P[s, 4] * g1 + P[s, 5] * g2
+    gy = P[s, 6] * g0 + P[s, 7] * g1 + P[s, 8] * g2
+    gz = P[s, 9] * g0 + P[s, 10] * g1 + P[s, 11] * g2
     return f_value, gx, gy, gz
 
 
 @njit(cache=True)
-def _gauge_kernel(points, centers, rotations, scales, epsilons, point_idx, sq_idx):  # noqa: ANN001, ANN202
+def _gauge_kernel(points, packed, point_idx, sq_idx):  # noqa: ANN001, ANN202
     k = point_idx.size
     f_out = np.empty(k)
     grad_out = np.empty((k, 3))
     for r in range(k):
         p, s = point_idx[r], sq_idx[r]
         f_out[r], grad_out[r, 0], grad_out[r, 1], grad_out[r, 2] = gauge_point(
-            points[p, 0], points[p, 1], points[p, 2], centers, rotations, scales, epsilons, s
+            points[p, 0], points[p, 1], points[p, 2], packed, s
         )
     return f_out, grad_out
 
@@ -129,7 +144,7 @@ def gauge_rows(
         ``F`` (K,) (1 on the surface) and ``dF/dp`` (K, 3) [1/m].
     """
     return _gauge_kernel(
-        np.ascontiguousarray(points, float), centers, rotations, scales, epsilons,
+        np.ascontiguousarray(points, float), pack(centers, rotations, scales, epsilons),
         np.ascontiguousarray(point_idx, np.int64), np.ascontiguousarray(sq_idx, np.int64),
     )
 
