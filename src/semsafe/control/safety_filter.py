@@ -8,7 +8,8 @@ with ``alpha`` capped at ``h / dt`` and the joint-limit gain ``g`` at ``1 / dt``
 conditions, see ``discrete_margin``). Rows that cannot bind at the optimum are dropped and
 the rest scaled to unit norm (``row_reduction``): the same solution from a smaller,
 better-conditioned problem. After the solve, u is scaled down if needed so that
-``sum_j |u_j|`` respects the discrete-time speed cap.
+``sum_j |u_j|`` respects the discrete-time speed cap (scaling keeps every satisfied row
+satisfied; a row already violated, h < 0, keeps recovering, possibly slower than alpha asks).
 
 Safety rules of the loop: ``step`` never raises and never returns NaN. Non-finite or
 wrong-shaped input, a non-finite barrier, an infeasible QP or a solver failure all give

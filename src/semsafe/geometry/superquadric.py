@@ -79,7 +79,7 @@ def gauge_point(px: float, py: float, pz: float, packed: np.ndarray, s: int
                 ) -> tuple[float, float, float, float]:
     """Gauge F and world gradient (dF/dx, dF/dy, dF/dz) of one point; see the module doc.
 
-    The superquadric is row ``s`` of ``packed`` (see ``pack``). At the exact centre F = 0 with
+    The superquadric is row ``s`` of ``packed`` (see ``pack``). At the exact centre F < 1e-12 with
     a zero gradient (a documented degenerate value: the point is deep inside; a zero gradient
     makes a barrier row infeasible and the filter stops).
     """

@@ -1,0 +1,114 @@
+"""Other arms: an MJCF or URDF file plus a small YAML spec.
+
+Spec fields (``?`` optional)::
+
+    model: arm.urdf                  # or arm.xml (MJCF); relative to the spec file
+    joints: [j1, j2, ...]            # controlled hinge/slide joints, in order
+    tcp: {body: link7, pos?: [0, 0, 0.1], rpy?: [0, 0, 0]}   # the TCP, added as a site
+    home: [...]                      # start configuration [rad]
+    q_min?: [...]                    # default: the model's joint ranges
+    q_max?: [...]
+    v_max: [...]                     # joint velocity limits [rad/s]
+    spheres:                         # collision spheres [m] in body frames
+      - {body: link1, pos: [0, 0, 0.05], radius: 0.06}
+    self_link_gap?: 3                # spheres this many links apart may collide
+    table_exempt_bodies?: [base]     # bodies resting on the table
+    reach?: 1.3                      # joint-axis-to-point distance bound [m]
+
+The loader adds the TCP site and velocity actuators, disables contacts (the filter and the
+ground truth handle geometry), and returns a ``RobotSpec`` whose MJCF text is self-contained.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+import yaml
+
+from semsafe.exceptions import RobotModelError
+from semsafe.geometry.primitives import rpy_to_matrix
+from semsafe.robots.spec import CollisionSphere, RobotSpec
+
+_FIELDS = {"model", "joints", "tcp", "home", "q_min", "q_max", "v_max", "spheres", "self_link_gap",
+           "table_exempt_bodies", "reach"}
+
+
+def _numbers(doc: dict, key: str, n: int, path: str) -> np.ndarray:
+    value = np.asarray(doc[key], dtype=float).reshape(-1)
+    if value.size != n or not np.all(np.isfinite(value)):
+        raise RobotModelError(f"{path}: {key} must be {n} finite numbers")
+    return value
+
+
+def load_robot(spec_path: str | Path) -> RobotSpec:
+    """Read a robot spec YAML and its MJCF/URDF model."""
+    path = Path(spec_path)
+    try:
+        doc: Any = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise RobotModelError(f"{path}: cannot read robot spec: {exc}") from exc
+    if not isinstance(doc, dict):
+        raise RobotModelError(f"{path}: a robot spec must be a mapping")
+    unknown = sorted(set(doc) - _FIELDS)
+    if unknown:
+        raise RobotModelError(f"{path}: unknown field {unknown[0]!r}; valid: {', '.join(sorted(_FIELDS))}")
+    for key in ("model", "joints", "tcp", "home", "v_max", "spheres"):
+        if key not in doc:
+            raise RobotModelError(f"{path}: required field {key!r} missing")
+    model_path = (path.parent / doc["model"]).resolve()
+    try:
+        spec = mujoco.MjSpec.from_file(str(model_path))
+    except Exception as exc:  # noqa: BLE001 - MuJoCo raises plain errors for bad files
+        raise RobotModelError(f"{path}: cannot load model {model_path}: {exc}") from exc
+    joints = tuple(str(j) for j in doc["joints"])
+    tcp = doc["tcp"]
+    body = spec.body(str(tcp.get("body", "")))
+    if body is None:
+        raise RobotModelError(f"{path}: tcp.body {tcp.get('body')!r} is not a body of the model")
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, rpy_to_matrix(tcp.get("rpy", [0, 0, 0])).reshape(9))
+    body.add_site(name="semsafe_tcp", pos=list(map(float, tcp.get("pos", [0, 0, 0]))), quat=quat)
+    spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    n = len(joints)
+    v_max = _numbers(doc, "v_max", n, str(path))
+    for name, v in zip(joints, v_max, strict=True):
+        if spec.joint(name) is None:
+            raise RobotModelError(f"{path}: joint {name!r} is not in the model")
+        spec.add_actuator(name=f"semsafe_{name}", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                          gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[2000.0] + [0.0] * 9,
+                          biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0.0, 0.0, -2000.0] + [0.0] * 7,
+                          ctrlrange=[-v, v], ctrllimited=True)
+    model = spec.compile()
+    xml = spec.to_xml()
+    jids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in joints]
+    q_min = _numbers(doc, "q_min", n, str(path)) if "q_min" in doc else model.jnt_range[jids, 0]
+    q_max = _numbers(doc, "q_max", n, str(path)) if "q_max" in doc else model.jnt_range[jids, 1]
+
+    def depth(body_name: str) -> int:
+        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body_name)
+        if bid < 0:
+            raise RobotModelError(f"{path}: sphere body {body_name!r} is not in the model")
+        d = 0
+        while bid > 0:
+            bid = model.body_parentid[bid]
+            d += 1
+        return d
+
+    spheres = tuple(
+        CollisionSphere(f"{s['body']}_s{k}", str(s["body"]), tuple(map(float, s["pos"])),
+                        float(s["radius"]), depth(str(s["body"])))
+        for k, s in enumerate(doc["spheres"])
+    )
+    gap = int(doc.get("self_link_gap", 3))
+    pairs = tuple((i, j) for i in range(len(spheres)) for j in range(i + 1, len(spheres))
+                  if abs(spheres[i].link_index - spheres[j].link_index) >= gap)
+    exempt_bodies = set(doc.get("table_exempt_bodies", []))
+    return RobotSpec(
+        name=path.stem, mjcf=xml, joints=joints, tcp_site="semsafe_tcp", q_min=q_min, q_max=q_max,
+        v_max=v_max, q_home=_numbers(doc, "home", n, str(path)), spheres=spheres, self_pairs=pairs,
+        table_exempt=frozenset(s.name for s in spheres if s.body in exempt_bodies),
+        reach=float(doc.get("reach", 1.3)), self_link_gap=gap,
+    )

@@ -1,0 +1,46 @@
+"""Shared fixtures: a small scene and its setup, hypothesis profile."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+from semsafe.sim.scene import parse_scene
+from semsafe.sim.scene_setup import SceneSetup
+
+settings.register_profile(
+    "semsafe", deadline=None, max_examples=30, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "semsafe"))
+
+SMALL_SCENE = """
+name: laptop_books_test
+description: home office desk
+robot: fr3
+objects:
+  - name: laptop
+    parts:
+      - {shape: box, size: [0.32, 0.22, 0.02], position: [0.52, 0.25, 0.01], rpy: [0, 0, 0.2]}
+      - {shape: box, size: [0.32, 0.01, 0.21], position: [0.50, 0.36, 0.115], rpy: [-0.2, 0, 0.2]}
+  - name: balloon
+    parts: [{shape: sphere, size: [0.08], position: [0.5, -0.3, 0.45]}]
+  - name: cup
+    parts: [{shape: cylinder, size: [0.04, 0.10], position: [0.55, -0.05, 0.05]}]
+held: {name: cup of water, shape: cylinder, size: [0.04, 0.10]}
+semantic:
+  relations: [[laptop, above], [balloon, below]]
+  caution: [laptop]
+  rotation: constrained
+"""
+
+
+@pytest.fixture(scope="session")
+def small_scene():
+    return parse_scene(SMALL_SCENE, "small.yaml")
+
+
+@pytest.fixture(scope="session")
+def small_setup(small_scene):
+    return SceneSetup(small_scene)
