@@ -21,7 +21,9 @@ def test_every_barrier_gradient_matches_finite_differences(small_setup, s):
     for j in range(7):
         dq = np.zeros(7)
         dq[j] = h_step
-        fd[:, j] = (cons.evaluate(kin.compute(q + dq))[0] - cons.evaluate(kin.compute(q - dq))[0]) / (2 * h_step)
+        fd[:, j] = (cons.evaluate(kin.compute(q + dq))[0] - cons.evaluate(kin.compute(q - dq))[0]) / (
+            2 * h_step
+        )
     np.testing.assert_allclose(G, fd, rtol=1e-4, atol=1e-5)
 
 

@@ -16,7 +16,9 @@ from semsafe.robots.spec import RobotSpec, held_object_spheres
 
 SPEC = fr3_spec()
 KIN = Kinematics(SPEC)
-configs = st.lists(st.floats(0.0, 1.0), min_size=7, max_size=7).map(lambda f: Q_MIN + np.array(f) * (Q_MAX - Q_MIN))
+configs = st.lists(st.floats(0.0, 1.0), min_size=7, max_size=7).map(
+    lambda f: Q_MIN + np.array(f) * (Q_MAX - Q_MIN)
+)
 
 
 def test_zero_configuration_tcp_matches_the_dh_table():
@@ -51,7 +53,10 @@ def test_sphere_and_tcp_jacobians_match_finite_differences(q):
     np.testing.assert_allclose(state.J_tcp[3:], Jr_fd, atol=1e-6)
 
 
-@pytest.mark.parametrize(("shape", "size"), [("cylinder", (0.04, 0.10)), ("box", (0.02, 0.03, 0.18)), ("sphere", (0.05,))])
+@pytest.mark.parametrize(
+    ("shape", "size"),
+    [("cylinder", (0.04, 0.10)), ("box", (0.02, 0.03, 0.18)), ("sphere", (0.05,))],
+)
 def test_held_object_spheres_cover_the_object(shape, size):
     body, pos, rot = KIN.tcp_frame()
     spheres = held_object_spheres(shape, size, body, pos, rot, 8)
@@ -91,17 +96,29 @@ def test_bad_configurations_are_rejected():
 
 TWO_LINK = """
 <mujoco><worldbody><body name="base">
-  <body name="l1" pos="0 0 0.1"><joint name="a" axis="0 0 1"/><geom type="capsule" size="0.02" fromto="0 0 0 0.3 0 0"/>
+  <body name="l1" pos="0 0 0.1"><joint name="a" axis="0 0 1"/>
+    <geom type="capsule" size="0.02" fromto="0 0 0 0.3 0 0"/>
     <body name="l2" pos="0.3 0 0"><joint name="b" axis="0 1 0"/><joint name="c" type="slide" axis="1 0 0"/>
-      <geom type="sphere" size="0.02"/><site name="tip" pos="0.2 0 0"/></body></body></body></worldbody></mujoco>
+      <geom type="sphere" size="0.02"/><site name="tip" pos="0.2 0 0"/>
+    </body></body></body></worldbody></mujoco>
 """
 
 
 def test_any_mjcf_arm_with_hinge_and_slide_joints():
     from semsafe.robots.spec import CollisionSphere
 
-    spec = RobotSpec("two", TWO_LINK, ("a", "b", "c"), "tip", np.array([-3, -3, -0.1]), np.array([3, 3, 0.1]),
-                     np.ones(3), np.zeros(3), (CollisionSphere("s", "l2", (0.1, 0, 0), 0.02, 2),), ())
+    spec = RobotSpec(
+        "two",
+        TWO_LINK,
+        ("a", "b", "c"),
+        "tip",
+        np.array([-3, -3, -0.1]),
+        np.array([3, 3, 0.1]),
+        np.ones(3),
+        np.zeros(3),
+        (CollisionSphere("s", "l2", (0.1, 0, 0), 0.02, 2),),
+        (),
+    )
     kin = Kinematics(spec)
     q = np.array([0.3, -0.4, 0.05])
     state = kin.compute(q)
@@ -113,8 +130,20 @@ def test_any_mjcf_arm_with_hinge_and_slide_joints():
         np.testing.assert_allclose(state.J_tcp[:3, j], fd, atol=1e-7)
     np.testing.assert_allclose(state.J_tcp[3:, 2], 0.0)  # a slide joint does not rotate
     with pytest.raises(RobotModelError, match="not in the model"):
-        Kinematics(RobotSpec("two", TWO_LINK, ("a", "zz", "c"), "tip", -np.ones(3), np.ones(3),
-                             np.ones(3), np.zeros(3), (), ()))
+        Kinematics(
+            RobotSpec(
+                "two",
+                TWO_LINK,
+                ("a", "zz", "c"),
+                "tip",
+                -np.ones(3),
+                np.ones(3),
+                np.ones(3),
+                np.zeros(3),
+                (),
+                (),
+            )
+        )
 
 
 def test_urdf_arm_from_a_spec_file():
@@ -128,7 +157,10 @@ def test_urdf_arm_from_a_spec_file():
     np.testing.assert_allclose(kin.compute(np.zeros(2)).p_tcp, [0, 0, 0.9], atol=1e-12)
     q = np.array([0.4, -0.7])
     state = kin.compute(q)
-    fd = np.stack([(kin.compute(q + 1e-6 * e).p_tcp - kin.compute(q - 1e-6 * e).p_tcp) / 2e-6 for e in np.eye(2)], 1)
+    fd = np.stack(
+        [(kin.compute(q + 1e-6 * e).p_tcp - kin.compute(q - 1e-6 * e).p_tcp) / 2e-6 for e in np.eye(2)],
+        1,
+    )
     np.testing.assert_allclose(state.J_tcp[:3], fd, atol=1e-7)
 
 

@@ -10,16 +10,29 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import InvalidInputError, UnknownNameError
 from semsafe.geometry.primitives import Primitive, rpy_to_matrix
-from semsafe.geometry.relations import RELATIONS, RelationParameters, relation_region, relation_regions
+from semsafe.geometry.relations import (
+    RELATIONS,
+    RelationParameters,
+    relation_region,
+    relation_regions,
+)
 
 seed = st.integers(0, 2**31 - 1)
 shape = st.sampled_from(["box", "cylinder", "sphere"])
 
 
 def random_primitive(rng: np.random.Generator, kind: str) -> Primitive:
-    size = {"box": rng.uniform(0.02, 0.4, 3), "cylinder": rng.uniform(0.02, 0.3, 2),
-            "sphere": rng.uniform(0.02, 0.3, 1)}[kind]
-    return Primitive(kind, tuple(size), rng.normal(scale=0.3, size=3), Rotation.random(random_state=rng).as_matrix())
+    size = {
+        "box": rng.uniform(0.02, 0.4, 3),
+        "cylinder": rng.uniform(0.02, 0.3, 2),
+        "sphere": rng.uniform(0.02, 0.3, 1),
+    }[kind]
+    return Primitive(
+        kind,
+        tuple(size),
+        rng.normal(scale=0.3, size=3),
+        Rotation.random(random_state=rng).as_matrix(),
+    )
 
 
 def test_rpy_matches_scipy_extrinsic_xyz():
@@ -48,7 +61,9 @@ def test_signed_distance_agrees_with_point_membership(s, kind):
     if kind == "box":
         inside = np.all(np.abs(local) <= prim.half_extents, axis=1)
     elif kind == "cylinder":
-        inside = (np.hypot(local[:, 0], local[:, 1]) <= prim.size[0]) & (np.abs(local[:, 2]) <= prim.size[1] / 2)
+        inside = (np.hypot(local[:, 0], local[:, 1]) <= prim.size[0]) & (
+            np.abs(local[:, 2]) <= prim.size[1] / 2
+        )
     else:
         inside = np.linalg.norm(local, axis=1) <= prim.size[0]
     assert np.array_equal(prim.signed_distance(pts) <= 0, inside)
@@ -65,7 +80,9 @@ def test_envelope_contains_every_point_within_margin(s, kind, margin):
     assert np.all(prim.envelope(margin).gauge(near)[0] <= 1.0 + 1e-9)
 
 
-@pytest.mark.parametrize("bad", [("cone", (1.0,)), ("box", (1.0, 1.0)), ("sphere", (-1.0,)), ("box", (1, 1, np.inf))])
+@pytest.mark.parametrize(
+    "bad", [("cone", (1.0,)), ("box", (1.0, 1.0)), ("sphere", (-1.0,)), ("box", (1, 1, np.inf))]
+)
 def test_primitive_validation(bad):
     with pytest.raises(InvalidInputError):
         Primitive(bad[0], bad[1], np.zeros(3), np.eye(3))

@@ -46,8 +46,14 @@ def test_solution_equals_the_unreduced_qp(filt, small_setup, s):
         return
     norms = np.linalg.norm(problem.G, axis=1)
     keep = norms > 1e-9
-    full = QPProblem(problem.H, problem.f, problem.G[keep] / norms[keep, None],
-                     problem.b[keep] / norms[keep], problem.lb, problem.ub)
+    full = QPProblem(
+        problem.H,
+        problem.f,
+        problem.G[keep] / norms[keep, None],
+        problem.b[keep] / norms[keep],
+        problem.lb,
+        problem.ub,
+    )
     ref = solve_qp(full, "daqp")
     assert ref.success
     u_ref = ref.x
@@ -62,7 +68,7 @@ def test_certified_command_satisfies_every_barrier_condition(filt, small_setup, 
     rng = np.random.default_rng(s)
     q = small_setup.start_q + rng.normal(scale=0.2, size=7)
     u_cmd = rng.normal(scale=2.0, size=7)
-    problem, h, _ = filt.build_problem(q, u_cmd)
+    problem, _, _ = filt.build_problem(q, u_cmd)
     res = filt.certify(q, u_cmd)
     assert np.all(np.isfinite(res.u_cert))
     if res.status.stopped:
@@ -73,13 +79,20 @@ def test_certified_command_satisfies_every_barrier_condition(filt, small_setup, 
     assert np.all(lhs[holding] >= problem.b[holding] - 1e-7)
     # Rows already violated (b > 0) still recover, possibly slowed by the speed cap.
     assert np.all(lhs[~holding] > 0.0)
-    assert np.all(res.u_cert >= problem.lb - 1e-9) and np.all(res.u_cert <= problem.ub + 1e-9)
-    assert np.abs(res.u_cert).sum() <= filt.speed_cap + 1e-9
+    inside = (problem.lb <= 0.0) & (problem.ub >= 0.0)  # else a joint recovers from its limit
+    u = res.u_cert
+    assert np.all(u[inside] >= problem.lb[inside] - 1e-9) and np.all(u[inside] <= problem.ub[inside] + 1e-9)
+    assert np.all(u[problem.lb > 0.0] > 0.0) and np.all(u[problem.ub < 0.0] < 0.0)
+    assert np.abs(u).sum() <= filt.speed_cap + 1e-9
 
 
 def test_bad_input_raises_at_the_boundary_and_stops_in_the_loop(filt, small_setup):
     q = small_setup.start_q
-    for bad_q, bad_u in ((np.full(7, np.nan), np.zeros(7)), (q, np.array([np.inf] + [0] * 6)), (q[:6], np.zeros(7))):
+    for bad_q, bad_u in (
+        (np.full(7, np.nan), np.zeros(7)),
+        (q, np.array([np.inf] + [0] * 6)),
+        (q[:6], np.zeros(7)),
+    ):
         with pytest.raises(InvalidInputError):
             filt.certify(bad_q, bad_u)
         res = filt.step(bad_q, bad_u)
@@ -124,8 +137,12 @@ def _approach_speed(setup: SceneSetup, caution: bool) -> float:
     from semsafe.control.constraint_builder import Obstacle, build_constraints
     from semsafe.control.safety_filter import SafetyFilter
 
-    cons = build_constraints(setup.kinematics, setup.held_indices, [Obstacle("box", [obj])],
-                             caution=frozenset({"box"}) if caution else frozenset())
+    cons = build_constraints(
+        setup.kinematics,
+        setup.held_indices,
+        [Obstacle("box", [obj])],
+        caution=frozenset({"box"}) if caution else frozenset(),
+    )
     f = SafetyFilter(setup.kinematics, cons, 45.0)
     q = setup.start_q
     state = setup.kinematics.compute(q)

@@ -18,14 +18,20 @@ seed = st.integers(0, 2**31 - 1)
 
 
 def random_sq(rng: np.random.Generator, eps: tuple[float, float], scales: tuple[float, ...]) -> Superquadric:
-    return Superquadric(rng.normal(size=3), Rotation.random(random_state=rng).as_matrix(),
-                        np.array(scales), np.array(eps))
+    return Superquadric(
+        rng.normal(size=3),
+        Rotation.random(random_state=rng).as_matrix(),
+        np.array(scales),
+        np.array(eps),
+    )
 
 
 def paper_g(sq: Superquadric, p: np.ndarray) -> np.ndarray:
     x = (p - sq.center) @ sq.rotation / sq.scale
     e1, e2 = sq.epsilon
-    return (np.abs(x[:, 0]) ** (2 / e2) + np.abs(x[:, 1]) ** (2 / e2)) ** (e2 / e1) + np.abs(x[:, 2]) ** (2 / e1)
+    return (np.abs(x[:, 0]) ** (2 / e2) + np.abs(x[:, 1]) ** (2 / e2)) ** (e2 / e1) + np.abs(x[:, 2]) ** (
+        2 / e1
+    )
 
 
 @given(seed, exponent, exponent, scale, scale, scale)
@@ -50,7 +56,7 @@ def test_gradients_match_finite_differences(s, e1, e2, a, b, c):
     h = 1e-7
     fd = np.stack([(sq.gauge(p + h * e)[0] - sq.gauge(p - h * e)[0]) / (2 * h) for e in np.eye(3)], axis=1)
     np.testing.assert_allclose(grad, fd, rtol=1e-4, atol=1e-5 * np.abs(grad).max(initial=1.0))
-    g, dg = sq.value_and_gradient(p)
+    _, dg = sq.value_and_gradient(p)
     fd_g = np.stack([(sq.value(p + h * e) - sq.value(p - h * e)) / (2 * h) for e in np.eye(3)], axis=1)
     np.testing.assert_allclose(dg, fd_g, rtol=1e-3, atol=1e-6 * np.abs(dg).max(initial=1.0))
 
@@ -68,10 +74,20 @@ def test_gauge_is_degree_one_homogeneous(s, t):
 
 def test_safe_on_axes_at_centre_and_far_away():
     sq = Superquadric(np.zeros(3), np.eye(3), np.array([0.1, 0.2, 0.3]), np.array([0.05, 0.05]))
-    points = np.array([
-        [0, 0, 0], [1e-300, 0, 0], [0, 0, 0.3], [0.1, 0, 0], [0, 0.2, 0], [1e8, 0, 0],
-        [1e8, 1e8, 1e8], [-1e12, 3.0, 0.0], [1e-12, 1e-12, 1e-12],
-    ], float)
+    points = np.array(
+        [
+            [0, 0, 0],
+            [1e-300, 0, 0],
+            [0, 0, 0.3],
+            [0.1, 0, 0],
+            [0, 0.2, 0],
+            [1e8, 0, 0],
+            [1e8, 1e8, 1e8],
+            [-1e12, 3.0, 0.0],
+            [1e-12, 1e-12, 1e-12],
+        ],
+        float,
+    )
     f_value, grad = sq.gauge(points)
     assert np.all(np.isfinite(f_value)) and np.all(np.isfinite(grad))
     assert f_value[0] < 1e-12 and np.all(grad[0] == 0.0)
@@ -121,7 +137,12 @@ def test_volume_of_sphere_and_box_limit():
     ],
 )
 def test_invalid_parameters_are_rejected(kwargs):
-    base = {"center": np.zeros(3), "rotation": np.eye(3), "scale": np.ones(3), "epsilon": np.ones(2)}
+    base = {
+        "center": np.zeros(3),
+        "rotation": np.eye(3),
+        "scale": np.ones(3),
+        "epsilon": np.ones(2),
+    }
     base.update(kwargs)
     with pytest.raises(InvalidInputError):
         Superquadric(**base)

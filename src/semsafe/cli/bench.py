@@ -43,7 +43,7 @@ def _stats(samples_s: list[float]) -> dict[str, float]:
     return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99))}
 
 
-def _timed(fn, states: list[tuple[np.ndarray, np.ndarray]]) -> list[float]:  # noqa: ANN001
+def _timed(fn, states: list[tuple[np.ndarray, np.ndarray]]) -> list[float]:
     times = []
     for q, u_cmd in states:
         t0 = time.perf_counter()
@@ -116,14 +116,23 @@ def run_bench(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(doc, indent=2))
         return 0
-    print(f"scene {doc['scene']} ({doc['objects']} objects), {doc['rows']} barrier rows, "
-          f"median {doc['qp_rows_median']:.0f} rows in the QP after reduction, {len(states)} states")
+    print(
+        f"scene {doc['scene']} ({doc['objects']} objects), {doc['rows']} barrier rows, "
+        f"median {doc['qp_rows_median']:.0f} rows in the QP after reduction, {len(states)} states"
+    )
     print(f"{'phase':24s} {'median [us]':>12s} {'p99 [us]':>10s}")
-    for key, label in (("kinematics_us", "kinematics"), ("barriers_us", "barrier rows"),
-                       ("qp_us", "QP (reduce + solve)"), ("step_us", "whole filter step")):
+    for key, label in (
+        ("kinematics_us", "kinematics"),
+        ("barriers_us", "barrier rows"),
+        ("qp_us", "QP (reduce + solve)"),
+        ("step_us", "whole filter step"),
+    ):
         print(f"{label:24s} {doc[key]['median']:12.1f} {doc[key]['p99']:10.1f}")
-    print(f"\n{'QP backend':12s} {'median [us]':>12s} {'p99 [us]':>10s} {'max |x - x_daqp|':>18s} {'failures':>9s}")
+    header = ("QP backend", "median [us]", "p99 [us]", "max |x - x_daqp|", "failures")
+    print("\n{:12s} {:>12s} {:>10s} {:>18s} {:>9s}".format(*header))
     for name, s in solvers.items():
-        print(f"{name:12s} {s['solve_us']['median']:12.1f} {s['solve_us']['p99']:10.1f} "
-              f"{s['max_abs_diff_to_daqp']:18.2e} {s['failures']:9d}")
+        print(
+            f"{name:12s} {s['solve_us']['median']:12.1f} {s['solve_us']['p99']:10.1f} "
+            f"{s['max_abs_diff_to_daqp']:18.2e} {s['failures']:9d}"
+        )
     return 0

@@ -37,8 +37,10 @@ def run_demo(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(doc, indent=2))
     else:
-        print(f"Violating time steps (1 kHz ground truth), {args.episodes} careless-operator "
-              f"episodes per row, filter at {args.rate:g} Hz\n")
+        print(
+            f"Violating time steps (1 kHz ground truth), {args.episodes} careless-operator "
+            f"episodes per row, filter at {args.rate:g} Hz\n"
+        )
         print(format_table(results))
         print(f"\nwrote {out / 'demo.json'} and {out / 'demo.png'}")
     return 0

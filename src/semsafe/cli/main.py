@@ -33,14 +33,21 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     def episodes_args(p: argparse.ArgumentParser, episodes: int) -> None:
-        p.add_argument("--episodes", type=_positive_int, default=episodes, help="careless-operator episodes per scene and mode")
+        p.add_argument(
+            "--episodes",
+            type=_positive_int,
+            default=episodes,
+            help="careless-operator episodes per scene and mode",
+        )
         p.add_argument("--seed", type=int, default=0, help="seed of the first episode's operator")
         p.add_argument("--rate", type=_rate, default=45.0, help="filter rate [Hz] (physics runs at 1 kHz)")
         p.add_argument("--duration", type=float, default=10.0, help="episode length [s]")
         p.add_argument("--workers", type=_positive_int, default=None, help="processes (default: all cores)")
         p.add_argument("--json", action="store_true", help="print one JSON document")
 
-    demo = sub.add_parser("demo", help="the paper's Table II: three scenes, their held objects, three filters")
+    demo = sub.add_parser(
+        "demo", help="the paper's Table II: three scenes, their held objects, three filters"
+    )
     episodes_args(demo, 5)
     demo.add_argument("--out", default="semsafe_out", help="folder for demo.json and demo.png")
 

@@ -93,25 +93,46 @@ def build_constraints(
             for s in range(len(spheres)):
                 idx.append(s)
                 envs.append(part.envelope(radii[s] + margin.cartesian))
-                rows.append(Barrier("environment", f"environment/{ob.name}/part{p}/{names[s]}",
-                                    ob.name, None, ob.name in caution))
+                rows.append(
+                    Barrier(
+                        "environment",
+                        f"environment/{ob.name}/part{p}/{names[s]}",
+                        ob.name,
+                        None,
+                        ob.name in caution,
+                    )
+                )
                 ks.append(k_of(gains.environment, ob.name))
     for reg in regions:
         for p, part in enumerate(reg.parts):
             for s in held:
                 idx.append(s)
                 envs.append(part.envelope(radii[s] + margin.cartesian))
-                rows.append(Barrier("semantic", f"semantic/{reg.obj}/{reg.relation}/part{p}/{names[s]}",
-                                    reg.obj, reg.relation, reg.obj in caution))
+                rows.append(
+                    Barrier(
+                        "semantic",
+                        f"semantic/{reg.obj}/{reg.relation}/part{p}/{names[s]}",
+                        reg.obj,
+                        reg.relation,
+                        reg.obj in caution,
+                    )
+                )
                 ks.append(k_of(gains.semantic, reg.obj))
     groups: list = [SuperquadricBarriers(idx, envs, rows, ks)]
 
     if z_table is not None:
         exempt = kinematics.spec.table_exempt
         table_idx = [i for i, n in enumerate(names) if n not in exempt]
-        groups.append(TableBarrier(
-            table_idx, radii, margin.cartesian, [names[i] for i in table_idx], gains.table, z_table
-        ))
+        groups.append(
+            TableBarrier(
+                table_idx,
+                radii,
+                margin.cartesian,
+                [names[i] for i in table_idx],
+                gains.table,
+                z_table,
+            )
+        )
 
     pairs = list(kinematics.self_pairs)
     groups.append(SelfCollisionBarriers(pairs, radii, margin.pair, names, gains.self_collision))

@@ -1,8 +1,8 @@
 """The filter's quadratic program, built separately from its solution so it can be inspected.
 
-    minimise    1/2 u^T H u + f^T u
-    subject to  lb <= u <= ub                (joint velocity bounds, n)
-                G u >= b                     (barrier rows, m)
+minimise    1/2 u^T H u + f^T u
+subject to  lb <= u <= ub                (joint velocity bounds, n)
+            G u >= b                     (barrier rows, m)
 """
 
 from __future__ import annotations

@@ -48,15 +48,25 @@ def _solve_daqp(p: QPProblem) -> QPSolution:
     sense = np.zeros(p.n + p.m, dtype=np.int32)
     t0 = time.perf_counter()
     x, _, exitflag, info = daqp.solve(
-        np.ascontiguousarray(p.H), np.ascontiguousarray(p.f), np.ascontiguousarray(p.G),
-        bupper, blower, sense,
+        np.ascontiguousarray(p.H),
+        np.ascontiguousarray(p.f),
+        np.ascontiguousarray(p.G),
+        bupper,
+        blower,
+        sense,
     )
     dt = time.perf_counter() - t0
     if exitflag == 1:
         lam = np.asarray(info["lam"])
         return QPSolution(np.asarray(x), True, "optimal", -lam[p.n :], dt)
-    status = {-1: "infeasible", -2: "cycling", -3: "unbounded", -4: "iteration limit",
-              -5: "nonconvex", -6: "initial point infeasible"}.get(exitflag, f"exitflag {exitflag}")
+    status = {
+        -1: "infeasible",
+        -2: "cycling",
+        -3: "unbounded",
+        -4: "iteration limit",
+        -5: "nonconvex",
+        -6: "initial point infeasible",
+    }.get(exitflag, f"exitflag {exitflag}")
     return QPSolution(None, False, status, None, dt)
 
 
@@ -111,8 +121,7 @@ def check_solver(name: str) -> None:
         raise UnknownNameError("QP solver", name, tuple(SOLVERS))
     if name not in installed_solvers():
         raise SolverNotInstalledError(
-            f"QP solver {name!r} needs the package {SOLVERS[name][0]!r}: "
-            f"pip install 'semsafe[solvers]'"
+            f"QP solver {name!r} needs the package {SOLVERS[name][0]!r}: pip install 'semsafe[solvers]'"
         )
 
 
@@ -121,5 +130,5 @@ def solve_qp(problem: QPProblem, solver: str = "daqp") -> QPSolution:
     check_solver(solver)
     try:
         return SOLVERS[solver][1](problem)
-    except Exception as exc:  # noqa: BLE001 - wrapped by design, see module docstring
+    except Exception as exc:
         return QPSolution(None, False, f"error: {type(exc).__name__}: {exc}", None, 0.0)

@@ -78,7 +78,7 @@ class RotationCost:
 
 
 @njit(cache=True)
-def _quadratic(R_des, R_cur, J_rot, w1, w2, t):  # noqa: ANN001, ANN202
+def _quadratic(R_des, R_cur, J_rot, w1, w2, t):
     e = rotation_log(R_des @ R_cur.T)
     h_add = 2.0 * (w1 + w2) * t * t * (J_rot.T @ J_rot)
     f_add = -2.0 * w1 * t * (J_rot.T @ e)

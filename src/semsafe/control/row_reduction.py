@@ -27,7 +27,7 @@ MIN_ROW_NORM = 1e-9
 
 
 @njit(cache=True)
-def optimum_ellipsoid(H, f):  # noqa: ANN001, ANN201
+def optimum_ellipsoid(H, f):
     """(c (n,), L^-1 (n, n), r) of the ellipsoid E for the cost (H, f)."""
     L = np.linalg.cholesky(H)
     L_inv = np.linalg.inv(L)
@@ -37,7 +37,7 @@ def optimum_ellipsoid(H, f):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def rhs_of(h, gain, exponent, dt):  # noqa: ANN001, ANN201
+def rhs_of(h, gain, exponent, dt):
     """b_i = -alpha_i(h_i), alpha_i = gain sign(h) |h|^exponent, capped at h / dt for h >= 0."""
     b = np.empty(h.size)
     inv_dt = 1.0 / dt
@@ -54,7 +54,7 @@ def rhs_of(h, gain, exponent, dt):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def reduce_rows(G, b, lb, ub, c, L_inv, r, use_ellipsoid):  # noqa: ANN001, ANN201
+def reduce_rows(G, b, lb, ub, c, L_inv, r, use_ellipsoid):
     """(kept row indices (k,), unit rows (k, n), bounds (k,), first infeasible row or -1).
 
     A non-finite entry in a row makes it infeasible (conservative: the filter then stops).

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -42,7 +42,7 @@ FEASIBILITY_TOL = 1e-6
 ACTIVE_TOL = 1e-7
 
 
-class FilterStatus(str, Enum):
+class FilterStatus(StrEnum):
     """Outcome of one filter step."""
 
     OK = "ok"
@@ -175,8 +175,15 @@ class SafetyFilter:
 
     def _stop(self, status: FilterStatus, h: np.ndarray, t0: float, detail: str) -> FilterResult:
         return FilterResult(
-            np.zeros(self.kinematics.dof), status, (), h, 0, False, 0.0,
-            time.perf_counter() - t0, detail,
+            np.zeros(self.kinematics.dof),
+            status,
+            (),
+            h,
+            0,
+            False,
+            0.0,
+            time.perf_counter() - t0,
+            detail,
         )
 
     def build_problem(
@@ -217,14 +224,21 @@ class SafetyFilter:
         if infeasible >= 0:
             name = self.barrier_names[infeasible]
             if not (np.isfinite(h[infeasible]) and np.isfinite(problem.G[infeasible]).all()):
-                return self._stop(FilterStatus.STOP_NONFINITE_BARRIER, np.nan_to_num(h, nan=-1.0),
-                                  t0, f"row {name} is not finite")
+                return self._stop(
+                    FilterStatus.STOP_NONFINITE_BARRIER,
+                    np.nan_to_num(h, nan=-1.0),
+                    t0,
+                    f"row {name} is not finite",
+                )
             return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {name} has no gradient")
         reduced = QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
         sol = solve_qp(reduced, self.solver)
         if not sol.success or sol.x is None:
-            status = (FilterStatus.STOP_INFEASIBLE if "infeasible" in sol.status
-                      else FilterStatus.STOP_SOLVER_FAILED)
+            status = (
+                FilterStatus.STOP_INFEASIBLE
+                if "infeasible" in sol.status
+                else FilterStatus.STOP_SOLVER_FAILED
+            )
             return self._stop(status, h, t0, sol.status)
         u = sol.x
         slack = rows @ u - rhs
@@ -241,6 +255,13 @@ class SafetyFilter:
         if scaled:
             u = u * (self.speed_cap / l1)
         return FilterResult(
-            u, FilterStatus.OK, tuple(active), h, int(keep.size), scaled, sol.solve_time,
-            time.perf_counter() - t0, sol.status,
+            u,
+            FilterStatus.OK,
+            tuple(active),
+            h,
+            int(keep.size),
+            scaled,
+            sol.solve_time,
+            time.perf_counter() - t0,
+            sol.status,
         )

@@ -17,7 +17,7 @@ from semsafe.robots.kinematics import KinematicsState
 
 
 @njit(cache=True)
-def _rows(p, J, ii, jj, offset):  # noqa: ANN001, ANN202
+def _rows(p, J, ii, jj, offset):
     m = ii.size
     n = J.shape[2]
     h = np.empty(m)
@@ -30,8 +30,11 @@ def _rows(p, J, ii, jj, offset):  # noqa: ANN001, ANN202
         inv = 1.0 / max(dist, 1e-12)
         nx, ny, nz = dx * inv, dy * inv, dz * inv
         for k in range(n):
-            G[r, k] = (nx * (J[i, 0, k] - J[j, 0, k]) + ny * (J[i, 1, k] - J[j, 1, k])
-                       + nz * (J[i, 2, k] - J[j, 2, k]))
+            G[r, k] = (
+                nx * (J[i, 0, k] - J[j, 0, k])
+                + ny * (J[i, 1, k] - J[j, 1, k])
+                + nz * (J[i, 2, k] - J[j, 2, k])
+            )
     return h, G
 
 
@@ -39,16 +42,18 @@ class SelfCollisionBarriers(BarrierGroup):
     """Rows for the given sphere index pairs."""
 
     def __init__(
-        self, pairs: list[tuple[int, int]], radii: np.ndarray, margin: float, names: list[str],
+        self,
+        pairs: list[tuple[int, int]],
+        radii: np.ndarray,
+        margin: float,
+        names: list[str],
         class_k: ClassK,
     ) -> None:
         pairs_arr = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
         self._i, self._j = pairs_arr[:, 0].copy(), pairs_arr[:, 1].copy()
         radii = np.asarray(radii, float)
         self._offset = radii[self._i] + radii[self._j] + margin
-        self.barriers = tuple(
-            Barrier("self", f"self/{names[i]}/{names[j]}") for i, j in pairs_arr
-        )
+        self.barriers = tuple(Barrier("self", f"self/{names[i]}/{names[j]}") for i, j in pairs_arr)
         self.class_k = (class_k,) * len(self.barriers)
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:

@@ -20,7 +20,7 @@ from semsafe.robots.kinematics import KinematicsState
 
 
 @njit(cache=True)
-def _rows(p_spheres, J_spheres, idx, packed):  # noqa: ANN001, ANN202
+def _rows(p_spheres, J_spheres, idx, packed):
     m = idx.size
     n = J_spheres.shape[2]
     h = np.empty(m)

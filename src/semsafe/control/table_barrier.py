@@ -13,8 +13,13 @@ class TableBarrier(BarrierGroup):
     """Keeps spheres above the table top at ``z_table`` [m] (every sphere not exempt)."""
 
     def __init__(
-        self, sphere_indices: list[int], radii: np.ndarray, margin: float, names: list[str],
-        class_k: ClassK, z_table: float = 0.0,
+        self,
+        sphere_indices: list[int],
+        radii: np.ndarray,
+        margin: float,
+        names: list[str],
+        class_k: ClassK,
+        z_table: float = 0.0,
     ) -> None:
         self._idx = np.asarray(sphere_indices, dtype=int)
         self._offset = np.asarray(radii, float)[self._idx] + margin + z_table

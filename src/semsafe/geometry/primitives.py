@@ -85,9 +85,7 @@ class Primitive:
             q = np.abs(local) - self.half_extents
         else:
             r, height = self.size
-            q = np.stack(
-                [np.hypot(local[:, 0], local[:, 1]) - r, np.abs(local[:, 2]) - height / 2.0], axis=1
-            )
+            q = np.stack([np.hypot(local[:, 0], local[:, 1]) - r, np.abs(local[:, 2]) - height / 2.0], axis=1)
         outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
         inside = np.minimum(q.max(axis=1), 0.0)
         return outside + inside

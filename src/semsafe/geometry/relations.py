@@ -84,8 +84,14 @@ class RelationParameters:
     directional_depth: float = 0.30
 
     def __post_init__(self) -> None:
-        for name in ("on_height", "under_height", "around_margin", "near_margin",
-                     "beside_margin", "directional_depth"):
+        for name in (
+            "on_height",
+            "under_height",
+            "around_margin",
+            "near_margin",
+            "beside_margin",
+            "directional_depth",
+        ):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise InvalidInputError(f"{name} must be positive and finite, got {value}")

@@ -64,19 +64,28 @@ PACKED_WIDTH = 19
 (3), then 2/eps1 - 1, 2/eps2 - 1, eps2/eps1 - 1 and eps1/2 - 1."""
 
 
-def pack(centers: np.ndarray, rotations: np.ndarray, scales: np.ndarray, epsilons: np.ndarray
-         ) -> np.ndarray:
+def pack(centers: np.ndarray, rotations: np.ndarray, scales: np.ndarray, epsilons: np.ndarray) -> np.ndarray:
     """Packed rows (M, PACKED_WIDTH) of M superquadrics, with every division done once."""
     e1, e2 = epsilons[:, 0], epsilons[:, 1]
-    return np.ascontiguousarray(np.column_stack([
-        centers, rotations.reshape(-1, 9), 1.0 / scales,
-        2.0 / e1 - 1.0, 2.0 / e2 - 1.0, e2 / e1 - 1.0, 0.5 * e1 - 1.0,
-    ]))
+    return np.ascontiguousarray(
+        np.column_stack(
+            [
+                centers,
+                rotations.reshape(-1, 9),
+                1.0 / scales,
+                2.0 / e1 - 1.0,
+                2.0 / e2 - 1.0,
+                e2 / e1 - 1.0,
+                0.5 * e1 - 1.0,
+            ]
+        )
+    )
 
 
 @njit(cache=True, inline="always")
-def gauge_point(px: float, py: float, pz: float, packed: np.ndarray, s: int
-                ) -> tuple[float, float, float, float]:
+def gauge_point(
+    px: float, py: float, pz: float, packed: np.ndarray, s: int
+) -> tuple[float, float, float, float]:
     """Gauge F and world gradient (dF/dx, dF/dy, dF/dz) of one point; see the module doc.
 
     The superquadric is row ``s`` of ``packed`` (see ``pack``). At the exact centre F < 1e-12 with
@@ -111,7 +120,7 @@ def gauge_point(px: float, py: float, pz: float, packed: np.ndarray, s: int
 
 
 @njit(cache=True)
-def _gauge_kernel(points, packed, point_idx, sq_idx):  # noqa: ANN001, ANN202
+def _gauge_kernel(points, packed, point_idx, sq_idx):
     k = point_idx.size
     f_out = np.empty(k)
     grad_out = np.empty((k, 3))
@@ -144,8 +153,10 @@ def gauge_rows(
         ``F`` (K,) (1 on the surface) and ``dF/dp`` (K, 3) [1/m].
     """
     return _gauge_kernel(
-        np.ascontiguousarray(points, float), pack(centers, rotations, scales, epsilons),
-        np.ascontiguousarray(point_idx, np.int64), np.ascontiguousarray(sq_idx, np.int64),
+        np.ascontiguousarray(points, float),
+        pack(centers, rotations, scales, epsilons),
+        np.ascontiguousarray(point_idx, np.int64),
+        np.ascontiguousarray(sq_idx, np.int64),
     )
 
 
@@ -180,8 +191,13 @@ class Superquadric:
         p = np.atleast_2d(np.asarray(p_world, dtype=float))
         n = p.shape[0]
         return gauge_rows(
-            p, self.center[None], self.rotation[None], self.scale[None], self.epsilon[None],
-            np.arange(n), np.zeros(n, dtype=np.int64),
+            p,
+            self.center[None],
+            self.rotation[None],
+            self.scale[None],
+            self.epsilon[None],
+            np.arange(n),
+            np.zeros(n, dtype=np.int64),
         )
 
     def value(self, p_world: np.ndarray) -> np.ndarray:
@@ -208,9 +224,7 @@ class Superquadric:
         from scipy.special import beta
 
         e1, e2 = self.epsilon
-        return float(
-            2.0 * np.prod(self.scale) * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2)
-        )
+        return float(2.0 * np.prod(self.scale) * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2))
 
     @staticmethod
     def enclosing_box(
@@ -222,11 +236,17 @@ class Superquadric:
         or inside the surface (5.6 % per axis for e = 0.1).
         """
         s = 3.0 ** (epsilon / 2.0)
-        return Superquadric(center, rotation, np.asarray(half_extents, float) * s, np.array([epsilon, epsilon]))
+        return Superquadric(
+            center, rotation, np.asarray(half_extents, float) * s, np.array([epsilon, epsilon])
+        )
 
     @staticmethod
     def enclosing_cylinder(
-        center: np.ndarray, rotation: np.ndarray, radius: float, half_height: float, epsilon: float = 0.1
+        center: np.ndarray,
+        rotation: np.ndarray,
+        radius: float,
+        half_height: float,
+        epsilon: float = 0.1,
     ) -> Superquadric:
         """Smallest superquadric with exponents (e, 1), axis = local z, containing the cylinder.
 

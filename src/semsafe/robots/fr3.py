@@ -91,10 +91,7 @@ def fr3_mjcf() -> str:
     how often an unfiltered command would break them); velocity actuators ``a1``..``a7`` give
     the joint-velocity interface the paper assumes; every body is gravity compensated.
     """
-    inner = (
-        f'<site name="tcp" pos="0 0 {TCP_OFFSET}" size="0.005"/>'
-        f"{_sphere_geoms('hand')}"
-    )
+    inner = f'<site name="tcp" pos="0 0 {TCP_OFFSET}" size="0.005"/>{_sphere_geoms("hand")}'
     hand = (
         f'<body name="hand" pos="0 0 {FLANGE_D}" euler="0 0 {-np.pi / 4:.12g}" gravcomp="1">'
         f'<inertial pos="0 0 0.03" mass="{LINK_MASSES[8]}" diaginertia="0.002 0.002 0.001"/>'

@@ -57,7 +57,10 @@ class Kinematics:
             jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
             if jid < 0:
                 raise RobotModelError(f"joint {name!r} is not in the model")
-            if int(m.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+            if int(m.jnt_type[jid]) not in (
+                int(mujoco.mjtJoint.mjJNT_HINGE),
+                int(mujoco.mjtJoint.mjJNT_SLIDE),
+            ):
                 raise RobotModelError(f"joint {name!r} must be a hinge or slide joint")
             jids.append(jid)
         self._jids = np.array(jids, dtype=np.int64)
@@ -134,14 +137,22 @@ class Kinematics:
         d.qpos[self._qadr] = q
         mujoco.mj_kinematics(self.model, d)
         p_all, J_all, R_tcp, J_tcp = _point_kinematics(
-            d.xpos, d.xmat, self._point_bodies, self._point_offsets, d.xaxis, d.xanchor,
-            self._jids, self._is_hinge, self._point_mask, self._R_site,
+            d.xpos,
+            d.xmat,
+            self._point_bodies,
+            self._point_offsets,
+            d.xaxis,
+            d.xanchor,
+            self._jids,
+            self._is_hinge,
+            self._point_mask,
+            self._R_site,
         )
         return KinematicsState(q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp)
 
 
 @njit(cache=True)
-def _point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hinge, mask, R_site):  # noqa: ANN001, ANN202, E501
+def _point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hinge, mask, R_site):
     """Points p (P, 3) at ``offsets`` in ``bodies``, their Jacobians (P, 3, n), and, for the
     last point (the TCP), its rotation (3, 3) = R_body R_site and full Jacobian (6, n).
 
@@ -155,8 +166,11 @@ def _point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hing
     for s in range(npts):
         b = bodies[s]
         for i in range(3):
-            p[s, i] = xpos[b, i] + (xmat[b, 3 * i] * offsets[s, 0] + xmat[b, 3 * i + 1] * offsets[s, 1]
-                                    + xmat[b, 3 * i + 2] * offsets[s, 2])
+            p[s, i] = xpos[b, i] + (
+                xmat[b, 3 * i] * offsets[s, 0]
+                + xmat[b, 3 * i + 1] * offsets[s, 1]
+                + xmat[b, 3 * i + 2] * offsets[s, 2]
+            )
         for j in range(n):
             if mask[s, j] == 0.0:
                 continue
@@ -176,8 +190,11 @@ def _point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hing
     R = np.empty((3, 3))
     for i in range(3):
         for k in range(3):
-            R[i, k] = (xmat[bt, 3 * i] * R_site[0, k] + xmat[bt, 3 * i + 1] * R_site[1, k]
-                       + xmat[bt, 3 * i + 2] * R_site[2, k])
+            R[i, k] = (
+                xmat[bt, 3 * i] * R_site[0, k]
+                + xmat[bt, 3 * i + 1] * R_site[1, k]
+                + xmat[bt, 3 * i + 2] * R_site[2, k]
+            )
     J_tcp = np.zeros((6, n))
     for j in range(n):
         for i in range(3):

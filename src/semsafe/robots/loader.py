@@ -32,8 +32,19 @@ from semsafe.exceptions import RobotModelError
 from semsafe.geometry.primitives import rpy_to_matrix
 from semsafe.robots.spec import CollisionSphere, RobotSpec
 
-_FIELDS = {"model", "joints", "tcp", "home", "q_min", "q_max", "v_max", "spheres", "self_link_gap",
-           "table_exempt_bodies", "reach"}
+_FIELDS = {
+    "model",
+    "joints",
+    "tcp",
+    "home",
+    "q_min",
+    "q_max",
+    "v_max",
+    "spheres",
+    "self_link_gap",
+    "table_exempt_bodies",
+    "reach",
+}
 
 
 def _numbers(doc: dict, key: str, n: int, path: str) -> np.ndarray:
@@ -61,7 +72,7 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     model_path = (path.parent / doc["model"]).resolve()
     try:
         spec = mujoco.MjSpec.from_file(str(model_path))
-    except Exception as exc:  # noqa: BLE001 - MuJoCo raises plain errors for bad files
+    except Exception as exc:
         raise RobotModelError(f"{path}: cannot load model {model_path}: {exc}") from exc
     joints = tuple(str(j) for j in doc["joints"])
     tcp = doc["tcp"]
@@ -77,10 +88,17 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     for name, v in zip(joints, v_max, strict=True):
         if spec.joint(name) is None:
             raise RobotModelError(f"{path}: joint {name!r} is not in the model")
-        spec.add_actuator(name=f"semsafe_{name}", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                          gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[2000.0] + [0.0] * 9,
-                          biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0.0, 0.0, -2000.0] + [0.0] * 7,
-                          ctrlrange=[-v, v], ctrllimited=True)
+        spec.add_actuator(
+            name=f"semsafe_{name}",
+            target=name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+            gainprm=[2000.0] + [0.0] * 9,
+            biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+            biasprm=[0.0, 0.0, -2000.0] + [0.0] * 7,
+            ctrlrange=[-v, v],
+            ctrllimited=True,
+        )
     model = spec.compile()
     xml = spec.to_xml()
     jids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in joints]
@@ -98,17 +116,35 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
         return d
 
     spheres = tuple(
-        CollisionSphere(f"{s['body']}_s{k}", str(s["body"]), tuple(map(float, s["pos"])),
-                        float(s["radius"]), depth(str(s["body"])))
+        CollisionSphere(
+            f"{s['body']}_s{k}",
+            str(s["body"]),
+            tuple(map(float, s["pos"])),
+            float(s["radius"]),
+            depth(str(s["body"])),
+        )
         for k, s in enumerate(doc["spheres"])
     )
     gap = int(doc.get("self_link_gap", 3))
-    pairs = tuple((i, j) for i in range(len(spheres)) for j in range(i + 1, len(spheres))
-                  if abs(spheres[i].link_index - spheres[j].link_index) >= gap)
+    pairs = tuple(
+        (i, j)
+        for i in range(len(spheres))
+        for j in range(i + 1, len(spheres))
+        if abs(spheres[i].link_index - spheres[j].link_index) >= gap
+    )
     exempt_bodies = set(doc.get("table_exempt_bodies", []))
     return RobotSpec(
-        name=path.stem, mjcf=xml, joints=joints, tcp_site="semsafe_tcp", q_min=q_min, q_max=q_max,
-        v_max=v_max, q_home=_numbers(doc, "home", n, str(path)), spheres=spheres, self_pairs=pairs,
+        name=path.stem,
+        mjcf=xml,
+        joints=joints,
+        tcp_site="semsafe_tcp",
+        q_min=q_min,
+        q_max=q_max,
+        v_max=v_max,
+        q_home=_numbers(doc, "home", n, str(path)),
+        spheres=spheres,
+        self_pairs=pairs,
         table_exempt=frozenset(s.name for s in spheres if s.body in exempt_bodies),
-        reach=float(doc.get("reach", 1.3)), self_link_gap=gap,
+        reach=float(doc.get("reach", 1.3)),
+        self_link_gap=gap,
     )

@@ -93,7 +93,11 @@ class RobotSpec:
 
 
 def held_object_spheres(
-    shape: str, size: tuple[float, ...], tcp_body: str, tcp_pos: np.ndarray, tcp_rot: np.ndarray,
+    shape: str,
+    size: tuple[float, ...],
+    tcp_body: str,
+    tcp_pos: np.ndarray,
+    tcp_rot: np.ndarray,
     link_index: int,
 ) -> tuple[CollisionSphere, ...]:
     """Spheres covering a held object whose centre sits at the TCP, axis along the TCP z.

@@ -104,13 +104,15 @@ def evaluate(
         for j, mode in enumerate(modes):
             start = (i * len(modes) + j) * episodes
             per_mode[mode] = summarise(results[start : start + episodes])
-        out.append({
-            "scene": scene.name,
-            "path": str(path),
-            "objects": [o.name for o in scene.objects],
-            "held": scene.held.name if scene.held else "none",
-            "semantic": bool(scene.held and scene.semantic.relations),
-            "episodes": episodes,
-            "results": per_mode,
-        })
+        out.append(
+            {
+                "scene": scene.name,
+                "path": str(path),
+                "objects": [o.name for o in scene.objects],
+                "held": scene.held.name if scene.held else "none",
+                "semantic": bool(scene.held and scene.semantic.relations),
+                "episodes": episodes,
+                "results": per_mode,
+            }
+        )
     return out

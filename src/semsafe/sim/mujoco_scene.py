@@ -15,10 +15,19 @@ import numpy as np
 from semsafe.robots.kinematics import Kinematics
 from semsafe.sim.scene import Scene
 
-_TYPES = {"box": mujoco.mjtGeom.mjGEOM_BOX, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
-          "sphere": mujoco.mjtGeom.mjGEOM_SPHERE}
-_COLORS = [(0.85, 0.35, 0.3, 1), (0.3, 0.55, 0.85, 1), (0.35, 0.7, 0.4, 1), (0.85, 0.7, 0.3, 1),
-           (0.6, 0.4, 0.75, 1), (0.4, 0.75, 0.75, 1)]
+_TYPES = {
+    "box": mujoco.mjtGeom.mjGEOM_BOX,
+    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+}
+_COLORS = [
+    (0.85, 0.35, 0.3, 1),
+    (0.3, 0.55, 0.85, 1),
+    (0.35, 0.7, 0.4, 1),
+    (0.85, 0.7, 0.3, 1),
+    (0.6, 0.4, 0.75, 1),
+    (0.4, 0.75, 0.75, 1),
+]
 
 
 def _mj_size(shape: str, size: tuple[float, ...]) -> list[float]:
@@ -42,25 +51,52 @@ def build_model(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0
     world = spec.worldbody
     world.add_light(pos=[0.4, -0.6, 2.0], dir=[0.0, 0.3, -1.0], diffuse=[0.8, 0.8, 0.8])
     world.add_light(pos=[-0.5, 0.5, 2.0], dir=[0.3, -0.3, -1.0], diffuse=[0.4, 0.4, 0.4])
-    world.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.7, 0.8, 0.02],
-                   pos=[0.35, 0.0, -0.0201], rgba=[0.55, 0.45, 0.35, 1], contype=0, conaffinity=0)
+    world.add_geom(
+        name="table",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.7, 0.8, 0.02],
+        pos=[0.35, 0.0, -0.0201],
+        rgba=[0.55, 0.45, 0.35, 1],
+        contype=0,
+        conaffinity=0,
+    )
     for i, ob in enumerate(scene.objects):
         for k, part in enumerate(ob.parts):
-            world.add_geom(name=f"{ob.name}/part{k}", type=_TYPES[part.shape],
-                           size=_mj_size(part.shape, part.size), pos=part.position,
-                           quat=_quat(part.rotation), rgba=_COLORS[i % len(_COLORS)],
-                           contype=0, conaffinity=0)
+            world.add_geom(
+                name=f"{ob.name}/part{k}",
+                type=_TYPES[part.shape],
+                size=_mj_size(part.shape, part.size),
+                pos=part.position,
+                quat=_quat(part.rotation),
+                rgba=_COLORS[i % len(_COLORS)],
+                contype=0,
+                conaffinity=0,
+            )
     n_arm = len(kinematics.spec.spheres)
     if scene.held is not None:
         body_name, tcp_pos, tcp_rot = kinematics.tcp_frame()
         body = spec.body(body_name)
-        body.add_geom(name="held", type=_TYPES[scene.held.shape],
-                      size=_mj_size(scene.held.shape, scene.held.size), pos=tcp_pos,
-                      quat=_quat(tcp_rot), rgba=[0.2, 0.6, 0.95, 0.9], contype=0, conaffinity=0)
+        body.add_geom(
+            name="held",
+            type=_TYPES[scene.held.shape],
+            size=_mj_size(scene.held.shape, scene.held.size),
+            pos=tcp_pos,
+            quat=_quat(tcp_rot),
+            rgba=[0.2, 0.6, 0.95, 0.9],
+            contype=0,
+            conaffinity=0,
+        )
         for s in kinematics.spheres[n_arm:]:
-            body.add_geom(name=s.name, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[s.radius, 0, 0],
-                          pos=list(s.pos), group=3, rgba=[0.2, 0.6, 0.95, 0.25],
-                          contype=0, conaffinity=0)
+            body.add_geom(
+                name=s.name,
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[s.radius, 0, 0],
+                pos=list(s.pos),
+                group=3,
+                rgba=[0.2, 0.6, 0.95, 0.25],
+                contype=0,
+                conaffinity=0,
+            )
     return spec.compile()
 
 

@@ -25,8 +25,13 @@ class WaypointOperator:
     twist = (clip(gain (w_k - p), speed), 0); the next waypoint is taken once within ``tol``.
     """
 
-    def __init__(self, waypoints: Sequence[Sequence[float]], speed: float = 0.2,
-                 gain: float = 3.0, tol: float = 0.01) -> None:
+    def __init__(
+        self,
+        waypoints: Sequence[Sequence[float]],
+        speed: float = 0.2,
+        gain: float = 3.0,
+        tol: float = 0.01,
+    ) -> None:
         self.waypoints = np.asarray(waypoints, dtype=float).reshape(-1, 3)
         if len(self.waypoints) == 0 or not np.all(np.isfinite(self.waypoints)):
             raise InvalidInputError("waypoints must be a non-empty list of finite 3D points")

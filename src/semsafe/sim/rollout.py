@@ -1,8 +1,8 @@
 """One closed-loop episode: operator -> differential IK -> filter -> MuJoCo -> ground truth.
 
-The filter runs every ``1 / rate_hz`` s and its command is held over the physics steps in
-between (1 kHz); ground truth is checked at *every physics step*, so violations between
-filter samples count.
+The filter runs every ``n`` physics steps, the largest whole number of 1 ms steps within
+``1 / rate_hz`` (22 ms at 45 Hz), and its command is held in between; ground truth is checked
+at *every physics step*, so violations between filter samples count.
 """
 
 from __future__ import annotations
@@ -67,7 +67,11 @@ class Simulation:
         self.ik = DifferentialIK(q_posture=setup.start_q)
 
     def run(
-        self, operator: Operator, filt: SafetyFilter | None, rate_hz: float, duration: float,
+        self,
+        operator: Operator,
+        filt: SafetyFilter | None,
+        rate_hz: float,
+        duration: float,
         record: list[tuple[np.ndarray, np.ndarray]] | None = None,
     ) -> EpisodeResult:
         """Run one episode from the scene's start configuration.
@@ -80,8 +84,10 @@ class Simulation:
         mujoco.mj_forward(m, d)
         if filt is not None:
             filt.latch_orientation(self.setup.start_q)
-        n_sub = max(1, round(1.0 / (rate_hz * m.opt.timestep)))
-        n_filter = int(round(duration * rate_hz))
+        # Hold each command for the whole number of physics steps that fits in 1 / rate_hz, so
+        # the realised period never exceeds the filter's dt (its discrete-time margin).
+        n_sub = max(1, int(np.floor(1.0 / (rate_hz * m.opt.timestep) + 1e-9)))
+        n_filter = round(duration / (n_sub * m.opt.timestep))
         s = len(self.sphere_ids)
         buf_p = np.empty((n_sub, s, 3))
         buf_q = np.empty((n_sub, kin.dof))
@@ -94,7 +100,7 @@ class Simulation:
         for k in range(n_filter):
             q = d.qpos[self.qadr].copy()
             state = kin.compute(q)
-            twist = operator(k / rate_hz, state.p_tcp, state.R_tcp)
+            twist = operator(k * n_sub * m.opt.timestep, state.p_tcp, state.R_tcp)
             u_cmd = self.ik(state.J_tcp, twist, q)
             if record is not None:
                 record.append((q, u_cmd))

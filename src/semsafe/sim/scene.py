@@ -34,7 +34,16 @@ from semsafe.geometry.primitives import SHAPES, SIZE_LENGTHS, Primitive, rpy_to_
 from semsafe.geometry.relations import RELATIONS, RelationParameters
 
 ROBOTS = ("fr3",)
-_TOP_FIELDS = {"name", "description", "robot", "objects", "held", "semantic", "start_q", "workspace"}
+_TOP_FIELDS = {
+    "name",
+    "description",
+    "robot",
+    "objects",
+    "held",
+    "semantic",
+    "start_q",
+    "workspace",
+}
 
 
 @dataclass(frozen=True)
@@ -104,8 +113,10 @@ class _Reader:
             raise self.fail(where, f"must be a mapping, got {type(value).__name__}")
         unknown = sorted(set(map(str, value)) - allowed)
         if unknown:
-            raise self.fail(f"{where}.{unknown[0]}" if where else unknown[0],
-                            f"unknown field; valid fields: {', '.join(sorted(allowed))}")
+            raise self.fail(
+                f"{where}.{unknown[0]}" if where else unknown[0],
+                f"unknown field; valid fields: {', '.join(sorted(allowed))}",
+            )
         missing = sorted(required - set(value))
         if missing:
             raise self.fail(f"{where}.{missing[0]}" if where else missing[0], "required field missing")
@@ -176,8 +187,10 @@ class _Reader:
             raise self.fail("semantic.caution", "must be a list of object names")
         for i, obj in enumerate(caution):
             if obj not in names:
-                raise self.fail(f"semantic.caution[{i}]",
-                                f"unknown object {obj!r}; objects: {', '.join(sorted(names))}")
+                raise self.fail(
+                    f"semantic.caution[{i}]",
+                    f"unknown object {obj!r}; objects: {', '.join(sorted(names))}",
+                )
         rotation = d.get("rotation", "free")
         if rotation not in ("constrained", "free"):
             raise self.fail("semantic.rotation", f"must be constrained or free, got {rotation!r}")

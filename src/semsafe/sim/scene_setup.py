@@ -14,7 +14,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from semsafe.control.constraint_builder import FilterGains, ForbiddenRegion, Obstacle, build_constraints
+from semsafe.control.constraint_builder import (
+    FilterGains,
+    ForbiddenRegion,
+    Obstacle,
+    build_constraints,
+)
 from semsafe.control.discrete_margin import DiscreteMargin
 from semsafe.control.rotation_cost import RotationCost
 from semsafe.control.safety_filter import SafetyFilter
@@ -51,9 +56,7 @@ class SceneSetup:
         if scene.held is not None:
             body, tcp_pos, tcp_rot = Kinematics(self.robot).tcp_frame()
             last_link = max(sp.link_index for sp in self.robot.spheres)
-            held = held_object_spheres(
-                scene.held.shape, scene.held.size, body, tcp_pos, tcp_rot, last_link
-            )
+            held = held_object_spheres(scene.held.shape, scene.held.size, body, tcp_pos, tcp_rot, last_link)
         self.kinematics = Kinematics(self.robot, held)
         n_arm = len(self.robot.spheres)
         self.held_indices = list(range(n_arm, n_arm + len(held)))
@@ -83,17 +86,25 @@ class SceneSetup:
         )
         rotation = s.rotation if semantic and self.scene.semantic.rotation_constrained else None
         return SafetyFilter(
-            self.kinematics, constraints, rate_hz, s.margin, rotation, s.max_joint_speed,
-            s.gains.joint_limits, s.solver,
+            self.kinematics,
+            constraints,
+            rate_hz,
+            s.margin,
+            rotation,
+            s.max_joint_speed,
+            s.gains.joint_limits,
+            s.solver,
         )
 
     def ground_truth(self) -> GroundTruth:
         """The exact check of every constraint of the semantic mode."""
         exempt = self.robot.table_exempt
         names = [s.name for s in self.kinematics.spheres]
-        regions = [] if self.scene.held is None else [
-            (r.obj, r.relation, part) for r in self.regions for part in r.parts
-        ]
+        regions = (
+            []
+            if self.scene.held is None
+            else [(r.obj, r.relation, part) for r in self.regions for part in r.parts]
+        )
         return GroundTruth(
             radii=self.kinematics.radii,
             held=np.array(self.held_indices, dtype=int),

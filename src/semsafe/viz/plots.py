@@ -24,8 +24,15 @@ def plot_violations(results: list[dict], path: str | Path) -> None:
         d = [r["results"][mode].as_json() for r in results]
         mean = [100 * v["violation_rate_mean"] for v in d]
         std = [100 * v["violation_rate_std"] for v in d]
-        ax.bar(x + (k - (len(modes) - 1) / 2) * width, mean, width, yerr=std, capsize=2,
-               label=mode, color=colors.get(mode))
+        ax.bar(
+            x + (k - (len(modes) - 1) / 2) * width,
+            mean,
+            width,
+            yerr=std,
+            capsize=2,
+            label=mode,
+            color=colors.get(mode),
+        )
     ax.set_xticks(x, labels, fontsize=7)
     ax.set_ylabel("violating time steps [%]")
     ax.set_title("Constraint violations under a careless operator")

@@ -1,0 +1,92 @@
+"""The command line through main(argv): eval, demo, bench, and user errors (exit code 2)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from semsafe.cli.main import main
+from semsafe.sim.scene import SCENE_DIR
+
+
+def test_eval_json_document(capsys):
+    scene = str(SCENE_DIR / "books_cup_of_water.yaml")
+    code = main(
+        [
+            "eval",
+            scene,
+            "--episodes",
+            "2",
+            "--duration",
+            "2",
+            "--seed",
+            "5",
+            "--json",
+            "--workers",
+            "1",
+        ]
+    )
+    assert code == 0
+    doc = json.loads(capsys.readouterr().out)
+    (entry,) = doc["scenes"]
+    assert entry["scene"] == "books_cup_of_water" and entry["episodes"] == 2
+    for mode in ("none", "geometric", "semantic"):
+        r = entry["results"][mode]
+        assert 0.0 <= r["violation_rate_mean"] <= 1.0 and r["violation_rate_std"] >= 0.0
+        assert r["steps"] > 3000 and 0 <= r["violating_steps"] <= r["steps"]
+    assert entry["results"]["semantic"]["violating_steps"] == 0
+
+
+def test_eval_table_text(capsys):
+    scene = str(SCENE_DIR / "laptop_books_none.yaml")
+    assert main(["eval", scene, "--episodes", "1", "--duration", "1", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "laptop_books_none" in out and "Semantic filter" in out
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("name: x\nobjects: []\nfoo: 1\n", "foo: unknown field"),
+        (
+            "name: x\nobjects: [{name: a, parts: [{shape: box, size: [1, 1], position: [0, 0, 0]}]}]\n",
+            "objects[0].parts[0].size",
+        ),
+        (
+            "name: x\nobjects: []\nsemantic: {relations: [[ghost, above]]}\n",
+            "unknown object 'ghost'",
+        ),
+    ],
+)
+def test_bad_scene_files_exit_2_naming_file_and_field(tmp_path, capsys, text, message):
+    path = tmp_path / "broken.yaml"
+    path.write_text(text)
+    assert main(["eval", str(path), "--episodes", "1"]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and message in err
+
+
+def test_bad_arguments_exit_2():
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "x.yaml", "--rate", "0"])
+    assert exc.value.code == 2
+
+
+def test_demo_writes_json_and_plot(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "--episodes", "1", "--duration", "1", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "{books}" in text and "lit candle" in text and "knife" in text
+    doc = json.loads((out / "demo.json").read_text())
+    assert len(doc["scenes"]) == 8
+    assert (out / "demo.png").stat().st_size > 10_000
+
+
+def test_bench_json(capsys):
+    assert main(["bench", "--steps", "60", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["objects"] == 17 and doc["rows"] > 500
+    assert doc["step_us"]["median"] > 0 and doc["step_us"]["p99"] >= doc["step_us"]["median"]
+    assert set(doc["solvers"]) == {"daqp", "quadprog", "proxsuite"}
+    assert doc["solvers"]["quadprog"]["max_abs_diff_to_daqp"] < 1e-4

@@ -1,0 +1,88 @@
+"""Ground truth, operators, differential IK and closed-loop MuJoCo episodes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from semsafe.control.diff_ik import DifferentialIK
+from semsafe.sim.operators import CarelessOperator, WaypointOperator, hazard_boxes
+from semsafe.sim.rollout import Simulation
+
+
+def test_ground_truth_flags_each_kind(small_setup):
+    truth = small_setup.ground_truth()
+    kin = small_setup.kinematics
+    q = small_setup.start_q
+    p = kin.compute(q).p_spheres.copy()
+    qd = np.zeros(7)
+    assert not truth.check(p[None], q[None], qd[None]).any()
+    held = small_setup.held_indices
+    over_laptop = p.copy()
+    over_laptop[held] = [0.52, 0.25, 0.6]
+    flags = truth.check(over_laptop[None], q[None], qd[None])[0]
+    assert flags[0] and not flags[1]  # semantic only: well above the laptop
+    into_cup = p.copy()
+    into_cup[5] = [0.55, -0.05, 0.05]
+    assert truth.check(into_cup[None], q[None], qd[None])[0, 1]
+    below_table = p.copy()
+    below_table[10, 2] = 0.0
+    assert truth.check(below_table[None], q[None], qd[None])[0, 1]
+    i, j = truth.self_pairs[0]
+    touching = p.copy()
+    touching[j] = touching[i]
+    assert truth.check(touching[None], q[None], qd[None])[0, 2]
+    too_far = q.copy()
+    too_far[3] = 0.0  # joint 4 upper limit is -0.15
+    assert truth.check(p[None], too_far[None], qd[None])[0, 3]
+    too_fast = qd.copy()
+    too_fast[0] = 3.0
+    assert truth.check(p[None], q[None], too_fast[None])[0, 3]
+
+
+def test_differential_ik_tracks_the_twist_and_posture_stays_in_the_nullspace(small_setup):
+    kin = small_setup.kinematics
+    q = small_setup.start_q + 0.1
+    J = kin.compute(q).J_tcp
+    twist = np.array([0.1, -0.05, 0.02, 0.1, 0.0, -0.2])
+    plain = DifferentialIK(damping=1e-4)(J, twist, q)
+    np.testing.assert_allclose(J @ plain, twist, atol=1e-5)
+    with_posture = DifferentialIK(damping=1e-4, q_posture=small_setup.start_q)(J, twist, q)
+    np.testing.assert_allclose(J @ with_posture, twist, atol=1e-5)
+    assert not np.allclose(plain, with_posture)
+
+
+def test_careless_operator_is_deterministic_per_seed(small_scene):
+    boxes = hazard_boxes(small_scene)
+    assert boxes.shape == (4, 2, 3)
+    a, b, c = (CarelessOperator(boxes, seed=s) for s in (1, 1, 2))
+    p, R = np.array([0.4, 0.0, 0.4]), np.eye(3)
+    ta = [a(k / 45, p, R) for k in range(50)]
+    tb = [b(k / 45, p, R) for k in range(50)]
+    tc = [c(k / 45, p, R) for k in range(50)]
+    np.testing.assert_array_equal(ta, tb)
+    assert not np.allclose(ta, tc)
+
+
+def test_semantic_filter_episode_is_violation_free_and_no_filter_is_not(small_setup):
+    sim = Simulation(small_setup)
+    unsafe = sim.run(CarelessOperator(hazard_boxes(small_setup.scene), seed=3), None, 45.0, 6.0)
+    safe = sim.run(
+        CarelessOperator(hazard_boxes(small_setup.scene), seed=3),
+        small_setup.make_filter("semantic", 45.0),
+        45.0,
+        6.0,
+    )
+    assert unsafe.steps == safe.steps and abs(safe.steps - 6000) <= 22  # 1 kHz physics steps
+    assert unsafe.violating_steps > 0
+    assert safe.violating_steps == 0 and safe.stops == 0
+    assert safe.tcp_speed_mean > 0.03  # the filter did not simply freeze the arm
+
+
+def test_waypoints_are_reached_through_the_filter(small_setup):
+    sim = Simulation(small_setup)
+    goal = np.array([0.35, -0.1, 0.35])
+    op = WaypointOperator([[0.35, 0.0, 0.4], goal], speed=0.2)
+    res = sim.run(op, small_setup.make_filter("semantic", 45.0), 45.0, 5.0)
+    q = sim.data.qpos[sim.qadr]
+    assert res.violating_steps == 0
+    assert np.linalg.norm(small_setup.kinematics.compute(q).p_tcp - goal) < 0.02
