@@ -90,3 +90,10 @@ def test_bench_json(capsys):
     assert doc["step_us"]["median"] > 0 and doc["step_us"]["p99"] >= doc["step_us"]["median"]
     assert set(doc["solvers"]) == {"daqp", "quadprog", "proxsuite"}
     assert doc["solvers"]["quadprog"]["max_abs_diff_to_daqp"] < 1e-4
+
+
+def test_eval_selected_modes(capsys):
+    scene = str(SCENE_DIR / "books_dry_sponge.yaml")
+    assert main(["eval", scene, "--modes", "semantic", "--episodes", "1", "--duration", "1", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert list(doc["scenes"][0]["results"]) == ["semantic"]

@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from semsafe.control.diff_ik import DifferentialIK
-from semsafe.sim.operators import CarelessOperator, WaypointOperator, hazard_boxes
+from semsafe.sim.operators import (
+    CarelessOperator,
+    WaypointOperator,
+    careless_operator,
+    hazard_boxes,
+    object_centres,
+)
 from semsafe.sim.rollout import Simulation
 
 
@@ -54,7 +60,7 @@ def test_differential_ik_tracks_the_twist_and_posture_stays_in_the_nullspace(sma
 def test_careless_operator_is_deterministic_per_seed(small_scene):
     boxes = hazard_boxes(small_scene)
     assert boxes.shape == (4, 2, 3)
-    a, b, c = (CarelessOperator(boxes, seed=s) for s in (1, 1, 2))
+    a, b, c = (CarelessOperator(boxes, object_centres(small_scene), seed=s) for s in (1, 1, 2))
     p, R = np.array([0.4, 0.0, 0.4]), np.eye(3)
     ta = [a(k / 45, p, R) for k in range(50)]
     tb = [b(k / 45, p, R) for k in range(50)]
@@ -65,9 +71,9 @@ def test_careless_operator_is_deterministic_per_seed(small_scene):
 
 def test_semantic_filter_episode_is_violation_free_and_no_filter_is_not(small_setup):
     sim = Simulation(small_setup)
-    unsafe = sim.run(CarelessOperator(hazard_boxes(small_setup.scene), seed=3), None, 45.0, 6.0)
+    unsafe = sim.run(careless_operator(small_setup.scene, 3), None, 45.0, 6.0)
     safe = sim.run(
-        CarelessOperator(hazard_boxes(small_setup.scene), seed=3),
+        careless_operator(small_setup.scene, 3),
         small_setup.make_filter("semantic", 45.0),
         45.0,
         6.0,

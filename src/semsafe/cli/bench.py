@@ -18,7 +18,7 @@ import numpy as np
 from semsafe.control.qp_problem import QPProblem
 from semsafe.control.qp_solvers import installed_solvers, solve_qp
 from semsafe.control.row_reduction import reduce_rows
-from semsafe.sim.operators import CarelessOperator, hazard_boxes
+from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene import SCENE_DIR, load_scene
 from semsafe.sim.scene_setup import SceneSetup
@@ -32,7 +32,7 @@ def record_states(sim: Simulation, rate_hz: float, steps: int) -> list[tuple[np.
     states: list[tuple[np.ndarray, np.ndarray]] = []
     seed = 0
     while len(states) < steps:
-        operator = CarelessOperator(hazard_boxes(sim.setup.scene), seed=seed)
+        operator = careless_operator(sim.setup.scene, seed)
         sim.run(operator, filt, rate_hz, min(10.0, steps / rate_hz), record=states)
         seed += 1
     return states[:steps]

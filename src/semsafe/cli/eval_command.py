@@ -11,7 +11,9 @@ from semsafe.sim.evaluate import evaluate
 
 def run_eval(args: argparse.Namespace) -> int:
     """Evaluate, then print the table or the JSON document."""
-    results = evaluate(args.scenes, args.episodes, args.seed, args.rate, args.duration, workers=args.workers)
+    results = evaluate(
+        args.scenes, args.episodes, args.seed, args.rate, args.duration, tuple(args.modes), args.workers
+    )
     if args.json:
         print(json.dumps(as_json(results), indent=2))
     else:

@@ -11,6 +11,7 @@ import sys
 from collections.abc import Sequence
 
 from semsafe.exceptions import SemsafeError
+from semsafe.sim.scene_setup import MODES
 
 
 def _positive_int(text: str) -> int:
@@ -53,6 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ev = sub.add_parser("eval", help="violation rates of the three modes on scene files")
     ev.add_argument("scenes", nargs="+", help="scene YAML files")
+    ev.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="filters to run")
     episodes_args(ev, 5)
 
     bench = sub.add_parser("bench", help="filter step timings on a cluttered 17-object scene")

@@ -14,7 +14,8 @@ def _cell(summary: object) -> str:
 
 def format_table(results: list[dict], group_key: str = "objects") -> str:
     """Rows ``scene | held | none | geometric | semantic`` (mean ± std of violating steps)."""
-    header = f"{'Scene':28s} {'Held object':16s} " + " ".join(f"{MODE_TITLES[m]:>18s}" for m in MODES)
+    modes = [m for m in MODES if m in results[0]["results"]] if results else list(MODES)
+    header = f"{'Scene':28s} {'Held object':16s} " + " ".join(f"{MODE_TITLES[m]:>18s}" for m in modes)
     lines = [header, "-" * len(header)]
     previous = None
     for r in results:
@@ -22,7 +23,7 @@ def format_table(results: list[dict], group_key: str = "objects") -> str:
         shown = scene if scene != previous else ""
         previous = scene
         held = r["held"] + (" *" if r["semantic"] else "")
-        cells = " ".join(f"{_cell(r['results'][m]):>18s}" for m in MODES if m in r["results"])
+        cells = " ".join(f"{_cell(r['results'][m]):>18s}" for m in modes)
         lines.append(f"{shown[:28]:28s} {held[:16]:16s} {cells}")
     lines.append("* the held object carries semantic constraints in this scene")
     return "\n".join(lines)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from semsafe.sim.operators import CarelessOperator, hazard_boxes
+from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import EpisodeResult, Simulation
 from semsafe.sim.scene import load_scene
 from semsafe.sim.scene_setup import MODES, SceneSetup
@@ -58,7 +58,7 @@ def run_task(scene_path: str, mode: str, seed: int, rate_hz: float, duration: fl
     """One episode (a process-pool task; scenes are cached per process)."""
     sim = _simulation(scene_path)
     filt = sim.setup.make_filter(mode, rate_hz)
-    operator = CarelessOperator(hazard_boxes(sim.setup.scene), seed=seed)
+    operator = careless_operator(sim.setup.scene, seed)
     return sim.run(operator, filt, rate_hz, duration)
 
 

@@ -72,7 +72,8 @@ class CarelessOperator:
     """A seeded careless teleoperator (as in the paper's teleoperation experiments).
 
     It heads for a target drawn uniformly in a random object's hazard box (``hazard_boxes``),
-    or anywhere in the workspace with probability ``random_target_prob``, switching every
+    at the object's own centre with probability ``bump_prob`` (it bumps into things), or
+    anywhere in the workspace with probability ``random_target_prob``, switching every
     ``dwell`` s (exponentially distributed), with white noise on top, all low-pass filtered:
 
         v_raw = clip(k (target - p), speed) + sigma_v n,   v <- v + (dt / tau) (v_raw - v),
@@ -82,6 +83,7 @@ class CarelessOperator:
     """
 
     boxes: np.ndarray
+    centres: np.ndarray
     seed: int = 0
     speed: float = 0.35
     gain: float = 2.0
@@ -90,6 +92,7 @@ class CarelessOperator:
     tau: float = 0.3
     dwell: float = 2.0
     random_target_prob: float = 0.2
+    bump_prob: float = 0.25
 
     def __post_init__(self) -> None:
         self.rng = np.random.default_rng(self.seed)
@@ -104,6 +107,8 @@ class CarelessOperator:
         if self.rng.random() < self.random_target_prob or len(self.boxes) == 0:
             return self.rng.uniform(WORKSPACE_LO, WORKSPACE_HI)
         lo, hi = self.boxes[self.rng.integers(len(self.boxes))]
+        if self.rng.random() < self.bump_prob:
+            return self.centres[self.rng.integers(len(self.centres))].copy()
         return self.rng.uniform(lo, hi)
 
     def __call__(self, t: float, p_tcp: np.ndarray, R_tcp: np.ndarray) -> np.ndarray:
@@ -121,3 +126,17 @@ class CarelessOperator:
         self._v += a * (v_raw - self._v)
         self._w += a * (w_raw - self._w)
         return np.concatenate([self._v, self._w])
+
+
+def object_centres(scene: Scene) -> np.ndarray:
+    """Centres (K, 3) [m] of every object part, clipped to the workspace."""
+    return np.clip(
+        np.array([p.position for o in scene.objects for p in o.parts]).reshape(-1, 3),
+        WORKSPACE_LO,
+        WORKSPACE_HI,
+    )
+
+
+def careless_operator(scene: Scene, seed: int) -> CarelessOperator:
+    """The careless operator of the evaluation, aimed at this scene's objects."""
+    return CarelessOperator(hazard_boxes(scene), object_centres(scene), seed=seed)
