@@ -11,28 +11,11 @@ superquadric gauge (``semsafe.geometry.superquadric``): convex, degree-one homog
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from semsafe.control.barrier import Barrier, BarrierGroup
 from semsafe.control.class_k import ClassK
-from semsafe.geometry.superquadric import Superquadric, gauge_point, pack
+from semsafe.geometry.superquadric import Superquadric, gauge_jacobian_rows, pack
 from semsafe.robots.kinematics import KinematicsState
-
-
-@njit(cache=True)
-def _rows(p_spheres, J_spheres, idx, packed):
-    m = idx.size
-    n = J_spheres.shape[2]
-    h = np.empty(m)
-    G = np.empty((m, n))
-    for r in range(m):
-        s = idx[r]
-        px, py, pz = p_spheres[s, 0], p_spheres[s, 1], p_spheres[s, 2]
-        f, gx, gy, gz = gauge_point(px, py, pz, packed, r)
-        h[r] = f - 1.0
-        for j in range(n):
-            G[r, j] = gx * J_spheres[s, 0, j] + gy * J_spheres[s, 1, j] + gz * J_spheres[s, 2, j]
-    return h, G
 
 
 class SuperquadricBarriers(BarrierGroup):
@@ -59,4 +42,4 @@ class SuperquadricBarriers(BarrierGroup):
         )
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
-        return _rows(state.p_spheres, state.J_spheres, self._idx, self._packed)
+        return gauge_jacobian_rows(state.p_spheres, state.J_spheres, self._idx, self._packed)

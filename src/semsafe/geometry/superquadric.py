@@ -133,6 +133,29 @@ def _gauge_kernel(points, packed, point_idx, sq_idx):
     return f_out, grad_out
 
 
+@njit(cache=True)
+def gauge_jacobian_rows(points, point_jacobians, point_idx, packed):
+    """F - 1 (K,) and d(F - 1)/dq (K, n) for K (point, superquadric) pairs, by the chain rule.
+
+    Row k pairs point ``point_idx[k]`` of ``points`` (P, 3) [m], whose Jacobian is
+    ``point_jacobians[point_idx[k]]`` (3, n), with packed superquadric k (``pack``). Kept in
+    this module so numba's cache is rebuilt whenever the gauge changes.
+    """
+    m = point_idx.size
+    n = point_jacobians.shape[2]
+    h = np.empty(m)
+    G = np.empty((m, n))
+    for r in range(m):
+        s = point_idx[r]
+        f, gx, gy, gz = gauge_point(points[s, 0], points[s, 1], points[s, 2], packed, r)
+        h[r] = f - 1.0
+        for j in range(n):
+            G[r, j] = (
+                gx * point_jacobians[s, 0, j] + gy * point_jacobians[s, 1, j] + gz * point_jacobians[s, 2, j]
+            )
+    return h, G
+
+
 def gauge_rows(
     points: np.ndarray,
     centers: np.ndarray,
