@@ -1,0 +1,26 @@
+"""semsafe: a semantic safety filter for robot manipulators.
+
+The main entry points; everything else lives in the stage packages (``geometry``, ``robots``,
+``control``, ``sim``, ``viz``, ``cli``).
+"""
+
+from semsafe.control.safety_filter import FilterResult, FilterStatus, SafetyFilter
+from semsafe.exceptions import SemsafeError
+from semsafe.geometry.superquadric import Superquadric
+from semsafe.robots.fr3 import fr3_spec
+from semsafe.robots.kinematics import Kinematics
+from semsafe.sim.scene import load_scene
+from semsafe.sim.scene_setup import SceneSetup
+
+__all__ = [
+    "FilterResult",
+    "FilterStatus",
+    "Kinematics",
+    "SafetyFilter",
+    "SceneSetup",
+    "SemsafeError",
+    "Superquadric",
+    "fr3_spec",
+    "load_scene",
+]
+__version__ = "0.1.0"

@@ -165,7 +165,10 @@ class SafetyFilter:
 
     # ------------------------------------------------------------------ internals
     def _checked(self, x: np.ndarray, name: str) -> np.ndarray:
-        arr = np.asarray(x, dtype=float)
+        try:
+            arr = np.asarray(x, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"{name} must be an array of numbers: {exc}") from exc
         n = self.kinematics.dof
         if arr.shape != (n,):
             raise InvalidInputError(f"{name} must have shape ({n},), got {arr.shape}")
