@@ -174,3 +174,16 @@ def test_bad_robot_spec_names_the_problem(tmp_path):
     bad.write_text("modle: x\n")
     with pytest.raises(RobotModelError, match="unknown field 'modle'"):
         load_robot(bad)
+
+
+def test_reach_bounds_every_anchor_to_point_distance():
+    """The discrete-time margin needs spec.reach >= ||p - o_j|| for every upstream joint j."""
+    body, pos, rot = KIN.tcp_frame()
+    kin = Kinematics(SPEC, held_object_spheres("box", (0.02, 0.03, 0.18), body, pos, rot, 8))
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for _ in range(2000):
+        state = kin.compute(Q_MIN + rng.random(7) * (Q_MAX - Q_MIN))
+        anchors = kin.data.xanchor[kin._jids]
+        worst = max(worst, float(np.linalg.norm(state.p_spheres[:, None] - anchors[None], axis=2).max()))
+    assert worst < SPEC.reach

@@ -92,3 +92,27 @@ def test_waypoints_are_reached_through_the_filter(small_setup):
     q = sim.data.qpos[sim.qadr]
     assert res.violating_steps == 0
     assert np.linalg.norm(small_setup.kinematics.compute(q).p_tcp - goal) < 0.02
+
+
+def test_velocity_loop_tracks_within_the_tracking_allowance(small_setup):
+    """MuJoCo's velocity loop stays within DiscreteMargin.delta_track of ideal q' = u."""
+    import mujoco
+
+    sim = Simulation(small_setup)
+    filt = small_setup.make_filter("semantic", 45.0)
+    kin, m, d = small_setup.kinematics, sim.model, sim.data
+    op = careless_operator(small_setup.scene, 2)
+    mujoco.mj_resetData(m, d)
+    d.qpos[sim.qadr] = small_setup.start_q
+    mujoco.mj_forward(m, d)
+    worst = 0.0
+    for k in range(90):
+        q = d.qpos[sim.qadr].copy()
+        state = kin.compute(q)
+        u = filt.step(q, sim.ik(state.J_tcp, op(k * 0.022, state.p_tcp, state.R_tcp), q)).u_cert
+        d.ctrl[:] = u
+        for i in range(22):
+            mujoco.mj_step(m, d)
+            ideal = kin.compute(q + u * (i + 1) * m.opt.timestep).p_spheres
+            worst = max(worst, float(np.linalg.norm(d.geom_xpos[sim.sphere_ids] - ideal, axis=1).max()))
+    assert worst < filt.margin.delta_track
