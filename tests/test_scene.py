@@ -103,3 +103,24 @@ def test_empty_handed_scene_has_no_semantic_rows():
     filt = setup.make_filter("semantic", 45.0)
     assert not [b for b in filt.constraints.barriers if b.kind == "semantic"]
     assert np.array_equal(setup.start_q, setup.robot.q_home)
+
+
+def test_a_scene_with_another_arm_runs_violation_free():
+    from pathlib import Path
+
+    from semsafe.sim.operators import careless_operator
+    from semsafe.sim.rollout import Simulation
+
+    scene = load_scene(Path(__file__).parent / "data" / "two_link_scene.yaml")
+    setup = SceneSetup(scene)
+    assert setup.robot.name == "two_link" and setup.robot.dof == 2
+    result = Simulation(setup).run(
+        careless_operator(scene, 0), setup.make_filter("semantic", 45.0), 45.0, 3.0
+    )
+    assert result.violating_steps == 0
+
+
+def test_start_q_must_match_the_arm():
+    bad = ISSUE_EXAMPLE.replace("semantic:", "start_q: [0, 0]\nsemantic:")
+    with pytest.raises(SceneError, match="start_q"):
+        SceneSetup(parse_scene(bad))

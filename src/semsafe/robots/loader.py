@@ -15,8 +15,10 @@ Spec fields (``?`` optional)::
     table_exempt_bodies?: [base]     # bodies resting on the table
     reach?: 1.3                      # joint-axis-to-point distance bound [m]
 
-The loader adds the TCP site and velocity actuators, disables contacts (the filter and the
-ground truth handle geometry), and returns a ``RobotSpec`` whose MJCF text is self-contained.
+The loader adds the TCP site, velocity actuators and the collision spheres (as massless geoms
+``<body>_s<k>`` in group 3, shared by the simulator and the filter), disables contacts (the
+filter and the ground truth handle geometry), and returns a ``RobotSpec`` whose MJCF text is
+self-contained.
 """
 
 from __future__ import annotations
@@ -83,6 +85,7 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     mujoco.mju_mat2Quat(quat, rpy_to_matrix(tcp.get("rpy", [0, 0, 0])).reshape(9))
     body.add_site(name="semsafe_tcp", pos=list(map(float, tcp.get("pos", [0, 0, 0]))), quat=quat)
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    spec.compiler.discardvisual = False  # URDF import discards contact-free geoms by default
     n = len(joints)
     v_max = _numbers(doc, "v_max", n, str(path))
     for name, v in zip(joints, v_max, strict=True):
@@ -98,6 +101,21 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
             biasprm=[0.0, 0.0, -2000.0] + [0.0] * 7,
             ctrlrange=[-v, v],
             ctrllimited=True,
+        )
+    for k, sphere in enumerate(doc["spheres"]):
+        sphere_body = spec.body(str(sphere["body"]))
+        if sphere_body is None:
+            raise RobotModelError(f"{path}: sphere body {sphere['body']!r} is not in the model")
+        sphere_body.add_geom(
+            name=f"{sphere['body']}_s{k}",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[float(sphere["radius"]), 0, 0],
+            pos=list(map(float, sphere["pos"])),
+            group=3,
+            contype=0,
+            conaffinity=0,
+            density=0.0,
+            rgba=[0.9, 0.9, 0.9, 1],
         )
     model = spec.compile()
     xml = spec.to_xml()

@@ -95,6 +95,10 @@ class CarelessOperator:
     bump_prob: float = 0.25
 
     def __post_init__(self) -> None:
+        if not (self.speed > 0 and self.gain >= 0 and self.tau > 0 and self.dwell > 0):
+            raise InvalidInputError("speed, tau and dwell must be positive and gain non-negative")
+        if not (0 <= self.random_target_prob <= 1 and 0 <= self.bump_prob <= 1):
+            raise InvalidInputError("random_target_prob and bump_prob must lie in [0, 1]")
         self.rng = np.random.default_rng(self.seed)
         self._v = np.zeros(3)
         self._w = np.zeros(3)

@@ -4,7 +4,8 @@ Fields (``?`` marks optional ones)::
 
     name: laptop_books
     description?: home office desk          # passed to the reasoner later
-    robot?: fr3                             # the built-in FR3 (default)
+    robot?: fr3                             # the built-in FR3 (default), or a robot spec
+                                            # YAML (semsafe.robots.loader), relative to the file
     objects:
       - name: laptop
         parts:                              # box: full extents; cylinder: radius, height;
@@ -87,6 +88,7 @@ class Scene:
     semantic: SemanticSpec
     description: str = ""
     robot: str = "fr3"
+    """``fr3`` or the path of a robot spec YAML file."""
     start_q: np.ndarray | None = None
     workspace: RelationParameters = field(default_factory=RelationParameters)
     path: str = "<scene>"
@@ -200,8 +202,15 @@ class _Reader:
         d = self.mapping(doc, "", _TOP_FIELDS, {"name", "objects"})
         name = self.text(d["name"], "name")
         robot = d.get("robot", "fr3")
+        if not isinstance(robot, str):
+            raise self.fail("robot", "must be fr3 or the path of a robot spec YAML file")
         if robot not in ROBOTS:
-            raise self.fail("robot", f"unknown robot {robot!r}; valid: {', '.join(ROBOTS)}")
+            spec_path = (Path(self.path).parent / robot) if self.path != "<scene>" else Path(robot)
+            if spec_path.suffix not in (".yaml", ".yml") or not spec_path.is_file():
+                raise self.fail(
+                    "robot", f"unknown robot {robot!r}; valid: {', '.join(ROBOTS)} or a robot spec .yaml file"
+                )
+            robot = str(spec_path)
         if not isinstance(d["objects"], list):
             raise self.fail("objects", "must be a list of objects")
         objects = []
@@ -218,7 +227,7 @@ class _Reader:
         names = {o.name for o in objects}
         start_q = None
         if d.get("start_q") is not None:
-            start_q = self.numbers(d["start_q"], "start_q", 7)
+            start_q = self.numbers(d["start_q"], "start_q")
         ws = d.get("workspace") or {}
         wd = self.mapping(ws, "workspace", {"z_top", "z_bottom"}, set())
         try:

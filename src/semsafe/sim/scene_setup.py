@@ -23,10 +23,11 @@ from semsafe.control.constraint_builder import (
 from semsafe.control.discrete_margin import DiscreteMargin
 from semsafe.control.rotation_cost import RotationCost
 from semsafe.control.safety_filter import SafetyFilter
-from semsafe.exceptions import UnknownNameError
+from semsafe.exceptions import SceneError, UnknownNameError
 from semsafe.geometry.relations import relation_regions
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics
+from semsafe.robots.loader import load_robot
 from semsafe.robots.spec import RobotSpec, held_object_spheres
 from semsafe.sim.ground_truth import GroundTruth
 from semsafe.sim.scene import Scene
@@ -51,7 +52,7 @@ class SceneSetup:
     def __init__(self, scene: Scene, settings: FilterSettings | None = None) -> None:
         self.scene = scene
         self.settings = settings or FilterSettings()
-        self.robot: RobotSpec = fr3_spec()
+        self.robot: RobotSpec = fr3_spec() if scene.robot == "fr3" else load_robot(scene.robot)
         held = ()
         if scene.held is not None:
             body, tcp_pos, tcp_rot = Kinematics(self.robot).tcp_frame()
@@ -66,6 +67,10 @@ class SceneSetup:
             for obj, rel in scene.semantic.relations
         ]
         self.start_q = scene.start_q if scene.start_q is not None else self.robot.q_home.copy()
+        if self.start_q.shape != (self.robot.dof,):
+            raise SceneError(
+                scene.path, "start_q", f"must have {self.robot.dof} values for {self.robot.name}"
+            )
 
     def make_filter(self, mode: str, rate_hz: float) -> SafetyFilter | None:
         """The filter of a mode (None for ``none``)."""
