@@ -44,3 +44,12 @@ class UnknownNameError(SemsafeError, KeyError):
 
 class SolverNotInstalledError(SemsafeError, ImportError):
     """A QP backend was asked for whose package is not installed."""
+
+
+class PointCloudError(SemsafeError):
+    """A point cloud cannot be read or cannot be fitted. Carries the source and the reason."""
+
+    def __init__(self, source: str, reason: str) -> None:
+        self.source = source
+        self.reason = reason
+        super().__init__(f"{source}: {reason}" if source else reason)

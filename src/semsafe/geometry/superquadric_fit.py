@@ -1,0 +1,242 @@
+"""Fitting one superquadric to a point cloud, and its conservative envelope.
+
+Fit. Parameters x = (centre c (3), rotation vector (3), log scales (3), eps1, eps2). The
+residual of point p is its radial distance to the surface along the ray from the centre,
+
+    d(p) = ||p - c|| (1 - 1 / F(p)),
+
+with F the gauge (``superquadric``), which is exact for spheres and close to the Euclidean
+distance near the surface. It is minimised with a robust (soft-L1) trust-region
+Levenberg-Marquardt (``scipy.optimize.least_squares``) from several starts built on the
+principal axes (box, ellipsoid, and cylinders along the longest and the shortest axis: the
+equivalent parametrisations a superquadric can switch between), on a seeded subsample of at
+most ``max_fit_points``; the best robust cost wins. Deterministic for a given seed.
+
+Envelope (the documented inflation rule). Inliers are points with |d| <= 2.5 sigma, sigma the
+MAD-estimated residual spread (so the true surface, at the centre of the noise band, lies
+2.5 sigma inside the outermost inliers). Every scale of the fitted surface grows by the
+smallest delta >= 0 that puts every inlier inside (found by bisection: F decreases as the
+scales grow). The volume overhead is V(envelope) / V(fit) - 1.
+
+Degenerate clouds: fewer than 11 points, non-finite values or collinear points raise
+``PointCloudError``; a coplanar cloud (a sheet of paper) gets a documented thin box: the
+bounding box in its principal axes with a thickness of ``min_thickness``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from scipy.optimize import least_squares
+
+from semsafe.exceptions import PointCloudError
+from semsafe.geometry.superquadric import Superquadric
+
+N_PARAMS = 11
+EPS_BOUNDS = (0.1, 1.9)
+INLIER_SIGMAS = 2.5
+SCREEN_NFEV = 6
+REFINE_NFEV = 40
+
+
+@dataclass(frozen=True)
+class SuperquadricFit:
+    """A fitted superquadric and its conservative envelope.
+
+    Attributes:
+        fitted: The least-squares surface.
+        envelope: The fitted surface inflated to contain every inlier and the noise band.
+        inliers: Mask (N,) of the points used for the envelope.
+        rms: Root-mean-square radial residual of the inliers [m].
+        sigma: Robust residual spread [m].
+        coverage: Fraction of inliers inside the envelope (1 by construction).
+        volume_overhead: V(envelope) / V(fitted) - 1.
+    """
+
+    fitted: Superquadric
+    envelope: Superquadric
+    inliers: np.ndarray
+    rms: float
+    sigma: float
+    coverage: float
+    volume_overhead: float
+
+
+@njit(cache=True)
+def _rotation(rv):
+    theta = math.sqrt(rv[0] ** 2 + rv[1] ** 2 + rv[2] ** 2)
+    if theta < 1e-12:
+        return np.eye(3)
+    k = rv / theta
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
+
+
+@njit(cache=True)
+def _residuals(x, pts):
+    R = _rotation(x[3:6])
+    a0, a1, a2 = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
+    e1, e2 = x[9], x[10]
+    out = np.empty(pts.shape[0])
+    for i in range(pts.shape[0]):
+        dx, dy, dz = pts[i, 0] - x[0], pts[i, 1] - x[1], pts[i, 2] - x[2]
+        l0 = abs(R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz) / a0
+        l1 = abs(R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz) / a1
+        l2 = abs(R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz) / a2
+        m = max(l0, l1, l2, 1e-12)
+        u0, u1, u2 = l0 / m, l1 / m, l2 / m
+        axy = 0.0
+        if u0 > 0.0:
+            axy += math.exp(2.0 / e2 * math.log(u0))
+        if u1 > 0.0:
+            axy += math.exp(2.0 / e2 * math.log(u1))
+        g = math.exp(e2 / e1 * math.log(axy)) if axy > 0.0 else 0.0
+        if u2 > 0.0:
+            g += math.exp(2.0 / e1 * math.log(u2))
+        f = m * math.exp(0.5 * e1 * math.log(max(g, 1e-300)))
+        r = math.sqrt(dx * dx + dy * dy + dz * dz)
+        out[i] = r * (1.0 - 1.0 / max(f, 1e-12))
+    return out
+
+
+@njit(cache=True)
+def _jacobian(x, pts):
+    """Forward-difference Jacobian (N, 11) in one compiled call."""
+    r0 = _residuals(x, pts)
+    J = np.empty((pts.shape[0], x.size))
+    for j in range(x.size):
+        step = 1e-6 * max(1.0, abs(x[j]))
+        xp = x.copy()
+        xp[j] += step
+        J[:, j] = (_residuals(xp, pts) - r0) / step
+    return J
+
+
+def _principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(centre (3,), axes (3, 3) columns by decreasing variance, singular values (3,))."""
+    centre = points.mean(axis=0)
+    _, sv, vt = np.linalg.svd(points - centre, full_matrices=False)
+    axes = vt.T
+    if np.linalg.det(axes) < 0:
+        axes[:, 2] = -axes[:, 2]
+    return centre, axes, sv / np.sqrt(len(points))
+
+
+def _starts(points: np.ndarray) -> list[np.ndarray]:
+    from scipy.spatial.transform import Rotation
+
+    centre, axes, _ = _principal_frame(points)
+    local = (points - centre) @ axes
+    lo, hi = np.percentile(local, 1, axis=0), np.percentile(local, 99, axis=0)
+    centre = centre + axes @ ((lo + hi) / 2)
+    half = np.maximum((hi - lo) / 2, 1e-3)
+    starts = []
+    # z along the shortest axis (box, ellipsoid, flat cylinder), then along the longest.
+    z_min = axes[:, [0, 1, 2]]
+    z_max = np.column_stack([axes[:, 1], axes[:, 2], axes[:, 0]])
+    for frame, scales, eps in (
+        (z_min, half, (0.3, 0.3)),
+        (z_min, half, (1.0, 1.0)),
+        (z_min, half, (0.3, 1.0)),
+        (z_max, half[[1, 2, 0]], (0.3, 1.0)),
+    ):
+        rv = Rotation.from_matrix(frame).as_rotvec()
+        starts.append(np.concatenate([centre, rv, np.log(scales), eps]))
+    return starts
+
+
+def _validate(points: np.ndarray) -> np.ndarray:
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise PointCloudError("", f"points must have shape (N, 3), got {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise PointCloudError("", "points contain NaN or infinite values")
+    if len(pts) < N_PARAMS:
+        raise PointCloudError("", f"{len(pts)} points are fewer than the {N_PARAMS} superquadric parameters")
+    return pts
+
+
+def _thin_box(points: np.ndarray, min_thickness: float) -> SuperquadricFit:
+    centre, axes, _ = _principal_frame(points)
+    local = (points - centre) @ axes
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    half = np.maximum((hi - lo) / 2, min_thickness / 2)
+    centre = centre + axes @ ((lo + hi) / 2)
+    box = Superquadric.enclosing_box(centre, axes, half)
+    return SuperquadricFit(box, box, np.ones(len(points), bool), 0.0, 0.0, 1.0, 0.0)
+
+
+def _grown_to_contain(sq: Superquadric, points: np.ndarray) -> Superquadric:
+    """``sq`` with every scale grown by the smallest delta [m] that puts all points inside."""
+
+    def grown(delta: float) -> Superquadric:
+        return Superquadric(sq.center, sq.rotation, sq.scale + delta, sq.epsilon)
+
+    if len(points) == 0 or sq.gauge(points)[0].max() <= 1.0:
+        return sq
+    lo, hi = 0.0, float(np.max(np.linalg.norm(points - sq.center, axis=1)))
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if grown(mid).gauge(points)[0].max() <= 1.0 else (mid, hi)
+    return grown(hi)
+
+
+def fit_superquadric(
+    points: np.ndarray,
+    seed: int = 0,
+    max_fit_points: int = 400,
+    min_thickness: float = 0.002,
+) -> SuperquadricFit:
+    """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc)."""
+    pts = _validate(points)
+    _, _, spread = _principal_frame(pts)
+    size = max(spread[0], 1e-12)
+    if spread[1] < 1e-6 * size:
+        raise PointCloudError("", "points are collinear: no superquadric encloses a line")
+    if spread[2] < 1e-4 * size:
+        return _thin_box(pts, min_thickness)
+    rng = np.random.default_rng(seed)
+    sample = pts if len(pts) <= max_fit_points else pts[rng.choice(len(pts), max_fit_points, replace=False)]
+    sample = np.ascontiguousarray(sample)
+    scale_m = float(np.percentile(np.abs(_residuals(_starts(sample)[0], sample)), 50)) + 1e-3
+    lower = np.full(N_PARAMS, -np.inf)
+    upper = np.full(N_PARAMS, np.inf)
+    lower[6:9], upper[6:9] = np.log(1e-4), np.log(1e3)
+    lower[9:], upper[9:] = EPS_BOUNDS
+
+    def solve(x0: np.ndarray, nfev: int):
+        return least_squares(
+            _residuals,
+            np.clip(x0, lower + 1e-9, upper - 1e-9),
+            jac=_jacobian,
+            args=(sample,),
+            bounds=(lower, upper),
+            loss="soft_l1",
+            f_scale=min(scale_m, 0.01),
+            max_nfev=nfev,
+            x_scale="jac",
+        )
+
+    # Screen every start briefly, then refine the best.
+    screened = [solve(x0, SCREEN_NFEV) for x0 in _starts(sample)]
+    x = solve(min(screened, key=lambda r: r.cost).x, REFINE_NFEV).x
+    from semsafe.geometry.superquadric import EPSILON_MAX, EPSILON_MIN
+
+    fitted = Superquadric(x[:3], _rotation(x[3:6]), np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
+    d = _residuals(x, pts)
+    sigma = float(1.4826 * np.median(np.abs(d - np.median(d)))) + 1e-6
+    inliers = np.abs(d) <= INLIER_SIGMAS * sigma
+    envelope = _grown_to_contain(fitted, pts[inliers])
+    coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0
+    return SuperquadricFit(
+        fitted=fitted,
+        envelope=envelope,
+        inliers=inliers,
+        rms=float(np.sqrt(np.mean(d[inliers] ** 2))) if inliers.any() else 0.0,
+        sigma=sigma,
+        coverage=coverage,
+        volume_overhead=envelope.volume() / fitted.volume() - 1.0,
+    )

@@ -1,0 +1,121 @@
+"""Points on true surfaces, as a depth camera would see them: for simulation and benchmarks.
+
+``sample_surface`` draws points uniformly by area on a box, cylinder or sphere primitive (with
+outward normals); ``sample_superquadric`` on any superquadric (area-weighted by rejection on
+the parametric form). ``camera_facing`` keeps the points whose normal faces at least one of
+the given camera positions (a partial view), and ``corrupt`` adds Gaussian noise [m] and a
+fraction of uniform outliers in the padded bounding box.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.superquadric import Superquadric
+
+
+def sample_surface(part: Primitive, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(points (n, 3), outward normals (n, 3)) uniform by area on a primitive, world frame."""
+    if part.shape == "sphere":
+        normal = rng.normal(size=(n, 3))
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        return part.position + part.size[0] * normal, normal
+    if part.shape == "box":
+        h = part.half_extents
+        areas = np.array([h[1] * h[2], h[1] * h[2], h[0] * h[2], h[0] * h[2], h[0] * h[1], h[0] * h[1]])
+        face = rng.choice(6, size=n, p=areas / areas.sum())
+        local = rng.uniform(-1.0, 1.0, size=(n, 3)) * h
+        axis, sign = face // 2, np.where(face % 2 == 0, 1.0, -1.0)
+        local[np.arange(n), axis] = sign * h[axis]
+        normal_local = np.zeros((n, 3))
+        normal_local[np.arange(n), axis] = sign
+    else:
+        r, height = part.size
+        side, cap = 2 * np.pi * r * height, np.pi * r * r
+        kind = rng.choice(3, size=n, p=np.array([side, cap, cap]) / (side + 2 * cap))
+        ang = rng.uniform(0, 2 * np.pi, n)
+        rad = np.where(kind == 0, r, r * np.sqrt(rng.uniform(0, 1, n)))
+        z = np.where(
+            kind == 0, rng.uniform(-height / 2, height / 2, n), np.where(kind == 1, height / 2, -height / 2)
+        )
+        local = np.stack([rad * np.cos(ang), rad * np.sin(ang), z], axis=1)
+        normal_local = np.where(
+            (kind == 0)[:, None],
+            np.stack([np.cos(ang), np.sin(ang), np.zeros(n)], axis=1),
+            np.stack([np.zeros(n), np.zeros(n), np.where(kind == 1, 1.0, -1.0)], axis=1),
+        )
+    return part.position + local @ part.rotation.T, normal_local @ part.rotation.T
+
+
+def _spow(x: np.ndarray, e: float) -> np.ndarray:
+    return np.sign(x) * np.abs(x) ** e
+
+
+def sample_superquadric(sq: Superquadric, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(points (n, 3), outward normals (n, 3)) on the surface, roughly uniform by area."""
+    e1, e2 = sq.epsilon
+    a = sq.scale
+    points = np.zeros((0, 3))
+    while len(points) < n:
+        m = 8 * n
+        eta = rng.uniform(-np.pi / 2, np.pi / 2, m)
+        omega = rng.uniform(-np.pi, np.pi, m)
+        ce, se, co, so = np.cos(eta), np.sin(eta), np.cos(omega), np.sin(omega)
+        local = np.stack(
+            [
+                a[0] * _spow(ce, e1) * _spow(co, e2),
+                a[1] * _spow(ce, e1) * _spow(so, e2),
+                a[2] * _spow(se, e1),
+            ],
+            axis=1,
+        )
+        # Area weight: the norm of the cross product of the parametric derivatives (numerically).
+        h = 1e-5
+        d_eta = (
+            np.stack(
+                [
+                    a[0] * (_spow(np.cos(eta + h), e1) - _spow(ce, e1)) * _spow(co, e2),
+                    a[1] * (_spow(np.cos(eta + h), e1) - _spow(ce, e1)) * _spow(so, e2),
+                    a[2] * (_spow(np.sin(eta + h), e1) - _spow(se, e1)),
+                ],
+                axis=1,
+            )
+            / h
+        )
+        d_om = (
+            np.stack(
+                [
+                    a[0] * _spow(ce, e1) * (_spow(np.cos(omega + h), e2) - _spow(co, e2)),
+                    a[1] * _spow(ce, e1) * (_spow(np.sin(omega + h), e2) - _spow(so, e2)),
+                    np.zeros(m),
+                ],
+                axis=1,
+            )
+            / h
+        )
+        w = np.linalg.norm(np.cross(d_eta, d_om), axis=1)
+        keep = rng.uniform(0, w.max(), m) < w
+        points = np.vstack([points, local[keep]])
+    world = sq.center + points[:n] @ sq.rotation.T
+    _, grad = sq.gauge(world)
+    return world, grad / np.maximum(np.linalg.norm(grad, axis=1, keepdims=True), 1e-12)
+
+
+def camera_facing(points: np.ndarray, normals: np.ndarray, cameras: np.ndarray) -> np.ndarray:
+    """Mask of points whose normal faces at least one camera position (C, 3) [m]."""
+    to_cam = np.asarray(cameras)[None, :, :] - points[:, None, :]
+    return np.any(np.einsum("nk,nck->nc", normals, to_cam) > 0.0, axis=1)
+
+
+def corrupt(
+    points: np.ndarray, noise: float, outlier_fraction: float, rng: np.random.Generator
+) -> np.ndarray:
+    """Points with Gaussian noise of std ``noise`` [m] plus uniform outliers in the padded box."""
+    noisy = points + rng.normal(scale=noise, size=points.shape)
+    k = round(outlier_fraction * len(points))
+    if k == 0:
+        return noisy
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    pad = 0.25 * (hi - lo) + 0.01
+    return np.vstack([noisy, rng.uniform(lo - pad, hi + pad, size=(k, 3))])
