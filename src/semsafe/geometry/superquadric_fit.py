@@ -1,22 +1,26 @@
 """Fitting one superquadric to a point cloud, and its conservative envelope.
 
 Fit. Parameters x = (centre c (3), rotation vector (3), log scales (3), eps1, eps2). The
-residual of point p is its radial distance to the surface along the ray from the centre,
+residual of point p is the first-order (Taubin) distance to the surface,
 
-    d(p) = ||p - c|| (1 - 1 / F(p)),
+    d(p) = (F(p) - 1) / ||grad F(p)||,
 
-with F the gauge (``superquadric``), which is exact for spheres and close to the Euclidean
-distance near the surface. It is minimised with a robust (soft-L1) trust-region
+with F the gauge (``superquadric``): exact for spheres and close to the Euclidean distance
+near the surface, also for thin plates (where the radial distance along rays from the centre
+is badly amplified near the rim). It is minimised with a robust (soft-L1) trust-region
 Levenberg-Marquardt (``scipy.optimize.least_squares``) from several starts built on the
 principal axes (box, ellipsoid, and cylinders along the longest and the shortest axis: the
 equivalent parametrisations a superquadric can switch between), on a seeded subsample of at
 most ``max_fit_points``; the best robust cost wins. Deterministic for a given seed.
 
-Envelope (the documented inflation rule). Inliers are points with |d| <= 2.5 sigma, sigma the
-MAD-estimated residual spread (so the true surface, at the centre of the noise band, lies
-2.5 sigma inside the outermost inliers). Every scale of the fitted surface grows by the
-smallest delta >= 0 that puts every inlier inside (found by bisection: F decreases as the
-scales grow). The volume overhead is V(envelope) / V(fit) - 1.
+Outliers. Isolated points (``sparse_outliers``: statistical outlier removal on k-nearest-
+neighbour distances) are left out of the fit and of the envelope.
+
+Envelope (the documented inflation rule). Inliers are all dense points (everything but the
+isolated outliers), so the true surface, inside the band of its noisy samples, is covered
+even where the superquadric family cannot follow the shape. Every scale of the fitted
+surface grows by the smallest delta >= 0 that puts every inlier inside (bisection: F
+decreases as the scales grow). The volume overhead is V(envelope) / V(fit) - 1.
 
 Degenerate clouds: fewer than 11 points, non-finite values or collinear points raise
 ``PointCloudError``; a coplanar cloud (a sheet of paper) gets a documented thin box: the
@@ -29,15 +33,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from scipy.optimize import least_squares
 
 from semsafe.exceptions import PointCloudError
-from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.superquadric import Superquadric, gauge_rows
 
 N_PARAMS = 11
 EPS_BOUNDS = (0.1, 1.9)
-INLIER_SIGMAS = 2.5
 SCREEN_NFEV = 6
 REFINE_NFEV = 40
 
@@ -51,7 +53,7 @@ class SuperquadricFit:
         envelope: The fitted surface inflated to contain every inlier and the noise band.
         inliers: Mask (N,) of the points used for the envelope.
         rms: Root-mean-square radial residual of the inliers [m].
-        sigma: Robust residual spread [m].
+        sigma: Robust (MAD) spread of the inlier residuals [m].
         coverage: Fraction of inliers inside the envelope (1 by construction).
         volume_overhead: V(envelope) / V(fitted) - 1.
     """
@@ -65,9 +67,9 @@ class SuperquadricFit:
     volume_overhead: float
 
 
-@njit(cache=True)
-def _rotation(rv):
-    theta = math.sqrt(rv[0] ** 2 + rv[1] ** 2 + rv[2] ** 2)
+def _rotation(rv: np.ndarray) -> np.ndarray:
+    """Rodrigues: rotation matrix (3, 3) of a rotation vector (3,) [rad]."""
+    theta = float(np.linalg.norm(rv))
     if theta < 1e-12:
         return np.eye(3)
     k = rv / theta
@@ -75,38 +77,25 @@ def _rotation(rv):
     return np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
 
 
-@njit(cache=True)
-def _residuals(x, pts):
-    R = _rotation(x[3:6])
-    a0, a1, a2 = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
-    e1, e2 = x[9], x[10]
-    out = np.empty(pts.shape[0])
-    for i in range(pts.shape[0]):
-        dx, dy, dz = pts[i, 0] - x[0], pts[i, 1] - x[1], pts[i, 2] - x[2]
-        l0 = abs(R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz) / a0
-        l1 = abs(R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz) / a1
-        l2 = abs(R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz) / a2
-        m = max(l0, l1, l2, 1e-12)
-        u0, u1, u2 = l0 / m, l1 / m, l2 / m
-        axy = 0.0
-        if u0 > 0.0:
-            axy += math.exp(2.0 / e2 * math.log(u0))
-        if u1 > 0.0:
-            axy += math.exp(2.0 / e2 * math.log(u1))
-        g = math.exp(e2 / e1 * math.log(axy)) if axy > 0.0 else 0.0
-        if u2 > 0.0:
-            g += math.exp(2.0 / e1 * math.log(u2))
-        f = m * math.exp(0.5 * e1 * math.log(max(g, 1e-300)))
-        r = math.sqrt(dx * dx + dy * dy + dz * dz)
-        out[i] = r * (1.0 - 1.0 / max(f, 1e-12))
-    return out
+def _residuals(x: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """First-order distances (F - 1) / ||grad F|| [m] of the points (N,) at parameters x."""
+    n = len(pts)
+    f_value, grad = gauge_rows(
+        pts,
+        x[None, :3],
+        _rotation(x[3:6])[None],
+        np.exp(x[None, 6:9]),
+        x[None, 9:11],
+        np.arange(n),
+        np.zeros(n, dtype=np.int64),
+    )
+    return (f_value - 1.0) / np.maximum(np.linalg.norm(grad, axis=1), 1e-9)
 
 
-@njit(cache=True)
-def _jacobian(x, pts):
-    """Forward-difference Jacobian (N, 11) in one compiled call."""
+def _jacobian(x: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Forward-difference Jacobian (N, 11)."""
     r0 = _residuals(x, pts)
-    J = np.empty((pts.shape[0], x.size))
+    J = np.empty((len(pts), x.size))
     for j in range(x.size):
         step = 1e-6 * max(1.0, abs(x[j]))
         xp = x.copy()
@@ -169,6 +158,19 @@ def _thin_box(points: np.ndarray, min_thickness: float) -> SuperquadricFit:
     return SuperquadricFit(box, box, np.ones(len(points), bool), 0.0, 0.0, 1.0, 0.0)
 
 
+def sparse_outliers(points: np.ndarray, k: int = 8, n_sigma: float = 3.0) -> np.ndarray:
+    """Mask of isolated points: mean distance to the k nearest neighbours above
+    median + n_sigma * 1.4826 MAD of that distance (statistical outlier removal)."""
+    from scipy.spatial import cKDTree
+
+    if len(points) <= k:
+        return np.zeros(len(points), dtype=bool)
+    dist, _ = cKDTree(points).query(points, k + 1)
+    mean = dist[:, 1:].mean(axis=1)
+    med = np.median(mean)
+    return mean > med + n_sigma * 1.4826 * np.median(np.abs(mean - med)) + 1e-12
+
+
 def _grown_to_contain(sq: Superquadric, points: np.ndarray) -> Superquadric:
     """``sq`` with every scale grown by the smallest delta [m] that puts all points inside."""
 
@@ -198,8 +200,14 @@ def fit_superquadric(
         raise PointCloudError("", "points are collinear: no superquadric encloses a line")
     if spread[2] < 1e-4 * size:
         return _thin_box(pts, min_thickness)
+    dense = ~sparse_outliers(pts)
     rng = np.random.default_rng(seed)
-    sample = pts if len(pts) <= max_fit_points else pts[rng.choice(len(pts), max_fit_points, replace=False)]
+    clean = pts[dense]
+    sample = (
+        clean
+        if len(clean) <= max_fit_points
+        else clean[rng.choice(len(clean), max_fit_points, replace=False)]
+    )
     sample = np.ascontiguousarray(sample)
     scale_m = float(np.percentile(np.abs(_residuals(_starts(sample)[0], sample)), 50)) + 1e-3
     lower = np.full(N_PARAMS, -np.inf)
@@ -227,8 +235,8 @@ def fit_superquadric(
 
     fitted = Superquadric(x[:3], _rotation(x[3:6]), np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
     d = _residuals(x, pts)
-    sigma = float(1.4826 * np.median(np.abs(d - np.median(d)))) + 1e-6
-    inliers = np.abs(d) <= INLIER_SIGMAS * sigma
+    sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
+    inliers = dense
     envelope = _grown_to_contain(fitted, pts[inliers])
     coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0
     return SuperquadricFit(
