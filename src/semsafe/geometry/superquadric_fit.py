@@ -212,7 +212,12 @@ def fit_superquadric(
     scale_m = float(np.percentile(np.abs(_residuals(_starts(sample)[0], sample)), 50)) + 1e-3
     lower = np.full(N_PARAMS, -np.inf)
     upper = np.full(N_PARAMS, np.inf)
-    lower[6:9], upper[6:9] = np.log(1e-4), np.log(1e3)
+    # Keep the solution near the cloud: a huge superquadric whose flat face passes through a
+    # thin cloud would otherwise fit it with zero residual.
+    lo_box, hi_box = sample.min(axis=0), sample.max(axis=0)
+    diameter = float(np.linalg.norm(hi_box - lo_box))
+    lower[:3], upper[:3] = lo_box - 0.25 * diameter, hi_box + 0.25 * diameter
+    lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
 
     def solve(x0: np.ndarray, nfev: int):

@@ -2,10 +2,11 @@
 
 Recursive splitting by fit quality: isolated outliers are dropped once, one superquadric is
 fitted; while fewer than ``max_parts`` parts exist, the part with the largest envelope is split
-in two, by seeded k-means on its points and by its dominant RANSAC plane (inliers vs rest),
-and the better split is kept if its two envelopes together take at least ``min_gain`` less
-volume than the parent's (a rejected part is final). The number of parts is thereby chosen by
-the data, bounded by ``max_parts``. Each part keeps the conservative envelope of
+in two: among seeded k-means, its dominant RANSAC plane (inliers vs rest) and planar cuts
+across the world and principal axes, the split whose halves have the smallest summed
+bounding-box volume is fitted, and kept if its two envelopes together take at least
+``min_gain`` less volume than the parent's (a rejected part is final). The number of parts
+is thereby chosen by the data, bounded by ``max_parts``. Each part keeps the conservative envelope of
 ``fit_superquadric``, so the union contains every inlier of every part.
 """
 
@@ -64,17 +65,20 @@ def fit_union(
     while parts and len(parts) + len(done) < max_parts:
         parts.sort(key=lambda part: part[1].envelope.volume())
         idx, fit = parts.pop()
-        best: list[tuple[np.ndarray, SuperquadricFit]] = []
-        for children in (_split_kmeans(pts, idx, seed, min_points), _split_plane(pts, idx, seed, min_points)):
-            if children is None:
-                continue
-            fits = [(c, fit_superquadric(pts[c], seed)) for c in children]
-            if not best or _volume(fits) < _volume(best):
-                best = fits
-        if not best or _volume(best) > (1.0 - min_gain) * fit.envelope.volume():
+        candidates = [
+            c for c in (_split_kmeans(pts, idx, seed, min_points), _split_plane(pts, idx, seed, min_points),
+                        *_split_cuts(pts, idx, min_points))
+            if c is not None
+        ]
+        if not candidates:
             done.append((idx, fit))
             continue
-        parts.extend(best)
+        children = min(candidates, key=lambda c: sum(_box_volume(pts[k]) for k in c))
+        fits = [(c, fit_superquadric(pts[c], seed)) for c in children]
+        if _volume(fits) > (1.0 - min_gain) * fit.envelope.volume():
+            done.append((idx, fit))
+            continue
+        parts.extend(fits)
     parts += done
     labels = np.full(len(pts), -1)
     for k, (idx, _) in enumerate(parts):
@@ -84,6 +88,26 @@ def fit_union(
 
 def _volume(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
     return sum(f.envelope.volume() for _, f in fits)
+
+
+def _box_volume(cloud: np.ndarray) -> float:
+    """Volume of the principal-axes bounding box: the cheap proxy that ranks candidate splits."""
+    local = (cloud - cloud.mean(axis=0)) @ np.linalg.svd(cloud - cloud.mean(axis=0), full_matrices=False)[2].T
+    return float(np.prod(local.max(axis=0) - local.min(axis=0) + 1e-4))
+
+
+def _split_cuts(points: np.ndarray, idx: np.ndarray, min_points: int) -> list[list[np.ndarray] | None]:
+    """Planar cuts across the world and principal axes at the 15 ... 85 % quantiles."""
+    if len(idx) < 2 * min_points:
+        return []
+    cloud = points[idx]
+    axes = np.vstack([np.eye(3), np.linalg.svd(cloud - cloud.mean(axis=0), full_matrices=False)[2]])
+    cuts = []
+    for axis in axes:
+        t = cloud @ axis
+        for q in np.quantile(t, np.linspace(0.15, 0.85, 8)):
+            cuts.append(_usable(points, [idx[t <= q], idx[t > q]], min_points))
+    return cuts
 
 
 def _usable(points: np.ndarray, children: list[np.ndarray], min_points: int) -> list[np.ndarray] | None:
