@@ -117,3 +117,92 @@ def test_fit_is_deterministic_and_order_and_motion_invariant():
     t = np.array([0.2, -0.4, 0.1])
     moved = fit_superquadric(pts @ R.T + t, seed=3)
     np.testing.assert_allclose(moved.fitted.gauge(probe @ R.T + t)[0], a.fitted.gauge(probe)[0], rtol=0.05)
+
+
+def _box_cloud(noise: float = 0.0):
+    from semsafe.geometry.primitives import Primitive
+    from semsafe.geometry.surface_sampling import sample_surface
+
+    rng = np.random.default_rng(0)
+    box = Primitive("box", (0.2, 0.1, 0.06), np.array([0.5, 0.0, 0.03]), np.eye(3))
+    points, _ = sample_surface(box, 1500, rng)
+    return box, corrupt(points, noise, 0.0, rng)
+
+
+@pytest.mark.parametrize(
+    "relation",
+    [
+        "above",
+        "below",
+        "on",
+        "inside",
+        "around",
+        "near",
+        "beside",
+        "in_front_of",
+        "behind",
+        "left_of",
+        "right_of",
+    ],
+)
+def test_relation_clouds_span_the_primitive_rule(relation):
+    """On an axis-aligned box the extruded cloud's bounds are the exact region's bounds."""
+    from semsafe.geometry.relation_clouds import region_cloud
+    from semsafe.geometry.relations import relation_region
+
+    box, cloud = _box_cloud()
+    region = relation_region(box, relation)
+    extruded = region_cloud(cloud, relation)
+    corners = region.corners_world()
+    np.testing.assert_allclose(extruded.min(axis=0), corners.min(axis=0), atol=2e-3)
+    np.testing.assert_allclose(extruded.max(axis=0), corners.max(axis=0), atol=2e-3)
+
+
+def test_under_a_resting_object_is_empty_and_above_is_enclosed():
+    from semsafe.geometry.relation_clouds import fit_relation, region_cloud
+    from semsafe.geometry.relations import relation_region
+
+    box, cloud = _box_cloud(noise=0.001)
+    assert region_cloud(cloud, "under") is None
+    union = fit_relation(cloud, "above")
+    region = relation_region(box, "above")
+    inside = region.position + np.random.default_rng(1).uniform(-1, 1, (2000, 3)) * region.half_extents * 0.98
+    assert union.coverage(inside) == 1.0
+
+
+def test_union_of_an_l_shape_uses_several_parts_and_covers_it():
+    from semsafe.geometry.primitives import Primitive
+    from semsafe.geometry.superquadric_union import fit_union
+    from semsafe.geometry.surface_sampling import sample_surface
+
+    rng = np.random.default_rng(0)
+    arms = [
+        Primitive("box", (0.3, 0.05, 0.05), np.array([0.15, 0, 0.025]), np.eye(3)),
+        Primitive("box", (0.05, 0.05, 0.25), np.array([0.025, 0, 0.15]), np.eye(3)),
+    ]
+    surface = np.vstack([sample_surface(a, 800, rng)[0] for a in arms])
+    noisy = corrupt(surface, 0.001, 0.03, rng)
+    union = fit_union(noisy, max_parts=4)
+    assert 2 <= len(union.parts) <= 4
+    assert union.coverage(noisy[union.labels >= 0]) == 1.0  # every inlier
+    assert union.coverage(surface) == 1.0  # and the true surface
+    single = fit_superquadric(surface)
+    assert sum(e.volume() for e in union.envelopes) < single.envelope.volume()
+
+
+def test_fit_command_json(tmp_path, capsys):
+    import json
+
+    from semsafe.cli.main import main
+
+    _, cloud = _box_cloud(noise=0.001)
+    path = tmp_path / "box.ply"
+    save_points(path, cloud)
+    assert main(["fit", str(path), "--max-parts", "2", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert 1 <= len(doc["superquadrics"]) <= 2 and doc["coverage"] == 1.0
+    assert set(doc["superquadrics"][0]) == {"center", "rotation", "scale", "epsilon"}
+    assert doc["volume_overhead"] >= 0 and doc["fit_ms"] > 0
+    bad = tmp_path / "bad.npy"
+    np.save(bad, np.zeros((4, 3)))
+    assert main(["fit", str(bad)]) == 2

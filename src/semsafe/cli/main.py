@@ -1,4 +1,4 @@
-"""The ``semsafe`` command: ``demo``, ``eval`` and ``bench``.
+"""The ``semsafe`` command: ``demo``, ``eval``, ``fit`` and ``bench``.
 
 Every sub-command is reachable through ``main(argv)`` (tests call it directly). User errors
 (a malformed scene file, an unknown name) print one line to stderr and exit with code 2.
@@ -11,6 +11,7 @@ import sys
 from collections.abc import Sequence
 
 from semsafe.exceptions import SemsafeError
+from semsafe.geometry.relations import RELATIONS
 from semsafe.sim.scene_setup import MODES
 
 
@@ -57,6 +58,13 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="filters to run")
     episodes_args(ev, 5)
 
+    fit = sub.add_parser("fit", help="superquadric envelopes of a point cloud (.ply .pcd .xyz .txt .npy)")
+    fit.add_argument("points", help="point-cloud file [m]")
+    fit.add_argument("--relation", choices=RELATIONS, default=None, help="fit this relation's region instead")
+    fit.add_argument("--max-parts", type=_positive_int, default=4, help="largest number of superquadrics")
+    fit.add_argument("--seed", type=int, default=0)
+    fit.add_argument("--json", action="store_true", help="print one JSON document")
+
     bench = sub.add_parser("bench", help="filter step timings on a cluttered 17-object scene")
     bench.add_argument("--steps", type=_positive_int, default=2000, help="filter steps to time")
     bench.add_argument("--rate", type=_rate, default=45.0, help="filter rate [Hz]")
@@ -72,6 +80,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from semsafe.cli.demo import run_demo
 
             return run_demo(args)
+        if args.command == "fit":
+            from semsafe.cli.fit_command import run_fit
+
+            return run_fit(args)
         if args.command == "eval":
             from semsafe.cli.eval_command import run_eval
 

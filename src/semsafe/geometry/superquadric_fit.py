@@ -20,7 +20,9 @@ Envelope (the documented inflation rule). Inliers are all dense points (everythi
 isolated outliers), so the true surface, inside the band of its noisy samples, is covered
 even where the superquadric family cannot follow the shape. Every scale of the fitted
 surface grows by the smallest delta >= 0 that puts every inlier inside (bisection: F
-decreases as the scales grow). The volume overhead is V(envelope) / V(fit) - 1.
+decreases as the scales grow), then by sigma more: where the samples of a stretch of surface
+all fell inward, the true surface lies up to the noise level beyond them. The volume overhead
+is V(envelope) / V(fit) - 1.
 
 Degenerate clouds: fewer than 11 points, non-finite values or collinear points raise
 ``PointCloudError``; a coplanar cloud (a sheet of paper) gets a documented thin box: the
@@ -242,7 +244,8 @@ def fit_superquadric(
     d = _residuals(x, pts)
     sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
     inliers = dense
-    envelope = _grown_to_contain(fitted, pts[inliers])
+    contained = _grown_to_contain(fitted, pts[inliers])
+    envelope = Superquadric(contained.center, contained.rotation, contained.scale + sigma, contained.epsilon)
     coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0
     return SuperquadricFit(
         fitted=fitted,

@@ -66,8 +66,12 @@ def fit_union(
         parts.sort(key=lambda part: part[1].envelope.volume())
         idx, fit = parts.pop()
         candidates = [
-            c for c in (_split_kmeans(pts, idx, seed, min_points), _split_plane(pts, idx, seed, min_points),
-                        *_split_cuts(pts, idx, min_points))
+            c
+            for c in (
+                _split_kmeans(pts, idx, seed, min_points),
+                _split_plane(pts, idx, seed, min_points),
+                *_split_cuts(pts, idx, min_points),
+            )
             if c is not None
         ]
         if not candidates:
