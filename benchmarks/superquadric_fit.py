@@ -1,0 +1,99 @@
+"""Superquadric recovery from noisy, partial clouds (issue 3 benchmark; prints, never asserts).
+
+Shapes: box, cylinder, sphere, ellipsoid, random superquadrics, and two-part composites (an L
+bracket, a laptop). Each at Gaussian noise 1, 2 and 5 mm with 7 % outliers, seen whole or
+from three camera positions on one side (partial). Per shape and condition: Chamfer distance
+fitted surface <-> true surface, coverage of the true surface by the envelope, envelope volume
+overhead, and time per fit of 2,000 points.
+
+Run: python benchmarks/superquadric_fit.py [--seeds N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
+
+from semsafe.geometry.primitives import Primitive, rpy_to_matrix
+from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.superquadric_union import fit_union
+from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_surface
+
+CAMERAS = np.array([[0.0, -0.6, 0.8], [0.6, -0.6, 0.6], [-0.6, -0.4, 0.7]])
+
+
+def shapes(rng: np.random.Generator) -> dict[str, list]:
+    rot = Rotation.random(random_state=rng).as_matrix()
+    return {
+        "box": [Primitive("box", (0.2, 0.12, 0.08), np.zeros(3), rot)],
+        "cylinder": [Primitive("cylinder", (0.05, 0.16), np.zeros(3), rot)],
+        "sphere": [Primitive("sphere", (0.08,), np.zeros(3), rot)],
+        "ellipsoid": [Superquadric(np.zeros(3), rot, np.array([0.12, 0.08, 0.05]), np.array([1.0, 1.0]))],
+        "random sq": [Superquadric(np.zeros(3), rot, rng.uniform(0.04, 0.12, 3), rng.uniform(0.2, 1.6, 2))],
+        "L bracket": [
+            Primitive("box", (0.3, 0.05, 0.05), np.array([0.15, 0, 0.025]), np.eye(3)),
+            Primitive("box", (0.05, 0.05, 0.25), np.array([0.025, 0, 0.15]), np.eye(3)),
+        ],
+        "laptop": [
+            Primitive("box", (0.32, 0.22, 0.02), np.array([0.0, 0.0, 0.01]), np.eye(3)),
+            Primitive("box", (0.32, 0.01, 0.21), np.array([0.0, 0.11, 0.105]), rpy_to_matrix([-0.2, 0, 0])),
+        ],
+    }
+
+
+def sample(part: Primitive | Superquadric, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    return sample_surface(part, n, rng) if isinstance(part, Primitive) else sample_superquadric(part, n, rng)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--seeds", type=int, default=3)
+    args = parser.parse_args()
+    print(
+        f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'chamfer [mm]':>13s} {'coverage [%]':>13s} "
+        f"{'overhead [%]':>13s} {'fit [ms]':>9s}"
+    )
+    fit_union(np.random.default_rng(0).normal(size=(100, 3)), 1)  # compile the kernels first
+    for name in shapes(np.random.default_rng(0)):
+        for noise in (0.001, 0.002, 0.005):
+            for partial in (False, True):
+                rows = []
+                for seed in range(args.seeds):
+                    rng = np.random.default_rng(seed)
+                    parts = shapes(rng)[name]
+                    true = [sample(p, 4000, rng) for p in parts]
+                    surface = np.vstack([t[0] for t in true])
+                    normals = np.vstack([t[1] for t in true])
+                    seen = surface[camera_facing(surface, normals, CAMERAS)] if partial else surface
+                    seen = seen[rng.choice(len(seen), min(2000, len(seen)), replace=False)]
+                    cloud = corrupt(seen, noise, 0.07, rng)
+                    t0 = time.perf_counter()
+                    union = fit_union(cloud, max_parts=4 if len(parts) > 1 else 1, seed=seed)
+                    fit_ms = (time.perf_counter() - t0) * 1e3
+                    fitted = np.vstack([sample_superquadric(p.fitted, 3000, rng)[0] for p in union.parts])
+                    chamfer = 0.5 * (
+                        cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean()
+                    )
+                    rows.append(
+                        (
+                            len(union.parts),
+                            chamfer * 1e3,
+                            union.coverage(surface) * 100,
+                            union.volume_overhead * 100,
+                            fit_ms,
+                        )
+                    )
+                r = np.mean(rows, axis=0)
+                worst_cov = min(row[2] for row in rows)
+                print(
+                    f"{name:10s} {noise * 1e3:4.0f}mm {'partial' if partial else 'whole':>8s} {r[0]:5.1f} "
+                    f"{r[1]:13.2f} {worst_cov:13.2f} {r[3]:13.1f} {r[4]:9.1f}"
+                )
+
+
+if __name__ == "__main__":
+    main()
