@@ -97,3 +97,22 @@ def test_eval_selected_modes(capsys):
     assert main(["eval", scene, "--modes", "semantic", "--episodes", "1", "--duration", "1", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert list(doc["scenes"][0]["results"]) == ["semantic"]
+
+
+def test_eval_on_fitted_geometry(capsys):
+    scene = str(SCENE_DIR / "books_cup_of_water.yaml")
+    args = [
+        "eval",
+        scene,
+        "--geometry",
+        "fitted",
+        "--modes",
+        "semantic",
+        "--episodes",
+        "1",
+        "--duration",
+        "3",
+    ]
+    assert main([*args, "--json", "--workers", "1"]) == 0
+    result = json.loads(capsys.readouterr().out)["scenes"][0]["results"]["semantic"]
+    assert result["violating_steps"] == 0 and result["tcp_speed_mean"] > 0.01

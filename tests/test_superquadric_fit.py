@@ -206,3 +206,41 @@ def test_fit_command_json(tmp_path, capsys):
     bad = tmp_path / "bad.npy"
     np.save(bad, np.zeros((4, 3)))
     assert main(["fit", str(bad)]) == 2
+
+
+@settings(max_examples=10)
+@given(st.integers(0, 2**31 - 1), st.floats(0.2, 1.8), st.floats(0.2, 1.8), st.floats(0.0, 0.1))
+def test_fitted_part_envelope_contains_the_grown_superquadric(seed, e1, e2, margin):
+    """envelope(m) holds every point within m of the superquadric (Minkowski sum with a ball)."""
+    from semsafe.geometry.fitted_part import FittedPart
+
+    rng = np.random.default_rng(seed)
+    sq = Superquadric(
+        rng.normal(size=3),
+        Rotation.random(random_state=rng).as_matrix(),
+        rng.uniform(0.02, 0.3, 3),
+        np.array([e1, e2]),
+    )
+    surface, _ = sample_superquadric(sq, 500, rng)
+    direction = rng.normal(size=(500, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    grown = surface + direction * margin * rng.uniform(0, 1, (500, 1))
+    assert np.all(FittedPart(sq).envelope(margin).gauge(grown)[0] <= 1.0 + 1e-9)
+
+
+def test_perceived_obstacles_cover_the_true_objects():
+    from semsafe.geometry.surface_sampling import sample_surface
+    from semsafe.sim.perceived_geometry import perceived_geometry
+    from semsafe.sim.scene import SCENE_DIR, load_scene
+
+    scene = load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml")
+    obstacles, regions = perceived_geometry(scene)
+    rng = np.random.default_rng(5)
+    for obstacle, obj in zip(obstacles, scene.objects, strict=True):
+        truth = np.vstack([sample_surface(p, 2000, rng)[0] for p in obj.parts])
+        truth = truth[truth[:, 2] > 0.003]  # faces resting on the table are never seen
+        inside = np.zeros(len(truth), dtype=bool)
+        for part in obstacle.parts:
+            inside |= part.envelope(0.0).gauge(truth)[0] <= 1.0
+        assert inside.mean() > 0.99, obj.name
+    assert {(r.obj, r.relation) for r in regions} == {("laptop", "above"), ("books", "above")}

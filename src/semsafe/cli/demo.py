@@ -26,7 +26,15 @@ TABLE_II = (
 def run_demo(args: argparse.Namespace) -> int:
     """Run the eight rows, print the table, write demo.json and demo.png into ``--out``."""
     paths = [SCENE_DIR / f"{name}.yaml" for name in TABLE_II]
-    results = evaluate(paths, args.episodes, args.seed, args.rate, args.duration, workers=args.workers)
+    results = evaluate(
+        paths,
+        args.episodes,
+        args.seed,
+        args.rate,
+        args.duration,
+        workers=args.workers,
+        geometry=args.geometry,
+    )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     doc = as_json(results)
@@ -39,7 +47,7 @@ def run_demo(args: argparse.Namespace) -> int:
     else:
         print(
             f"Violating time steps (1 kHz ground truth), {args.episodes} careless-operator "
-            f"episodes per row, filter at {args.rate:g} Hz\n"
+            f"episodes per row, filter at {args.rate:g} Hz on {args.geometry} geometry\n"
         )
         print(format_table(results))
         print(f"\nwrote {out / 'demo.json'} and {out / 'demo.png'}")

@@ -12,7 +12,14 @@ from semsafe.sim.evaluate import evaluate
 def run_eval(args: argparse.Namespace) -> int:
     """Evaluate, then print the table or the JSON document."""
     results = evaluate(
-        args.scenes, args.episodes, args.seed, args.rate, args.duration, tuple(args.modes), args.workers
+        args.scenes,
+        args.episodes,
+        args.seed,
+        args.rate,
+        args.duration,
+        tuple(args.modes),
+        args.workers,
+        args.geometry,
     )
     if args.json:
         print(json.dumps(as_json(results), indent=2))

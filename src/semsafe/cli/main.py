@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 from semsafe.exceptions import SemsafeError
 from semsafe.geometry.relations import RELATIONS
-from semsafe.sim.scene_setup import MODES
+from semsafe.sim.scene_setup import GEOMETRIES, MODES
 
 
 def _positive_int(text: str) -> int:
@@ -46,6 +46,12 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--duration", type=float, default=10.0, help="episode length [s]")
         p.add_argument("--workers", type=_positive_int, default=None, help="processes (default: all cores)")
         p.add_argument("--json", action="store_true", help="print one JSON document")
+        p.add_argument(
+            "--geometry",
+            choices=GEOMETRIES,
+            default="primitives",
+            help="what the filter sees: scene primitives, or superquadrics fitted to simulated clouds",
+        )
 
     demo = sub.add_parser(
         "demo", help="the paper's Table II: three scenes, their held objects, three filters"

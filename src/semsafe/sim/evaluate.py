@@ -1,5 +1,8 @@
 """Violation rates of the three modes over careless-operator episodes (the paper's Table II).
 
+``geometry`` is what the filters see: the scene's primitives or envelopes fitted to simulated
+partial clouds (``SceneSetup``); ground truth is always the primitives.
+
 Episode ``e`` of a scene uses operator seed ``seed + e`` in every mode, so the modes see the
 same operator. Work is spread over processes, one (scene, mode, episode) task each.
 """
@@ -50,13 +53,15 @@ class ModeSummary:
 
 
 @cache
-def _simulation(scene_path: str) -> Simulation:
-    return Simulation(SceneSetup(load_scene(scene_path)))
+def _simulation(scene_path: str, geometry: str) -> Simulation:
+    return Simulation(SceneSetup(load_scene(scene_path), geometry=geometry))
 
 
-def run_task(scene_path: str, mode: str, seed: int, rate_hz: float, duration: float) -> EpisodeResult:
+def run_task(
+    scene_path: str, mode: str, seed: int, rate_hz: float, duration: float, geometry: str = "primitives"
+) -> EpisodeResult:
     """One episode (a process-pool task; scenes are cached per process)."""
-    sim = _simulation(scene_path)
+    sim = _simulation(scene_path, geometry)
     filt = sim.setup.make_filter(mode, rate_hz)
     operator = careless_operator(sim.setup.scene, seed)
     return sim.run(operator, filt, rate_hz, duration)
@@ -87,6 +92,7 @@ def evaluate(
     duration: float = 10.0,
     modes: tuple[str, ...] = MODES,
     workers: int | None = None,
+    geometry: str = "primitives",
 ) -> list[dict]:
     """Per scene: ``{"scene", "episodes", "held", "objects", "results": {mode: ModeSummary}}``."""
     scenes = [load_scene(p) for p in scene_paths]  # validate every file before any work
@@ -94,10 +100,10 @@ def evaluate(
     workers = workers or min(os.cpu_count() or 1, len(tasks))
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            futures = [pool.submit(run_task, p, m, s, rate_hz, duration) for p, m, s in tasks]
+            futures = [pool.submit(run_task, p, m, s, rate_hz, duration, geometry) for p, m, s in tasks]
             results = [f.result() for f in futures]
     else:
-        results = [run_task(p, m, s, rate_hz, duration) for p, m, s in tasks]
+        results = [run_task(p, m, s, rate_hz, duration, geometry) for p, m, s in tasks]
     out = []
     for i, (path, scene) in enumerate(zip(scene_paths, scenes, strict=True)):
         per_mode = {}

@@ -30,6 +30,7 @@ from semsafe.robots.kinematics import Kinematics
 from semsafe.robots.loader import load_robot
 from semsafe.robots.spec import RobotSpec, held_object_spheres
 from semsafe.sim.ground_truth import GroundTruth
+from semsafe.sim.perceived_geometry import perceived_geometry
 from semsafe.sim.scene import Scene
 
 MODES = ("none", "geometric", "semantic")
@@ -46,10 +47,22 @@ class FilterSettings:
     solver: str = "daqp"
 
 
-class SceneSetup:
-    """Robot, held object, obstacles and regions of one scene."""
+GEOMETRIES = ("primitives", "fitted")
 
-    def __init__(self, scene: Scene, settings: FilterSettings | None = None) -> None:
+
+class SceneSetup:
+    """Robot, held object, obstacles and regions of one scene.
+
+    ``geometry`` chooses what the filter sees: the scene file's primitives, or superquadric
+    envelopes fitted to simulated partial, noisy clouds (``perceived_geometry``). Ground truth
+    always uses the primitives and the exact relation boxes.
+    """
+
+    def __init__(
+        self, scene: Scene, settings: FilterSettings | None = None, geometry: str = "primitives"
+    ) -> None:
+        if geometry not in GEOMETRIES:
+            raise UnknownNameError("geometry", geometry, GEOMETRIES)
         self.scene = scene
         self.settings = settings or FilterSettings()
         self.robot: RobotSpec = fr3_spec() if scene.robot == "fr3" else load_robot(scene.robot)
@@ -61,11 +74,15 @@ class SceneSetup:
         self.kinematics = Kinematics(self.robot, held)
         n_arm = len(self.robot.spheres)
         self.held_indices = list(range(n_arm, n_arm + len(held)))
-        self.obstacles = [Obstacle(o.name, o.parts) for o in scene.objects]
-        self.regions = [
+        self.true_regions = [
             ForbiddenRegion(obj, rel, relation_regions(list(scene.object(obj).parts), rel, scene.workspace))
             for obj, rel in scene.semantic.relations
         ]
+        if geometry == "fitted":
+            self.obstacles, self.regions = perceived_geometry(scene)
+        else:
+            self.obstacles = [Obstacle(o.name, o.parts) for o in scene.objects]
+            self.regions = self.true_regions
         self.start_q = scene.start_q if scene.start_q is not None else self.robot.q_home.copy()
         if self.start_q.shape != (self.robot.dof,):
             raise SceneError(
@@ -108,7 +125,7 @@ class SceneSetup:
         regions = (
             []
             if self.scene.held is None
-            else [(r.obj, r.relation, part) for r in self.regions for part in r.parts]
+            else [(r.obj, r.relation, part) for r in self.true_regions for part in r.parts]
         )
         return GroundTruth(
             radii=self.kinematics.radii,

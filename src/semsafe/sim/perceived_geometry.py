@@ -1,0 +1,74 @@
+"""Obstacles and forbidden regions recovered from simulated point clouds (no primitives).
+
+Each object's parts are sampled on their true surfaces, only the points facing one of
+``CAMERAS`` (a sweep around the front and over the table) are kept, Gaussian noise and
+outliers are added (no occlusion: a face is seen when its normal faces a camera, so faces
+resting on the table are never seen), and a union of superquadrics is fitted (``fit_union``); each semantic
+region is fitted to the relation's extrusion of the same cloud (``fit_relation``). The filter
+then sees only these fitted envelopes; ground truth still uses the true primitives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.control.constraint_builder import ForbiddenRegion, Obstacle
+from semsafe.geometry.fitted_part import FittedPart
+from semsafe.geometry.relation_clouds import fit_relation
+from semsafe.geometry.superquadric_union import fit_union
+from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_surface
+from semsafe.sim.scene import Scene, SceneObject
+
+CAMERAS = np.array(
+    [
+        [0.0, -0.7, 0.8],
+        [0.0, 0.7, 0.8],
+        [0.9, 0.0, 0.9],
+        [0.5, 0.0, 1.2],  # over the table
+        [0.0, -0.7, 0.15],
+        [0.0, 0.7, 0.15],
+        [1.0, 0.0, 0.15],  # low passes of the hand-held sweep
+    ]
+)
+
+
+@dataclass(frozen=True)
+class Perception:
+    """How the simulated clouds are made: points per part, noise [m], outlier fraction."""
+
+    points_per_part: int = 1500
+    noise: float = 0.002
+    outliers: float = 0.05
+    max_parts: int = 4
+    seed: int = 0
+
+
+def observed_cloud(obj: SceneObject, perception: Perception, rng: np.random.Generator) -> np.ndarray:
+    """The camera-facing, noisy points (N, 3) [m] of one object."""
+    clouds = []
+    for part in obj.parts:
+        points, normals = sample_surface(part, perception.points_per_part, rng)
+        clouds.append(points[camera_facing(points, normals, CAMERAS)])
+    return corrupt(np.vstack(clouds), perception.noise, perception.outliers, rng)
+
+
+def perceived_geometry(
+    scene: Scene, perception: Perception | None = None
+) -> tuple[list[Obstacle], list[ForbiddenRegion]]:
+    """Fitted obstacles of every object and fitted regions of every semantic relation."""
+    p = perception or Perception()
+    rng = np.random.default_rng(p.seed)
+    clouds = {o.name: observed_cloud(o, p, rng) for o in scene.objects}
+    obstacles = [
+        Obstacle(name, [FittedPart(e) for e in fit_union(cloud, p.max_parts, p.seed).envelopes])
+        for name, cloud in clouds.items()
+    ]
+    regions = []
+    for obj, rel in scene.semantic.relations:
+        union = fit_relation(clouds[obj], rel, scene.workspace, p.max_parts, p.seed)
+        regions.append(
+            ForbiddenRegion(obj, rel, [] if union is None else [FittedPart(e) for e in union.envelopes])
+        )
+    return obstacles, regions
