@@ -222,12 +222,12 @@ def fit_superquadric(
     lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
 
-    def solve(x0: np.ndarray, nfev: int):
+    def solve(x0: np.ndarray, nfev: int, cloud: np.ndarray):
         return least_squares(
             _residuals,
             np.clip(x0, lower + 1e-9, upper - 1e-9),
             jac=_jacobian,
-            args=(sample,),
+            args=(cloud,),
             bounds=(lower, upper),
             loss="soft_l1",
             f_scale=min(scale_m, 0.01),
@@ -235,9 +235,10 @@ def fit_superquadric(
             x_scale="jac",
         )
 
-    # Screen every start briefly, then refine the best.
-    screened = [solve(x0, SCREEN_NFEV) for x0 in _starts(sample)]
-    x = solve(min(screened, key=lambda r: r.cost).x, REFINE_NFEV).x
+    # Screen every start briefly on a quarter of the sample, then refine the best on all of it.
+    screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
+    screened = [solve(x0, SCREEN_NFEV, screen) for x0 in _starts(sample)]
+    x = solve(min(screened, key=lambda r: r.cost).x, REFINE_NFEV, sample).x
     from semsafe.geometry.superquadric import EPSILON_MAX, EPSILON_MIN
 
     fitted = Superquadric(x[:3], _rotation(x[3:6]), np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
