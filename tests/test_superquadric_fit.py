@@ -10,6 +10,7 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import PointCloudError
 from semsafe.geometry.pointcloud_io import load_points, save_points
+from semsafe.geometry.relations import RELATIONS
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_fit import fit_superquadric
 from semsafe.geometry.surface_sampling import corrupt, sample_superquadric
@@ -129,22 +130,7 @@ def _box_cloud(noise: float = 0.0):
     return box, corrupt(points, noise, 0.0, rng)
 
 
-@pytest.mark.parametrize(
-    "relation",
-    [
-        "above",
-        "below",
-        "on",
-        "inside",
-        "around",
-        "near",
-        "beside",
-        "in_front_of",
-        "behind",
-        "left_of",
-        "right_of",
-    ],
-)
+@pytest.mark.parametrize("relation", [r for r in RELATIONS if r != "under"])  # under: empty here
 def test_relation_clouds_span_the_primitive_rule(relation):
     """On an axis-aligned box the extruded cloud's bounds are the exact region's bounds."""
     from semsafe.geometry.relation_clouds import region_cloud

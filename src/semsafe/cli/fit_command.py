@@ -31,12 +31,9 @@ def run_fit(args: argparse.Namespace) -> int:
             "note": f"the {args.relation} region of this cloud is empty",
         }
     else:
-        inliers = points if args.relation is None else None
-        coverage = (
-            union.coverage(inliers[union.labels >= 0])
-            if inliers is not None
-            else min(p.coverage for p in union.parts)
-        )
+        # Inliers of the fitted cloud (the input, or for a relation its extruded region cloud)
+        # inside the union; each part's fit reports the same for its own points.
+        coverage = min(p.coverage for p in union.parts)
         doc = {
             "superquadrics": [
                 {
