@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering; read when mujoco is imported
+
 import pytest
 from hypothesis import HealthCheck, settings
 

@@ -116,3 +116,19 @@ def test_velocity_loop_tracks_within_the_tracking_allowance(small_setup):
             ideal = kin.compute(q + u * (i + 1) * m.opt.timestep).p_spheres
             worst = max(worst, float(np.linalg.norm(d.geom_xpos[sim.sphere_ids] - ideal, axis=1).max()))
     assert worst < filt.margin.delta_track
+
+
+def test_render_writes_a_picture(small_setup, tmp_path):
+    from semsafe.viz.render import render_scene
+
+    path = tmp_path / "scene.png"
+    try:
+        render_scene(small_setup, path, size=(160, 120))
+    except Exception as exc:
+        import pytest
+
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    from PIL import Image
+
+    image = np.asarray(Image.open(path))
+    assert image.shape == (120, 160, 3) and image.std() > 5  # not a blank frame

@@ -34,6 +34,7 @@ from semsafe.sim.perceived_geometry import perceived_geometry
 from semsafe.sim.scene import Scene
 
 MODES = ("none", "geometric", "semantic")
+GEOMETRIES = ("primitives", "fitted")
 
 
 @dataclass
@@ -45,9 +46,6 @@ class FilterSettings:
     rotation: RotationCost = field(default_factory=RotationCost)
     max_joint_speed: float | None = 1.5
     solver: str = "daqp"
-
-
-GEOMETRIES = ("primitives", "fitted")
 
 
 class SceneSetup:
