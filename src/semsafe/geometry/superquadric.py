@@ -156,6 +156,53 @@ def gauge_jacobian_rows(points, point_jacobians, point_idx, packed):
     return h, G
 
 
+@njit(cache=True)
+def _packed_from_parameters(x):
+    """Packed row (1, PACKED_WIDTH) from x = (centre, rotation vector, log scales, eps1, eps2)."""
+    theta = math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])
+    R = np.eye(3)
+    if theta > 1e-12:
+        k0, k1, k2 = x[3] / theta, x[4] / theta, x[5] / theta
+        K = np.array([[0.0, -k2, k1], [k2, 0.0, -k0], [-k1, k0, 0.0]])
+        R = R + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
+    packed = np.empty((1, PACKED_WIDTH))
+    packed[0, :3] = x[:3]
+    for i in range(3):
+        for j in range(3):
+            packed[0, 3 + 3 * i + j] = R[i, j]
+        packed[0, 12 + i] = math.exp(-x[6 + i])
+    e1, e2 = x[9], x[10]
+    packed[0, 15], packed[0, 16] = 2.0 / e1 - 1.0, 2.0 / e2 - 1.0
+    packed[0, 17], packed[0, 18] = e2 / e1 - 1.0, 0.5 * e1 - 1.0
+    return packed
+
+
+@njit(cache=True)
+def taubin_distances(x, points):
+    """First-order distances (F - 1) / ||grad F|| [m] (N,) of points (N, 3) to the
+    superquadric with parameters x = (centre (3), rotation vector (3), log scales (3), eps1,
+    eps2): the residual of ``superquadric_fit`` (argument order of scipy's least_squares)."""
+    packed = _packed_from_parameters(x)
+    out = np.empty(points.shape[0])
+    for i in range(points.shape[0]):
+        f, gx, gy, gz = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)
+        out[i] = (f - 1.0) / max(math.sqrt(gx * gx + gy * gy + gz * gz), 1e-9)
+    return out
+
+
+@njit(cache=True)
+def taubin_jacobian(x, points):
+    """Forward-difference Jacobian (N, 11) of ``taubin_distances`` in one compiled call."""
+    r0 = taubin_distances(x, points)
+    J = np.empty((points.shape[0], x.size))
+    for j in range(x.size):
+        step = 1e-6 * max(1.0, abs(x[j]))
+        xp = x.copy()
+        xp[j] += step
+        J[:, j] = (taubin_distances(xp, points) - r0) / step
+    return J
+
+
 def gauge_rows(
     points: np.ndarray,
     centers: np.ndarray,

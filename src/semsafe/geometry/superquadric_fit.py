@@ -19,10 +19,10 @@ neighbour distances) are left out of the fit and of the envelope.
 Envelope (the documented inflation rule). Inliers are all dense points (everything but the
 isolated outliers), so the true surface, inside the band of its noisy samples, is covered
 even where the superquadric family cannot follow the shape. Every scale of the fitted
-surface grows by the smallest delta >= 0 that puts every inlier inside (bisection: F
-decreases as the scales grow), then by sigma more: where the samples of a stretch of surface
-all fell inward, the true surface lies up to the noise level beyond them. The volume overhead
-is V(envelope) / V(fit) - 1.
+surface grows by the smallest delta >= 0 that puts every inlier inside (bracketed by the
+largest inlier distance, then bisected: F decreases as the scales grow), then by sigma more:
+where the samples of a stretch of surface all fell inward, the true surface lies up to the
+noise level beyond them. The volume overhead is V(envelope) / V(fit) - 1.
 
 Degenerate clouds: fewer than 11 points, non-finite values or collinear points raise
 ``PointCloudError``; a coplanar cloud (a sheet of paper) gets a documented thin box: the
@@ -38,7 +38,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from semsafe.exceptions import PointCloudError
-from semsafe.geometry.superquadric import Superquadric, gauge_rows
+from semsafe.geometry.superquadric import Superquadric, gauge_rows, taubin_distances, taubin_jacobian
 
 N_PARAMS = 11
 EPS_BOUNDS = (0.1, 1.9)
@@ -77,33 +77,6 @@ def _rotation(rv: np.ndarray) -> np.ndarray:
     k = rv / theta
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     return np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
-
-
-def _residuals(x: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """First-order distances (F - 1) / ||grad F|| [m] of the points (N,) at parameters x."""
-    n = len(pts)
-    f_value, grad = gauge_rows(
-        pts,
-        x[None, :3],
-        _rotation(x[3:6])[None],
-        np.exp(x[None, 6:9]),
-        x[None, 9:11],
-        np.arange(n),
-        np.zeros(n, dtype=np.int64),
-    )
-    return (f_value - 1.0) / np.maximum(np.linalg.norm(grad, axis=1), 1e-9)
-
-
-def _jacobian(x: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Forward-difference Jacobian (N, 11)."""
-    r0 = _residuals(x, pts)
-    J = np.empty((len(pts), x.size))
-    for j in range(x.size):
-        step = 1e-6 * max(1.0, abs(x[j]))
-        xp = x.copy()
-        xp[j] += step
-        J[:, j] = (_residuals(xp, pts) - r0) / step
-    return J
 
 
 def _principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -173,19 +146,29 @@ def sparse_outliers(points: np.ndarray, k: int = 8, n_sigma: float = 3.0) -> np.
     return mean > med + n_sigma * 1.4826 * np.median(np.abs(mean - med)) + 1e-12
 
 
-def _grown_to_contain(sq: Superquadric, points: np.ndarray) -> Superquadric:
-    """``sq`` with every scale grown by the smallest delta [m] that puts all points inside."""
-
-    def grown(delta: float) -> Superquadric:
-        return Superquadric(sq.center, sq.rotation, sq.scale + delta, sq.epsilon)
-
-    if len(points) == 0 or sq.gauge(points)[0].max() <= 1.0:
+def _grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarray) -> Superquadric:
+    """``sq`` with every scale grown by the smallest delta [m] (to 1e-3 of the first guess)
+    that puts all ``points`` inside; ``distances`` are their signed distances to ``sq``, whose
+    maximum brackets delta from above once doubled until every point is inside."""
+    n = len(points)
+    if n == 0:
         return sq
-    lo, hi = 0.0, float(np.max(np.linalg.norm(points - sq.center, axis=1)))
-    for _ in range(40):
+    centre, rot, eps = sq.center[None], sq.rotation[None], sq.epsilon[None]
+    idx, zero = np.arange(n), np.zeros(n, dtype=np.int64)
+
+    def contains(delta: float) -> bool:
+        return bool(gauge_rows(points, centre, rot, sq.scale[None] + delta, eps, idx, zero)[0].max() <= 1.0)
+
+    if contains(0.0):
+        return sq
+    hi = max(float(distances.max()), 1e-4)
+    while not contains(hi):
+        hi *= 2.0
+    lo = 0.0
+    for _ in range(10):
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if grown(mid).gauge(points)[0].max() <= 1.0 else (mid, hi)
-    return grown(hi)
+        lo, hi = (lo, mid) if contains(mid) else (mid, hi)
+    return Superquadric(sq.center, sq.rotation, sq.scale + hi, sq.epsilon)
 
 
 def fit_superquadric(
@@ -211,7 +194,7 @@ def fit_superquadric(
         else clean[rng.choice(len(clean), max_fit_points, replace=False)]
     )
     sample = np.ascontiguousarray(sample)
-    scale_m = float(np.percentile(np.abs(_residuals(_starts(sample)[0], sample)), 50)) + 1e-3
+    scale_m = float(np.percentile(np.abs(taubin_distances(_starts(sample)[0], sample)), 50)) + 1e-3
     lower = np.full(N_PARAMS, -np.inf)
     upper = np.full(N_PARAMS, np.inf)
     # Keep the solution near the cloud: a huge superquadric whose flat face passes through a
@@ -224,9 +207,9 @@ def fit_superquadric(
 
     def solve(x0: np.ndarray, nfev: int, cloud: np.ndarray):
         return least_squares(
-            _residuals,
+            taubin_distances,
             np.clip(x0, lower + 1e-9, upper - 1e-9),
-            jac=_jacobian,
+            jac=taubin_jacobian,
             args=(cloud,),
             bounds=(lower, upper),
             loss="soft_l1",
@@ -242,10 +225,10 @@ def fit_superquadric(
     from semsafe.geometry.superquadric import EPSILON_MAX, EPSILON_MIN
 
     fitted = Superquadric(x[:3], _rotation(x[3:6]), np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
-    d = _residuals(x, pts)
+    d = taubin_distances(x, pts)
     sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
     inliers = dense
-    contained = _grown_to_contain(fitted, pts[inliers])
+    contained = _grown_to_contain(fitted, pts[inliers], d[inliers])
     envelope = Superquadric(contained.center, contained.rotation, contained.scale + sigma, contained.epsilon)
     coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0
     return SuperquadricFit(
