@@ -157,7 +157,7 @@ def gauge_jacobian_rows(points, point_jacobians, point_idx, packed):
 
 
 @njit(cache=True)
-def _packed_from_parameters(x):
+def packed_from_parameters(x):
     """Packed row (1, PACKED_WIDTH) from x = (centre, rotation vector, log scales, eps1, eps2)."""
     theta = math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])
     R = np.eye(3)
@@ -182,7 +182,7 @@ def taubin_distances(x, points):
     """First-order distances (F - 1) / ||grad F|| [m] (N,) of points (N, 3) to the
     superquadric with parameters x = (centre (3), rotation vector (3), log scales (3), eps1,
     eps2): the residual of ``superquadric_fit`` (argument order of scipy's least_squares)."""
-    packed = _packed_from_parameters(x)
+    packed = packed_from_parameters(x)
     out = np.empty(points.shape[0])
     for i in range(points.shape[0]):
         f, gx, gy, gz = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)

@@ -31,14 +31,19 @@ bounding box in its principal axes with a thickness of ``min_thickness``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from semsafe.exceptions import PointCloudError
-from semsafe.geometry.superquadric import Superquadric, gauge_rows, taubin_distances, taubin_jacobian
+from semsafe.geometry.superquadric import (
+    Superquadric,
+    gauge_rows,
+    packed_from_parameters,
+    taubin_distances,
+    taubin_jacobian,
+)
 
 N_PARAMS = 11
 EPS_BOUNDS = (0.1, 1.9)
@@ -67,16 +72,6 @@ class SuperquadricFit:
     sigma: float
     coverage: float
     volume_overhead: float
-
-
-def _rotation(rv: np.ndarray) -> np.ndarray:
-    """Rodrigues: rotation matrix (3, 3) of a rotation vector (3,) [rad]."""
-    theta = float(np.linalg.norm(rv))
-    if theta < 1e-12:
-        return np.eye(3)
-    k = rv / theta
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
 
 
 def _principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -224,7 +219,8 @@ def fit_superquadric(
     x = solve(min(screened, key=lambda r: r.cost).x, REFINE_NFEV, sample).x
     from semsafe.geometry.superquadric import EPSILON_MAX, EPSILON_MIN
 
-    fitted = Superquadric(x[:3], _rotation(x[3:6]), np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
+    rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
+    fitted = Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
     d = taubin_distances(x, pts)
     sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
     inliers = dense
