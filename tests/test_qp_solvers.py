@@ -35,8 +35,10 @@ def test_backends_agree_and_satisfy_the_constraints(solver, s, m):
     assert ref.success and sol.success
     assert p.violation(sol.x) < 1e-6
     np.testing.assert_allclose(sol.x, ref.x, atol=1e-5)
-    # KKT: the optimum is no worse than random feasible points
-    cost = lambda u: 0.5 * u @ p.H @ u + p.f @ u  # noqa: E731
+    # the optimum costs no more than the feasible point u = 0
+    def cost(u: np.ndarray) -> float:
+        return float(0.5 * u @ p.H @ u + p.f @ u)
+
     assert cost(sol.x) <= cost(np.zeros(7)) + 1e-9
 
 
