@@ -35,6 +35,7 @@ def test_backends_agree_and_satisfy_the_constraints(solver, s, m):
     assert ref.success and sol.success
     assert p.violation(sol.x) < 1e-6
     np.testing.assert_allclose(sol.x, ref.x, atol=1e-5)
+
     # the optimum costs no more than the feasible point u = 0
     def cost(u: np.ndarray) -> float:
         return float(0.5 * u @ p.H @ u + p.f @ u)
