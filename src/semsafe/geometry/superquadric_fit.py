@@ -38,6 +38,8 @@ from scipy.optimize import least_squares
 
 from semsafe.exceptions import PointCloudError
 from semsafe.geometry.superquadric import (
+    EPSILON_MAX,
+    EPSILON_MIN,
     Superquadric,
     gauge_rows,
     packed_from_parameters,
@@ -74,7 +76,7 @@ class SuperquadricFit:
     volume_overhead: float
 
 
-def _principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(centre (3,), axes (3, 3) columns by decreasing variance, singular values (3,))."""
     centre = points.mean(axis=0)
     _, sv, vt = np.linalg.svd(points - centre, full_matrices=False)
@@ -87,7 +89,7 @@ def _principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
 def _starts(points: np.ndarray) -> list[np.ndarray]:
     from scipy.spatial.transform import Rotation
 
-    centre, axes, _ = _principal_frame(points)
+    centre, axes, _ = principal_frame(points)
     local = (points - centre) @ axes
     lo, hi = np.percentile(local, 1, axis=0), np.percentile(local, 99, axis=0)
     centre = centre + axes @ ((lo + hi) / 2)
@@ -119,7 +121,7 @@ def _validate(points: np.ndarray) -> np.ndarray:
 
 
 def _thin_box(points: np.ndarray, min_thickness: float) -> SuperquadricFit:
-    centre, axes, _ = _principal_frame(points)
+    centre, axes, _ = principal_frame(points)
     local = (points - centre) @ axes
     lo, hi = local.min(axis=0), local.max(axis=0)
     half = np.maximum((hi - lo) / 2, min_thickness / 2)
@@ -174,7 +176,7 @@ def fit_superquadric(
 ) -> SuperquadricFit:
     """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc)."""
     pts = _validate(points)
-    _, _, spread = _principal_frame(pts)
+    _, _, spread = principal_frame(pts)
     size = max(spread[0], 1e-12)
     if spread[1] < 1e-6 * size:
         raise PointCloudError("", "points are collinear: no superquadric encloses a line")
@@ -189,7 +191,8 @@ def fit_superquadric(
         else clean[rng.choice(len(clean), max_fit_points, replace=False)]
     )
     sample = np.ascontiguousarray(sample)
-    scale_m = float(np.percentile(np.abs(taubin_distances(_starts(sample)[0], sample)), 50)) + 1e-3
+    starts = _starts(sample)
+    scale_m = float(np.percentile(np.abs(taubin_distances(starts[0], sample)), 50)) + 1e-3
     lower = np.full(N_PARAMS, -np.inf)
     upper = np.full(N_PARAMS, np.inf)
     # Keep the solution near the cloud: a huge superquadric whose flat face passes through a
@@ -215,10 +218,8 @@ def fit_superquadric(
 
     # Screen every start briefly on a quarter of the sample, then refine the best on all of it.
     screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
-    screened = [solve(x0, SCREEN_NFEV, screen) for x0 in _starts(sample)]
+    screened = [solve(x0, SCREEN_NFEV, screen) for x0 in starts]
     x = solve(min(screened, key=lambda r: r.cost).x, REFINE_NFEV, sample).x
-    from semsafe.geometry.superquadric import EPSILON_MAX, EPSILON_MIN
-
     rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
     fitted = Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
     d = taubin_distances(x, pts)

@@ -19,7 +19,12 @@ from scipy.cluster.vq import kmeans2
 
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.superquadric import Superquadric
-from semsafe.geometry.superquadric_fit import SuperquadricFit, fit_superquadric, sparse_outliers
+from semsafe.geometry.superquadric_fit import (
+    SuperquadricFit,
+    fit_superquadric,
+    principal_frame,
+    sparse_outliers,
+)
 
 
 @dataclass(frozen=True)
@@ -96,7 +101,8 @@ def _volume(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
 
 def _box_volume(cloud: np.ndarray) -> float:
     """Volume of the principal-axes bounding box: the cheap proxy that ranks candidate splits."""
-    local = (cloud - cloud.mean(axis=0)) @ np.linalg.svd(cloud - cloud.mean(axis=0), full_matrices=False)[2].T
+    centre, axes, _ = principal_frame(cloud)
+    local = (cloud - centre) @ axes
     return float(np.prod(local.max(axis=0) - local.min(axis=0) + 1e-4))
 
 
@@ -105,7 +111,7 @@ def _split_cuts(points: np.ndarray, idx: np.ndarray, min_points: int) -> list[li
     if len(idx) < 2 * min_points:
         return []
     cloud = points[idx]
-    axes = np.vstack([np.eye(3), np.linalg.svd(cloud - cloud.mean(axis=0), full_matrices=False)[2]])
+    axes = np.vstack([np.eye(3), principal_frame(cloud)[1].T])
     cuts = []
     for axis in axes:
         t = cloud @ axis
