@@ -42,7 +42,3 @@ class ConstraintSet:
         if not parts:
             return np.zeros(0), np.zeros((0, state.q.size))
         return np.concatenate([p[0] for p in parts]), np.vstack([p[1] for p in parts])
-
-    def names_of(self, kind: str) -> list[str]:
-        """Names of the rows of one kind."""
-        return [b.name for b in self.barriers if b.kind == kind]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
@@ -33,7 +33,6 @@ class ModeSummary:
     per_kind: dict[str, int]
     stops: int
     filter_steps: int
-    step_times_us: list[float] = field(default_factory=list)
     tcp_speed_mean: float = 0.0
     angular_speed_median: float = 0.0
 
@@ -70,7 +69,6 @@ def run_task(
 def summarise(results: list[EpisodeResult]) -> ModeSummary:
     """Aggregate episodes of one mode."""
     kinds = results[0].per_kind.keys()
-    times = [t * 1e6 for r in results for t in r.step_times]
     return ModeSummary(
         rates=[r.violation_rate for r in results],
         violating_steps=sum(r.violating_steps for r in results),
@@ -78,7 +76,6 @@ def summarise(results: list[EpisodeResult]) -> ModeSummary:
         per_kind={k: sum(r.per_kind[k] for r in results) for k in kinds},
         stops=sum(r.stops for r in results),
         filter_steps=sum(r.filter_steps for r in results),
-        step_times_us=times,
         tcp_speed_mean=float(np.mean([r.tcp_speed_mean for r in results])),
         angular_speed_median=float(np.median([a for r in results for a in r.angular_speed])),
     )
