@@ -3,10 +3,13 @@
 Shapes: box, cylinder, sphere, ellipsoid, random superquadrics, and two-part composites (an L
 bracket, a laptop). Each at Gaussian noise 1, 2 and 5 mm with 7 % outliers, seen whole or
 from three camera positions on one side (partial). Per shape and condition: Chamfer distance
-fitted surface <-> true surface, coverage of the true surface by the envelope, envelope volume
-overhead, and time per fit of 2,000 points.
+fitted surface <-> true surface (mean and worst over the seeds), coverage of the true surface
+by the envelope (worst over the seeds), envelope volume
+overhead, and time per fit of 2,000 points. Both surfaces are sampled with 40,000 points for
+the Chamfer distance and the coverage, so the metric's own sampling floor (half the point
+spacing) stays below 1 mm.
 
-Run: python benchmarks/superquadric_fit.py [--seeds N]
+Run: python benchmarks/superquadric_fit.py [--seeds N] [--shapes box ...] [--noise 1 2 5]
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_union import fit_union
 from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_surface
 
+DENSE = 40_000
 CAMERAS = np.array([[0.0, -0.6, 0.8], [0.6, -0.6, 0.6], [-0.6, -0.4, 0.7]])
 
 
@@ -52,29 +56,36 @@ def sample(part: Primitive | Superquadric, n: int, rng: np.random.Generator) -> 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--shapes", nargs="+", help="names of the shapes to run (default: all)")
+    parser.add_argument("--noise", nargs="+", type=float, default=[1.0, 2.0, 5.0], help="noise std [mm]")
     args = parser.parse_args()
     print(
-        f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'chamfer [mm]':>13s} {'coverage [%]':>13s} "
-        f"{'overhead [%]':>13s} {'fit [ms]':>9s}"
+        f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'chamfer [mm]':>13s} {'worst':>6s} "
+        f"{'coverage [%]':>13s} {'overhead [%]':>13s} {'fit [ms]':>9s}"
     )
     fit_union(np.random.default_rng(0).normal(size=(100, 3)), 1)  # compile the kernels first
-    for name in shapes(np.random.default_rng(0)):
-        for noise in (0.001, 0.002, 0.005):
+    for name in args.shapes or shapes(np.random.default_rng(0)):
+        for noise in np.array(args.noise) * 1e-3:
             for partial in (False, True):
                 rows = []
                 for seed in range(args.seeds):
                     rng = np.random.default_rng(seed)
                     parts = shapes(rng)[name]
-                    true = [sample(p, 4000, rng) for p in parts]
+                    true = [sample(p, DENSE // len(parts), rng) for p in parts]
                     surface = np.vstack([t[0] for t in true])
                     normals = np.vstack([t[1] for t in true])
                     seen = surface[camera_facing(surface, normals, CAMERAS)] if partial else surface
-                    seen = seen[rng.choice(len(seen), min(2000, len(seen)), replace=False)]
+                    seen = seen[rng.choice(len(seen), 2000, replace=False)]
                     cloud = corrupt(seen, noise, 0.07, rng)
                     t0 = time.perf_counter()
                     union = fit_union(cloud, max_parts=4 if len(parts) > 1 else 1, seed=seed)
                     fit_ms = (time.perf_counter() - t0) * 1e3
-                    fitted = np.vstack([sample_superquadric(p.fitted, 3000, rng)[0] for p in union.parts])
+                    fitted = np.vstack(
+                        [
+                            sample_superquadric(p.fitted, DENSE // len(union.parts), rng)[0]
+                            for p in union.parts
+                        ]
+                    )
                     chamfer = 0.5 * (
                         cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean()
                     )
@@ -89,9 +100,10 @@ def main() -> None:
                     )
                 r = np.mean(rows, axis=0)
                 worst_cov = min(row[2] for row in rows)
+                worst_chamfer = max(row[1] for row in rows)
                 print(
                     f"{name:10s} {noise * 1e3:4.0f}mm {'partial' if partial else 'whole':>8s} {r[0]:5.1f} "
-                    f"{r[1]:13.2f} {worst_cov:13.2f} {r[3]:13.1f} {r[4]:9.1f}"
+                    f"{r[1]:13.2f} {worst_chamfer:6.2f} {worst_cov:13.2f} {r[3]:13.1f} {r[4]:9.1f}"
                 )
 
 

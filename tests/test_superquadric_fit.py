@@ -230,3 +230,52 @@ def test_perceived_obstacles_cover_the_true_objects():
             inside |= part.envelope(0.0).gauge(truth)[0] <= 1.0
         assert inside.mean() > 0.99, obj.name
     assert {(r.obj, r.relation) for r in regions} == {("laptop", "above"), ("books", "above")}
+
+
+def test_robust_least_squares_matches_scipy_on_a_bounded_soft_l1_problem():
+    from scipy.optimize import least_squares
+
+    from semsafe.geometry.robust_least_squares import robust_least_squares
+
+    rng = np.random.default_rng(4)
+    t = np.linspace(0.0, 3.0, 200)
+    y = 2.0 * np.exp(-1.3 * t) + 0.5 + rng.normal(0.0, 0.01, t.size)
+    y[::17] += 1.0  # gross outliers that soft-L1 must discount
+
+    def residual(x, tt):
+        return x[0] * np.exp(-x[1] * tt) + x[2] - y
+
+    def jacobian(x, tt):
+        e = np.exp(-x[1] * tt)
+        return np.column_stack([e, -x[0] * tt * e, np.ones_like(tt)])
+
+    lower, upper = np.array([0.0, 0.0, 0.0]), np.array([5.0, 5.0, 0.45])  # offset held at its bound
+    ours = robust_least_squares(residual, jacobian, np.full(3, 0.4), t, lower, upper, 0.05, 100, rtol=1e-12)
+    ref = least_squares(
+        residual,
+        np.full(3, 0.4),
+        jac=jacobian,
+        args=(t,),
+        bounds=(lower, upper),
+        loss="soft_l1",
+        f_scale=0.05,
+    )
+    assert ours.x[2] == pytest.approx(0.45)
+    np.testing.assert_allclose(ours.x, ref.x, atol=1e-4)
+    assert ours.cost == pytest.approx(2.0 * ref.cost, rel=1e-6)  # scipy reports half the cost
+
+
+def test_partial_view_of_a_box_recovers_its_unseen_extent():
+    """Three cameras on one side: the size prior picks the smallest box the points allow."""
+    from semsafe.geometry.primitives import Primitive
+    from semsafe.geometry.surface_sampling import camera_facing, sample_surface
+
+    rng = np.random.default_rng(2)
+    box = Primitive("box", (0.2, 0.12, 0.08), np.zeros(3), Rotation.random(random_state=rng).as_matrix())
+    surface, normals = sample_surface(box, 20000, rng)
+    cameras = np.array([[0.0, -0.6, 0.8], [0.6, -0.6, 0.6], [-0.6, -0.4, 0.7]])
+    seen = surface[camera_facing(surface, normals, cameras)]
+    cloud = corrupt(seen[rng.choice(len(seen), 2000, replace=False)], 0.002, 0.07, rng)
+    fit = fit_superquadric(cloud)
+    np.testing.assert_allclose(np.sort(fit.fitted.scale), [0.04, 0.06, 0.1], atol=0.004)
+    assert np.all(fit.envelope.gauge(surface)[0] <= 1.0)  # the unseen faces are covered too

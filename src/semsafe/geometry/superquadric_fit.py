@@ -7,22 +7,33 @@ residual of point p is the first-order (Taubin) distance to the surface,
 
 with F the gauge (``superquadric``): exact for spheres and close to the Euclidean distance
 near the surface, also for thin plates (where the radial distance along rays from the centre
-is badly amplified near the rim). It is minimised with a robust (soft-L1) trust-region
-Levenberg-Marquardt (``scipy.optimize.least_squares``) from several starts built on the
+is badly amplified near the rim). It is minimised with a robust (soft-L1), bounded
+Levenberg-Marquardt (``robust_least_squares``) from several starts built on the
 principal axes (box, ellipsoid, and cylinders along the longest and the shortest axis: the
 equivalent parametrisations a superquadric can switch between), on a seeded subsample of at
-most ``max_fit_points``; the best robust cost wins. Deterministic for a given seed.
+most ``max_fit_points``; the best robust cost wins. Deterministic for a given seed. Three
+extra residuals SIZE_PRIOR * a_i form a weak size prior: where a partial view leaves an extent
+unseen (the back of a box), the smallest shape consistent with the points wins instead of an
+arbitrary larger one; with the whole surface seen its pull is far below the noise (measured:
+Chamfer unchanged to 0.01 mm on whole views, ``benchmarks/superquadric_fit.py``).
 
-Outliers. Isolated points (``sparse_outliers``: statistical outlier removal on k-nearest-
-neighbour distances) are left out of the fit and of the envelope.
+Inliers. Isolated points (``sparse_outliers``: statistical outlier removal on k-nearest-
+neighbour distances) are left out of the fit. After the fit, sigma is the robust (MAD) spread
+of the remaining residuals, and a point is an inlier when it lies inside the noise band,
+d <= offset + BAND_SIGMAS * sigma, where offset >= 0 is the median residual of its 8 nearest
+neighbours: the band follows a handle, a knob or a corner that the superquadric cannot
+follow, while a stray point near the surface (sensor outlier, Gaussian tail), whose neighbours
+lie on the fit, is dropped. When
+the rule would drop more than MAX_DROPPED_FRACTION of the non-isolated points, the fit does not
+follow the cloud (a shape outside the family, a poor split of a union) and every non-isolated
+point is an inlier.
 
-Envelope (the documented inflation rule). Inliers are all dense points (everything but the
-isolated outliers), so the true surface, inside the band of its noisy samples, is covered
-even where the superquadric family cannot follow the shape. Every scale of the fitted
-surface grows by the smallest delta >= 0 that puts every inlier inside (bracketed by the
-largest inlier distance, then bisected: F decreases as the scales grow), then by sigma more:
-where the samples of a stretch of surface all fell inward, the true surface lies up to the
-noise level beyond them. The volume overhead is V(envelope) / V(fit) - 1.
+Envelope (the documented inflation rule). Every scale of the fitted surface grows by the
+smallest delta >= 0 that puts every inlier inside (bracketed by the largest inlier distance,
+then bisected: the gauge of every point decreases as the scales grow). Where the fit follows
+the surface the true surface then lies BAND_SIGMAS * sigma inside the envelope; where it
+cannot, the supported points beyond the band are enclosed. The volume overhead is
+V(envelope) / V(fit) - 1.
 
 Degenerate clouds: fewer than 11 points, non-finite values or collinear points raise
 ``PointCloudError``; a coplanar cloud (a sheet of paper) gets a documented thin box: the
@@ -34,9 +45,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from semsafe.exceptions import PointCloudError
+from semsafe.geometry.robust_least_squares import LeastSquaresResult, robust_least_squares
 from semsafe.geometry.superquadric import (
     EPSILON_MAX,
     EPSILON_MIN,
@@ -48,9 +59,12 @@ from semsafe.geometry.superquadric import (
 )
 
 N_PARAMS = 11
-EPS_BOUNDS = (0.1, 1.9)
-SCREEN_NFEV = 6
-REFINE_NFEV = 40
+EPS_BOUNDS = (0.05, 1.9)
+SCREEN_ITERATIONS = 5
+REFINE_ITERATIONS = 30
+SIZE_PRIOR = 0.3
+BAND_SIGMAS = 3.0
+MAX_DROPPED_FRACTION = 0.02
 
 
 @dataclass(frozen=True)
@@ -59,10 +73,10 @@ class SuperquadricFit:
 
     Attributes:
         fitted: The least-squares surface.
-        envelope: The fitted surface inflated to contain every inlier and the noise band.
-        inliers: Mask (N,) of the points used for the envelope.
+        envelope: The fitted surface inflated to contain every inlier.
+        inliers: Mask (N,) of the points the envelope contains (see the module doc).
         rms: Root-mean-square radial residual of the inliers [m].
-        sigma: Robust (MAD) spread of the inlier residuals [m].
+        sigma: Robust (MAD) spread of the residuals of the non-isolated points [m].
         coverage: Fraction of inliers inside the envelope (1 by construction).
         volume_overhead: V(envelope) / V(fitted) - 1.
     """
@@ -84,6 +98,18 @@ def principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     if np.linalg.det(axes) < 0:
         axes[:, 2] = -axes[:, 2]
     return centre, axes, sv / np.sqrt(len(points))
+
+
+def _residuals(x: np.ndarray, cloud: np.ndarray) -> np.ndarray:
+    """Taubin distances of ``cloud`` (N,) [m], then the size prior SIZE_PRIOR * a (3,) [m]."""
+    return np.concatenate([taubin_distances(x, cloud), SIZE_PRIOR * np.exp(x[6:9])])
+
+
+def _jacobian(x: np.ndarray, cloud: np.ndarray) -> np.ndarray:
+    """Jacobian (N + 3, 11) of ``_residuals``."""
+    prior = np.zeros((3, N_PARAMS))
+    prior[[0, 1, 2], [6, 7, 8]] = SIZE_PRIOR * np.exp(x[6:9])
+    return np.vstack([taubin_jacobian(x, cloud), prior])
 
 
 def _starts(points: np.ndarray) -> list[np.ndarray]:
@@ -130,15 +156,25 @@ def _thin_box(points: np.ndarray, min_thickness: float) -> SuperquadricFit:
     return SuperquadricFit(box, box, np.ones(len(points), bool), 0.0, 0.0, 1.0, 0.0)
 
 
+def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Distances (N, k) [m] and indices (N, k) of every point's k nearest other points."""
+    from scipy.spatial import cKDTree
+
+    k = min(k, len(points) - 1)
+    dist, idx = cKDTree(points).query(points, k + 1)
+    return dist[:, 1:], idx[:, 1:]
+
+
 def sparse_outliers(points: np.ndarray, k: int = 8, n_sigma: float = 3.0) -> np.ndarray:
     """Mask of isolated points: mean distance to the k nearest neighbours above
     median + n_sigma * 1.4826 MAD of that distance (statistical outlier removal)."""
-    from scipy.spatial import cKDTree
-
     if len(points) <= k:
         return np.zeros(len(points), dtype=bool)
-    dist, _ = cKDTree(points).query(points, k + 1)
-    mean = dist[:, 1:].mean(axis=1)
+    return _isolated(nearest_neighbours(points, k)[0], n_sigma)
+
+
+def _isolated(knn_distances: np.ndarray, n_sigma: float = 3.0) -> np.ndarray:
+    mean = knn_distances.mean(axis=1)
     med = np.median(mean)
     return mean > med + n_sigma * 1.4826 * np.median(np.abs(mean - med)) + 1e-12
 
@@ -147,6 +183,10 @@ def _grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarra
     """``sq`` with every scale grown by the smallest delta [m] (to 1e-3 of the first guess)
     that puts all ``points`` inside; ``distances`` are their signed distances to ``sq``, whose
     maximum brackets delta from above once doubled until every point is inside."""
+    # Growing the scales lowers every point's gauge, so only the points outside at delta = 0
+    # can bound delta.
+    outside = sq.gauge(points)[0] > 1.0
+    points, distances = np.ascontiguousarray(points[outside]), distances[outside]
     n = len(points)
     if n == 0:
         return sq
@@ -156,8 +196,6 @@ def _grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarra
     def contains(delta: float) -> bool:
         return bool(gauge_rows(points, centre, rot, sq.scale[None] + delta, eps, idx, zero)[0].max() <= 1.0)
 
-    if contains(0.0):
-        return sq
     hi = max(float(distances.max()), 1e-4)
     while not contains(hi):
         hi *= 2.0
@@ -171,10 +209,15 @@ def _grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarra
 def fit_superquadric(
     points: np.ndarray,
     seed: int = 0,
-    max_fit_points: int = 400,
+    max_fit_points: int = 300,
     min_thickness: float = 0.002,
+    outliers: np.ndarray | None = None,
 ) -> SuperquadricFit:
-    """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc)."""
+    """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc).
+
+    ``outliers`` (N,) bool marks the isolated points when the caller already knows them (a
+    union splits one filtered cloud); by default ``sparse_outliers`` finds them here.
+    """
     pts = _validate(points)
     _, _, spread = principal_frame(pts)
     size = max(spread[0], 1e-12)
@@ -182,7 +225,8 @@ def fit_superquadric(
         raise PointCloudError("", "points are collinear: no superquadric encloses a line")
     if spread[2] < 1e-4 * size:
         return _thin_box(pts, min_thickness)
-    dense = ~sparse_outliers(pts)
+    knn_distances, knn = nearest_neighbours(pts)
+    dense = ~(_isolated(knn_distances) if outliers is None else np.asarray(outliers, dtype=bool))
     rng = np.random.default_rng(seed)
     clean = pts[dense]
     sample = (
@@ -203,30 +247,25 @@ def fit_superquadric(
     lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
 
-    def solve(x0: np.ndarray, nfev: int, cloud: np.ndarray):
-        return least_squares(
-            taubin_distances,
-            np.clip(x0, lower + 1e-9, upper - 1e-9),
-            jac=taubin_jacobian,
-            args=(cloud,),
-            bounds=(lower, upper),
-            loss="soft_l1",
-            f_scale=min(scale_m, 0.01),
-            max_nfev=nfev,
-            x_scale="jac",
+    def solve(x0: np.ndarray, iterations: int, cloud: np.ndarray) -> LeastSquaresResult:
+        return robust_least_squares(
+            _residuals, _jacobian, x0, cloud, lower, upper, min(scale_m, 0.01), iterations
         )
 
     # Screen every start briefly on a quarter of the sample, then refine the best on all of it.
     screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
-    screened = [solve(x0, SCREEN_NFEV, screen) for x0 in starts]
-    x = solve(min(screened, key=lambda r: r.cost).x, REFINE_NFEV, sample).x
+    screened = [solve(x0, SCREEN_ITERATIONS, screen) for x0 in starts]
+    x = solve(min(screened, key=lambda r: r.cost).x, REFINE_ITERATIONS, sample).x
     rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
     fitted = Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
     d = taubin_distances(x, pts)
     sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
-    inliers = dense
-    contained = _grown_to_contain(fitted, pts[inliers], d[inliers])
-    envelope = Superquadric(contained.center, contained.rotation, contained.scale + sigma, contained.epsilon)
+    # The band follows the neighbourhood where it lies outside the fit (see the module doc).
+    offset = np.maximum(np.median(np.where(dense, d, 0.0)[knn], axis=1), 0.0)
+    inliers = dense & (d <= offset + BAND_SIGMAS * sigma)
+    if np.sum(dense & ~inliers) > MAX_DROPPED_FRACTION * np.sum(dense):
+        inliers = dense  # the fit does not follow the cloud: keep every point that is not isolated
+    envelope = _grown_to_contain(fitted, pts[inliers], d[inliers])
     coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0
     return SuperquadricFit(
         fitted=fitted,

@@ -33,7 +33,8 @@ class UnionFit:
 
     Attributes:
         parts: One fit per part.
-        labels: Part index of every input point (N,), -1 for isolated outliers.
+        labels: Part index of every input point (N,), -1 for outliers (isolated, or rejected
+            by their part's inlier rule, see ``superquadric_fit``).
     """
 
     parts: tuple[SuperquadricFit, ...]
@@ -65,7 +66,7 @@ def fit_union(
         raise InvalidInputError(f"max_parts must be a positive integer, got {max_parts!r}")
     pts = np.asarray(points, dtype=float)
     dense = np.flatnonzero(~sparse_outliers(pts))
-    parts = [(dense, fit_superquadric(pts[dense], seed))]
+    parts = [(dense, _fit(pts, dense, seed))]
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
     while parts and len(parts) + len(done) < max_parts:
         parts.sort(key=lambda part: part[1].envelope.volume())
@@ -83,16 +84,22 @@ def fit_union(
             done.append((idx, fit))
             continue
         children = min(candidates, key=lambda c: sum(_box_volume(pts[k]) for k in c))
-        fits = [(c, fit_superquadric(pts[c], seed)) for c in children]
+        fits = [(c, _fit(pts, c, seed)) for c in children]
         if _volume(fits) > (1.0 - min_gain) * fit.envelope.volume():
             done.append((idx, fit))
             continue
         parts.extend(fits)
     parts += done
     labels = np.full(len(pts), -1)
-    for k, (idx, _) in enumerate(parts):
-        labels[idx] = k
+    for k, (idx, fit) in enumerate(parts):
+        labels[idx[fit.inliers]] = k
     return UnionFit(tuple(f for _, f in parts), labels)
+
+
+def _fit(points: np.ndarray, idx: np.ndarray, seed: int) -> SuperquadricFit:
+    """Fit ``points[idx]``, already free of isolated outliers: a point at a cut between two parts
+    may look isolated within its part, yet it belongs to the object and must stay covered."""
+    return fit_superquadric(points[idx], seed, outliers=np.zeros(len(idx), dtype=bool))
 
 
 def _volume(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:

@@ -1,10 +1,10 @@
 """Points on true surfaces, as a depth camera would see them: for simulation and benchmarks.
 
 ``sample_surface`` draws points uniformly by area on a box, cylinder or sphere primitive (with
-outward normals); ``sample_superquadric`` on any superquadric (area-weighted by rejection on
-the parametric form). ``camera_facing`` keeps the points whose normal faces at least one of
-the given camera positions (a partial view), and ``corrupt`` adds Gaussian noise [m] and a
-fraction of uniform outliers in the padded bounding box.
+outward normals); ``sample_superquadric`` on any superquadric (uniform by area: rays from the
+centre, rejection by the area each covers). ``camera_facing`` keeps the points whose normal
+faces at least one of the given camera positions (a partial view), and ``corrupt`` adds
+Gaussian noise [m] and a fraction of uniform outliers in the padded bounding box.
 """
 
 from __future__ import annotations
@@ -48,58 +48,31 @@ def sample_surface(part: Primitive, n: int, rng: np.random.Generator) -> tuple[n
     return part.position + local @ part.rotation.T, normal_local @ part.rotation.T
 
 
-def _spow(x: np.ndarray, e: float) -> np.ndarray:
-    return np.sign(x) * np.abs(x) ** e
-
-
 def sample_superquadric(sq: Superquadric, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """(points (n, 3), outward normals (n, 3)) on the surface, roughly uniform by area."""
-    e1, e2 = sq.epsilon
-    a = sq.scale
-    points = np.zeros((0, 3))
-    while len(points) < n:
-        m = 8 * n
-        eta = rng.uniform(-np.pi / 2, np.pi / 2, m)
-        omega = rng.uniform(-np.pi, np.pi, m)
-        ce, se, co, so = np.cos(eta), np.sin(eta), np.cos(omega), np.sin(omega)
-        local = np.stack(
-            [
-                a[0] * _spow(ce, e1) * _spow(co, e2),
-                a[1] * _spow(ce, e1) * _spow(so, e2),
-                a[2] * _spow(se, e1),
-            ],
-            axis=1,
-        )
-        # Area weight: the norm of the cross product of the parametric derivatives (numerically).
-        h = 1e-5
-        d_eta = (
-            np.stack(
-                [
-                    a[0] * (_spow(np.cos(eta + h), e1) - _spow(ce, e1)) * _spow(co, e2),
-                    a[1] * (_spow(np.cos(eta + h), e1) - _spow(ce, e1)) * _spow(so, e2),
-                    a[2] * (_spow(np.sin(eta + h), e1) - _spow(se, e1)),
-                ],
-                axis=1,
-            )
-            / h
-        )
-        d_om = (
-            np.stack(
-                [
-                    a[0] * _spow(ce, e1) * (_spow(np.cos(omega + h), e2) - _spow(co, e2)),
-                    a[1] * _spow(ce, e1) * (_spow(np.sin(omega + h), e2) - _spow(so, e2)),
-                    np.zeros(m),
-                ],
-                axis=1,
-            )
-            / h
-        )
-        w = np.linalg.norm(np.cross(d_eta, d_om), axis=1)
-        keep = rng.uniform(0, w.max(), m) < w
-        points = np.vstack([points, local[keep]])
-    world = sq.center + points[:n] @ sq.rotation.T
-    _, grad = sq.gauge(world)
-    return world, grad / np.maximum(np.linalg.norm(grad, axis=1, keepdims=True), 1e-12)
+    """(points (n, 3), outward normals (n, 3)) on the surface, uniform by area.
+
+    The gauge F is convex and degree-1 homogeneous about the centre, so the ray along a unit
+    direction u meets the surface once, at c + u / F(c + u). Directions are drawn uniformly on
+    the sphere and kept with probability proportional to the area each one covers,
+    dA / dOmega = r^2 / (n . u) (r the ray length, n the unit normal): rejection sampling
+    against the largest weight of the first batch.
+    """
+    chunks: list[np.ndarray] = []
+    count, w_max = 0, None
+    while count < n:
+        u = rng.normal(size=(4 * n, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        r = 1.0 / sq.gauge(sq.center + u)[0]
+        points = sq.center + u * r[:, None]
+        _, grad = sq.gauge(points)
+        normal = grad / np.maximum(np.linalg.norm(grad, axis=1, keepdims=True), 1e-12)
+        w = r**2 / np.maximum(np.einsum("ij,ij->i", normal, u), 1e-9)
+        w_max = w.max() if w_max is None else w_max
+        keep = rng.uniform(0.0, w_max, len(w)) < w
+        chunks.append(np.hstack([points[keep], normal[keep]]))
+        count += int(keep.sum())
+    both = np.vstack(chunks)[:n]
+    return both[:, :3], both[:, 3:]
 
 
 def camera_facing(points: np.ndarray, normals: np.ndarray, cameras: np.ndarray) -> np.ndarray:
