@@ -132,3 +132,30 @@ def test_render_writes_a_picture(small_setup, tmp_path):
 
     image = np.asarray(Image.open(path))
     assert image.shape == (120, 160, 3) and image.std() > 5  # not a blank frame
+
+
+def test_perceived_geometry_covers_partially_seen_objects_and_their_around_bubbles():
+    """From camera-facing clouds only: every object's envelope contains its true surface, and
+    the fitted ``around`` region contains every point within the around margin of it."""
+    from semsafe.geometry.surface_sampling import sample_surface
+    from semsafe.sim.perceived_geometry import perceived_geometry
+    from semsafe.sim.scene import load_scene, shipped_scenes
+
+    scene = load_scene(next(p for p in shipped_scenes() if p.stem == "balloons_paper_towel_knife"))
+    obstacles, regions = perceived_geometry(scene)
+    rng = np.random.default_rng(0)
+    parts = {o.name: o.parts for o in scene.objects}
+
+    def inside(points, fitted_parts):
+        return np.any([p.envelope().gauge(points)[0] <= 1.0 for p in fitted_parts], axis=0)
+
+    for obstacle in obstacles:
+        surface = np.vstack([sample_surface(p, 4000, rng)[0] for p in parts[obstacle.name]])
+        assert inside(surface, obstacle.parts).all(), obstacle.name
+    around = [r for r in regions if r.relation == "around"]
+    assert around
+    for region in around:
+        samples = [sample_surface(p, 4000, rng) for p in parts[region.obj]]
+        offsets = rng.uniform(0.0, 0.999 * scene.workspace.around_margin, (len(samples) * 4000, 1))
+        bubble = np.vstack([pts for pts, _ in samples]) + offsets * np.vstack([n for _, n in samples])
+        assert inside(bubble, region.parts).all(), region.obj

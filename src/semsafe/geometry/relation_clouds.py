@@ -120,4 +120,4 @@ def fit_relation(
         return None
     if len(cloud) > MAX_REGION_POINTS:
         cloud = cloud[np.random.default_rng(seed).choice(len(cloud), MAX_REGION_POINTS, replace=False)]
-    return fit_union(cloud, max_parts, seed)
+    return fit_union(cloud, max_parts, seed, measured=False)  # the region is constructed: enclose all of it

@@ -212,11 +212,14 @@ def fit_superquadric(
     max_fit_points: int = 300,
     min_thickness: float = 0.002,
     outliers: np.ndarray | None = None,
+    measured: bool = True,
 ) -> SuperquadricFit:
     """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc).
 
     ``outliers`` (N,) bool marks the isolated points when the caller already knows them (a
     union splits one filtered cloud); by default ``sparse_outliers`` finds them here.
+    ``measured=False`` marks constructed points (a relation's extrusion): every point that is
+    not isolated is an inlier, without the noise-band rule.
     """
     pts = _validate(points)
     _, _, spread = principal_frame(pts)
@@ -263,7 +266,7 @@ def fit_superquadric(
     # The band follows the neighbourhood where it lies outside the fit (see the module doc).
     offset = np.maximum(np.median(np.where(dense, d, 0.0)[knn], axis=1), 0.0)
     inliers = dense & (d <= offset + BAND_SIGMAS * sigma)
-    if np.sum(dense & ~inliers) > MAX_DROPPED_FRACTION * np.sum(dense):
+    if not measured or np.sum(dense & ~inliers) > MAX_DROPPED_FRACTION * np.sum(dense):
         inliers = dense  # the fit does not follow the cloud: keep every point that is not isolated
     envelope = _grown_to_contain(fitted, pts[inliers], d[inliers])
     coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0

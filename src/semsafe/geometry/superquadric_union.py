@@ -59,14 +59,20 @@ class UnionFit:
 
 
 def fit_union(
-    points: np.ndarray, max_parts: int = 4, seed: int = 0, min_gain: float = 0.2, min_points: int = 30
+    points: np.ndarray,
+    max_parts: int = 4,
+    seed: int = 0,
+    min_gain: float = 0.2,
+    min_points: int = 30,
+    measured: bool = True,
 ) -> UnionFit:
-    """Fit a union of at most ``max_parts`` superquadrics to ``points`` (N, 3) [m]."""
+    """Fit a union of at most ``max_parts`` superquadrics to ``points`` (N, 3) [m];
+    ``measured`` as in ``fit_superquadric``."""
     if not (isinstance(max_parts, int) and max_parts >= 1):
         raise InvalidInputError(f"max_parts must be a positive integer, got {max_parts!r}")
     pts = np.asarray(points, dtype=float)
     dense = np.flatnonzero(~sparse_outliers(pts))
-    parts = [(dense, _fit(pts, dense, seed))]
+    parts = [(dense, _fit(pts, dense, seed, measured))]
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
     while parts and len(parts) + len(done) < max_parts:
         parts.sort(key=lambda part: part[1].envelope.volume())
@@ -84,7 +90,7 @@ def fit_union(
             done.append((idx, fit))
             continue
         children = min(candidates, key=lambda c: sum(_box_volume(pts[k]) for k in c))
-        fits = [(c, _fit(pts, c, seed)) for c in children]
+        fits = [(c, _fit(pts, c, seed, measured)) for c in children]
         if _volume(fits) > (1.0 - min_gain) * fit.envelope.volume():
             done.append((idx, fit))
             continue
@@ -96,10 +102,10 @@ def fit_union(
     return UnionFit(tuple(f for _, f in parts), labels)
 
 
-def _fit(points: np.ndarray, idx: np.ndarray, seed: int) -> SuperquadricFit:
+def _fit(points: np.ndarray, idx: np.ndarray, seed: int, measured: bool) -> SuperquadricFit:
     """Fit ``points[idx]``, already free of isolated outliers: a point at a cut between two parts
     may look isolated within its part, yet it belongs to the object and must stay covered."""
-    return fit_superquadric(points[idx], seed, outliers=np.zeros(len(idx), dtype=bool))
+    return fit_superquadric(points[idx], seed, outliers=np.zeros(len(idx), dtype=bool), measured=measured)
 
 
 def _volume(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:

@@ -3,9 +3,11 @@
 Each object's parts are sampled on their true surfaces, only the points facing one of
 ``CAMERAS`` (a sweep around the front and over the table) are kept, Gaussian noise and
 outliers are added (no occlusion: a face is seen when its normal faces a camera, so faces
-resting on the table are never seen), and a union of superquadrics is fitted (``fit_union``); each semantic
-region is fitted to the relation's extrusion of the same cloud (``fit_relation``). The filter
-then sees only these fitted envelopes; ground truth still uses the true primitives.
+resting on the table are never seen), and a union of superquadrics is fitted (``fit_union``).
+Each semantic region is fitted to the relation's extrusion (``fit_relation``) of points
+sampled on the object's envelopes, not of the partial cloud: the envelopes cover the unseen
+sides as well, so the regions do too. The filter then sees only these fitted envelopes;
+ground truth still uses the true primitives.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from semsafe.control.constraint_builder import ForbiddenRegion, Obstacle
 from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.relation_clouds import fit_relation
 from semsafe.geometry.superquadric_union import fit_union
-from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_surface
+from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_surface
 from semsafe.sim.scene import Scene, SceneObject
 
 CAMERAS = np.array(
@@ -60,14 +62,14 @@ def perceived_geometry(
     """Fitted obstacles of every object and fitted regions of every semantic relation."""
     p = perception or Perception()
     rng = np.random.default_rng(p.seed)
-    clouds = {o.name: observed_cloud(o, p, rng) for o in scene.objects}
-    obstacles = [
-        Obstacle(name, [FittedPart(e) for e in fit_union(cloud, p.max_parts, p.seed).envelopes])
-        for name, cloud in clouds.items()
-    ]
+    envelopes = {
+        o.name: fit_union(observed_cloud(o, p, rng), p.max_parts, p.seed).envelopes for o in scene.objects
+    }
+    obstacles = [Obstacle(name, [FittedPart(e) for e in parts]) for name, parts in envelopes.items()]
     regions = []
     for obj, rel in scene.semantic.relations:
-        union = fit_relation(clouds[obj], rel, scene.workspace, p.max_parts, p.seed)
+        surface = np.vstack([sample_superquadric(e, p.points_per_part, rng)[0] for e in envelopes[obj]])
+        union = fit_relation(surface, rel, scene.workspace, p.max_parts, p.seed)
         regions.append(
             ForbiddenRegion(obj, rel, [] if union is None else [FittedPart(e) for e in union.envelopes])
         )
