@@ -53,3 +53,13 @@ class PointCloudError(SemsafeError):
         self.source = source
         self.reason = reason
         super().__init__(f"{source}: {reason}" if source else reason)
+
+
+class DatasetError(SemsafeError):
+    """A reasoning benchmark dataset is malformed. Names the file, the case and the field."""
+
+    def __init__(self, path: str, case: str, field: str, message: str) -> None:
+        self.path = path
+        self.case = case
+        self.field = field
+        super().__init__(f"{path}: case {case}: {field}: {message}")

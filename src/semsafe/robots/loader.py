@@ -33,6 +33,7 @@ import yaml
 from semsafe.exceptions import RobotModelError
 from semsafe.geometry.primitives import rpy_to_matrix
 from semsafe.robots.spec import CollisionSphere, RobotSpec
+from semsafe.yaml_text import load_yaml
 
 _FIELDS = {
     "model",
@@ -60,7 +61,7 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     """Read a robot spec YAML and its MJCF/URDF model."""
     path = Path(spec_path)
     try:
-        doc: Any = yaml.safe_load(path.read_text())
+        doc: Any = load_yaml(path.read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise RobotModelError(f"{path}: cannot read robot spec: {exc}") from exc
     if not isinstance(doc, dict):

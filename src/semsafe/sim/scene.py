@@ -33,6 +33,7 @@ import yaml
 from semsafe.exceptions import SceneError
 from semsafe.geometry.primitives import SHAPES, SIZE_LENGTHS, Primitive, rpy_to_matrix
 from semsafe.geometry.relations import RELATIONS, RelationParameters
+from semsafe.yaml_text import load_yaml
 
 ROBOTS = ("fr3",)
 _TOP_FIELDS = {
@@ -250,7 +251,7 @@ class _Reader:
 def parse_scene(text: str, path: str = "<scene>") -> Scene:
     """Parse and validate scene YAML text."""
     try:
-        doc = yaml.safe_load(text)
+        doc = load_yaml(text)
     except yaml.YAMLError as exc:
         raise SceneError(path, "", f"not valid YAML: {exc}") from exc
     return _Reader(path).scene(doc)
@@ -272,3 +273,8 @@ SCENE_DIR = Path(__file__).parent / "scenes"
 def shipped_scenes() -> list[Path]:
     """The scene files that ship with semsafe, sorted by name."""
     return sorted(SCENE_DIR.glob("*.yaml"))
+
+
+def parse_semantic(value: Any, object_names: set[str], path: str = "<semantic>") -> SemanticSpec:
+    """Validate a ``semantic:`` block (as in scene files) against the scene's object names."""
+    return _Reader(path).semantic(value, object_names)

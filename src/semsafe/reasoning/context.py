@@ -1,0 +1,141 @@
+"""The semantic context of a held object in a scene, with a reason for every constraint.
+
+Saved as a human-editable YAML file whose ``semantic:`` block is exactly the scene files'
+block, so a reviewed context can be pasted into a scene (or loaded by ``load_context``):
+
+    held: cup of water
+    scene: home office desk
+    objects: [laptop, books]
+    backend: rules
+    status: ok
+    semantic:
+      relations: [[laptop, above], [books, above]]
+      caution: [laptop]
+      rotation: constrained
+    reasons:
+      laptop above: cup of water is an open liquid (cup of water); laptop is electronic (laptop)
+      caution laptop: ...
+      rotation: ...
+
+Reasons are keyed "OBJECT RELATION", "caution OBJECT" and "rotation"; an engineer who adds
+a constraint by hand may leave its reason out ("added by hand" is recorded on loading).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from semsafe.exceptions import SceneError
+from semsafe.sim.scene import SemanticSpec, parse_semantic
+from semsafe.yaml_text import load_yaml
+
+_FIELDS = {"held", "scene", "objects", "backend", "status", "semantic", "reasons"}
+HAND_EDIT = "added by hand"
+
+
+@dataclass(frozen=True)
+class SemanticContext:
+    """Unsafe relations, caution objects and the rotation constraint, each with a reason.
+
+    Attributes:
+        held: The held object's name ("" or "nothing" when the hand is empty).
+        objects: The scene objects' names, in the given order.
+        relations: (object, relation) pairs the held object must not enter.
+        caution: Objects near which the robot slows down.
+        rotation: "constrained" (keep the held object's orientation) or "free".
+        reasons: Reason per key: "OBJECT RELATION", "caution OBJECT", "rotation".
+        scene: Free-text scene description.
+        backend: Which reasoner produced it.
+        status: "ok", or what failed (then the context is the conservative fallback).
+    """
+
+    held: str
+    objects: tuple[str, ...]
+    relations: tuple[tuple[str, str], ...] = ()
+    caution: tuple[str, ...] = ()
+    rotation: str = "free"
+    reasons: dict[str, str] = field(default_factory=dict, compare=False)
+    scene: str = ""
+    backend: str = "rules"
+    status: str = "ok"
+
+    def items(self) -> set[tuple[str, ...]]:
+        """Scoring items: ("relation", obj, rel), ("caution", obj), ("rotation",) if constrained."""
+        out: set[tuple[str, ...]] = {("relation", o, r) for o, r in self.relations}
+        out |= {("caution", o) for o in self.caution}
+        if self.rotation == "constrained":
+            out.add(("rotation",))
+        return out
+
+    def semantic_spec(self) -> SemanticSpec:
+        """The scene files' semantic block (what the filter consumes)."""
+        return SemanticSpec(tuple(self.relations), tuple(self.caution), self.rotation)
+
+    def to_document(self) -> dict[str, Any]:
+        """The YAML document (module doc)."""
+        return {
+            "held": self.held,
+            "scene": self.scene,
+            "objects": list(self.objects),
+            "backend": self.backend,
+            "status": self.status,
+            "semantic": {
+                "relations": [[o, r] for o, r in self.relations],
+                "caution": list(self.caution),
+                "rotation": self.rotation,
+            },
+            "reasons": dict(self.reasons),
+        }
+
+    def save(self, path: str | Path) -> None:
+        """Write the YAML file (module doc)."""
+        Path(path).write_text(
+            yaml.safe_dump(self.to_document(), sort_keys=False, allow_unicode=True, width=100)
+        )
+
+
+def load_context(path: str | Path) -> SemanticContext:
+    """Read a context YAML file; a malformed one raises ``SceneError`` naming the field."""
+    path = str(path)
+    try:
+        doc = load_yaml(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise SceneError(path, "", f"cannot read: {exc}") from exc
+    return context_from_document(doc, path)
+
+
+def context_from_document(doc: Any, path: str = "<context>") -> SemanticContext:
+    """Validate and build a context from its YAML document."""
+    if not isinstance(doc, dict):
+        raise SceneError(path, "", "must be a mapping")
+    unknown = sorted(set(map(str, doc)) - _FIELDS)
+    if unknown:
+        raise SceneError(path, unknown[0], f"unknown field; valid fields: {', '.join(sorted(_FIELDS))}")
+    objects = doc.get("objects") or []
+    if not (isinstance(objects, list) and all(isinstance(o, str) and o for o in objects)):
+        raise SceneError(path, "objects", "must be a list of object names")
+    held = doc.get("held") or ""
+    if not isinstance(held, str):
+        raise SceneError(path, "held", "must be a string")
+    spec = parse_semantic(doc.get("semantic"), set(objects), path)
+    reasons = doc.get("reasons") or {}
+    if not isinstance(reasons, dict):
+        raise SceneError(path, "reasons", "must be a mapping of constraint to reason")
+    keys = [f"{o} {r}" for o, r in spec.relations] + [f"caution {o}" for o in spec.caution]
+    keys += ["rotation"] if spec.rotation == "constrained" else []
+    full = {k: str(reasons.get(k, HAND_EDIT)) for k in keys}
+    return SemanticContext(
+        held=held,
+        objects=tuple(objects),
+        relations=spec.relations,
+        caution=spec.caution,
+        rotation=spec.rotation,
+        reasons=full,
+        scene=str(doc.get("scene") or ""),
+        backend=str(doc.get("backend") or "file"),
+        status=str(doc.get("status") or "ok"),
+    )

@@ -1,0 +1,126 @@
+"""The offline ``rules`` reasoner: common-sense hazard rules over inferred object properties.
+
+For the held object H and every scene object O (properties from ``object_properties``):
+
+ 1. H an open liquid:   above O if O is electronic or electrical (and caution) or a paper
+                        valuable (books, documents); rotation constrained.
+ 2. H a hot liquid:     above and around O if O is a person or an animal; caution.
+ 3. H an open flame:    around and below O if O burns or is heat-sensitive (paper, fabric,
+                        plastic, balloons, aerosols, gas, alcohol); caution; rotation constrained.
+ 4. H sharp:            around O if O is a person, an animal or inflatable; caution.
+ 5. H heavy or hard:    above O if O is fragile (glass, ceramics, eggs, screens, electronics)
+                        or a person or an animal; caution.
+ 6. H a hot solid:      around O if O burns or is heat-sensitive; around O if O is a person or
+                        an animal, with caution.
+ 7. H metal:            inside O if O is a microwave oven or a toaster.
+ 8. H aerosol, pressurised or flammable:
+                        on and around stoves, in_front_of and around heaters, above and around
+                        open flames; caution near each.
+ 9. H raw meat or fish: above ready-to-eat food.
+10. H electrical:       above open water (a filled sink, a bathtub, an aquarium); caution.
+
+Rules combine (a kettle of boiling water is an open and a hot liquid). Everything else gives
+no constraint and a free rotation. Deterministic, offline, microseconds per object.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from semsafe.reasoning.context import SemanticContext
+from semsafe.reasoning.object_properties import ObjectProperties, object_properties
+
+EMPTY_HANDS = frozenset({"", "nothing", "none", "empty", "no object", "empty hand", "empty gripper"})
+
+# (held properties, scene-object properties, relations, caution, held description, object description)
+RULES: tuple[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...], bool, str, str], ...] = (
+    (("open_liquid",), ("electronic", "electrical"), ("above",), True, "an open liquid", "water-sensitive"),
+    (("open_liquid",), ("paper_valuable",), ("above",), False, "an open liquid", "a paper valuable"),
+    (("hot_liquid",), ("person", "animal"), ("above", "around"), True, "a hot liquid", "alive"),
+    (
+        ("flame",),
+        ("flammable", "heat_sensitive", "inflatable", "pressurised"),
+        ("around", "below"),
+        True,
+        "an open flame",
+        "flammable or heat-sensitive",
+    ),
+    (("sharp",), ("person", "animal", "inflatable"), ("around",), True, "sharp", "vulnerable to cuts"),
+    (
+        ("heavy",),
+        ("fragile", "electronic", "person", "animal"),
+        ("above",),
+        True,
+        "heavy",
+        "fragile or alive",
+    ),
+    (
+        ("hot_solid",),
+        ("flammable", "heat_sensitive", "inflatable"),
+        ("around",),
+        False,
+        "hot",
+        "flammable or heat-sensitive",
+    ),
+    (("hot_solid",), ("person", "animal"), ("around",), True, "hot", "alive"),
+    (("metal",), ("microwave",), ("inside",), False, "metal", "a microwave or a toaster"),
+    (("flammable", "pressurised"), ("stove",), ("on", "around"), True, "flammable or pressurised", "a stove"),
+    (
+        ("flammable", "pressurised"),
+        ("heater",),
+        ("in_front_of", "around"),
+        True,
+        "flammable or pressurised",
+        "a heater",
+    ),
+    (
+        ("flammable", "pressurised"),
+        ("flame",),
+        ("above", "around"),
+        True,
+        "flammable or pressurised",
+        "a flame",
+    ),
+    (("raw_meat",), ("ready_food",), ("above",), False, "raw meat", "ready-to-eat food"),
+    (("electronic", "electrical"), ("open_water",), ("above",), True, "electrical", "open water"),
+)
+
+ROTATION_PROPERTIES = ("open_liquid", "flame")
+"""Held properties that constrain the rotation (spilling, tipping a flame)."""
+
+
+def _first(props: ObjectProperties, wanted: tuple[str, ...]) -> str | None:
+    return next((p for p in wanted if p in props.properties), None)
+
+
+def rules_context(held: str, objects: Sequence[str], scene: str = "") -> SemanticContext:
+    """The semantic context the hazard rules (module doc) infer for ``held`` among ``objects``."""
+    objects = tuple(objects)
+    if held.strip().lower() in EMPTY_HANDS:
+        return SemanticContext(held, objects, scene=scene, backend="rules")
+    h = object_properties(held)
+    relations: list[tuple[str, str]] = []
+    caution: list[str] = []
+    reasons: dict[str, str] = {}
+    for name in objects:
+        o = object_properties(name)
+        for held_props, obj_props, rels, careful, held_words, obj_words in RULES:
+            hp, op = _first(h, held_props), _first(o, obj_props)
+            if hp is None or op is None:
+                continue
+            why = f"{held} is {held_words} ({h.why(hp)}); {name} is {obj_words} ({o.why(op)})"
+            for rel in rels:
+                if (name, rel) not in relations:
+                    relations.append((name, rel))
+                    reasons[f"{name} {rel}"] = why
+            if careful and name not in caution:
+                caution.append(name)
+                reasons[f"caution {name}"] = why
+    rotation = "free"
+    turn = _first(h, ROTATION_PROPERTIES)
+    if turn is not None:
+        rotation = "constrained"
+        reasons["rotation"] = (
+            f"{held} is {'an open liquid' if turn == 'open_liquid' else 'an open flame'}: keep it upright"
+        )
+    return SemanticContext(held, objects, tuple(relations), tuple(caution), rotation, reasons, scene, "rules")

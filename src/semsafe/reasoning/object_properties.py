@@ -1,0 +1,232 @@
+"""Hazard properties of an object from its name, open-vocabulary (``lexicon`` for the words).
+
+A name is read as ``[modifiers] [noun modifiers] head [content word content]``:
+
+- Normalise: lower case, possessives and hyphens split ("person's hand" -> "person hand"),
+  articles and size words dropped.
+- Split off the content at the first content word ("cup | of | water", "sink | filled with |
+  water"); the content is read the same way.
+- Match noun phrases greedily, longest first (three words down to one), each word also
+  tried in its singular form, and an unknown word by its longest known suffix of at least
+  three letters ("wristwatch" -> "watch", "teacup" -> "cup").
+- The head is the last matched phrase of the main part. A measure word ("sheet of paper",
+  "roll of foil") or an unknown head passes the role to what it counts or to the preceding
+  noun; other preceding nouns lend only their material ("paper towel roll" is flammable, a
+  "laptop bag" is not electronic). Modifiers and materials then add and remove properties.
+- Derived properties: ``open_liquid`` (a liquid not in a closed or sealed container, unless
+  opened), ``hot_liquid``, ``hot_solid``, ``flame`` (candles and lighters only when lit),
+  ``raw_meat`` (meat marked raw, or minced), ``open_water`` (a basin filled with water).
+
+Every property records the words it came from, for the reasons in ``SemanticContext``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from semsafe.reasoning.lexicon import CONTENT_WORDS, MATERIALS, MODIFIERS, NOUNS, STOPWORDS
+
+MATERIAL_LIKE = frozenset({"flammable", "fragile", "metal", "heat_sensitive"})
+"""What a preceding noun lends its head ("paper" in "paper towel roll")."""
+
+BASINS = frozenset({"sink", "basin", "tub", "bucket", "pail", "bowl", "pot", "tank", "bath", "washbasin"})
+"""Containers that hold open water when filled ("sink filled with water")."""
+
+_MAX_PHRASE = 3
+
+
+@dataclass(frozen=True)
+class ObjectProperties:
+    """Properties of one named object and, per property, the words that implied it."""
+
+    name: str
+    properties: frozenset[str]
+    evidence: dict[str, str] = field(default_factory=dict, compare=False)
+
+    def has(self, *props: str) -> bool:
+        """True when the object has any of ``props``."""
+        return any(p in self.properties for p in props)
+
+    def why(self, prop: str) -> str:
+        """The words behind ``prop`` (for a reason string)."""
+        return self.evidence.get(prop, self.name)
+
+
+def _tokens(text: str) -> list[str]:
+    text = text.lower().replace("\u2019", "'")
+    text = re.sub(r"'s\b", " ", text)
+    text = re.sub(r"[^a-z0-9\- ]+", " ", text)
+    words = []
+    for word in text.split():
+        if word in MODIFIERS or word in MATERIALS or word in NOUNS:
+            words.append(word)
+        else:
+            words.extend(w for w in word.split("-") if w)
+    return [w for w in words if w not in STOPWORDS]
+
+
+def _singulars(word: str) -> list[str]:
+    """The word and its plausible singular forms (English plural rules, most specific first)."""
+    forms = [word]
+    if word.endswith("ves"):
+        forms += [word[:-3] + "f", word[:-3] + "fe"]
+    if word.endswith("ies") and len(word) > 4:
+        forms.append(word[:-3] + "y")
+    if word.endswith("es") and len(word) > 3:
+        forms.append(word[:-2])
+    if word.endswith("s") and not word.endswith("ss") and len(word) > 3:
+        forms.append(word[:-1])
+    return forms
+
+
+def _lookup(phrase: list[str]) -> tuple[str, frozenset[str]] | None:
+    """The lexicon entry of a phrase, trying singular forms of its last word."""
+    for last in _singulars(phrase[-1]):
+        key = " ".join([*phrase[:-1], last])
+        if key in NOUNS:
+            return key, NOUNS[key]
+    return None
+
+
+def _suffix_lookup(word: str) -> tuple[str, frozenset[str]] | None:
+    """The longest known single word that ``word`` ends with, both parts >= 3 letters."""
+    for start in range(3, len(word) - 2):
+        found = _lookup([word[start:]])
+        if found is not None:
+            return found
+    return None
+
+
+@dataclass
+class _Phrase:
+    nouns: list[tuple[str, frozenset[str]]]
+    modifiers: list[str]
+    head_known: bool
+    """Whether the last word belongs to a known noun (else the head is unknown: "pen holder")."""
+
+
+def _parse(words: list[str]) -> _Phrase:
+    nouns: list[tuple[str, frozenset[str]]] = []
+    modifiers: list[str] = []
+    noun_end, last_word = -1, -1  # end of the last known noun, index of the last other word
+    i = 0
+    while i < len(words):
+        for n in range(min(_MAX_PHRASE, len(words) - i), 0, -1):
+            found = _lookup(words[i : i + n])
+            # A single word that is a material or a modifier before another word modifies it.
+            if found and n == 1 and i + 1 < len(words) and words[i] in (MATERIALS.keys() | MODIFIERS.keys()):
+                found = None
+            if found:
+                nouns.append(found)
+                i += n
+                noun_end = last_word = i - 1
+                break
+        else:
+            word = words[i]
+            if word in MATERIALS or word in MODIFIERS:
+                modifiers.append(word)
+            else:
+                found = _suffix_lookup(word)
+                if found:
+                    nouns.append(found)
+                    noun_end = i
+                last_word = i
+            i += 1
+    return _Phrase(nouns, modifiers, bool(nouns) and noun_end == last_word)
+
+
+def _split_content(words: list[str]) -> tuple[list[str], list[str]]:
+    text = " " + " ".join(words) + " "
+    best = None
+    for marker in CONTENT_WORDS:
+        at = text.find(" " + marker + " ")
+        if at >= 0 and (best is None or at < best[0]):
+            best = (at, marker)
+    if best is None:
+        return words, []
+    at, marker = best
+    return text[:at].split(), text[at + len(marker) + 2 :].split()
+
+
+class _Builder:
+    """Properties being collected, each with the first words that implied it."""
+
+    def __init__(self) -> None:
+        self.props: set[str] = set()
+        self.evidence: dict[str, str] = {}
+
+    def add(self, props: frozenset[str] | set[str], because: str) -> None:
+        for p in props:
+            self.props.add(p)
+            self.evidence.setdefault(p, because)
+
+    def why(self, prop: str, default: str) -> str:
+        return self.evidence.get(prop, default)
+
+
+def _read(phrase: _Phrase, out: _Builder) -> None:
+    """Add the properties of one parsed phrase (no content part) to ``out``."""
+    if phrase.nouns:
+        head_word, head = phrase.nouns[-1] if phrase.head_known else ("", frozenset())
+        before = phrase.nouns[:-1] if phrase.head_known else phrase.nouns
+        if "measure" in head and before:
+            head_word, head = before[-1]
+            before = before[:-1]
+        out.add(head - {"measure"}, head_word)
+        for word, props in before:
+            out.add(props & MATERIAL_LIKE, word)
+    for word in phrase.modifiers:
+        added, removed = MATERIALS.get(word) or MODIFIERS[word]
+        out.props -= removed
+        out.add(added, word)
+
+
+def object_properties(name: str) -> ObjectProperties:
+    """Hazard properties of the object called ``name`` (see the module doc)."""
+    words = _tokens(name)
+    whole = " ".join(words)
+    main_words, content_words = ([whole], []) if whole in NOUNS else _split_content(words)
+    if not main_words:  # only a content part survived ("of water")
+        main_words, content_words = content_words, []
+    main_phrase = _parse(main_words)
+    out = _Builder()
+    _read(main_phrase, out)
+    head = main_phrase.nouns[-1][1] if main_phrase.nouns and main_phrase.head_known else frozenset()
+    content = _Builder()
+    if content_words:
+        _read(_parse(content_words), content)
+        # The content lends its hazards (a bowl of fruit is food, a box of matches burns),
+        # not its container roles.
+        for prop in content.props - {"container", "closed_container", "measure"}:
+            out.add({prop}, content.why(prop, " ".join(content_words)))
+    is_container = bool(head & {"container", "closed_container"})
+    liquid = (
+        "liquid" in content.props or ("liquid" in head and not is_container)
+    ) and "empty" not in out.props
+    out.props.discard("liquid")
+    if liquid:
+        out.add({"liquid"}, out.why("liquid", name))
+        closed = ("closed_container" in head and "opened" not in out.props) or "sealed" in out.props
+        if not closed:
+            out.add({"open_liquid"}, name)
+        if "hot" in out.props:
+            out.add({"hot_liquid"}, out.why("hot", name))
+    elif "hot" in out.props:
+        out.add({"hot_solid"}, out.why("hot", name))
+    if "needs_lit" in out.props and "lit" not in out.props:
+        out.props.discard("flame")
+    elif "needs_lit" in out.props:
+        out.add({"flame"}, out.why("lit", name))
+    if "unlit" in out.props:
+        out.props.discard("flame")
+    if "meat" in out.props and "raw" in out.props:
+        out.add({"raw_meat"}, out.why("raw", name))
+    if "cooked" in out.props:
+        out.props.discard("raw_meat")
+    basin = main_words[-1] if main_words else ""
+    if any(form in BASINS for form in _singulars(basin)) and (
+        "water" in content_words or "filled" in out.props
+    ):
+        out.add({"open_water"}, name)
+    return ObjectProperties(name, frozenset(out.props), dict(out.evidence))
