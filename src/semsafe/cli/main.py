@@ -1,4 +1,4 @@
-"""The ``semsafe`` command: ``demo``, ``eval``, ``fit`` and ``bench``.
+"""The ``semsafe`` command: ``demo``, ``eval``, ``fit``, ``bench``, ``reason``, ``bench-reasoner``.
 
 Every sub-command is reachable through ``main(argv)`` (tests call it directly). User errors
 (a malformed scene file, an unknown name) print one line to stderr and exit with code 2.
@@ -75,6 +75,19 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--steps", type=_positive_int, default=2000, help="filter steps to time")
     bench.add_argument("--rate", type=_rate, default=45.0, help="filter rate [Hz]")
     bench.add_argument("--json", action="store_true", help="print one JSON document")
+
+    from semsafe.cli.reason_command import add_backend_args
+
+    reason = sub.add_parser("reason", help="unsafe relations, caution and rotation for a held object")
+    reason.add_argument("--held", required=True, help='the held object, e.g. "cup of water" ("nothing")')
+    reason.add_argument("--objects", nargs="+", required=True, help="the scene objects")
+    reason.add_argument("--scene", default="", help='scene description, e.g. "home office desk"')
+    reason.add_argument("-o", "--output", default=None, help="write the context YAML here")
+    add_backend_args(reason)
+
+    bench_reasoner = sub.add_parser("bench-reasoner", help="precision and recall on a constraint dataset")
+    bench_reasoner.add_argument("dataset", help="dataset YAML (format of semantic_constraints_dev.yaml)")
+    add_backend_args(bench_reasoner)
     return parser
 
 
@@ -90,6 +103,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from semsafe.cli.fit_command import run_fit
 
             return run_fit(args)
+        if args.command in ("reason", "bench-reasoner"):
+            from semsafe.cli.reason_command import run_bench_reasoner, run_reason
+
+            return run_reason(args) if args.command == "reason" else run_bench_reasoner(args)
         if args.command == "eval":
             from semsafe.cli.eval_command import run_eval
 

@@ -33,6 +33,15 @@ from semsafe.exceptions import SceneError
 from semsafe.sim.scene import SemanticSpec, parse_semantic
 from semsafe.yaml_text import load_yaml
 
+
+class _Flow(list):
+    """A list written in YAML flow style: ``[laptop, above]``."""
+
+
+yaml.SafeDumper.add_representer(
+    _Flow, lambda dumper, data: dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=True)
+)
+
 _FIELDS = {"held", "scene", "objects", "backend", "status", "semantic", "reasons"}
 HAND_EDIT = "added by hand"
 
@@ -80,12 +89,12 @@ class SemanticContext:
         return {
             "held": self.held,
             "scene": self.scene,
-            "objects": list(self.objects),
+            "objects": _Flow(self.objects),
             "backend": self.backend,
             "status": self.status,
             "semantic": {
-                "relations": [[o, r] for o, r in self.relations],
-                "caution": list(self.caution),
+                "relations": [_Flow([o, r]) for o, r in self.relations],
+                "caution": _Flow(self.caution),
                 "rotation": self.rotation,
             },
             "reasons": dict(self.reasons),
@@ -94,7 +103,7 @@ class SemanticContext:
     def save(self, path: str | Path) -> None:
         """Write the YAML file (module doc)."""
         Path(path).write_text(
-            yaml.safe_dump(self.to_document(), sort_keys=False, allow_unicode=True, width=100)
+            yaml.safe_dump(self.to_document(), sort_keys=False, allow_unicode=True, width=1000)
         )
 
 

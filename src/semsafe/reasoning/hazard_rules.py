@@ -120,7 +120,6 @@ def rules_context(held: str, objects: Sequence[str], scene: str = "") -> Semanti
     turn = _first(h, ROTATION_PROPERTIES)
     if turn is not None:
         rotation = "constrained"
-        reasons["rotation"] = (
-            f"{held} is {'an open liquid' if turn == 'open_liquid' else 'an open flame'}: keep it upright"
-        )
+        what = "an open liquid" if turn == "open_liquid" else "an open flame"
+        reasons["rotation"] = f"{held} is {what} ({h.why(turn)}): keep it upright"
     return SemanticContext(held, objects, tuple(relations), tuple(caution), rotation, reasons, scene, "rules")

@@ -1,0 +1,85 @@
+"""``semsafe reason`` (one context) and ``semsafe bench-reasoner`` (score a dataset)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from semsafe.reasoning.backends import BACKENDS, make_reasoner
+from semsafe.reasoning.benchmark import load_dataset, score
+from semsafe.reasoning.chat_client import ChatConfig, default_cache_dir
+from semsafe.reasoning.context import SemanticContext
+from semsafe.reasoning.llm_reasoner import STRATEGIES
+
+
+def add_backend_args(p: argparse.ArgumentParser) -> None:
+    """The backend flags shared by both commands."""
+    p.add_argument("--backend", choices=BACKENDS, default="rules", help="rules (offline) or openai")
+    p.add_argument("--strategy", choices=STRATEGIES, default="multi", help="openai: one prompt or many")
+    p.add_argument("--votes", type=int, default=1, help="openai: samples for majority voting")
+    p.add_argument("--base-url", default="", help="openai: server URL (env SEMSAFE_LLM_BASE_URL)")
+    p.add_argument("--model", default="", help="openai: model name (env SEMSAFE_LLM_MODEL)")
+    p.add_argument("--api-key", default="", help="openai: API key (env SEMSAFE_LLM_API_KEY)")
+    p.add_argument("--timeout", type=float, default=30.0, help="openai: seconds per request attempt")
+    p.add_argument("--retries", type=int, default=2, help="openai: retries after a timeout or HTTP 5xx")
+    p.add_argument("--no-cache", action="store_true", help="openai: do not use the on-disk answer cache")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+
+
+def _reasoner(args: argparse.Namespace):
+    if args.votes < 1:
+        raise SystemExit("semsafe: error: --votes must be a positive integer")
+    chat = ChatConfig(
+        base_url=args.base_url,
+        model=args.model,
+        api_key=args.api_key,
+        timeout=args.timeout,
+        retries=args.retries,
+        cache_dir=None if args.no_cache else default_cache_dir(),
+    )
+    return make_reasoner(args.backend, args.strategy, args.votes, chat)
+
+
+def _print_context(context: SemanticContext) -> None:
+    print(f"held: {context.held or 'nothing'}   backend: {context.backend}   status: {context.status}")
+    if not context.relations and not context.caution:
+        print("  no unsafe relation, no caution")
+    for obj, rel in context.relations:
+        print(f"  never {rel:12s} {obj:24s} {context.reasons.get(f'{obj} {rel}', '')}")
+    for obj in context.caution:
+        print(f"  caution near {obj:22s} {context.reasons.get(f'caution {obj}', '')}")
+    print(f"  rotation {context.rotation}  {context.reasons.get('rotation', '')}")
+
+
+def run_reason(args: argparse.Namespace) -> int:
+    """Infer and print (or save) the semantic context of one held object."""
+    context = _reasoner(args)(args.held, args.objects, args.scene)
+    if args.output:
+        context.save(args.output)
+    if args.json:
+        print(json.dumps(context.to_document()))
+    else:
+        _print_context(context)
+        if args.output:
+            print(f"wrote {Path(args.output)}")
+    return 0
+
+
+def run_bench_reasoner(args: argparse.Namespace) -> int:
+    """Score a dataset; prints precision, recall, per kind and every error."""
+    cases = load_dataset(args.dataset)
+    reason = _reasoner(args)
+    result = score(cases, lambda c: reason(c.held, c.objects, c.scene))
+    if args.json:
+        print(json.dumps(result.to_json()))
+        return 0
+    print(f"{args.dataset}: {result.cases} cases, {result.items} expected items, backend {args.backend}")
+    print(f"{'kind':10s} {'precision':>9s} {'recall':>7s} {'items':>6s}")
+    for kind, k in result.per_kind.items():
+        print(f"{kind:10s} {k['precision']:9.3f} {k['recall']:7.3f} {k['items']:6d}")
+    print(f"{'overall':10s} {result.precision:9.3f} {result.recall:7.3f} {result.items:6d}")
+    print(f"{result.ms_per_case:.3f} ms per case; statuses: {result.statuses}")
+    for e in result.errors:
+        print(f"  {e['case']}: {e['error'].replace('_', ' ')}: {' '.join(e['item'])}")
+    return 0
