@@ -63,3 +63,7 @@ class DatasetError(SemsafeError):
         self.case = case
         self.field = field
         super().__init__(f"{path}: case {case}: {field}: {message}")
+
+
+class ReasoningError(SemsafeError):
+    """Semantic reasoning cannot start (no objects, an unreadable image, a failed description)."""

@@ -80,7 +80,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     reason = sub.add_parser("reason", help="unsafe relations, caution and rotation for a held object")
     reason.add_argument("--held", required=True, help='the held object, e.g. "cup of water" ("nothing")')
-    reason.add_argument("--objects", nargs="+", required=True, help="the scene objects")
+    reason.add_argument("--objects", nargs="+", default=None, help="the scene objects")
+    reason.add_argument(
+        "--images", nargs="+", default=None, help="openai: name the objects from these images (a VLM)"
+    )
     reason.add_argument("--scene", default="", help='scene description, e.g. "home office desk"')
     reason.add_argument("-o", "--output", default=None, help="write the context YAML here")
     add_backend_args(reason)

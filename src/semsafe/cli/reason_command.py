@@ -6,11 +6,13 @@ import argparse
 import json
 from pathlib import Path
 
+from semsafe.exceptions import ReasoningError
 from semsafe.reasoning.backends import BACKENDS, make_reasoner
 from semsafe.reasoning.benchmark import load_dataset, score
-from semsafe.reasoning.chat_client import ChatConfig, default_cache_dir
+from semsafe.reasoning.chat_client import ChatClient, ChatConfig, default_cache_dir
 from semsafe.reasoning.context import SemanticContext
 from semsafe.reasoning.llm_reasoner import STRATEGIES
+from semsafe.reasoning.scene_description import describe_scene
 
 
 def add_backend_args(p: argparse.ArgumentParser) -> None:
@@ -27,10 +29,8 @@ def add_backend_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON document")
 
 
-def _reasoner(args: argparse.Namespace):
-    if args.votes < 1:
-        raise SystemExit("semsafe: error: --votes must be a positive integer")
-    chat = ChatConfig(
+def _chat(args: argparse.Namespace) -> ChatConfig:
+    return ChatConfig(
         base_url=args.base_url,
         model=args.model,
         api_key=args.api_key,
@@ -38,7 +38,12 @@ def _reasoner(args: argparse.Namespace):
         retries=args.retries,
         cache_dir=None if args.no_cache else default_cache_dir(),
     )
-    return make_reasoner(args.backend, args.strategy, args.votes, chat)
+
+
+def _reasoner(args: argparse.Namespace):
+    if args.votes < 1:
+        raise ReasoningError("--votes must be a positive integer")
+    return make_reasoner(args.backend, args.strategy, args.votes, _chat(args))
 
 
 def _print_context(context: SemanticContext) -> None:
@@ -54,7 +59,15 @@ def _print_context(context: SemanticContext) -> None:
 
 def run_reason(args: argparse.Namespace) -> int:
     """Infer and print (or save) the semantic context of one held object."""
-    context = _reasoner(args)(args.held, args.objects, args.scene)
+    objects, scene = args.objects, args.scene
+    if args.images:
+        if args.backend != "openai":
+            raise ReasoningError("--images needs --backend openai (a vision-language model)")
+        described, seen = describe_scene(args.images, ChatClient(_chat(args)))
+        objects, scene = objects or seen, scene or described
+    if not objects:
+        raise ReasoningError("name the scene objects with --objects (or --images with --backend openai)")
+    context = _reasoner(args)(args.held, objects, scene)
     if args.output:
         context.save(args.output)
     if args.json:
