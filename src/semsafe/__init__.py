@@ -1,12 +1,14 @@
 """semsafe: a semantic safety filter for robot manipulators.
 
 The main entry points; everything else lives in the stage packages (``geometry``, ``robots``,
-``control``, ``sim``, ``viz``, ``cli``).
+``control``, ``reasoning``, ``sim``, ``viz``, ``cli``).
 """
 
 from semsafe.control.safety_filter import FilterResult, FilterStatus, SafetyFilter
 from semsafe.exceptions import SemsafeError
 from semsafe.geometry.superquadric import Superquadric
+from semsafe.reasoning.backends import make_reasoner
+from semsafe.reasoning.context import SemanticContext, load_context
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics
 from semsafe.sim.scene import load_scene
@@ -18,9 +20,12 @@ __all__ = [
     "Kinematics",
     "SafetyFilter",
     "SceneSetup",
+    "SemanticContext",
     "SemsafeError",
     "Superquadric",
     "fr3_spec",
+    "load_context",
     "load_scene",
+    "make_reasoner",
 ]
 __version__ = "0.1.0"

@@ -79,13 +79,13 @@ _GROUPS = [
     ),
     (
         "closed_container",
-        "bottle, can, jar, carton, thermos, flask, canister, jerrycan, jerry can, tube, pouch, "
+        "spray bottle, trigger spray bottle, pump bottle, bottle, can, jar, carton, thermos, flask, canister, jerrycan, jerry can, tube, pouch, "
         "container, tupperware, box, bag, water bottle, tin, drum, keg, cask, sachet, packet, vial",
     ),
     (
         "measure",
         "sheet, piece, slice, roll, pair, bunch, stack, pile, handful, pack, set, bundle, stick, ream, "
-        "scrap, strip, loaf, wedge, chunk, lump, portion, serving",
+        "scrap, strip, loaf, wedge, chunk, lump, portion, serving, platter, basket, crate, punnet",
     ),
     # Flames and embers (candles, lighters and torches only when lit: see FLAME_WHEN_LIT).
     (
@@ -144,7 +144,7 @@ _GROUPS = [
         "metal",
         "fork, spoon, teaspoon, tablespoon, cutlery, silverware, flatware, butter knife, foil, "
         "aluminium foil, aluminum foil, tin foil, foil tray, foil container, aluminium tray, "
-        "aluminum tray, tin can, soda can, beer can, food can, can of soup, cake tin, muffin tin, "
+        "aluminum tray, can, tin can, soda can, beer can, food can, can of soup, cake tin, muffin tin, "
         "baking tray, baking sheet, roasting tin, sheet pan, tongs, whisk, metal spatula, key, keys, "
         "coin, coins, screwdriver, pliers, screw, screws, bolt, nut, paper clip, paperclip, stapler, "
         "staple, wire, copper wire, metal, steel, aluminium, aluminum, copper, brass, bronze, pot lid, "
@@ -155,7 +155,7 @@ _GROUPS = [
     # Aerosols and pressurised gas (aerosol cans are metal too).
     (
         "pressurised flammable metal",
-        "spray can, aerosol, aerosol can, spray, hairspray, hair spray, deodorant, deodorant spray, "
+        "spray can, aerosol, aerosol can, hairspray, hair spray, deodorant, deodorant spray, "
         "body spray, air freshener, air freshener spray, room spray, spray paint, cooking spray, "
         "cooking spray can, bug spray, insect repellent spray, insecticide, whipped cream can, "
         "gas canister, gas can, gas cylinder, propane, propane tank, propane canister, butane, "
@@ -218,7 +218,9 @@ _GROUPS = [
         "board, arduino, raspberry pi, electronics, server, alarm clock, clock radio, baby monitor, "
         "thermostat, oscilloscope, multimeter, 3d printer, vr headset, graphics tablet, docking station, "
         "power bank, battery pack, digital camera, dslr, video camera, camcorder, gps, walkie talkie, "
-        "hearing aid, electronic scale, kitchen scale, smart display, tablet computer, electronic device",
+        "hearing aid, electronic scale, kitchen scale, smart display, tablet computer, electronic device, "
+        "macbook, chromebook, thinkpad, imac, echo dot, smart assistant, google home, apple watch, "
+        "airpods, gopro, nintendo, ps5, smoke detector, security camera, doorbell camera, laptop computer",
     ),
     (
         "electrical",
@@ -241,7 +243,8 @@ _GROUPS = [
         "fan heater, oil heater, heat lamp, electric fan, paper shredder, shredder, label maker, "
         "laminator, soldering station, glue gun, curling iron, hair straightener, flat iron, "
         "clothes iron, steam iron, iron, soldering iron, electrical appliance, appliance, "
-        "electric kettle base, breast pump, nebulizer, electric wheelchair, e-cigarette, vape",
+        "electric kettle base, breast pump, nebulizer, electric wheelchair, e-cigarette, vape, "
+        "coffee grinder, electric grinder, kettle base, induction plate, electric hob",
     ),
     ("microwave", "microwave, microwave oven, toaster, toaster oven"),
     (
@@ -316,7 +319,7 @@ _GROUPS = [
         "china, fine china, ceramic, ceramics, pottery, teapot, teacup, tea cup, saucer, mug, cup, "
         "plate, dinner plate, bowl, dish, dishes, tile, egg, eggs, carton of eggs, picture frame, "
         "photo frame, glass table, glass coffee table, glass shelf, glass door, chandelier, "
-        "terrarium, snow globe, test tube, beaker, flask, jar, glass jar, glass bottle, wine bottle, "
+        "terrarium, snow globe, egg carton, box of eggs, tray of eggs, test tube, beaker, flask, jar, glass jar, glass bottle, wine bottle, "
         "bottle, perfume bottle, aquarium, fish tank, fishbowl, hourglass, lens, camera lens, "
         "microscope, telescope, porcelain doll, model ship, stained glass, lamp shade glass, "
         "glass bowl, glass plate, ceramic bowl, ceramic plate, ceramic mug, cake stand, candle holder",
@@ -357,7 +360,8 @@ MODIFIERS: dict[str, tuple[frozenset[str], frozenset[str]]] = {
     "iced": (frozenset({"cold"}), frozenset({"hot"})),
     "chilled": (frozenset({"cold"}), frozenset({"hot"})),
     "cool": (frozenset({"cold"}), frozenset({"hot"})),
-    "frozen": (frozenset({"cold"}), frozenset({"hot", "liquid"})),
+    "frozen": (frozenset({"cold", "raw"}), frozenset({"hot", "liquid"})),
+    "fresh": (frozenset({"raw"}), frozenset()),
     "lukewarm": (frozenset(), frozenset({"hot"})),
     "open": (frozenset({"opened"}), frozenset()),
     "opened": (frozenset({"opened"}), frozenset()),

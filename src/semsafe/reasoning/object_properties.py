@@ -210,8 +210,8 @@ def object_properties(name: str) -> ObjectProperties:
         closed = ("closed_container" in head and "opened" not in out.props) or "sealed" in out.props
         if not closed:
             out.add({"open_liquid"}, name)
-        if "hot" in out.props:
-            out.add({"hot_liquid"}, out.why("hot", name))
+            if "hot" in out.props:  # a sealed thermos cannot scald
+                out.add({"hot_liquid"}, out.why("hot", name))
     elif "hot" in out.props:
         out.add({"hot_solid"}, out.why("hot", name))
     if "needs_lit" in out.props and "lit" not in out.props:
