@@ -79,7 +79,8 @@ _GROUPS = [
     ),
     (
         "closed_container",
-        "spray bottle, trigger spray bottle, pump bottle, bottle, can, jar, carton, thermos, flask, canister, jerrycan, jerry can, tube, pouch, "
+        "spray bottle, trigger spray bottle, pump bottle, "
+        "bottle, can, jar, carton, thermos, flask, canister, jerrycan, jerry can, tube, pouch, "
         "container, tupperware, box, bag, water bottle, tin, drum, keg, cask, sachet, packet, vial",
     ),
     (
@@ -319,7 +320,8 @@ _GROUPS = [
         "china, fine china, ceramic, ceramics, pottery, teapot, teacup, tea cup, saucer, mug, cup, "
         "plate, dinner plate, bowl, dish, dishes, tile, egg, eggs, carton of eggs, picture frame, "
         "photo frame, glass table, glass coffee table, glass shelf, glass door, chandelier, "
-        "terrarium, snow globe, egg carton, box of eggs, tray of eggs, test tube, beaker, flask, jar, glass jar, glass bottle, wine bottle, "
+        "terrarium, snow globe, egg carton, box of eggs, "
+        "tray of eggs, test tube, beaker, flask, jar, glass jar, glass bottle, wine bottle, "
         "bottle, perfume bottle, aquarium, fish tank, fishbowl, hourglass, lens, camera lens, "
         "microscope, telescope, porcelain doll, model ship, stained glass, lamp shade glass, "
         "glass bowl, glass plate, ceramic bowl, ceramic plate, ceramic mug, cake stand, candle holder",
