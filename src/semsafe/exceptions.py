@@ -67,3 +67,12 @@ class DatasetError(SemsafeError):
 
 class ReasoningError(SemsafeError):
     """Semantic reasoning cannot start (no objects, an unreadable image, a failed description)."""
+
+
+class FrameError(SemsafeError):
+    """An RGB-D frame or a frame folder is unusable. Names the frame (or file) and the reason."""
+
+    def __init__(self, frame: str, reason: str) -> None:
+        self.frame = frame
+        self.reason = reason
+        super().__init__(f"{frame}: {reason}")

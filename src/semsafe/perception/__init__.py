@@ -1,0 +1,1 @@
+"""From RGB-D frames to an object map: frames, rendering, segmentation, fusion, labelling."""

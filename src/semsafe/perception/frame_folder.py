@@ -1,0 +1,200 @@
+"""RGB-D frame folders: semsafe's layout (read and written), Replica and ScanNet (read).
+
+semsafe layout (``save_frames`` writes it, ``semsafe render`` produces it)::
+
+    intrinsics.txt          3x3 K (pixels)
+    color/NNNNNN.png|jpg    RGB
+    depth/NNNNNN.png        uint16, depth_scale units per metre (default 1000; 0 = no reading)
+    poses/NNNNNN.txt        4x4 camera-to-world (x right, y down, z forward)
+    masks/NNNNNN.png        optional, uint16 instance ids (0 = background)
+    labels.json             optional, {"id": "name"}
+    depth_scale.txt         optional, the depth scale
+
+Replica (NICE-SLAM export): ``results/frameNNNNNN.jpg``, ``results/depthNNNNNN.png``,
+``traj.txt`` (one row-major 4x4 camera-to-world per line) and ``cam_params.json``
+({"camera": {"w", "h", "fx", "fy", "cx", "cy", "scale"}}). ScanNet (exported sens):
+``color/N.jpg``, ``depth/N.png`` (1000 per metre), ``pose/N.txt``, ``intrinsic/
+intrinsic_depth.txt`` (4x4); colour is resized to the depth image, as ScanNet records them
+at different resolutions.
+
+Every problem is a ``FrameError`` naming the frame or file: a missing pose or depth image,
+a pose that is not finite (ScanNet marks lost tracking with -inf), sizes that differ.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from semsafe.exceptions import FrameError
+from semsafe.perception.rgbd_frame import RGBDFrame
+
+LAYOUTS = ("semsafe", "replica", "scannet")
+
+
+def detect_layout(folder: str | Path) -> str:
+    """Which layout ``folder`` holds."""
+    root = Path(folder)
+    if not root.is_dir():
+        raise FrameError(str(root), "not a folder")
+    if (root / "traj.txt").exists() and (root / "results").is_dir():
+        return "replica"
+    if (root / "pose").is_dir() and (root / "intrinsic").is_dir():
+        return "scannet"
+    if (root / "poses").is_dir() and (root / "intrinsics.txt").exists():
+        return "semsafe"
+    raise FrameError(str(root), "no known frame layout (semsafe: intrinsics.txt + color/ depth/ poses/)")
+
+
+def _matrix(path: Path, shape: tuple[int, int], frame: str) -> np.ndarray:
+    try:
+        m = np.loadtxt(path, dtype=float)
+    except (OSError, ValueError) as exc:
+        raise FrameError(frame, f"cannot read {path.name}: {exc}") from exc
+    if m.size != shape[0] * shape[1]:
+        raise FrameError(frame, f"{path.name} must hold a {shape[0]}x{shape[1]} matrix, got {m.size} numbers")
+    m = m.reshape(shape)
+    if not np.all(np.isfinite(m)):
+        raise FrameError(frame, f"{path.name} is not finite (lost tracking?)")
+    return m
+
+
+def _image(path: Path, frame: str, mode: str | None = None) -> np.ndarray:
+    try:
+        with Image.open(path) as img:
+            return np.asarray(img.convert(mode) if mode else img)
+    except OSError as exc:
+        raise FrameError(frame, f"cannot read {path}: {exc}") from exc
+
+
+def _find(folder: Path, stem: str, frame: str, what: str) -> Path:
+    for ext in (".png", ".jpg", ".jpeg"):
+        if (folder / f"{stem}{ext}").exists():
+            return folder / f"{stem}{ext}"
+    raise FrameError(frame, f"missing {what} image {folder.name}/{stem}.png")
+
+
+def _depth(path: Path, scale: float, frame: str) -> np.ndarray:
+    raw = _image(path, frame)
+    if raw.ndim != 2 or not np.issubdtype(raw.dtype, np.integer):
+        raise FrameError(frame, f"{path.name} must be a single-channel 16-bit depth image")
+    return (raw.astype(np.float32) / np.float32(scale)).astype(np.float32)
+
+
+def _numbered(folder: Path, pattern: str) -> list[tuple[str, int]]:
+    out = []
+    for p in folder.iterdir():
+        m = re.fullmatch(pattern, p.name)
+        if m:
+            out.append((m.group(1), int(m.group(1))))
+    return sorted(set(out), key=lambda item: item[1])
+
+
+def iter_frames(folder: str | Path, stride: int = 1) -> Iterator[RGBDFrame]:
+    """The frames of ``folder`` in order (every ``stride``-th), in any known layout."""
+    root = Path(folder)
+    layout = detect_layout(root)
+    if layout == "replica":
+        yield from _replica(root, stride)
+        return
+    if layout == "scannet":
+        yield from _scannet(root, stride)
+        return
+    K = _matrix(root / "intrinsics.txt", (3, 3), "intrinsics.txt")
+    scale = float((root / "depth_scale.txt").read_text()) if (root / "depth_scale.txt").exists() else 1000.0
+    labels = {}
+    if (root / "labels.json").exists():
+        try:
+            labels = {int(k): str(v) for k, v in json.loads((root / "labels.json").read_text()).items()}
+        except (ValueError, AttributeError) as exc:
+            raise FrameError("labels.json", f"must map instance ids to names: {exc}") from exc
+    stems = _numbered(root / "color", r"(\d+)\.(?:png|jpg|jpeg)")
+    if not stems:
+        raise FrameError(str(root / "color"), "no colour images")
+    for stem, _ in stems[::stride]:
+        pose = root / "poses" / f"{stem}.txt"
+        if not pose.exists():
+            raise FrameError(stem, f"missing pose poses/{stem}.txt")
+        masks = None
+        if (root / "masks").is_dir():
+            masks = _image(_find(root / "masks", stem, stem, "mask"), stem).astype(np.int32)
+        yield RGBDFrame(
+            name=stem,
+            color=_image(_find(root / "color", stem, stem, "colour"), stem, "RGB"),
+            depth=_depth(_find(root / "depth", stem, stem, "depth"), scale, stem),
+            intrinsics=K,
+            T_world_camera=_matrix(pose, (4, 4), stem),
+            masks=masks,
+            labels=labels,
+        )
+
+
+def load_frames(folder: str | Path, stride: int = 1) -> list[RGBDFrame]:
+    """All frames of ``folder`` (``iter_frames``)."""
+    return list(iter_frames(folder, stride))
+
+
+def _replica(root: Path, stride: int) -> Iterator[RGBDFrame]:
+    try:
+        cam = json.loads((root / "cam_params.json").read_text())["camera"]
+        K = np.array([[cam["fx"], 0, cam["cx"]], [0, cam["fy"], cam["cy"]], [0, 0, 1]], float)
+        scale = float(cam.get("scale", 6553.5))
+    except (OSError, ValueError, KeyError) as exc:
+        raise FrameError("cam_params.json", f"Replica camera parameters unreadable: {exc}") from exc
+    poses = np.loadtxt(root / "traj.txt", dtype=float, ndmin=2)
+    stems = _numbered(root / "results", r"frame(\d+)\.(?:jpg|png)")
+    for stem, index in stems[::stride]:
+        if index >= len(poses):
+            raise FrameError(stem, f"traj.txt has no pose for frame {index}")
+        T = poses[index].reshape(4, 4)
+        if not np.all(np.isfinite(T)):
+            raise FrameError(stem, "pose in traj.txt is not finite")
+        yield RGBDFrame(
+            stem,
+            _image(_find(root / "results", f"frame{stem}", stem, "colour"), stem, "RGB"),
+            _depth(_find(root / "results", f"depth{stem}", stem, "depth"), scale, stem),
+            K,
+            T,
+        )
+
+
+def _scannet(root: Path, stride: int) -> Iterator[RGBDFrame]:
+    K = _matrix(root / "intrinsic" / "intrinsic_depth.txt", (4, 4), "intrinsic_depth.txt")[:3, :3]
+    for stem, _ in _numbered(root / "color", r"(\d+)\.(?:jpg|png)")[::stride]:
+        depth = _depth(_find(root / "depth", stem, stem, "depth"), 1000.0, stem)
+        color = _image(_find(root / "color", stem, stem, "colour"), stem, "RGB")
+        if color.shape[:2] != depth.shape:
+            color = np.asarray(Image.fromarray(color).resize(depth.shape[::-1], Image.BILINEAR))
+        pose = root / "pose" / f"{stem}.txt"
+        if not pose.exists():
+            raise FrameError(stem, f"missing pose pose/{stem}.txt")
+        yield RGBDFrame(stem, color, depth, K, _matrix(pose, (4, 4), stem))
+
+
+def save_frames(folder: str | Path, frames: list[RGBDFrame], depth_scale: float = 1000.0) -> None:
+    """Write ``frames`` in the semsafe layout (module doc); the intrinsics of the first frame."""
+    root = Path(folder)
+    for sub in ("color", "depth", "poses", "masks"):
+        (root / sub).mkdir(parents=True, exist_ok=True)
+    np.savetxt(root / "intrinsics.txt", frames[0].intrinsics)
+    (root / "depth_scale.txt").write_text(f"{depth_scale}\n")
+    labels: dict[int, str] = {}
+    for f in frames:
+        Image.fromarray(f.color).save(root / "color" / f"{f.name}.png")
+        depth = np.where(f.valid, f.depth, 0.0) * depth_scale
+        Image.fromarray(np.clip(np.round(depth), 0, 65535).astype(np.uint16)).save(
+            root / "depth" / f"{f.name}.png"
+        )
+        np.savetxt(root / "poses" / f"{f.name}.txt", f.T_world_camera)
+        if f.masks is not None:
+            Image.fromarray(f.masks.astype(np.uint16)).save(root / "masks" / f"{f.name}.png")
+        labels.update(f.labels)
+    if labels:
+        (root / "labels.json").write_text(
+            json.dumps({str(k): v for k, v in sorted(labels.items())}, indent=1)
+        )

@@ -1,0 +1,215 @@
+"""Multi-view fusion of detections into objects, as in ConceptGraphs (Gu et al. 2024).
+
+Each detection becomes a world point cloud (back-projected, voxel-downsampled to ``voxel``,
+its largest DBSCAN cluster kept). Against every object it gets
+
+    geometric score  g = fraction of its points within ``overlap_radius`` of the object's,
+    semantic score   s = cosine similarity of the embeddings (colour histograms),
+
+and joins the best object when g + s >= ``merge_threshold`` with g >= ``min_overlap``, and
+oracle labels (if both have one) agree; otherwise it starts a new object. Every
+``denoise_every`` frames each object is voxel-downsampled and cut to its largest DBSCAN cluster
+(``dbscan_eps``, ``dbscan_min_points``). At the end objects seen in fewer than
+``min_detections`` frames are dropped, and a merge pass joins over-segmented objects: two
+objects whose overlap (the larger of the two directed scores) reaches ``final_overlap`` and
+whose labels agree become one, until no pair does.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from semsafe.perception.cloud_ops import largest_dense_cluster, voxel_downsample
+from semsafe.perception.object_map import MapObject, ObjectMap
+from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.perception.segmentation import Detection, Segmenter
+
+
+@dataclass(frozen=True)
+class FusionParameters:
+    """Thresholds of the fusion (module doc); lengths in metres."""
+
+    voxel: float = 0.004
+    overlap_radius: float = 0.015
+    merge_threshold: float = 1.1
+    min_overlap: float = 0.25
+    denoise_every: int = 10
+    dbscan_eps: float = 0.02
+    dbscan_min_points: int = 8
+    min_detections: int = 2
+    final_overlap: float = 0.5
+    min_points: int = 30
+    overlap_samples: int = 500
+    pixel_stride: int = 2
+
+
+@dataclass
+class _Object:
+    """A map object with its search structures, rebuilt lazily after it changes."""
+
+    obj: MapObject
+    tree: cKDTree | None = None
+    box: tuple[np.ndarray, np.ndarray] | None = None
+
+    def changed(self) -> None:
+        self.tree, self.box = None, None
+
+    def near(self, lo: np.ndarray, hi: np.ndarray, radius: float) -> bool:
+        """Whether the boxes of the object and of [lo, hi] come within ``radius``."""
+        if self.box is None:
+            self.box = (self.obj.points.min(axis=0), self.obj.points.max(axis=0))
+        return bool(np.all(self.box[0] - radius <= hi) and np.all(lo <= self.box[1] + radius))
+
+    def overlap(self, points: np.ndarray, radius: float, samples: int) -> float:
+        """Fraction of ``points`` within ``radius`` of the object, estimated on at most
+        ``samples`` evenly spaced points (+-2 % at 500) against every third object point
+        (their spacing, ~3 voxels, stays well below ``radius``)."""
+        if self.tree is None:
+            self.tree = cKDTree(self.obj.points[::3])
+        probe = points[:: max(1, len(points) // samples)]
+        return float(np.mean(self.tree.query(probe, distance_upper_bound=radius)[0] <= radius))
+
+
+def _grid(shape: tuple[int, int], stride: int) -> np.ndarray:
+    """Mask (H, W) of every ``stride``-th pixel in both directions."""
+    grid = np.zeros(shape, dtype=bool)
+    grid[::stride, ::stride] = True
+    return grid
+
+
+def _labels_agree(a: str | None, b: MapObject) -> bool:
+    return a is None or not b.label_votes or a == b.label
+
+
+def _add(target: MapObject, points, colors, embedding, label: str | None) -> None:
+    target.points = np.vstack([target.points, points])
+    target.colors = np.vstack([target.colors, colors])
+    w = target.detections
+    mean = (w * target.embedding + embedding) / (w + 1)
+    target.embedding = mean / max(np.linalg.norm(mean), 1e-12)
+    target.detections += 1
+    if label is not None:
+        target.label_votes[label] = target.label_votes.get(label, 0) + 1
+
+
+class MapBuilder:
+    """Incremental fusion: ``add(frame, detections)`` per frame, then ``finish()``."""
+
+    def __init__(self, params: FusionParameters | None = None) -> None:
+        self.params = params or FusionParameters()
+        self.objects: list[_Object] = []
+        self.frames = 0
+
+    def _cloud(self, frame: RGBDFrame, det: Detection):
+        p = self.params
+        s = p.pixel_stride  # every s-th pixel: at 1 m they are ~3.4 mm apart, below the voxel
+        points, flat = frame.points(det.mask & _grid(det.mask.shape, s))
+        points, colors = voxel_downsample(points, p.voxel, frame.colors(flat))
+        if len(points) < p.min_points:
+            return None
+        keep = largest_dense_cluster(points, p.dbscan_eps, p.dbscan_min_points)
+        return points[keep], colors[keep]
+
+    def add(self, frame: RGBDFrame, detections: list[Detection]) -> None:
+        """Fuse one frame's detections (module doc)."""
+        p = self.params
+        for det in detections:
+            cloud = self._cloud(frame, det)
+            if cloud is None:
+                continue
+            points, colors = cloud
+            lo, hi = points.min(axis=0), points.max(axis=0)
+            best, best_score = None, -np.inf
+            for o in self.objects:
+                if not _labels_agree(det.label, o.obj) or not o.near(lo, hi, p.overlap_radius):
+                    continue
+                g = o.overlap(points, p.overlap_radius, p.overlap_samples)
+                if g < p.min_overlap:
+                    continue
+                score = g + float(det.embedding @ o.obj.embedding)
+                if score > best_score:
+                    best, best_score = o, score
+            if best is not None and best_score >= p.merge_threshold:
+                _add(best.obj, points, colors, det.embedding, det.label)
+                best.changed()
+            else:
+                votes = {det.label: 1} if det.label is not None else {}
+                self.objects.append(_Object(MapObject("", points, colors, det.embedding.copy(), votes)))
+        self.frames += 1
+        if self.frames % p.denoise_every == 0:
+            self._denoise()
+
+    def _denoise(self) -> None:
+        p = self.params
+        for o in self.objects:
+            pts, col = voxel_downsample(o.obj.points, p.voxel, o.obj.colors)
+            keep = largest_dense_cluster(pts, p.dbscan_eps, p.dbscan_min_points)
+            o.obj.points, o.obj.colors = pts[keep], col[keep]
+            o.changed()
+
+    def finish(self) -> ObjectMap:
+        """Denoise, drop rarely seen objects, merge over-segmented ones, name them."""
+        p = self.params
+        self._denoise()
+        objects = [o for o in self.objects if o.obj.detections >= p.min_detections]
+        merged = True
+        while merged:
+            merged = False
+            for i in range(len(objects)):
+                for j in range(i + 1, len(objects)):
+                    a, b = objects[i], objects[j]
+                    if a.obj.label_votes and b.obj.label_votes and a.obj.label != b.obj.label:
+                        continue
+                    overlap = max(
+                        a.overlap(b.obj.points, p.overlap_radius, p.overlap_samples),
+                        b.overlap(a.obj.points, p.overlap_radius, p.overlap_samples),
+                    )
+                    if overlap >= p.final_overlap:
+                        for label, n in b.obj.label_votes.items():
+                            a.obj.label_votes[label] = a.obj.label_votes.get(label, 0) + n
+                        a.obj.points = np.vstack([a.obj.points, b.obj.points])
+                        a.obj.colors = np.vstack([a.obj.colors, b.obj.colors])
+                        a.obj.detections += b.obj.detections
+                        a.changed()
+                        del objects[j]
+                        merged = True
+                        break
+                if merged:
+                    break
+        self.objects = objects
+        self._denoise()
+        result = [o.obj for o in objects]
+        counts: dict[str, int] = {}
+        for o in result:
+            counts[o.label] = counts.get(o.label, 0) + 1
+        seen: dict[str, int] = {}
+        for o in result:
+            seen[o.label] = seen.get(o.label, 0) + 1
+            o.name = o.label if counts[o.label] == 1 else f"{o.label}_{seen[o.label]}"
+        return ObjectMap(result, self.frames)
+
+
+def build_map(
+    frames: Iterable[RGBDFrame],
+    segmenter: Segmenter,
+    params: FusionParameters | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> tuple[ObjectMap, float]:
+    """Segment and fuse ``frames``; returns the map and the frames per second achieved."""
+    builder = MapBuilder(params)
+    elapsed = 0.0
+    for k, frame in enumerate(frames):
+        t0 = time.perf_counter()
+        builder.add(frame, segmenter.segment(frame))
+        elapsed += time.perf_counter() - t0
+        if progress is not None:
+            progress(k + 1)
+    t0 = time.perf_counter()
+    result = builder.finish()
+    elapsed += time.perf_counter() - t0
+    return result, builder.frames / max(elapsed, 1e-9)

@@ -1,0 +1,150 @@
+"""RGB-D frames of a scene file rendered with MuJoCo offscreen (EGL), as a hand-held sweep.
+
+Cameras: ``views`` poses on an arc in front of and beside the table (azimuth sweeping
+-150 ... 150 deg around the objects' centre, the robot's side left out, elevation 35 ... 60 deg
+down, distance 0.75 ... 1.05 m, a little hand jitter), all looking at the objects' centre.
+The arm and the held object are hidden (a map of the scene, not of the robot); the table and
+every object part are drawn, and MuJoCo's segmentation buffer gives the instance masks (id
+k + 1 for the k-th scene object, 0 for table and background).
+
+Depth noise (``DepthNoise``): the axial noise of structured-light and time-of-flight sensors
+grows with distance, sigma(z) = sigma_0 + k (z - z_0)^2 (Nguyen, Izadi and Lovell 2012:
+sigma_0 = 1.2 mm, k = 1.9 mm/m^2, z_0 = 0.4 m), a fraction of pixels at depth edges (a jump
+above ``edge_jump``) is missing, as are readings beyond ``max_range``; depth is then
+quantised to the 1 mm of a uint16 PNG.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.sim.scene import Scene
+
+HIDDEN_GROUP = 5
+
+
+@dataclass(frozen=True)
+class DepthNoise:
+    """Distance-dependent depth noise and missing pixels (module doc). ``enabled=False``: exact."""
+
+    enabled: bool = True
+    sigma_0: float = 0.0012
+    k: float = 0.0019
+    z_0: float = 0.4
+    edge_jump: float = 0.02
+    edge_dropout: float = 0.5
+    max_range: float = 3.0
+
+    def apply(self, depth: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Noisy copy of ``depth`` (H, W) [m]; 0 marks a missing pixel."""
+        out = depth.astype(np.float64).copy()
+        out[(out <= 0) | (out > self.max_range)] = 0.0
+        if not self.enabled:
+            return np.round(out * 1000.0) / 1000.0
+        valid = out > 0
+        sigma = self.sigma_0 + self.k * (out - self.z_0) ** 2
+        out[valid] += rng.normal(size=int(valid.sum())) * sigma[valid]
+        jump = np.zeros_like(out, dtype=bool)
+        jump[:, 1:] |= np.abs(np.diff(depth, axis=1)) > self.edge_jump
+        jump[1:, :] |= np.abs(np.diff(depth, axis=0)) > self.edge_jump
+        out[jump & (rng.random(out.shape) < self.edge_dropout)] = 0.0
+        return np.round(np.clip(out, 0.0, None) * 1000.0) / 1000.0
+
+
+def sweep_poses(centre: np.ndarray, views: int, rng: np.random.Generator) -> list[tuple[float, float, float]]:
+    """(azimuth [deg], elevation [deg], distance [m]) of each view of the hand-held sweep."""
+    t = np.linspace(0.0, 1.0, views) if views > 1 else np.array([0.5])
+    azimuth = -150.0 + 300.0 * t + rng.normal(0.0, 3.0, views)
+    elevation = -35.0 - 25.0 * np.abs(np.sin(3.0 * np.pi * t)) + rng.normal(0.0, 2.0, views)
+    distance = 0.9 + 0.15 * np.cos(2.0 * np.pi * t) + rng.normal(0.0, 0.02, views)
+    return list(zip(azimuth.tolist(), elevation.tolist(), distance.tolist(), strict=True))
+
+
+def render_scene(
+    scene: Scene,
+    views: int = 60,
+    width: int = 640,
+    height: int = 480,
+    noise: DepthNoise | None = None,
+    seed: int = 0,
+) -> list[RGBDFrame]:
+    """Render ``views`` RGB-D frames of ``scene`` (module doc) with instance masks and labels."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import mujoco
+
+    from semsafe.sim.mujoco_scene import build_model
+    from semsafe.sim.scene_setup import SceneSetup
+
+    noise = noise or DepthNoise()
+    rng = np.random.default_rng(seed)
+    model = build_model(scene, SceneSetup(scene).kinematics)
+    instance = np.zeros(model.ngeom, dtype=np.int32)
+    for g in range(model.ngeom):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+        if "/part" in name:
+            instance[g] = 1 + [o.name for o in scene.objects].index(name.split("/part")[0])
+        elif name != "table":
+            model.geom_group[g] = HIDDEN_GROUP
+    model.vis.global_.offwidth, model.vis.global_.offheight = max(width, 640), max(height, 480)
+    model.vis.global_.ipd = 0.0  # mono rendering averages two eyes ipd apart; make them one
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    option = mujoco.MjvOption()
+    option.geomgroup[:] = 1
+    option.geomgroup[HIDDEN_GROUP] = 0
+    centre = np.mean([p.position for o in scene.objects for p in o.parts], axis=0)
+    labels = {k + 1: o.name for k, o in enumerate(scene.objects)}
+    frames = []
+    with mujoco.Renderer(model, height, width) as renderer:
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        for i, (az, el, dist) in enumerate(sweep_poses(centre, views, rng)):
+            camera.lookat[:] = centre + rng.normal(0.0, 0.01, 3)
+            camera.azimuth, camera.elevation, camera.distance = az, el, dist
+            renderer.update_scene(data, camera, option)
+            renderer.disable_depth_rendering()
+            renderer.disable_segmentation_rendering()
+            color = renderer.render().copy()
+            renderer.enable_depth_rendering()
+            depth = renderer.render().copy()
+            renderer.disable_depth_rendering()
+            renderer.enable_segmentation_rendering()
+            seg = renderer.render().copy()
+            renderer.disable_segmentation_rendering()
+            gl_cam = renderer.scene.camera[0]
+            ids = seg[..., 0]
+            is_geom = (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM) & (ids >= 0)
+            masks = np.where(is_geom, instance[np.clip(ids, 0, model.ngeom - 1)], 0).astype(np.int32)
+            frames.append(
+                RGBDFrame(
+                    name=f"{i:06d}",
+                    color=color,
+                    depth=noise.apply(depth, rng).astype(np.float32),
+                    intrinsics=_intrinsics(gl_cam, width, height),
+                    T_world_camera=_camera_pose(gl_cam),
+                    masks=masks,
+                    labels=labels,
+                )
+            )
+    return frames
+
+
+def _intrinsics(gl_cam, width: int, height: int) -> np.ndarray:
+    """K of MuJoCo's symmetric frustum: f = H near / (top - bottom), square pixels."""
+    fy = height * gl_cam.frustum_near / (gl_cam.frustum_top - gl_cam.frustum_bottom)
+    return np.array([[fy, 0.0, width / 2.0], [0.0, fy, height / 2.0], [0.0, 0.0, 1.0]])
+
+
+def _camera_pose(gl_cam) -> np.ndarray:
+    """T_world_camera in the computer-vision frame (x right, y down, z forward)."""
+    forward = np.array(gl_cam.forward, float)
+    up = np.array(gl_cam.up, float)
+    right = np.cross(forward, up)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2] = right, -up, forward
+    T[:3, 3] = gl_cam.pos
+    return T

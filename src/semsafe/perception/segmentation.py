@@ -1,0 +1,174 @@
+"""Instance segmentation of RGB-D frames behind one interface: ``segment(frame) -> detections``.
+
+- ``oracle``: the frame's instance masks (rendered, or given in ``masks/``) with their labels.
+- ``tabletop`` (default for real data, no model weights): the frame's points in the world
+  frame, downsampled to ``voxel``; the table is the largest near-horizontal plane (RANSAC on a
+  subsample, |n . z| >= ``min_up``, refined); what stands on it (``min_height`` to
+  ``max_height`` above it) is split into Euclidean clusters (``cluster_radius``); every
+  cluster of at least ``min_pixels`` pixels is a detection.
+- ``sam``: Segment Anything's automatic mask generator on the colour image, from a
+  checkpoint file the user supplies (``pip install segment-anything`` and its torch; nothing
+  is downloaded). Each mask is a detection without a label.
+
+Every detection also carries a colour embedding (an L2-normalised 4x4x4 RGB histogram of its
+pixels), the visual term of the fusion's similarity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from semsafe.exceptions import SemsafeError, UnknownNameError
+from semsafe.perception.cloud_ops import euclidean_clusters, ransac_plane, voxel_keys
+from semsafe.perception.rgbd_frame import RGBDFrame
+
+SEGMENTERS = ("oracle", "tabletop", "sam")
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One segment of one frame: pixel mask (H, W), oracle label or None, embedding (64,)."""
+
+    mask: np.ndarray
+    label: str | None
+    embedding: np.ndarray
+
+
+class Segmenter(Protocol):
+    def segment(self, frame: RGBDFrame) -> list[Detection]: ...
+
+
+def color_embedding(colors: np.ndarray, bins: int = 4) -> np.ndarray:
+    """L2-normalised RGB histogram (bins^3,) of colours (N, 3) uint8."""
+    idx = (colors.astype(np.int64) * bins) // 256
+    hist = np.bincount((idx[:, 0] * bins + idx[:, 1]) * bins + idx[:, 2], minlength=bins**3).astype(float)
+    return hist / max(np.linalg.norm(hist), 1e-12)
+
+
+def _detection(frame: RGBDFrame, mask: np.ndarray, label: str | None) -> Detection:
+    return Detection(mask, label, color_embedding(frame.color[mask]))
+
+
+@dataclass(frozen=True)
+class OracleSegmenter:
+    """The frame's instance masks; ids without ``min_pixels`` valid pixels are left out."""
+
+    min_pixels: int = 50
+
+    def segment(self, frame: RGBDFrame) -> list[Detection]:
+        if frame.masks is None:
+            raise SemsafeError(f"frame {frame.name}: the oracle segmenter needs instance masks (masks/)")
+        out = []
+        for k in np.unique(frame.masks):
+            if k == 0:
+                continue
+            mask = (frame.masks == k) & frame.valid
+            if mask.sum() >= self.min_pixels:
+                out.append(_detection(frame, mask, frame.labels.get(int(k), f"instance {k}")))
+        return out
+
+
+@dataclass(frozen=True)
+class TabletopSegmenter:
+    """Table-plane removal and Euclidean clustering (module doc); lengths in metres."""
+
+    voxel: float = 0.005
+    plane_tolerance: float = 0.008
+    min_up: float = 0.85
+    min_height: float = 0.008
+    max_height: float = 0.8
+    cluster_radius: float = 0.015
+    min_pixels: int = 200
+    ransac_points: int = 3000
+    pixel_stride: int = 2
+    seed: int = 0
+
+    def segment(self, frame: RGBDFrame) -> list[Detection]:
+        grid = np.zeros(frame.depth.shape, dtype=bool)
+        grid[:: self.pixel_stride, :: self.pixel_stride] = True
+        points, flat = frame.points(grid)
+        if len(points) < 3:
+            return []
+        _, first, voxel_of = np.unique(voxel_keys(points, self.voxel), return_index=True, return_inverse=True)
+        centres = points[first]
+        rng = np.random.default_rng(self.seed)
+        normal, d = self._table(centres, rng)
+        height = centres @ normal + d
+        above = np.flatnonzero((height > self.min_height) & (height < self.max_height))
+        out = []
+        for cluster in euclidean_clusters(centres[above], self.cluster_radius):
+            in_cluster = np.zeros(len(centres), dtype=bool)
+            in_cluster[above[cluster]] = True
+            pixels = flat[in_cluster[voxel_of]]
+            if len(pixels) * self.pixel_stride**2 < self.min_pixels:
+                continue
+            out.append(_detection(frame, self._fill(pixels, frame), None))
+        return out
+
+    def _fill(self, pixels: np.ndarray, frame: RGBDFrame) -> np.ndarray:
+        """Full-resolution mask (H, W) from the stride grid's pixels: each grid pixel claims
+        its stride x stride block where depth agrees within ``cluster_radius``."""
+        h, w = frame.depth.shape
+        s = self.pixel_stride
+        v, u = np.divmod(pixels, w)
+        mask = np.zeros((h, w), dtype=bool)
+        z = frame.depth
+        for dv in range(s):
+            for du in range(s):
+                vv, uu = np.minimum(v + dv, h - 1), np.minimum(u + du, w - 1)
+                ok = np.abs(z[vv, uu] - z[v, u]) < self.cluster_radius
+                mask[vv[ok], uu[ok]] = True
+        return mask & frame.valid
+
+    def _table(self, points: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, float]:
+        """The largest near-horizontal plane, normal pointing up (+z)."""
+        sample = points[rng.choice(len(points), min(self.ransac_points, len(points)), replace=False)]
+        remaining = sample
+        for _ in range(4):
+            if len(remaining) < 3:
+                break
+            normal, d, inliers = ransac_plane(remaining, self.plane_tolerance, rng=rng)
+            if abs(normal[2]) >= self.min_up:
+                return (normal, d) if normal[2] > 0 else (-normal, -d)
+            remaining = remaining[~inliers]
+        raise SemsafeError("no table plane found: the tabletop segmenter needs a horizontal support surface")
+
+
+class SamSegmenter:
+    """Segment Anything's automatic masks from a user-supplied checkpoint (module doc)."""
+
+    def __init__(self, checkpoint: str, model_type: str = "vit_b", min_pixels: int = 200) -> None:
+        try:
+            from segment_anything import SamAutomaticMaskGenerator, sam_model_registry
+        except ImportError as exc:
+            raise SemsafeError(
+                "the sam segmenter needs `pip install segment-anything torch` and --sam-checkpoint"
+            ) from exc
+        if model_type not in sam_model_registry:
+            raise UnknownNameError("SAM model type", model_type, sorted(sam_model_registry))
+        self.generator = SamAutomaticMaskGenerator(sam_model_registry[model_type](checkpoint=checkpoint))
+        self.min_pixels = min_pixels
+
+    def segment(self, frame: RGBDFrame) -> list[Detection]:
+        out = []
+        for m in self.generator.generate(frame.color):
+            mask = np.asarray(m["segmentation"], bool) & frame.valid
+            if mask.sum() >= self.min_pixels:
+                out.append(_detection(frame, mask, None))
+        return out
+
+
+def make_segmenter(name: str, sam_checkpoint: str | None = None) -> Segmenter:
+    """The segmenter called ``name`` (``SEGMENTERS``)."""
+    if name == "oracle":
+        return OracleSegmenter()
+    if name == "tabletop":
+        return TabletopSegmenter()
+    if name == "sam":
+        if not sam_checkpoint:
+            raise SemsafeError("the sam segmenter needs --sam-checkpoint PATH (never downloaded)")
+        return SamSegmenter(sam_checkpoint)
+    raise UnknownNameError("segmenter", name, SEGMENTERS)
