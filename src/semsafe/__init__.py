@@ -4,6 +4,12 @@ The main entry points; everything else lives in the stage packages (``geometry``
 ``control``, ``reasoning``, ``sim``, ``viz``, ``cli``).
 """
 
+import os
+
+# Offscreen rendering (``semsafe render``, pictures) needs MuJoCo's GL backend chosen before
+# mujoco is imported; EGL works headless. A value the user set wins.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
 from semsafe.control.safety_filter import FilterResult, FilterStatus, SafetyFilter
 from semsafe.exceptions import SemsafeError
 from semsafe.geometry.superquadric import Superquadric

@@ -1,4 +1,5 @@
-"""The ``semsafe`` command: ``demo``, ``eval``, ``fit``, ``bench``, ``reason``, ``bench-reasoner``.
+"""The ``semsafe`` command: ``demo``, ``eval``, ``fit``, ``bench``, ``reason``, ``bench-reasoner``,
+``render`` and ``map``.
 
 Every sub-command is reachable through ``main(argv)`` (tests call it directly). User errors
 (a malformed scene file, an unknown name) print one line to stderr and exit with code 2.
@@ -91,6 +92,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench_reasoner = sub.add_parser("bench-reasoner", help="precision and recall on a constraint dataset")
     bench_reasoner.add_argument("dataset", help="dataset YAML (format of semantic_constraints_dev.yaml)")
     add_backend_args(bench_reasoner)
+
+    from semsafe.cli.perception_commands import add_map_args, add_render_args
+
+    add_render_args(sub.add_parser("render", help="RGB-D frames of a scene file, rendered by MuJoCo"))
+    add_map_args(sub.add_parser("map", help="object map (clouds, labels) from RGB-D frames"))
     return parser
 
 
@@ -110,6 +116,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from semsafe.cli.reason_command import run_bench_reasoner, run_reason
 
             return run_reason(args) if args.command == "reason" else run_bench_reasoner(args)
+        if args.command in ("render", "map"):
+            from semsafe.cli.perception_commands import run_map, run_render
+
+            return run_render(args) if args.command == "render" else run_map(args)
         if args.command == "eval":
             from semsafe.cli.eval_command import run_eval
 

@@ -1,0 +1,95 @@
+"""``semsafe render`` (RGB-D frames of a scene file) and ``semsafe map`` (frames -> object map)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from semsafe.exceptions import FrameError
+
+
+def add_render_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", help="scene YAML file")
+    p.add_argument("-o", "--output", required=True, help="frames folder to write (semsafe layout)")
+    p.add_argument("--views", type=int, default=60, help="camera poses of the hand-held sweep")
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-noise", action="store_true", help="exact depth (still quantised to 1 mm)")
+    p.add_argument("--sigma0", type=float, default=0.0012, help="depth noise at z0 = 0.4 m [m]")
+    p.add_argument("--sigma-k", type=float, default=0.0019, help="quadratic growth of the noise [m/m^2]")
+    p.add_argument("--edge-dropout", type=float, default=0.5, help="fraction of depth-edge pixels missing")
+
+
+def add_map_args(p: argparse.ArgumentParser) -> None:
+    from semsafe.perception.segmentation import SEGMENTERS
+
+    p.add_argument("frames", help="frames folder (semsafe, Replica or ScanNet layout)")
+    p.add_argument("-o", "--output", required=True, help="map to write: a folder, or a file ending in .npz")
+    p.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop")
+    p.add_argument("--sam-checkpoint", default=None, help="Segment Anything checkpoint file (sam)")
+    p.add_argument("--stride", type=int, default=1, help="use every N-th frame")
+    p.add_argument("--names", default=None, help='JSON {"object or label": "name"} to rename objects')
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+
+
+def run_render(args: argparse.Namespace) -> int:
+    from semsafe.perception.frame_folder import save_frames
+    from semsafe.perception.scene_render import DepthNoise, render_scene
+    from semsafe.sim.scene import load_scene
+
+    if args.views < 1 or args.width < 16 or args.height < 16:
+        raise FrameError(args.output, "--views must be >= 1 and images at least 16x16")
+    noise = DepthNoise(
+        enabled=not args.no_noise, sigma_0=args.sigma0, k=args.sigma_k, edge_dropout=args.edge_dropout
+    )
+    frames = render_scene(load_scene(args.scene), args.views, args.width, args.height, noise, args.seed)
+    save_frames(args.output, frames)
+    print(f"wrote {len(frames)} frames ({args.width}x{args.height}) to {args.output}")
+    return 0
+
+
+def _progress(total: int):
+    def show(done: int) -> None:
+        bar = "#" * (30 * done // max(total, 1))
+        print(
+            f"\rmapping [{bar:30s}] {done}/{total} frames", end="" if done < total else "\n", file=sys.stderr
+        )
+
+    return show
+
+
+def run_map(args: argparse.Namespace) -> int:
+    from semsafe.perception.frame_folder import load_frames
+    from semsafe.perception.fusion import build_map
+    from semsafe.perception.segmentation import make_segmenter
+
+    if args.stride < 1:
+        raise FrameError(args.frames, "--stride must be a positive integer")
+    segmenter = make_segmenter(args.segmenter, args.sam_checkpoint)
+    frames = load_frames(args.frames, args.stride)
+    object_map, fps = build_map(frames, segmenter, progress=None if args.json else _progress(len(frames)))
+    if args.names:
+        try:
+            object_map.rename(json.loads(Path(args.names).read_text()))
+        except (OSError, ValueError, AttributeError) as exc:
+            raise FrameError(args.names, f"--names must be a JSON object of names: {exc}") from exc
+    out = Path(args.output)
+    object_map.save(out)
+    picture = out.with_suffix(".png") if out.suffix == ".npz" else out / "top_view.png"
+    object_map.save_top_view(picture)
+    doc = {"objects": object_map.summary(), "frames": object_map.frames, "fps": fps}
+    if args.json:
+        print(json.dumps(doc))
+        return 0
+    for o in doc["objects"]:
+        c, e = o["centroid"], o["extent"]
+        print(
+            f"  {o['name']:20s} {o['label']:16s} {o['points']:7d} points  centre "
+            f"({c[0]:.3f}, {c[1]:.3f}, {c[2]:.3f}) m  extent ({e[0]:.3f}, {e[1]:.3f}, {e[2]:.3f}) m"
+        )
+    n = len(doc["objects"])
+    print(f"{n} objects from {doc['frames']} frames at {fps:.1f} frames/s; wrote {out}, {picture}")
+    return 0
