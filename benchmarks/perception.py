@@ -1,0 +1,103 @@
+"""Object maps from rendered RGB-D sweeps against the scene files' ground truth (prints only).
+
+For every scene: ``--views`` noisy 640 x 480 frames (``semsafe render``'s sweep and depth
+noise), mapped with each segmenter. A map object belongs to the true object that holds the
+largest share of its points within 1 cm of the true surface; below half it is spurious, and
+when another true object holds more than a fifth of its points it has merged them. Per scene:
+objects found / missed / spurious, objects split into several map objects, merges, label
+accuracy (oracle), the Chamfer distance between each fused cloud and its true surface (mean
+of fused -> true and true -> fused, the true surface sampled on the faces some camera
+faces), and mapping frames per second (segmentation + fusion, rendering excluded).
+
+Run: python benchmarks/perception.py [--views 60] [--scenes NAME ...] [--segmenters tabletop oracle]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from semsafe.geometry.surface_sampling import camera_facing, sample_surface
+from semsafe.perception.fusion import build_map
+from semsafe.perception.scene_render import render_scene
+from semsafe.perception.segmentation import make_segmenter
+from semsafe.sim.scene import load_scene, shipped_scenes
+
+COLUMNS = ("objects", "found", "missed", "spurious", "split", "merged")
+WIDTHS = (7, 5, 6, 8, 5, 6)
+
+
+def evaluate(scene, object_map, cameras, rng) -> dict:
+    names = [o.name for o in scene.objects]
+    parts = {o.name: o.parts for o in scene.objects}
+    owner, spurious, merges = [], 0, 0
+    for obj in object_map.objects:
+        dist = np.array(
+            [np.min([np.abs(p.signed_distance(obj.points)) for p in parts[n]], axis=0) for n in names]
+        )
+        share = np.mean(dist < 0.01, axis=1)
+        best = int(np.argmax(share))
+        if share[best] < 0.5:
+            spurious += 1
+            owner.append(None)
+            continue
+        merges += int(np.sum(share > 0.2) > 1)
+        owner.append(names[best])
+    found = {n for n in owner if n is not None}
+    chamfers, labels_ok = [], []
+    for obj, name in zip(object_map.objects, owner, strict=True):
+        if name is None:
+            continue
+        labels_ok.append(obj.label == name)
+        true_pts, normals = zip(*(sample_surface(p, 4000, rng) for p in parts[name]), strict=True)
+        true_pts, normals = np.vstack(true_pts), np.vstack(normals)
+        seen = true_pts[
+            camera_facing(true_pts, normals, cameras) & ~((normals[:, 2] < -0.9) & (true_pts[:, 2] < 0.005))
+        ]
+        to_true = np.min([np.abs(p.signed_distance(obj.points)) for p in parts[name]], axis=0).mean()
+        to_fused = cKDTree(obj.points).query(seen)[0].mean() if len(seen) else 0.0
+        chamfers.append(0.5 * (to_true + to_fused))
+    return {
+        "objects": len(names),
+        "found": len(found),
+        "missed": len(names) - len(found),
+        "spurious": spurious,
+        "split": sum(owner.count(n) > 1 for n in found),
+        "merged": merges,
+        "label_accuracy": float(np.mean(labels_ok)) if labels_ok else 0.0,
+        "chamfer_mm": 1e3 * float(np.mean(chamfers)) if chamfers else float("nan"),
+        "chamfer_max_mm": 1e3 * float(np.max(chamfers)) if chamfers else float("nan"),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--views", type=int, default=60)
+    parser.add_argument("--scenes", nargs="+", default=None, help="scene names (default: all shipped)")
+    parser.add_argument("--segmenters", nargs="+", default=["tabletop", "oracle"])
+    args = parser.parse_args()
+    paths = [p for p in shipped_scenes() if args.scenes is None or p.stem in args.scenes]
+    print(
+        f"{'scene':36s} {'segmenter':9s} {'objects':>7s} {'found':>5s} {'missed':>6s} {'spurious':>8s} "
+        f"{'split':>5s} {'merged':>6s} {'labels':>6s} {'chamfer':>8s} {'worst':>6s} {'fps':>5s}"
+    )
+    for path in paths:
+        scene = load_scene(path)
+        frames = render_scene(scene, views=args.views)
+        cameras = np.array([f.T_world_camera[:3, 3] for f in frames])
+        for name in args.segmenters:
+            object_map, fps = build_map(frames, make_segmenter(name))
+            r = evaluate(scene, object_map, cameras, np.random.default_rng(0))
+            labels = f"{100 * r['label_accuracy']:5.0f}%" if name == "oracle" else "     -"
+            counts = " ".join(f"{r[k]:{w}d}" for k, w in zip(COLUMNS, WIDTHS, strict=True))
+            chamfer = f"{r['chamfer_mm']:6.2f}mm {r['chamfer_max_mm']:6.2f}"
+            print(f"{path.stem:36s} {name:9s} {counts} {labels} {chamfer} {fps:5.1f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
