@@ -49,18 +49,16 @@ def evaluate(scene, object_map, cameras, rng) -> dict:
         merges += int(np.sum(share > 0.2) > 1)
         owner.append(names[best])
     found = {n for n in owner if n is not None}
-    chamfers, labels_ok = [], []
-    for obj, name in zip(object_map.objects, owner, strict=True):
-        if name is None:
-            continue
-        labels_ok.append(obj.label == name)
+    labels_ok = [o.label == n for o, n in zip(object_map.objects, owner, strict=True) if n is not None]
+    chamfers = []
+    for name in sorted(found):  # a split object's map objects together make its fused cloud
+        fused = np.vstack([o.points for o, n in zip(object_map.objects, owner, strict=True) if n == name])
         true_pts, normals = zip(*(sample_surface(p, 4000, rng) for p in parts[name]), strict=True)
         true_pts, normals = np.vstack(true_pts), np.vstack(normals)
-        seen = true_pts[
-            camera_facing(true_pts, normals, cameras) & ~((normals[:, 2] < -0.9) & (true_pts[:, 2] < 0.005))
-        ]
-        to_true = np.min([np.abs(p.signed_distance(obj.points)) for p in parts[name]], axis=0).mean()
-        to_fused = cKDTree(obj.points).query(seen)[0].mean() if len(seen) else 0.0
+        on_table = (normals[:, 2] < -0.9) & (true_pts[:, 2] < 0.005)
+        seen = true_pts[camera_facing(true_pts, normals, cameras) & ~on_table]
+        to_true = np.min([np.abs(p.signed_distance(fused)) for p in parts[name]], axis=0).mean()
+        to_fused = cKDTree(fused).query(seen)[0].mean() if len(seen) else 0.0
         chamfers.append(0.5 * (to_true + to_fused))
     return {
         "objects": len(names),
