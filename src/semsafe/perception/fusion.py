@@ -11,8 +11,11 @@ oracle labels (if both have one) agree; otherwise it starts a new object. Every
 ``denoise_every`` frames each object is voxel-downsampled and cut to its largest DBSCAN cluster
 (``dbscan_eps``, ``dbscan_min_points``). At the end objects seen in fewer than
 ``min_detections`` frames are dropped, and a merge pass joins over-segmented objects: two
-objects whose overlap (the larger of the two directed scores) reaches ``final_overlap`` and
-whose labels agree become one, until no pair does.
+objects whose labels agree become one when their overlap (the larger of the two directed
+scores) reaches ``final_overlap``, or when their embeddings agree (cosine >=
+``final_similarity``) and their boxes intersect in at least ``final_box_overlap`` of the
+smaller box (the two sides of a ball, seen from opposite views, share no surface), until no
+pair does.
 """
 
 from __future__ import annotations
@@ -43,6 +46,8 @@ class FusionParameters:
     dbscan_min_points: int = 8
     min_detections: int = 2
     final_overlap: float = 0.5
+    final_box_overlap: float = 0.5
+    final_similarity: float = 0.8
     min_points: int = 30
     overlap_samples: int = 500
     pixel_stride: int = 2
@@ -80,6 +85,15 @@ def _grid(shape: tuple[int, int], stride: int) -> np.ndarray:
     grid = np.zeros(shape, dtype=bool)
     grid[::stride, ::stride] = True
     return grid
+
+
+def _box_containment(a: _Object, b: _Object) -> float:
+    """Volume of the intersection of the two objects' boxes over the smaller box's volume."""
+    lo_a, hi_a = a.obj.points.min(axis=0), a.obj.points.max(axis=0)
+    lo_b, hi_b = b.obj.points.min(axis=0), b.obj.points.max(axis=0)
+    inter = np.prod(np.clip(np.minimum(hi_a, hi_b) - np.maximum(lo_a, lo_b), 0.0, None))
+    smaller = min(np.prod(hi_a - lo_a), np.prod(hi_b - lo_b))
+    return float(inter / smaller) if smaller > 0 else 0.0
 
 
 def _labels_agree(a: str | None, b: MapObject) -> bool:
@@ -169,7 +183,10 @@ class MapBuilder:
                         a.overlap(b.obj.points, p.overlap_radius, p.overlap_samples),
                         b.overlap(a.obj.points, p.overlap_radius, p.overlap_samples),
                     )
-                    if overlap >= p.final_overlap:
+                    similar = float(a.obj.embedding @ b.obj.embedding) >= p.final_similarity
+                    if overlap >= p.final_overlap or (
+                        similar and _box_containment(a, b) >= p.final_box_overlap
+                    ):
                         for label, n in b.obj.label_votes.items():
                             a.obj.label_votes[label] = a.obj.label_votes.get(label, 0) + n
                         a.obj.points = np.vstack([a.obj.points, b.obj.points])

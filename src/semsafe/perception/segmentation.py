@@ -10,8 +10,8 @@
   checkpoint file the user supplies (``pip install segment-anything`` and its torch; nothing
   is downloaded). Each mask is a detection without a label.
 
-Every detection also carries a colour embedding (an L2-normalised 4x4x4 RGB histogram of its
-pixels), the visual term of the fusion's similarity.
+Every detection also carries a colour embedding (an L2-normalised hue-saturation histogram of
+its pixels), the visual term of the fusion's similarity.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ SEGMENTERS = ("oracle", "tabletop", "sam")
 
 @dataclass(frozen=True)
 class Detection:
-    """One segment of one frame: pixel mask (H, W), oracle label or None, embedding (64,)."""
+    """One segment of one frame: pixel mask (H, W), oracle label or None, embedding (65,)."""
 
     mask: np.ndarray
     label: str | None
@@ -41,15 +41,23 @@ class Segmenter(Protocol):
     def segment(self, frame: RGBDFrame) -> list[Detection]: ...
 
 
-def color_embedding(colors: np.ndarray, bins: int = 4) -> np.ndarray:
-    """L2-normalised RGB histogram (bins^3,) of colours (N, 3) uint8."""
-    idx = (colors.astype(np.int64) * bins) // 256
-    hist = np.bincount((idx[:, 0] * bins + idx[:, 1]) * bins + idx[:, 2], minlength=bins**3).astype(float)
+def color_embedding(colors: np.ndarray, hue_bins: int = 16, saturation_bins: int = 4) -> np.ndarray:
+    """L2-normalised hue x saturation histogram (hue_bins * saturation_bins + 1,) of colours
+    (N, 3) uint8, dark pixels (value < 0.15) in the last bin: brightness, and so shading, is
+    left out, so the lit and the shaded side of an object look alike."""
+    from matplotlib.colors import rgb_to_hsv
+
+    hsv = rgb_to_hsv(colors.reshape(-1, 3).astype(float) / 255.0)
+    h = np.minimum((hsv[:, 0] * hue_bins).astype(np.int64), hue_bins - 1)
+    sat = np.minimum((hsv[:, 1] * saturation_bins).astype(np.int64), saturation_bins - 1)
+    index = np.where(hsv[:, 2] < 0.15, hue_bins * saturation_bins, h * saturation_bins + sat)
+    hist = np.bincount(index, minlength=hue_bins * saturation_bins + 1).astype(float)
     return hist / max(np.linalg.norm(hist), 1e-12)
 
 
 def _detection(frame: RGBDFrame, mask: np.ndarray, label: str | None) -> Detection:
-    return Detection(mask, label, color_embedding(frame.color[mask]))
+    colors = frame.color[mask]
+    return Detection(mask, label, color_embedding(colors[:: max(1, len(colors) // 2000)]))
 
 
 @dataclass(frozen=True)
