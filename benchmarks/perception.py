@@ -6,10 +6,11 @@ largest share of its points within 1 cm of the true surface; below half it is sp
 when another true object holds more than a fifth of its points it has merged them. Per scene:
 objects found / missed / spurious, objects split into several map objects, merges, label
 accuracy (oracle), the Chamfer distance between each fused cloud and its true surface (mean
-of fused -> true and true -> fused, the true surface sampled on the faces some camera
-faces), and mapping frames per second (segmentation + fusion, rendering excluded).
+of fused -> true and true -> fused, the true surface sampled where some frame saw it:
+in the image, unoccluded, with a depth reading), and mapping frames per second
+(segmentation + fusion, rendering excluded).
 
-Run: python benchmarks/perception.py [--views 60] [--scenes NAME ...] [--segmenters tabletop oracle]
+Run: python benchmarks/perception.py [--views 60] [--scenes NAME ...] [--segmenters ...]
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np
 from scipy.spatial import cKDTree
 
-from semsafe.geometry.surface_sampling import camera_facing, sample_surface
+from semsafe.geometry.surface_sampling import sample_surface
 from semsafe.perception.fusion import build_map
 from semsafe.perception.scene_render import render_scene
 from semsafe.perception.segmentation import make_segmenter
@@ -32,7 +33,26 @@ COLUMNS = ("objects", "found", "missed", "spurious", "split", "merged")
 WIDTHS = (7, 5, 6, 8, 5, 6)
 
 
-def evaluate(scene, object_map, cameras, rng) -> dict:
+def visible(points: np.ndarray, frames) -> np.ndarray:
+    """Mask of ``points`` (N, 3) that some frame saw: inside its image, in front of it, and
+    within 1 cm of its depth reading (not occluded, not missing)."""
+    seen = np.zeros(len(points), dtype=bool)
+    for f in frames:
+        T = np.linalg.inv(f.T_world_camera)
+        cam = points @ T[:3, :3].T + T[:3, 3]
+        z = cam[:, 2]
+        front = z > 0.05
+        u = np.round(f.intrinsics[0, 0] * cam[:, 0] / np.where(front, z, 1) + f.intrinsics[0, 2]).astype(int)
+        v = np.round(f.intrinsics[1, 1] * cam[:, 1] / np.where(front, z, 1) + f.intrinsics[1, 2]).astype(int)
+        h, w = f.depth.shape
+        inside = front & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+        reading = np.zeros(len(points))
+        reading[inside] = f.depth[v[inside], u[inside]]
+        seen |= inside & (reading > 0) & (np.abs(reading - z) < 0.01)
+    return seen
+
+
+def evaluate(scene, object_map, frames, rng) -> dict:
     names = [o.name for o in scene.objects]
     parts = {o.name: o.parts for o in scene.objects}
     owner, spurious, merges = [], 0, 0
@@ -53,10 +73,8 @@ def evaluate(scene, object_map, cameras, rng) -> dict:
     chamfers = []
     for name in sorted(found):  # a split object's map objects together make its fused cloud
         fused = np.vstack([o.points for o, n in zip(object_map.objects, owner, strict=True) if n == name])
-        true_pts, normals = zip(*(sample_surface(p, 4000, rng) for p in parts[name]), strict=True)
-        true_pts, normals = np.vstack(true_pts), np.vstack(normals)
-        on_table = (normals[:, 2] < -0.9) & (true_pts[:, 2] < 0.005)
-        seen = true_pts[camera_facing(true_pts, normals, cameras) & ~on_table]
+        true_pts = np.vstack([sample_surface(p, 4000, rng)[0] for p in parts[name]])
+        seen = true_pts[visible(true_pts, frames)]
         to_true = np.min([np.abs(p.signed_distance(fused)) for p in parts[name]], axis=0).mean()
         to_fused = cKDTree(fused).query(seen)[0].mean() if len(seen) else 0.0
         chamfers.append(0.5 * (to_true + to_fused))
@@ -87,10 +105,9 @@ def main() -> None:
     for path in paths:
         scene = load_scene(path)
         frames = render_scene(scene, views=args.views)
-        cameras = np.array([f.T_world_camera[:3, 3] for f in frames])
         for name in args.segmenters:
             object_map, fps = build_map(frames, make_segmenter(name))
-            r = evaluate(scene, object_map, cameras, np.random.default_rng(0))
+            r = evaluate(scene, object_map, frames, np.random.default_rng(0))
             labels = f"{100 * r['label_accuracy']:5.0f}%" if name == "oracle" else "     -"
             counts = " ".join(f"{r[k]:{w}d}" for k, w in zip(COLUMNS, WIDTHS, strict=True))
             chamfer = f"{r['chamfer_mm']:6.2f}mm {r['chamfer_max_mm']:6.2f}"

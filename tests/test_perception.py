@@ -11,8 +11,8 @@ from PIL import Image
 from semsafe.cli.main import main
 from semsafe.exceptions import FrameError, SemsafeError
 from semsafe.perception.cloud_ops import (
+    dense_clusters,
     euclidean_clusters,
-    largest_dense_cluster,
     ransac_plane,
     voxel_downsample,
 )
@@ -131,7 +131,7 @@ def test_cloud_operations():
     clusters = euclidean_clusters(blobs, 0.02)
     assert [len(c) for c in clusters] == [200, 100]
     noisy = np.vstack([rng.normal(0, 0.01, (500, 3)), rng.uniform(-1, 1, (20, 3))])
-    keep = largest_dense_cluster(noisy, 0.02, 8)
+    keep = dense_clusters(noisy, 0.02, 8)
     assert keep[:500].mean() > 0.98 and keep[500:].mean() < 0.2
     plane = np.column_stack([rng.uniform(-1, 1, (300, 2)), 0.3 + rng.normal(0, 0.001, 300)])
     normal, d, inliers = ransac_plane(np.vstack([plane, rng.uniform(-1, 1, (100, 3))]), 0.005, rng=rng)

@@ -6,8 +6,8 @@ machine lacks and bring a web stack (dash, flask) with them; these few are short
 - ``voxel_downsample``: the centroid of the points in each occupied voxel (side ``voxel``).
 - ``euclidean_clusters``: connected components of the graph joining points closer than
   ``radius`` (PCL's Euclidean cluster extraction).
-- ``largest_dense_cluster``: DBSCAN on cells of side eps / 2 (core cells, their components,
-  border cells); the largest cluster (denoising).
+- ``dense_clusters``: DBSCAN on cells of side eps / 2 (core cells, their components,
+  border cells); the clusters that are not small next to the largest (denoising).
 - ``ransac_plane``: the plane with most inliers within ``tolerance`` among random triples,
   refined by least squares on its inliers.
 """
@@ -56,12 +56,13 @@ def euclidean_clusters(points: np.ndarray, radius: float, min_points: int = 1) -
     return sorted((c for c in clusters if len(c) >= min_points), key=len, reverse=True)
 
 
-def largest_dense_cluster(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
-    """Mask (N,) of the largest DBSCAN-like cluster, computed on cells of side eps / 2.
+def dense_clusters(points: np.ndarray, eps: float, min_points: int, min_share: float = 0.1) -> np.ndarray:
+    """Mask (N,) of the large DBSCAN-like clusters, computed on cells of side eps / 2.
 
     A cell is a core cell when the points in the cells within ``eps`` of it number at least
-    ``min_points``; core cells closer than ``eps`` are joined; the component holding the most
-    points is kept, with every point whose cell lies within ``eps`` of it (border points).
+    ``min_points``; core cells closer than ``eps`` are joined; every component holding at
+    least ``min_share`` of the largest one's points is kept (a monitor's stand and screen,
+    seen apart), with every point whose cell lies within ``eps`` of one (border points).
     """
     n = len(points)
     if n == 0:
@@ -79,7 +80,7 @@ def largest_dense_cluster(points: np.ndarray, eps: float, min_points: int) -> np
         return np.ones(n, dtype=bool)  # too sparse to judge: keep everything
     labels = _components(centres, eps, core)
     weight = np.bincount(labels, counts[core])
-    biggest = core[labels == weight.argmax()]
+    biggest = core[np.isin(labels, np.flatnonzero(weight >= min_share * weight.max()))]
     keep_cell = np.zeros(len(centres), dtype=bool)
     keep_cell[biggest] = True
     near = cKDTree(centres[biggest]).query(centres, distance_upper_bound=eps)[0] <= eps

@@ -1,16 +1,16 @@
 """Multi-view fusion of detections into objects, as in ConceptGraphs (Gu et al. 2024).
 
 Each detection becomes a world point cloud (back-projected, voxel-downsampled to ``voxel``,
-its largest DBSCAN cluster kept). Against every object it gets
+its large DBSCAN clusters kept). Against every object it gets
 
     geometric score  g = fraction of its points within ``overlap_radius`` of the object's,
     semantic score   s = cosine similarity of the embeddings (colour histograms),
 
 and joins the best object when g + s >= ``merge_threshold`` with g >= ``min_overlap``, and
 oracle labels (if both have one) agree; otherwise it starts a new object. Every
-``denoise_every`` frames each object is voxel-downsampled and cut to its largest DBSCAN cluster
-(``dbscan_eps``, ``dbscan_min_points``). At the end objects seen in fewer than
-``min_detections`` frames are dropped, and a merge pass joins over-segmented objects: two
+``denoise_every`` frames each object is voxel-downsampled and cut to its large DBSCAN
+clusters (``dbscan_eps``, ``dbscan_min_points``; clusters under a tenth of the largest go).
+At the end objects seen in fewer than ``min_detections`` frames are dropped, and a merge pass joins over-segmented objects: two
 objects whose labels agree become one when their overlap (the larger of the two directed
 scores) reaches ``final_overlap``, or when their embeddings agree (cosine >=
 ``final_similarity``) and their boxes intersect in at least ``final_box_overlap`` of the
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from semsafe.perception.cloud_ops import largest_dense_cluster, voxel_downsample
+from semsafe.perception.cloud_ops import dense_clusters, voxel_downsample
 from semsafe.perception.object_map import MapObject, ObjectMap
 from semsafe.perception.rgbd_frame import RGBDFrame
 from semsafe.perception.segmentation import Detection, Segmenter
@@ -126,7 +126,7 @@ class MapBuilder:
         points, colors = voxel_downsample(points, p.voxel, frame.colors(flat))
         if len(points) < p.min_points:
             return None
-        keep = largest_dense_cluster(points, p.dbscan_eps, p.dbscan_min_points)
+        keep = dense_clusters(points, p.dbscan_eps, p.dbscan_min_points)
         return points[keep], colors[keep]
 
     def add(self, frame: RGBDFrame, detections: list[Detection]) -> None:
@@ -162,7 +162,7 @@ class MapBuilder:
         p = self.params
         for o in self.objects:
             pts, col = voxel_downsample(o.obj.points, p.voxel, o.obj.colors)
-            keep = largest_dense_cluster(pts, p.dbscan_eps, p.dbscan_min_points)
+            keep = dense_clusters(pts, p.dbscan_eps, p.dbscan_min_points)
             o.obj.points, o.obj.colors = pts[keep], col[keep]
             o.changed()
 
