@@ -12,10 +12,10 @@ oracle labels (if both have one) agree; otherwise it starts a new object. Every
 clusters (``dbscan_eps``, ``dbscan_min_points``; clusters under a tenth of the largest go).
 At the end objects seen in fewer than ``min_detections`` frames are dropped, and a merge
 pass joins over-segmented objects: two objects whose labels agree become one when their
-overlap (the larger of the two directed scores) reaches ``final_overlap``, or when their embeddings agree (cosine >=
-``final_similarity``) and their boxes intersect in at least ``final_box_overlap`` of the
-smaller box (the two sides of a ball, seen from opposite views, share no surface), until no
-pair does.
+overlap (the larger of the two directed scores) reaches ``final_overlap``, or when their
+embeddings agree (cosine >= ``final_similarity``) and their boxes intersect in at least
+``final_box_overlap`` of the smaller box (the two sides of a ball, seen from opposite views,
+share no surface), until no pair does.
 """
 
 from __future__ import annotations
