@@ -5,7 +5,8 @@ machine lacks and bring a web stack (dash, flask) with them; these few are short
 
 - ``voxel_downsample``: the centroid of the points in each occupied voxel (side ``voxel``).
 - ``euclidean_clusters``: connected components of the graph joining points closer than
-  ``radius`` (PCL's Euclidean cluster extraction).
+  ``radius`` (PCL's Euclidean cluster extraction), optionally only where a feature (colour)
+  changes by little between neighbours (as PCL's colour-based region growing).
 - ``dense_clusters``: DBSCAN on cells of side eps / 2 (core cells, their components,
   border cells); the clusters that are not small next to the largest (denoising).
 - ``ransac_plane``: the plane with most inliers within ``tolerance`` among random triples,
@@ -39,19 +40,36 @@ def voxel_downsample(points: np.ndarray, voxel: float, colors: np.ndarray | None
     return out, np.round(col / counts[:, None]).astype(np.uint8)
 
 
-def _components(points: np.ndarray, radius: float, nodes: np.ndarray | None = None) -> np.ndarray:
-    """Component label of every point (or of ``nodes``) in the radius graph."""
+def _components(
+    points: np.ndarray,
+    radius: float,
+    nodes: np.ndarray | None = None,
+    features: np.ndarray | None = None,
+    max_step: float = np.inf,
+) -> np.ndarray:
+    """Component label of every point (or of ``nodes``) in the radius graph, without the
+    edges whose ``features`` (N, F) differ by more than ``max_step`` (Euclidean)."""
     pts = points if nodes is None else points[nodes]
     pairs = cKDTree(pts).query_pairs(radius, output_type="ndarray")
+    if features is not None and len(pairs):
+        f = features if nodes is None else features[nodes]
+        pairs = pairs[np.linalg.norm(f[pairs[:, 0]] - f[pairs[:, 1]], axis=1) <= max_step]
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(pts), len(pts)))
     return connected_components(graph, directed=False)[1]
 
 
-def euclidean_clusters(points: np.ndarray, radius: float, min_points: int = 1) -> list[np.ndarray]:
-    """Index arrays of the clusters of ``points`` (N, 3) with >= ``min_points``, largest first."""
+def euclidean_clusters(
+    points: np.ndarray,
+    radius: float,
+    min_points: int = 1,
+    features: np.ndarray | None = None,
+    max_step: float = np.inf,
+) -> list[np.ndarray]:
+    """Index arrays of the clusters of ``points`` (N, 3) with >= ``min_points``, largest first;
+    with ``features``, neighbours join only when their features differ by <= ``max_step``."""
     if len(points) == 0:
         return []
-    labels = _components(points, radius)
+    labels = _components(points, radius, features=features, max_step=max_step)
     clusters = [np.flatnonzero(labels == k) for k in np.unique(labels)]
     return sorted((c for c in clusters if len(c) >= min_points), key=len, reverse=True)
 

@@ -50,7 +50,7 @@ class FusionParameters:
     final_similarity: float = 0.8
     min_points: int = 30
     overlap_samples: int = 500
-    pixel_stride: int = 2
+    pixel_stride: int = 3
 
 
 @dataclass
@@ -59,16 +59,16 @@ class _Object:
 
     obj: MapObject
     tree: cKDTree | None = None
-    box: tuple[np.ndarray, np.ndarray] | None = None
+    box: np.ndarray | None = None
 
     def changed(self) -> None:
         self.tree, self.box = None, None
 
-    def near(self, lo: np.ndarray, hi: np.ndarray, radius: float) -> bool:
-        """Whether the boxes of the object and of [lo, hi] come within ``radius``."""
+    def bounds(self) -> np.ndarray:
+        """Axis-aligned box (2, 3) [m] of the object's points."""
         if self.box is None:
-            self.box = (self.obj.points.min(axis=0), self.obj.points.max(axis=0))
-        return bool(np.all(self.box[0] - radius <= hi) and np.all(lo <= self.box[1] + radius))
+            self.box = np.array([self.obj.points.min(axis=0), self.obj.points.max(axis=0)])
+        return self.box
 
     def overlap(self, points: np.ndarray, radius: float, samples: int) -> float:
         """Fraction of ``points`` within ``radius`` of the object, estimated on at most
@@ -121,13 +121,22 @@ class MapBuilder:
 
     def _cloud(self, frame: RGBDFrame, det: Detection):
         p = self.params
-        s = p.pixel_stride  # every s-th pixel: at 1 m they are ~3.4 mm apart, below the voxel
+        s = p.pixel_stride  # every s-th pixel: at 1 m they are ~5 mm apart, about the voxel
         points, flat = frame.points(det.mask & _grid(det.mask.shape, s))
         points, colors = voxel_downsample(points, p.voxel, frame.colors(flat))
         if len(points) < p.min_points:
             return None
         keep = dense_clusters(points, p.dbscan_eps, p.dbscan_min_points)
         return points[keep], colors[keep]
+
+    def _near(self, lo: np.ndarray, hi: np.ndarray) -> list[_Object]:
+        """The objects whose boxes come within ``overlap_radius`` of the box [lo, hi]."""
+        if not self.objects:
+            return []
+        r = self.params.overlap_radius
+        boxes = np.array([o.bounds() for o in self.objects])  # (M, 2, 3)
+        close = np.all(boxes[:, 0] - r <= hi, axis=1) & np.all(lo <= boxes[:, 1] + r, axis=1)
+        return [o for o, c in zip(self.objects, close, strict=True) if c]
 
     def add(self, frame: RGBDFrame, detections: list[Detection]) -> None:
         """Fuse one frame's detections (module doc)."""
@@ -137,10 +146,9 @@ class MapBuilder:
             if cloud is None:
                 continue
             points, colors = cloud
-            lo, hi = points.min(axis=0), points.max(axis=0)
             best, best_score = None, -np.inf
-            for o in self.objects:
-                if not _labels_agree(det.label, o.obj) or not o.near(lo, hi, p.overlap_radius):
+            for o in self._near(points.min(axis=0), points.max(axis=0)):
+                if not _labels_agree(det.label, o.obj):
                     continue
                 g = o.overlap(points, p.overlap_radius, p.overlap_samples)
                 if g < p.min_overlap:

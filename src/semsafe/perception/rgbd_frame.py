@@ -14,6 +14,7 @@ of each id.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -53,7 +54,7 @@ class RGBDFrame:
         object.__setattr__(self, "intrinsics", K)
         object.__setattr__(self, "T_world_camera", T)
 
-    @property
+    @cached_property
     def valid(self) -> np.ndarray:
         """Pixels with a depth reading (finite and > 0), (H, W) bool."""
         return np.isfinite(self.depth) & (self.depth > 0)

@@ -4,8 +4,10 @@
 - ``tabletop`` (default for real data, no model weights): the frame's points in the world
   frame, downsampled to ``voxel``; the table is the largest near-horizontal plane (RANSAC on a
   subsample, |n . z| >= ``min_up``, refined); what stands on it (``min_height`` to
-  ``max_height`` above it) is split into Euclidean clusters (``cluster_radius``); every
-  cluster of at least ``min_pixels`` pixels is a detection.
+  ``max_height`` above it) is split into Euclidean clusters (``cluster_radius``) whose
+  neighbours also agree in chromaticity (r, g, b) / (r + g + b) within ``max_chroma_step``, so
+  touching objects of different colours part while the lit and shaded faces of one object
+  stay together; every cluster of at least ``min_pixels`` pixels is a detection.
 - ``sam``: Segment Anything's automatic mask generator on the colour image, from a
   checkpoint file the user supplies (``pip install segment-anything`` and its torch; nothing
   is downloaded). Each mask is a detection without a label.
@@ -83,15 +85,16 @@ class OracleSegmenter:
 class TabletopSegmenter:
     """Table-plane removal and Euclidean clustering (module doc); lengths in metres."""
 
-    voxel: float = 0.005
+    voxel: float = 0.008
     plane_tolerance: float = 0.008
     min_up: float = 0.85
     min_height: float = 0.008
     max_height: float = 0.8
     cluster_radius: float = 0.015
+    max_chroma_step: float = 0.08
     min_pixels: int = 200
     ransac_points: int = 3000
-    pixel_stride: int = 2
+    pixel_stride: int = 3
     seed: int = 0
 
     def segment(self, frame: RGBDFrame) -> list[Detection]:
@@ -106,8 +109,12 @@ class TabletopSegmenter:
         normal, d = self._table(centres, rng)
         height = centres @ normal + d
         above = np.flatnonzero((height > self.min_height) & (height < self.max_height))
+        rgb = frame.colors(flat[first[above]]).astype(float) + 1.0
+        chroma = rgb / rgb.sum(axis=1, keepdims=True)  # shading scales r, g, b alike
         out = []
-        for cluster in euclidean_clusters(centres[above], self.cluster_radius):
+        for cluster in euclidean_clusters(
+            centres[above], self.cluster_radius, 1, chroma, self.max_chroma_step
+        ):
             in_cluster = np.zeros(len(centres), dtype=bool)
             in_cluster[above[cluster]] = True
             pixels = flat[in_cluster[voxel_of]]
