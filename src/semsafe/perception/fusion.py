@@ -29,7 +29,7 @@ from scipy.spatial import cKDTree
 
 from semsafe.perception.cloud_ops import dense_clusters, voxel_downsample
 from semsafe.perception.object_map import MapObject, ObjectMap
-from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.perception.rgbd_frame import RGBDFrame, pixel_grid
 from semsafe.perception.segmentation import Detection, Segmenter
 
 
@@ -80,13 +80,6 @@ class _Object:
         return float(np.mean(self.tree.query(probe, distance_upper_bound=radius)[0] <= radius))
 
 
-def _grid(shape: tuple[int, int], stride: int) -> np.ndarray:
-    """Mask (H, W) of every ``stride``-th pixel in both directions."""
-    grid = np.zeros(shape, dtype=bool)
-    grid[::stride, ::stride] = True
-    return grid
-
-
 def _box_containment(a: _Object, b: _Object) -> float:
     """Volume of the intersection of the two objects' boxes over the smaller box's volume."""
     lo_a, hi_a = a.obj.points.min(axis=0), a.obj.points.max(axis=0)
@@ -122,7 +115,7 @@ class MapBuilder:
     def _cloud(self, frame: RGBDFrame, det: Detection):
         p = self.params
         s = p.pixel_stride  # every s-th pixel: at 1 m they are ~5 mm apart, about the voxel
-        points, flat = frame.points(det.mask & _grid(det.mask.shape, s))
+        points, flat = frame.points(det.mask & pixel_grid(det.mask.shape, s))
         points, colors = voxel_downsample(points, p.voxel, frame.colors(flat))
         if len(points) < p.min_points:
             return None

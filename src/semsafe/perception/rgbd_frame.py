@@ -74,3 +74,10 @@ class RGBDFrame:
     def colors(self, flat: np.ndarray) -> np.ndarray:
         """Colours (N, 3) uint8 of flat pixel indices."""
         return self.color.reshape(-1, 3)[flat]
+
+
+def pixel_grid(shape: tuple[int, int], stride: int) -> np.ndarray:
+    """Mask (H, W) of every ``stride``-th pixel in both directions (a subsampled image)."""
+    grid = np.zeros(shape, dtype=bool)
+    grid[::stride, ::stride] = True
+    return grid

@@ -25,7 +25,7 @@ import numpy as np
 
 from semsafe.exceptions import SemsafeError, UnknownNameError
 from semsafe.perception.cloud_ops import euclidean_clusters, ransac_plane, voxel_keys
-from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.perception.rgbd_frame import RGBDFrame, pixel_grid
 
 SEGMENTERS = ("oracle", "tabletop", "sam")
 
@@ -98,9 +98,7 @@ class TabletopSegmenter:
     seed: int = 0
 
     def segment(self, frame: RGBDFrame) -> list[Detection]:
-        grid = np.zeros(frame.depth.shape, dtype=bool)
-        grid[:: self.pixel_stride, :: self.pixel_stride] = True
-        points, flat = frame.points(grid)
+        points, flat = frame.points(pixel_grid(frame.depth.shape, self.pixel_stride))
         if len(points) < 3:
             return []
         _, first, voxel_of = np.unique(voxel_keys(points, self.voxel), return_index=True, return_inverse=True)
