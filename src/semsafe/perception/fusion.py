@@ -29,7 +29,7 @@ from scipy.spatial import cKDTree
 
 from semsafe.perception.cloud_ops import dense_clusters, voxel_downsample
 from semsafe.perception.object_map import MapObject, ObjectMap
-from semsafe.perception.rgbd_frame import RGBDFrame, pixel_grid
+from semsafe.perception.rgbd_frame import RGBDFrame
 from semsafe.perception.segmentation import Detection, Segmenter
 
 
@@ -115,7 +115,8 @@ class MapBuilder:
     def _cloud(self, frame: RGBDFrame, det: Detection):
         p = self.params
         s = p.pixel_stride  # every s-th pixel: at 1 m they are ~5 mm apart, about the voxel
-        points, flat = frame.points(det.mask & pixel_grid(det.mask.shape, s))
+        v, u = np.divmod(det.pixels, det.mask.shape[1])
+        points, flat = frame.points_at(det.pixels[(v % s == 0) & (u % s == 0)])
         points, colors = voxel_downsample(points, p.voxel, frame.colors(flat))
         if len(points) < p.min_points:
             return None

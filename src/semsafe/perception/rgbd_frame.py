@@ -63,7 +63,12 @@ class RGBDFrame:
         """World points (N, 3) [m] of the valid pixels in ``mask`` (H, W), and their flat
         pixel indices (N,); pixels without depth are skipped."""
         keep = self.valid if mask is None else self.valid & mask
-        flat = np.flatnonzero(keep)
+        return self.points_at(np.flatnonzero(keep))
+
+    def points_at(self, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World points (N, 3) [m] of the flat pixel indices ``flat`` that have depth, and
+        those indices (N,)."""
+        flat = flat[self.valid.reshape(-1)[flat]]
         v, u = np.divmod(flat, self.depth.shape[1])
         z = self.depth.reshape(-1)[flat].astype(float)
         K = self.intrinsics

@@ -37,6 +37,12 @@ class Detection:
     mask: np.ndarray
     label: str | None
     embedding: np.ndarray
+    pixels: np.ndarray | None = None
+    """Flat (row-major) indices of the mask's pixels; computed from the mask when not given."""
+
+    def __post_init__(self) -> None:
+        if self.pixels is None:
+            object.__setattr__(self, "pixels", np.flatnonzero(self.mask))
 
 
 class Segmenter(Protocol):
@@ -58,8 +64,9 @@ def color_embedding(colors: np.ndarray, hue_bins: int = 16, saturation_bins: int
 
 
 def _detection(frame: RGBDFrame, mask: np.ndarray, label: str | None) -> Detection:
-    colors = frame.color[mask]
-    return Detection(mask, label, color_embedding(colors[:: max(1, len(colors) // 2000)]))
+    pixels = np.flatnonzero(mask)
+    colors = frame.colors(pixels[:: max(1, len(pixels) // 2000)])
+    return Detection(mask, label, color_embedding(colors), pixels)
 
 
 @dataclass(frozen=True)
