@@ -9,8 +9,8 @@
   touching objects of different colours part while the lit and shaded faces of one object
   stay together; every cluster of at least ``min_pixels`` pixels is a detection.
 - ``sam``: Segment Anything's automatic mask generator on the colour image, from a
-  checkpoint file the user supplies (``pip install segment-anything`` and its torch; nothing
-  is downloaded). Each mask is a detection without a label.
+  checkpoint file the user supplies (the ``sam`` extra: ``pip install "semsafe[sam]"``;
+  nothing is downloaded). Each mask is a detection without a label.
 
 Every detection also carries a colour embedding (an L2-normalised hue-saturation histogram of
 its pixels), the visual term of the fusion's similarity.
@@ -165,7 +165,7 @@ class SamSegmenter:
             from segment_anything import SamAutomaticMaskGenerator, sam_model_registry
         except ImportError as exc:
             raise SemsafeError(
-                "the sam segmenter needs `pip install segment-anything torch` and --sam-checkpoint"
+                'the sam segmenter needs `pip install "semsafe[sam]"` and --sam-checkpoint'
             ) from exc
         if model_type not in sam_model_registry:
             raise UnknownNameError("SAM model type", model_type, sorted(sam_model_registry))
