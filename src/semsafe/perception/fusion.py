@@ -1,7 +1,7 @@
 """Multi-view fusion of detections into objects, as in ConceptGraphs (Gu et al. 2024).
 
 Each detection becomes a world point cloud (back-projected, voxel-downsampled to ``voxel``,
-its large DBSCAN clusters kept). Against every object it gets
+its large DBSCAN clusters kept unless its segmenter already made it one cluster). Against every object it gets
 
     geometric score  g = fraction of its points within ``overlap_radius`` of the object's,
     semantic score   s = cosine similarity of the embeddings (colour histograms),
@@ -120,6 +120,8 @@ class MapBuilder:
         points, colors = voxel_downsample(points, p.voxel, frame.colors(flat))
         if len(points) < p.min_points:
             return None
+        if det.connected:  # already one Euclidean cluster (tabletop)
+            return points, colors
         keep = dense_clusters(points, p.dbscan_eps, p.dbscan_min_points)
         return points[keep], colors[keep]
 

@@ -39,6 +39,8 @@ class Detection:
     embedding: np.ndarray
     pixels: np.ndarray | None = None
     """Flat (row-major) indices of the mask's pixels; computed from the mask when not given."""
+    connected: bool = False
+    """The segmenter guarantees one spatially connected cluster (fusion need not denoise it)."""
 
     def __post_init__(self) -> None:
         if self.pixels is None:
@@ -63,10 +65,10 @@ def color_embedding(colors: np.ndarray, hue_bins: int = 16, saturation_bins: int
     return hist / max(np.linalg.norm(hist), 1e-12)
 
 
-def _detection(frame: RGBDFrame, mask: np.ndarray, label: str | None) -> Detection:
+def _detection(frame: RGBDFrame, mask: np.ndarray, label: str | None, connected: bool = False) -> Detection:
     pixels = np.flatnonzero(mask)
     colors = frame.colors(pixels[:: max(1, len(pixels) // 2000)])
-    return Detection(mask, label, color_embedding(colors), pixels)
+    return Detection(mask, label, color_embedding(colors), pixels, connected)
 
 
 @dataclass(frozen=True)
@@ -125,7 +127,7 @@ class TabletopSegmenter:
             pixels = flat[in_cluster[voxel_of]]
             if len(pixels) * self.pixel_stride**2 < self.min_pixels:
                 continue
-            out.append(_detection(frame, self._fill(pixels, frame), None))
+            out.append(_detection(frame, self._fill(pixels, frame), None, connected=True))
         return out
 
     def _fill(self, pixels: np.ndarray, frame: RGBDFrame) -> np.ndarray:
