@@ -93,15 +93,16 @@ def _labels_agree(a: str | None, b: MapObject) -> bool:
     return a is None or not b.label_votes or a == b.label
 
 
-def _add(target: MapObject, points, colors, embedding, label: str | None) -> None:
-    target.points = np.vstack([target.points, points])
-    target.colors = np.vstack([target.colors, colors])
-    w = target.detections
-    mean = (w * target.embedding + embedding) / (w + 1)
+def _absorb(target: MapObject, other: MapObject) -> None:
+    """Fuse ``other`` into ``target``: points, colours, label votes, detections, and the
+    embedding as the detection-weighted mean (re-normalised)."""
+    target.points = np.vstack([target.points, other.points])
+    target.colors = np.vstack([target.colors, other.colors])
+    mean = target.detections * target.embedding + other.detections * other.embedding
     target.embedding = mean / max(np.linalg.norm(mean), 1e-12)
-    target.detections += 1
-    if label is not None:
-        target.label_votes[label] = target.label_votes.get(label, 0) + 1
+    target.detections += other.detections
+    for label, n in other.label_votes.items():
+        target.label_votes[label] = target.label_votes.get(label, 0) + n
 
 
 class MapBuilder:
@@ -152,12 +153,13 @@ class MapBuilder:
                 score = g + float(det.embedding @ o.obj.embedding)
                 if score > best_score:
                     best, best_score = o, score
+            votes = {det.label: 1} if det.label is not None else {}
+            seen = MapObject("", points, colors, det.embedding.copy(), votes)
             if best is not None and best_score >= p.merge_threshold:
-                _add(best.obj, points, colors, det.embedding, det.label)
+                _absorb(best.obj, seen)
                 best.changed()
             else:
-                votes = {det.label: 1} if det.label is not None else {}
-                self.objects.append(_Object(MapObject("", points, colors, det.embedding.copy(), votes)))
+                self.objects.append(_Object(seen))
         self.frames += 1
         if self.frames % p.denoise_every == 0:
             self._denoise()
@@ -170,38 +172,33 @@ class MapBuilder:
             o.obj.points, o.obj.colors = pts[keep], col[keep]
             o.changed()
 
+    def _mergeable_pair(self, objects: list[_Object]) -> tuple[int, int] | None:
+        """The first pair (i < j) the final merge pass joins (module doc), or None."""
+        p = self.params
+        for i, a in enumerate(objects):
+            for j in range(i + 1, len(objects)):
+                b = objects[j]
+                if a.obj.label_votes and b.obj.label_votes and a.obj.label != b.obj.label:
+                    continue
+                overlap = max(
+                    a.overlap(b.obj.points, p.overlap_radius, p.overlap_samples),
+                    b.overlap(a.obj.points, p.overlap_radius, p.overlap_samples),
+                )
+                similar = float(a.obj.embedding @ b.obj.embedding) >= p.final_similarity
+                if overlap >= p.final_overlap or (similar and _box_containment(a, b) >= p.final_box_overlap):
+                    return i, j
+        return None
+
     def finish(self) -> ObjectMap:
         """Denoise, drop rarely seen objects, merge over-segmented ones, name them."""
         p = self.params
         self._denoise()
         objects = [o for o in self.objects if o.obj.detections >= p.min_detections]
-        merged = True
-        while merged:
-            merged = False
-            for i in range(len(objects)):
-                for j in range(i + 1, len(objects)):
-                    a, b = objects[i], objects[j]
-                    if a.obj.label_votes and b.obj.label_votes and a.obj.label != b.obj.label:
-                        continue
-                    overlap = max(
-                        a.overlap(b.obj.points, p.overlap_radius, p.overlap_samples),
-                        b.overlap(a.obj.points, p.overlap_radius, p.overlap_samples),
-                    )
-                    similar = float(a.obj.embedding @ b.obj.embedding) >= p.final_similarity
-                    if overlap >= p.final_overlap or (
-                        similar and _box_containment(a, b) >= p.final_box_overlap
-                    ):
-                        for label, n in b.obj.label_votes.items():
-                            a.obj.label_votes[label] = a.obj.label_votes.get(label, 0) + n
-                        a.obj.points = np.vstack([a.obj.points, b.obj.points])
-                        a.obj.colors = np.vstack([a.obj.colors, b.obj.colors])
-                        a.obj.detections += b.obj.detections
-                        a.changed()
-                        del objects[j]
-                        merged = True
-                        break
-                if merged:
-                    break
+        while (pair := self._mergeable_pair(objects)) is not None:
+            i, j = pair
+            _absorb(objects[i].obj, objects[j].obj)
+            objects[i].changed()
+            del objects[j]
         self.objects = objects
         self._denoise()
         result = [o.obj for o in objects]
