@@ -82,8 +82,7 @@ class _Object:
 
 def _box_containment(a: _Object, b: _Object) -> float:
     """Volume of the intersection of the two objects' boxes over the smaller box's volume."""
-    lo_a, hi_a = a.obj.points.min(axis=0), a.obj.points.max(axis=0)
-    lo_b, hi_b = b.obj.points.min(axis=0), b.obj.points.max(axis=0)
+    (lo_a, hi_a), (lo_b, hi_b) = a.bounds(), b.bounds()
     inter = np.prod(np.clip(np.minimum(hi_a, hi_b) - np.maximum(lo_a, lo_b), 0.0, None))
     smaller = min(np.prod(hi_a - lo_a), np.prod(hi_b - lo_b))
     return float(inter / smaller) if smaller > 0 else 0.0

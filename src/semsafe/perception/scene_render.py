@@ -55,7 +55,7 @@ class DepthNoise:
         return np.round(np.clip(out, 0.0, None) * 1000.0) / 1000.0
 
 
-def sweep_poses(centre: np.ndarray, views: int, rng: np.random.Generator) -> list[tuple[float, float, float]]:
+def sweep_poses(views: int, rng: np.random.Generator) -> list[tuple[float, float, float]]:
     """(azimuth [deg], elevation [deg], distance [m]) of each view of the hand-held sweep."""
     t = np.linspace(0.0, 1.0, views) if views > 1 else np.array([0.5])
     azimuth = -150.0 + 300.0 * t + rng.normal(0.0, 3.0, views)
@@ -102,7 +102,7 @@ def render_scene(
     with mujoco.Renderer(model, height, width) as renderer:
         camera = mujoco.MjvCamera()
         camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        for i, (az, el, dist) in enumerate(sweep_poses(centre, views, rng)):
+        for i, (az, el, dist) in enumerate(sweep_poses(views, rng)):
             camera.lookat[:] = centre + rng.normal(0.0, 0.01, 3)
             camera.azimuth, camera.elevation, camera.distance = az, el, dist
             renderer.update_scene(data, camera, option)

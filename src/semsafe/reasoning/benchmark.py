@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -93,16 +93,7 @@ class Score:
     statuses: dict[str, int]
 
     def to_json(self) -> dict[str, Any]:
-        return {
-            "precision": self.precision,
-            "recall": self.recall,
-            "cases": self.cases,
-            "items": self.items,
-            "per_kind": self.per_kind,
-            "errors": self.errors,
-            "ms_per_case": self.ms_per_case,
-            "statuses": self.statuses,
-        }
+        return asdict(self)
 
 
 def _ratio(num: int, den: int) -> float:
