@@ -56,6 +56,7 @@ def sample(part: Primitive | Superquadric, n: int, rng: np.random.Generator) -> 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--shapes", nargs="+", help="names of the shapes to run (default: all)")
     parser.add_argument("--noise", nargs="+", type=float, default=[1.0, 2.0, 5.0], help="noise std [mm]")
     args = parser.parse_args()
@@ -68,7 +69,7 @@ def main() -> None:
         for noise in np.array(args.noise) * 1e-3:
             for partial in (False, True):
                 rows = []
-                for seed in range(args.seeds):
+                for seed in range(args.first_seed, args.first_seed + args.seeds):
                     rng = np.random.default_rng(seed)
                     parts = shapes(rng)[name]
                     true = [sample(p, DENSE // len(parts), rng) for p in parts]

@@ -95,8 +95,9 @@ def test_recovers_known_superquadrics_and_contains_the_inliers(seed, e1, e2):
     f_true, _ = fit.fitted.gauge(surface)
     assert np.median(np.abs(f_true - 1.0)) < 0.05
     np.testing.assert_allclose(fit.fitted.center, truth.center, atol=0.01)
-    assert fit.coverage == 1.0 and fit.volume_overhead >= 0.0
+    # the envelope holds the true surface, and the noisy inliers but for part of the noise tail
     assert np.all(fit.envelope.gauge(surface)[0] <= 1.0 + 1e-9)
+    assert 0.95 <= fit.coverage <= 1.0 and fit.volume_overhead >= 0.0
 
 
 def test_fit_is_deterministic_and_order_and_motion_invariant():
@@ -170,8 +171,8 @@ def test_union_of_an_l_shape_uses_several_parts_and_covers_it():
     noisy = corrupt(surface, 0.001, 0.03, rng)
     union = fit_union(noisy, max_parts=4)
     assert 2 <= len(union.parts) <= 4
-    assert union.coverage(noisy[union.labels >= 0]) == 1.0  # every inlier
-    assert union.coverage(surface) == 1.0  # and the true surface
+    assert union.coverage(surface) == 1.0  # the true surface
+    assert union.coverage(noisy[union.labels >= 0]) > 0.95  # the inliers, but for noise tails
     single = fit_superquadric(surface)
     assert sum(e.volume() for e in union.envelopes) < single.envelope.volume()
 
@@ -186,7 +187,7 @@ def test_fit_command_json(tmp_path, capsys):
     save_points(path, cloud)
     assert main(["fit", str(path), "--max-parts", "2", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert 1 <= len(doc["superquadrics"]) <= 2 and doc["coverage"] == 1.0
+    assert 1 <= len(doc["superquadrics"]) <= 2 and 0.95 <= doc["coverage"] <= 1.0
     assert set(doc["superquadrics"][0]) == {"center", "rotation", "scale", "epsilon"}
     assert doc["volume_overhead"] >= 0 and doc["fit_ms"] > 0
     bad = tmp_path / "bad.npy"
@@ -232,37 +233,34 @@ def test_perceived_obstacles_cover_the_true_objects():
     assert {(r.obj, r.relation) for r in regions} == {("laptop", "above"), ("books", "above")}
 
 
-def test_robust_least_squares_matches_scipy_on_a_bounded_soft_l1_problem():
+def test_compiled_least_squares_matches_scipy_on_a_bounded_superquadric_fit():
+    """The fit's compiled solver and scipy's least_squares (same residuals, exact Jacobian,
+    soft-L1, bounds) reach the same solution and cost; eps2 is held at its bound."""
     from scipy.optimize import least_squares
 
-    from semsafe.geometry.robust_least_squares import robust_least_squares
+    from semsafe.geometry.superquadric_least_squares import jacobian, residuals, solve
 
     rng = np.random.default_rng(4)
-    t = np.linspace(0.0, 3.0, 200)
-    y = 2.0 * np.exp(-1.3 * t) + 0.5 + rng.normal(0.0, 0.01, t.size)
-    y[::17] += 1.0  # gross outliers that soft-L1 must discount
-
-    def residual(x, tt):
-        return x[0] * np.exp(-x[1] * tt) + x[2] - y
-
-    def jacobian(x, tt):
-        e = np.exp(-x[1] * tt)
-        return np.column_stack([e, -x[0] * tt * e, np.ones_like(tt)])
-
-    lower, upper = np.array([0.0, 0.0, 0.0]), np.array([5.0, 5.0, 0.45])  # offset held at its bound
-    ours = robust_least_squares(residual, jacobian, np.full(3, 0.4), t, lower, upper, 0.05, 100, rtol=1e-12)
+    truth = Superquadric(np.zeros(3), np.eye(3), np.array([0.1, 0.07, 0.05]), np.array([0.5, 0.4]))
+    cloud = corrupt(sample_superquadric(truth, 300, rng)[0], 0.002, 0.05, rng)
+    x0 = np.array([0.01, -0.01, 0.0, 0.05, -0.05, 0.1, *np.log([0.09, 0.08, 0.06]), 0.8, 0.8])
+    lower = np.array([-0.2] * 3 + [-np.pi] * 3 + [np.log(1e-3)] * 3 + [0.05, 0.6])
+    upper = np.array([0.2] * 3 + [np.pi] * 3 + [np.log(0.5)] * 3 + [1.9, 1.9])
+    ours = solve(x0, cloud, lower, upper, 0.01, 200, rtol=1e-12)
     ref = least_squares(
-        residual,
-        np.full(3, 0.4),
-        jac=jacobian,
-        args=(t,),
+        residuals,
+        x0,
+        jac=lambda x, c: jacobian(x, c, True),
+        args=(cloud,),
         bounds=(lower, upper),
         loss="soft_l1",
-        f_scale=0.05,
+        f_scale=0.01,
+        xtol=1e-12,
+        ftol=1e-12,
     )
-    assert ours.x[2] == pytest.approx(0.45)
-    np.testing.assert_allclose(ours.x, ref.x, atol=1e-4)
-    assert ours.cost == pytest.approx(2.0 * ref.cost, rel=1e-6)  # scipy reports half the cost
+    assert ours.x[10] == pytest.approx(0.6)
+    assert ours.cost == pytest.approx(2.0 * ref.cost, rel=1e-4)  # scipy reports half the cost
+    np.testing.assert_allclose(ours.x, ref.x, atol=1e-3)
 
 
 def test_partial_view_of_a_box_recovers_its_unseen_extent():

@@ -203,6 +203,55 @@ def taubin_jacobian(x, points):
     return J
 
 
+@njit(cache=True)
+def taubin_jacobian_fixed_norm(x, points):
+    """Approximate Jacobian (N, 11) of ``taubin_distances`` d = (F - 1) / ||grad F||, about
+    four times cheaper than ``taubin_jacobian``: for screening fit starts.
+
+    Pose and scale columns are analytic with the normalisation held fixed (its derivative
+    enters multiplied by F - 1, which vanishes on the surface, but it biases the stationary
+    point by O(sigma^2), so final fits use the exact Jacobian): with g = grad F, p - c = v,
+    local coordinates l = R^T v and local gradient h = R^T g,
+
+        dF/dc = -g,   dF/dw = (g x v)^T J_l(w),   dF/dlog a_k = -l_k h_k,
+
+    J_l the left Jacobian of SO(3) at the rotation vector w. The two exponent columns are
+    forward differences of d.
+    """
+    packed = packed_from_parameters(x)
+    theta = math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])
+    K = np.array([[0.0, -x[5], x[4]], [x[5], 0.0, -x[3]], [-x[4], x[3], 0.0]])
+    if theta > 1e-8:
+        c1, c2 = (1.0 - math.cos(theta)) / theta**2, (theta - math.sin(theta)) / theta**3
+        left = np.eye(3) + c1 * K + c2 * (K @ K)
+    else:
+        left = np.eye(3) + 0.5 * K
+    R = packed[0, 3:12].reshape(3, 3)
+    n = points.shape[0]
+    J = np.empty((n, x.size))
+    v = np.empty(3)
+    g = np.empty(3)
+    for i in range(n):
+        _, g[0], g[1], g[2] = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)
+        inv_norm = 1.0 / max(math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), 1e-9)
+        for k in range(3):
+            v[k] = points[i, k] - x[k]
+            J[i, k] = -g[k] * inv_norm
+        cross = np.array([g[1] * v[2] - g[2] * v[1], g[2] * v[0] - g[0] * v[2], g[0] * v[1] - g[1] * v[0]])
+        for k in range(3):
+            J[i, 3 + k] = (cross[0] * left[0, k] + cross[1] * left[1, k] + cross[2] * left[2, k]) * inv_norm
+            local = R[0, k] * v[0] + R[1, k] * v[1] + R[2, k] * v[2]
+            grad_local = R[0, k] * g[0] + R[1, k] * g[1] + R[2, k] * g[2]
+            J[i, 6 + k] = -local * grad_local * inv_norm
+    r0 = taubin_distances(x, points)
+    for j in (9, 10):
+        step = 1e-6 * max(1.0, abs(x[j]))
+        xp = x.copy()
+        xp[j] += step
+        J[:, j] = (taubin_distances(xp, points) - r0) / step
+    return J
+
+
 def gauge_rows(
     points: np.ndarray,
     centers: np.ndarray,

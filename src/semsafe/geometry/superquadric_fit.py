@@ -47,7 +47,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from semsafe.exceptions import PointCloudError
-from semsafe.geometry.robust_least_squares import LeastSquaresResult, robust_least_squares
 from semsafe.geometry.superquadric import (
     EPSILON_MAX,
     EPSILON_MIN,
@@ -55,16 +54,16 @@ from semsafe.geometry.superquadric import (
     gauge_rows,
     packed_from_parameters,
     taubin_distances,
-    taubin_jacobian,
 )
+from semsafe.geometry.superquadric_least_squares import N_PARAMS, LeastSquaresResult, soft_l1_cost, solve
 
-N_PARAMS = 11
 EPS_BOUNDS = (0.05, 1.9)
 SCREEN_ITERATIONS = 5
 REFINE_ITERATIONS = 30
-SIZE_PRIOR = 0.3
 BAND_SIGMAS = 3.0
 MAX_DROPPED_FRACTION = 0.02
+MARGIN_SIGMAS = 1.0
+TIE_TOLERANCE = 0.1
 
 
 @dataclass(frozen=True)
@@ -75,6 +74,7 @@ class SuperquadricFit:
         fitted: The least-squares surface.
         envelope: The fitted surface inflated to contain every inlier.
         inliers: Mask (N,) of the points the envelope contains (see the module doc).
+        isolated: Mask (N,) of the isolated points left out of the fit.
         rms: Root-mean-square radial residual of the inliers [m].
         sigma: Robust (MAD) spread of the residuals of the non-isolated points [m].
         coverage: Fraction of inliers inside the envelope (1 by construction).
@@ -84,6 +84,7 @@ class SuperquadricFit:
     fitted: Superquadric
     envelope: Superquadric
     inliers: np.ndarray
+    isolated: np.ndarray
     rms: float
     sigma: float
     coverage: float
@@ -100,18 +101,6 @@ def principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     return centre, axes, sv / np.sqrt(len(points))
 
 
-def _residuals(x: np.ndarray, cloud: np.ndarray) -> np.ndarray:
-    """Taubin distances of ``cloud`` (N,) [m], then the size prior SIZE_PRIOR * a (3,) [m]."""
-    return np.concatenate([taubin_distances(x, cloud), SIZE_PRIOR * np.exp(x[6:9])])
-
-
-def _jacobian(x: np.ndarray, cloud: np.ndarray) -> np.ndarray:
-    """Jacobian (N + 3, 11) of ``_residuals``."""
-    prior = np.zeros((3, N_PARAMS))
-    prior[[0, 1, 2], [6, 7, 8]] = SIZE_PRIOR * np.exp(x[6:9])
-    return np.vstack([taubin_jacobian(x, cloud), prior])
-
-
 def _starts(points: np.ndarray) -> list[np.ndarray]:
     from scipy.spatial.transform import Rotation
 
@@ -120,19 +109,31 @@ def _starts(points: np.ndarray) -> list[np.ndarray]:
     lo, hi = np.percentile(local, 1, axis=0), np.percentile(local, 99, axis=0)
     centre = centre + axes @ ((lo + hi) / 2)
     half = np.maximum((hi - lo) / 2, 1e-3)
+    # z along each principal axis (the parametrisations a superquadric can switch between),
+    # each with square and round cross-sections and profiles.
     starts = []
-    # z along the shortest axis (box, ellipsoid, flat cylinder), then along the longest.
-    z_min = axes[:, [0, 1, 2]]
-    z_max = np.column_stack([axes[:, 1], axes[:, 2], axes[:, 0]])
-    for frame, scales, eps in (
-        (z_min, half, (0.3, 0.3)),
-        (z_min, half, (1.0, 1.0)),
-        (z_min, half, (0.3, 1.0)),
-        (z_max, half[[1, 2, 0]], (0.3, 1.0)),
-    ):
-        rv = Rotation.from_matrix(frame).as_rotvec()
-        starts.append(np.concatenate([centre, rv, np.log(scales), eps]))
+    for order in ([0, 1, 2], [1, 2, 0], [2, 0, 1]):
+        rv = Rotation.from_matrix(axes[:, order]).as_rotvec()
+        for eps in ((0.3, 0.3), (0.3, 1.0), (1.0, 0.3), (1.0, 1.0)):
+            starts.append(np.concatenate([centre, rv, np.log(half[order]), eps]))
     return starts
+
+
+def _switched(x: np.ndarray, axis: int) -> np.ndarray:
+    """An equivalent parametrisation of x (as in EMS): the cross-section normal to ``axis``
+    (0, 1, 2) rotated 45 degrees, a rounded square <-> a rounded diamond, eps -> 2 - eps. The
+    axes are first cycled so that ``axis`` becomes z (eps1 and eps2 swap when it was x or y);
+    the diagonal of |x/a|^(2/e) + |y/a|^(2/e) = 1 reaches a 2^((1 - e)/2), the new half-axes."""
+    from scipy.spatial.transform import Rotation
+
+    order = [(axis + 1) % 3, (axis + 2) % 3, axis]
+    matrix = Rotation.from_rotvec(x[3:6]).as_matrix()[:, order]
+    scales = np.exp(x[6:9])[order]
+    e1, e2 = (x[9], x[10]) if axis == 2 else (x[10], x[9])
+    rotation = Rotation.from_matrix(matrix) * Rotation.from_rotvec([0.0, 0.0, np.pi / 4])
+    a = scales[:2].mean() * 2.0 ** ((1.0 - e2) / 2)
+    eps = np.clip([e1, 2.0 - e2], *EPS_BOUNDS)
+    return np.concatenate([x[:3], rotation.as_rotvec(), np.log([a, a, scales[2]]), eps])
 
 
 def _validate(points: np.ndarray) -> np.ndarray:
@@ -153,7 +154,40 @@ def _thin_box(points: np.ndarray, min_thickness: float) -> SuperquadricFit:
     half = np.maximum((hi - lo) / 2, min_thickness / 2)
     centre = centre + axes @ ((lo + hi) / 2)
     box = Superquadric.enclosing_box(centre, axes, half)
-    return SuperquadricFit(box, box, np.ones(len(points), bool), 0.0, 0.0, 1.0, 0.0)
+    everything, nothing = np.ones(len(points), bool), np.zeros(len(points), bool)
+    return SuperquadricFit(box, box, everything, nothing, 0.0, 0.0, 1.0, 0.0)
+
+
+def _best_fit(
+    sample: np.ndarray, starts: list[np.ndarray], lower: np.ndarray, upper: np.ndarray, f_scale: float
+) -> np.ndarray:
+    """Parameters (11,) fitted to ``sample`` (N, 3): every start screened briefly (cheap
+    Jacobian, the first quarter of the sample), the best refined on all of it, then its
+    switched twins tried (``_switched``)."""
+    screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
+
+    def screened(x0: np.ndarray) -> LeastSquaresResult:
+        return solve(x0, screen, lower, upper, f_scale, SCREEN_ITERATIONS, exact=False)
+
+    def refined(x0: np.ndarray) -> np.ndarray:
+        return solve(x0, sample, lower, upper, f_scale, REFINE_ITERATIONS).x
+
+    def data_cost(x: np.ndarray, cloud: np.ndarray = screen) -> float:
+        return soft_l1_cost(taubin_distances(x, cloud), f_scale)
+
+    # Starts compete on the data; the size prior only breaks near-ties (an unseen extent).
+    results = [screened(x0) for x0 in starts]
+    costs = [data_cost(r.x) for r in results]
+    tied = [r for r, c in zip(results, costs, strict=True) if c <= (1.0 + TIE_TOLERANCE) * min(costs)]
+    x = refined(min(tied, key=lambda r: r.cost).x)
+    # A cross-section stuck 45 degrees off (square vs diamond): its switched twin fits clearly
+    # better (a near-tie is an unseen extent again, which the prior settles for x).
+    twin = min((screened(_switched(x, axis)).x for axis in range(3)), key=data_cost)
+    if data_cost(twin) < (1.0 - TIE_TOLERANCE) * data_cost(x):
+        twin = refined(twin)
+        if data_cost(twin, sample) < (1.0 - TIE_TOLERANCE) * data_cost(x, sample):
+            return twin
+    return x
 
 
 def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
@@ -250,15 +284,7 @@ def fit_superquadric(
     lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
 
-    def solve(x0: np.ndarray, iterations: int, cloud: np.ndarray) -> LeastSquaresResult:
-        return robust_least_squares(
-            _residuals, _jacobian, x0, cloud, lower, upper, min(scale_m, 0.01), iterations
-        )
-
-    # Screen every start briefly on a quarter of the sample, then refine the best on all of it.
-    screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
-    screened = [solve(x0, SCREEN_ITERATIONS, screen) for x0 in starts]
-    x = solve(min(screened, key=lambda r: r.cost).x, REFINE_ITERATIONS, sample).x
+    x = _best_fit(sample, starts, lower, upper, min(scale_m, 0.01))
     rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
     fitted = Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
     d = taubin_distances(x, pts)
@@ -268,12 +294,19 @@ def fit_superquadric(
     inliers = dense & (d <= offset + BAND_SIGMAS * sigma)
     if not measured or np.sum(dense & ~inliers) > MAX_DROPPED_FRACTION * np.sum(dense):
         inliers = dense  # the fit does not follow the cloud: keep every point that is not isolated
-    envelope = _grown_to_contain(fitted, pts[inliers], d[inliers])
+    contained = pts[inliers]
+    if measured:
+        grad = fitted.gauge(contained)[1]
+        normal = grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-12)[:, None]
+        target = offset + MARGIN_SIGMAS * sigma
+        contained = contained - (d - target)[inliers][:, None] * normal
+    envelope = _grown_to_contain(fitted, contained, target[inliers] if measured else d[inliers])
     coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0
     return SuperquadricFit(
         fitted=fitted,
         envelope=envelope,
         inliers=inliers,
+        isolated=~dense,
         rms=float(np.sqrt(np.mean(d[inliers] ** 2))) if inliers.any() else 0.0,
         sigma=sigma,
         coverage=coverage,

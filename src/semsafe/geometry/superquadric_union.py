@@ -23,7 +23,6 @@ from semsafe.geometry.superquadric_fit import (
     SuperquadricFit,
     fit_superquadric,
     principal_frame,
-    sparse_outliers,
 )
 
 
@@ -71,18 +70,18 @@ def fit_union(
     if not (isinstance(max_parts, int) and max_parts >= 1):
         raise InvalidInputError(f"max_parts must be a positive integer, got {max_parts!r}")
     pts = np.asarray(points, dtype=float)
-    dense = np.flatnonzero(~sparse_outliers(pts))
-    parts = [(dense, _fit(pts, dense, seed, measured))]
+    parts = [(np.arange(len(pts)), fit_superquadric(pts, seed, measured=measured))]
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
     while parts and len(parts) + len(done) < max_parts:
         parts.sort(key=lambda part: part[1].envelope.volume())
         idx, fit = parts.pop()
+        kept = idx[~fit.isolated]  # isolated points are dropped once, by the first fit
         candidates = [
             c
             for c in (
-                _split_kmeans(pts, idx, seed, min_points),
-                _split_plane(pts, idx, seed, min_points),
-                *_split_cuts(pts, idx, min_points),
+                _split_kmeans(pts, kept, seed, min_points),
+                _split_plane(pts, kept, seed, min_points),
+                *_split_cuts(pts, kept, min_points),
             )
             if c is not None
         ]
