@@ -3,7 +3,8 @@
 Shapes: box, cylinder, sphere, ellipsoid, random superquadrics, and two-part composites (an L
 bracket, a laptop). Each at Gaussian noise 1, 2 and 5 mm with 7 % outliers, seen whole or
 from three camera positions on one side (partial). Per shape and condition: Chamfer distance
-fitted surface <-> true surface (mean and worst over the seeds), coverage of the true surface
+fitted surface <-> true surface (mean and worst over the seeds; a union's surface is its
+boundary: faces inside another part are left out), coverage of the true surface
 by the envelope (worst over the seeds), envelope volume
 overhead, and time per fit of 2,000 points. Both surfaces are sampled with 40,000 points for
 the Chamfer distance and the coverage, so the metric's own sampling floor (half the point
@@ -53,6 +54,19 @@ def sample(part: Primitive | Superquadric, n: int, rng: np.random.Generator) -> 
     return sample_surface(part, n, rng) if isinstance(part, Primitive) else sample_superquadric(part, n, rng)
 
 
+def union_surface(parts: list[Superquadric], rng: np.random.Generator) -> np.ndarray:
+    """DENSE points on the boundary of a union: each part's surface samples that lie inside no
+    other part (the faces where overlapping parts meet are inside the union)."""
+    kept = []
+    for k, part in enumerate(parts):
+        pts = sample_superquadric(part, DENSE // len(parts), rng)[0]
+        for j, other in enumerate(parts):
+            if j != k:
+                pts = pts[other.gauge(pts)[0] > 1.0]
+        kept.append(pts)
+    return np.vstack(kept)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=3)
@@ -81,12 +95,7 @@ def main() -> None:
                     t0 = time.perf_counter()
                     union = fit_union(cloud, max_parts=4 if len(parts) > 1 else 1, seed=seed)
                     fit_ms = (time.perf_counter() - t0) * 1e3
-                    fitted = np.vstack(
-                        [
-                            sample_superquadric(p.fitted, DENSE // len(union.parts), rng)[0]
-                            for p in union.parts
-                        ]
-                    )
+                    fitted = union_surface([p.fitted for p in union.parts], rng)
                     chamfer = 0.5 * (
                         cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean()
                     )

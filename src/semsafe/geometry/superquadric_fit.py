@@ -64,6 +64,8 @@ BAND_SIGMAS = 3.0
 MAX_DROPPED_FRACTION = 0.02
 MARGIN_SIGMAS = 1.0
 TIE_TOLERANCE = 0.1
+ROUNDED_EPS_MAX = 1.0
+REACH_TOLERANCE = 0.1
 
 
 @dataclass(frozen=True)
@@ -165,12 +167,14 @@ def _best_fit(
     Jacobian, the first quarter of the sample), the best refined on all of it, then its
     switched twins tried (``_switched``)."""
     screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
+    rounded = upper.copy()
+    rounded[9:] = np.minimum(rounded[9:], ROUNDED_EPS_MAX)
 
-    def screened(x0: np.ndarray) -> LeastSquaresResult:
-        return solve(x0, screen, lower, upper, f_scale, SCREEN_ITERATIONS, exact=False)
+    def screened(x0: np.ndarray, top: np.ndarray = rounded) -> LeastSquaresResult:
+        return solve(x0, screen, lower, top, f_scale, SCREEN_ITERATIONS, exact=False)
 
-    def refined(x0: np.ndarray) -> np.ndarray:
-        return solve(x0, sample, lower, upper, f_scale, REFINE_ITERATIONS).x
+    def refined(x0: np.ndarray, top: np.ndarray = rounded) -> np.ndarray:
+        return solve(x0, sample, lower, top, f_scale, REFINE_ITERATIONS).x
 
     def data_cost(x: np.ndarray, cloud: np.ndarray = screen) -> float:
         return soft_l1_cost(taubin_distances(x, cloud), f_scale)
@@ -180,14 +184,33 @@ def _best_fit(
     costs = [data_cost(r.x) for r in results]
     tied = [r for r, c in zip(results, costs, strict=True) if c <= (1.0 + TIE_TOLERANCE) * min(costs)]
     x = refined(min(tied, key=lambda r: r.cost).x)
+    # Pinched shapes (an exponent above ROUNDED_EPS_MAX) must not reach further past the points
+    # than x does: a pinched thin plate fits its faces as well as a box while its tapered rim
+    # runs far beyond them, where no point objects.
+    reach = _overreach(x, sample) + REACH_TOLERANCE
+    if np.any(x[9:] >= ROUNDED_EPS_MAX - 1e-9):
+        pinched = refined(x, upper)  # the data pull an exponent past the cap: let it go on
+        if _overreach(pinched, sample) <= reach:
+            x = pinched
     # A cross-section stuck 45 degrees off (square vs diamond): its switched twin fits clearly
     # better (a near-tie is an unseen extent again, which the prior settles for x).
-    twin = min((screened(_switched(x, axis)).x for axis in range(3)), key=data_cost)
+    twin = min((screened(_switched(x, axis), upper).x for axis in range(3)), key=data_cost)
     if data_cost(twin) < (1.0 - TIE_TOLERANCE) * data_cost(x):
-        twin = refined(twin)
+        twin = refined(twin, upper)
         if data_cost(twin, sample) < (1.0 - TIE_TOLERANCE) * data_cost(x, sample):
-            return twin
+            if _overreach(twin, sample) <= reach:
+                return twin
     return x
+
+
+def _overreach(x: np.ndarray, points: np.ndarray) -> float:
+    """How far the superquadric x reaches past ``points`` (N, 3) along its own axes, relative:
+    max_i (a_i - max_j |l_ji|) / a_i with l the points in its frame (<= 0: the points reach
+    every extent on at least one side, as they do for a partial view)."""
+    rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
+    extent = np.abs((points - x[:3]) @ rotation).max(axis=0)
+    scales = np.exp(x[6:9])
+    return float(np.max((scales - extent) / scales))
 
 
 def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
@@ -213,7 +236,7 @@ def _isolated(knn_distances: np.ndarray, n_sigma: float = 3.0) -> np.ndarray:
     return mean > med + n_sigma * 1.4826 * np.median(np.abs(mean - med)) + 1e-12
 
 
-def _grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarray) -> Superquadric:
+def grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarray) -> Superquadric:
     """``sq`` with every scale grown by the smallest delta [m] (to 1e-3 of the first guess)
     that puts all ``points`` inside; ``distances`` are their signed distances to ``sq``, whose
     maximum brackets delta from above once doubled until every point is inside."""
@@ -300,7 +323,7 @@ def fit_superquadric(
         normal = grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-12)[:, None]
         target = offset + MARGIN_SIGMAS * sigma
         contained = contained - (d - target)[inliers][:, None] * normal
-    envelope = _grown_to_contain(fitted, contained, target[inliers] if measured else d[inliers])
+    envelope = grown_to_contain(fitted, contained, target[inliers] if measured else d[inliers])
     coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0
     return SuperquadricFit(
         fitted=fitted,

@@ -1,13 +1,16 @@
 """Unions of superquadrics for non-convex clouds (a laptop's base and screen, an L bracket).
 
-Recursive splitting by fit quality: isolated outliers are dropped once, one superquadric is
-fitted; while fewer than ``max_parts`` parts exist, the part with the largest envelope is split
-in two: among seeded k-means, its dominant RANSAC plane (inliers vs rest) and planar cuts
-across the world and principal axes, the split whose halves have the smallest summed
-bounding-box volume is fitted, and kept if its two envelopes together take at least
-``min_gain`` less volume than the parent's (a rejected part is final). The number of parts
-is thereby chosen by the data, bounded by ``max_parts``. Each part keeps the conservative envelope of
-``fit_superquadric``, so the union contains every inlier of every part.
+Recursive splitting by fit residual: one superquadric is fitted (isolated outliers are dropped
+once, by this first fit); while fewer than ``max_parts`` parts exist, the part that fits its
+points worst (largest inlier RMS residual) is tried in two: candidate splits are seeded
+k-means, its dominant RANSAC plane (inliers vs rest) and the best ``CUT_CANDIDATES`` planar cuts
+across the world and principal axes (ranked by the summed bounding-box volume of the halves).
+Both halves of every candidate are fitted and the candidate with the smallest pooled RMS
+residual wins; it is kept when that residual is below ``split_ratio`` times the parent's (the
+parent did not follow the points: a fit that follows them is not improved by a split beyond
+the noise) and its two envelopes together take at least ``min_gain`` less volume than the
+parent's; otherwise the part is final. The number of parts is thereby chosen by the data,
+bounded by ``max_parts``. Each part keeps the conservative envelope of ``fit_superquadric``.
 """
 
 from __future__ import annotations
@@ -24,6 +27,9 @@ from semsafe.geometry.superquadric_fit import (
     fit_superquadric,
     principal_frame,
 )
+
+CUT_CANDIDATES = 2
+REASSIGN_ROUNDS = 2
 
 
 @dataclass(frozen=True)
@@ -64,6 +70,7 @@ def fit_union(
     min_gain: float = 0.2,
     min_points: int = 30,
     measured: bool = True,
+    split_ratio: float = 0.7,
 ) -> UnionFit:
     """Fit a union of at most ``max_parts`` superquadrics to ``points`` (N, 3) [m];
     ``measured`` as in ``fit_superquadric``."""
@@ -73,28 +80,31 @@ def fit_union(
     parts = [(np.arange(len(pts)), fit_superquadric(pts, seed, measured=measured))]
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
     while parts and len(parts) + len(done) < max_parts:
-        parts.sort(key=lambda part: part[1].envelope.volume())
+        parts.sort(key=lambda part: part[1].rms)
         idx, fit = parts.pop()
         kept = idx[~fit.isolated]  # isolated points are dropped once, by the first fit
+        cuts = sorted(
+            (c for c in _split_cuts(pts, kept, min_points) if c is not None),
+            key=lambda c: sum(_box_volume(pts[k]) for k in c),
+        )
         candidates = [
             c
-            for c in (
-                _split_kmeans(pts, kept, seed, min_points),
-                _split_plane(pts, kept, seed, min_points),
-                *_split_cuts(pts, kept, min_points),
-            )
+            for c in (_split_kmeans(pts, kept, seed, min_points), _split_plane(pts, kept, seed, min_points))
             if c is not None
-        ]
-        if not candidates:
+        ] + cuts[:CUT_CANDIDATES]
+        fitted = [[(c, _fit(pts, c, seed, measured)) for c in children] for children in candidates]
+        best = min(fitted, key=_pooled_rms, default=None)
+        if (
+            best is None
+            or _pooled_rms(best) > split_ratio * fit.rms
+            or _volume(best) > (1.0 - min_gain) * fit.envelope.volume()
+        ):
             done.append((idx, fit))
             continue
-        children = min(candidates, key=lambda c: sum(_box_volume(pts[k]) for k in c))
-        fits = [(c, _fit(pts, c, seed, measured)) for c in children]
-        if _volume(fits) > (1.0 - min_gain) * fit.envelope.volume():
-            done.append((idx, fit))
-            continue
-        parts.extend(fits)
+        parts.extend(best)
     parts += done
+    for _ in range(REASSIGN_ROUNDS):
+        parts = _reassigned(pts, parts, seed, measured, min_points)
     labels = np.full(len(pts), -1)
     for k, (idx, fit) in enumerate(parts):
         labels[idx[fit.inliers]] = k
@@ -107,19 +117,58 @@ def _fit(points: np.ndarray, idx: np.ndarray, seed: int, measured: bool) -> Supe
     return fit_superquadric(points[idx], seed, outliers=np.zeros(len(idx), dtype=bool), measured=measured)
 
 
+def _reassigned(
+    points: np.ndarray,
+    parts: list[tuple[np.ndarray, SuperquadricFit]],
+    seed: int,
+    measured: bool,
+    min_points: int,
+) -> list[tuple[np.ndarray, SuperquadricFit]]:
+    """``parts`` refitted after every point of theirs goes to the part whose fitted surface
+    passes nearest (one round of a hard-assignment EM fit): a cut leaves each half of the corner where
+    two parts meet with the wrong part; reassigned, the parts run on to their true ends and
+    overlap there. A part left with fewer than ``min_points`` keeps its old fit."""
+    if len(parts) < 2:
+        return parts
+    members = np.unique(np.concatenate([idx[~fit.isolated] for idx, fit in parts]))
+    distance = np.stack([np.abs(_distance(fit.fitted, points[members])) for _, fit in parts], axis=1)
+    nearest = np.argmin(distance, axis=1)
+    refitted = []
+    for k, (idx, fit) in enumerate(parts):
+        own = members[nearest == k]
+        if len(own) >= min_points and not np.array_equal(np.sort(own), np.sort(idx[~fit.isolated])):
+            refitted.append((own, _fit(points, own, seed, measured)))
+        else:
+            refitted.append((idx, fit))
+    return refitted
+
+
+def _distance(sq: Superquadric, points: np.ndarray) -> np.ndarray:
+    """First-order signed distances (N,) [m] of ``points`` to ``sq``: (F - 1) / ||grad F||."""
+    f, grad = sq.gauge(points)
+    return (f - 1.0) / np.maximum(np.linalg.norm(grad, axis=1), 1e-12)
+
+
+def _pooled_rms(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
+    """RMS residual [m] over the inliers of all ``fits``."""
+    sq = sum(f.rms**2 * f.inliers.sum() for _, f in fits)
+    return float(np.sqrt(sq / max(sum(f.inliers.sum() for _, f in fits), 1)))
+
+
 def _volume(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
     return sum(f.envelope.volume() for _, f in fits)
 
 
 def _box_volume(cloud: np.ndarray) -> float:
-    """Volume of the principal-axes bounding box: the cheap proxy that ranks candidate splits."""
+    """Volume of the principal-axes box holding 1 ... 99 % of the points along each axis (a few
+    stray points do not count): the cheap proxy that ranks candidate cuts."""
     centre, axes, _ = principal_frame(cloud)
-    local = (cloud - centre) @ axes
-    return float(np.prod(local.max(axis=0) - local.min(axis=0) + 1e-4))
+    lo, hi = np.percentile((cloud - centre) @ axes, [1.0, 99.0], axis=0)
+    return float(np.prod(hi - lo + 1e-4))
 
 
 def _split_cuts(points: np.ndarray, idx: np.ndarray, min_points: int) -> list[list[np.ndarray] | None]:
-    """Planar cuts across the world and principal axes at the 15 ... 85 % quantiles."""
+    """Planar cuts across the world and principal axes at the 10, 15, ..., 90 % quantiles."""
     if len(idx) < 2 * min_points:
         return []
     cloud = points[idx]
@@ -127,7 +176,7 @@ def _split_cuts(points: np.ndarray, idx: np.ndarray, min_points: int) -> list[li
     cuts = []
     for axis in axes:
         t = cloud @ axis
-        for q in np.quantile(t, np.linspace(0.15, 0.85, 8)):
+        for q in np.quantile(t, np.linspace(0.1, 0.9, 17)):
             cuts.append(_usable(points, [idx[t <= q], idx[t > q]], min_points))
     return cuts
 
