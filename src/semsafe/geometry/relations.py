@@ -1,8 +1,11 @@
 """The twelve unsafe spatial relations as forbidden regions: the one place their rules live.
 
-Every rule turns one object part into one box-shaped region (a union over parts for the
-object). A rule takes the 8 corners of the part's bounding box, expresses them in a *frame*,
-takes their axis-aligned bounds ``[lo, hi]`` there and then extends or grows those bounds:
+Every rule turns one object part into one region (a union over parts for the object). A rule
+takes the 8 corners of the part's bounding box, expresses them in a *frame*, takes their
+axis-aligned bounds ``[lo, hi]`` there and then extends or grows those bounds, giving a box;
+``inside``, ``around`` and ``near`` of a sphere or a cylinder keep the part's own shape, grown
+by the margin (its bounding box would depend on a turn about its axis that nothing observes,
+and a region recovered from its points could not know that turn):
 
 ============  ======  ==============================================================
 relation      frame   region (bounds in the frame; parameters in ``RelationParameters``)
@@ -117,6 +120,8 @@ def relation_region(
     if relation not in _FRAMES:
         raise UnknownNameError("relation", relation, RELATIONS)
     p = params or RelationParameters()
+    if relation in _GROWN and part.shape != "box":
+        return _grown_round_part(part, _GROWN[relation](p))
     rot = _frame_rotation(part, _FRAMES[relation])
     local = part.corners_world() @ rot
     lo, hi = local.min(axis=0), local.max(axis=0)
@@ -146,6 +151,23 @@ def relation_region(
     if np.any(extents < MIN_REGION_THICKNESS):
         return None
     return Primitive("box", tuple(extents), rot @ ((lo + hi) / 2.0), rot)
+
+
+_GROWN = {
+    "inside": lambda p: 0.0,
+    "around": lambda p: p.around_margin,
+    "near": lambda p: p.near_margin,
+}
+"""The relations whose region is the part itself grown by a margin [m]."""
+
+
+def _grown_round_part(part: Primitive, grow: float) -> Primitive:
+    """A sphere or cylinder grown by ``grow`` [m] in every direction, in its own shape: its
+    bounding box would depend on a turn about its axis that nothing observes."""
+    if part.shape == "sphere":
+        return Primitive("sphere", (part.size[0] + grow,), part.position, part.rotation)
+    radius, height = part.size
+    return Primitive("cylinder", (radius + grow, height + 2.0 * grow), part.position, part.rotation)
 
 
 def relation_regions(
