@@ -64,8 +64,8 @@ BAND_SIGMAS = 3.0
 MAX_DROPPED_FRACTION = 0.02
 MARGIN_SIGMAS = 1.0
 TIE_TOLERANCE = 0.1
-ROUNDED_EPS_MAX = 1.0
-REACH_TOLERANCE = 0.1
+THIN_RATIO = 0.2
+THIN_EPS1_MAX = 0.5
 
 
 @dataclass(frozen=True)
@@ -103,7 +103,9 @@ def principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     return centre, axes, sv / np.sqrt(len(points))
 
 
-def _starts(points: np.ndarray) -> list[np.ndarray]:
+def _starts(points: np.ndarray) -> tuple[list[np.ndarray], bool]:
+    """Start parameters on the principal axes, and whether the cloud is thin (a plate): its
+    shortest 1 ... 99 % extent below THIN_RATIO times the middle one."""
     from scipy.spatial.transform import Rotation
 
     centre, axes, _ = principal_frame(points)
@@ -111,14 +113,15 @@ def _starts(points: np.ndarray) -> list[np.ndarray]:
     lo, hi = np.percentile(local, 1, axis=0), np.percentile(local, 99, axis=0)
     centre = centre + axes @ ((lo + hi) / 2)
     half = np.maximum((hi - lo) / 2, 1e-3)
+    thin = bool(half[2] < THIN_RATIO * half[1])
     # z along each principal axis (the parametrisations a superquadric can switch between),
-    # each with square and round cross-sections and profiles.
+    # each with square and round cross-sections and profiles; a plate's z is its thin axis.
     starts = []
-    for order in ([0, 1, 2], [1, 2, 0], [2, 0, 1]):
+    for order in ([0, 1, 2],) if thin else ([0, 1, 2], [1, 2, 0], [2, 0, 1]):
         rv = Rotation.from_matrix(axes[:, order]).as_rotvec()
         for eps in ((0.3, 0.3), (0.3, 1.0), (1.0, 0.3), (1.0, 1.0)):
             starts.append(np.concatenate([centre, rv, np.log(half[order]), eps]))
-    return starts
+    return starts, thin
 
 
 def _switched(x: np.ndarray, axis: int) -> np.ndarray:
@@ -161,20 +164,23 @@ def _thin_box(points: np.ndarray, min_thickness: float) -> SuperquadricFit:
 
 
 def _best_fit(
-    sample: np.ndarray, starts: list[np.ndarray], lower: np.ndarray, upper: np.ndarray, f_scale: float
+    sample: np.ndarray,
+    starts: list[np.ndarray],
+    thin: bool,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    f_scale: float,
 ) -> np.ndarray:
     """Parameters (11,) fitted to ``sample`` (N, 3): every start screened briefly (cheap
-    Jacobian, the first quarter of the sample), the best refined on all of it, then its
-    switched twins tried (``_switched``)."""
+    Jacobian, the first quarter of the sample), the best refined on all of it, then, unless the
+    cloud is ``thin``, its switched twins tried (``_switched``)."""
     screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
-    rounded = upper.copy()
-    rounded[9:] = np.minimum(rounded[9:], ROUNDED_EPS_MAX)
 
-    def screened(x0: np.ndarray, top: np.ndarray = rounded) -> LeastSquaresResult:
-        return solve(x0, screen, lower, top, f_scale, SCREEN_ITERATIONS, exact=False)
+    def screened(x0: np.ndarray) -> LeastSquaresResult:
+        return solve(x0, screen, lower, upper, f_scale, SCREEN_ITERATIONS, exact=False)
 
-    def refined(x0: np.ndarray, top: np.ndarray = rounded) -> np.ndarray:
-        return solve(x0, sample, lower, top, f_scale, REFINE_ITERATIONS).x
+    def refined(x0: np.ndarray) -> np.ndarray:
+        return solve(x0, sample, lower, upper, f_scale, REFINE_ITERATIONS).x
 
     def data_cost(x: np.ndarray, cloud: np.ndarray = screen) -> float:
         return soft_l1_cost(taubin_distances(x, cloud), f_scale)
@@ -184,33 +190,16 @@ def _best_fit(
     costs = [data_cost(r.x) for r in results]
     tied = [r for r, c in zip(results, costs, strict=True) if c <= (1.0 + TIE_TOLERANCE) * min(costs)]
     x = refined(min(tied, key=lambda r: r.cost).x)
-    # Pinched shapes (an exponent above ROUNDED_EPS_MAX) must not reach further past the points
-    # than x does: a pinched thin plate fits its faces as well as a box while its tapered rim
-    # runs far beyond them, where no point objects.
-    reach = _overreach(x, sample) + REACH_TOLERANCE
-    if np.any(x[9:] >= ROUNDED_EPS_MAX - 1e-9):
-        pinched = refined(x, upper)  # the data pull an exponent past the cap: let it go on
-        if _overreach(pinched, sample) <= reach:
-            x = pinched
+    if thin:
+        return x
     # A cross-section stuck 45 degrees off (square vs diamond): its switched twin fits clearly
     # better (a near-tie is an unseen extent again, which the prior settles for x).
-    twin = min((screened(_switched(x, axis), upper).x for axis in range(3)), key=data_cost)
+    twin = min((screened(_switched(x, axis)).x for axis in range(3)), key=data_cost)
     if data_cost(twin) < (1.0 - TIE_TOLERANCE) * data_cost(x):
-        twin = refined(twin, upper)
+        twin = refined(twin)
         if data_cost(twin, sample) < (1.0 - TIE_TOLERANCE) * data_cost(x, sample):
-            if _overreach(twin, sample) <= reach:
-                return twin
+            return twin
     return x
-
-
-def _overreach(x: np.ndarray, points: np.ndarray) -> float:
-    """How far the superquadric x reaches past ``points`` (N, 3) along its own axes, relative:
-    max_i (a_i - max_j |l_ji|) / a_i with l the points in its frame (<= 0: the points reach
-    every extent on at least one side, as they do for a partial view)."""
-    rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
-    extent = np.abs((points - x[:3]) @ rotation).max(axis=0)
-    scales = np.exp(x[6:9])
-    return float(np.max((scales - extent) / scales))
 
 
 def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
@@ -295,7 +284,7 @@ def fit_superquadric(
         else clean[rng.choice(len(clean), max_fit_points, replace=False)]
     )
     sample = np.ascontiguousarray(sample)
-    starts = _starts(sample)
+    starts, thin = _starts(sample)
     scale_m = float(np.percentile(np.abs(taubin_distances(starts[0], sample)), 50)) + 1e-3
     lower = np.full(N_PARAMS, -np.inf)
     upper = np.full(N_PARAMS, np.inf)
@@ -307,7 +296,9 @@ def fit_superquadric(
     lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
 
-    x = _best_fit(sample, starts, lower, upper, min(scale_m, 0.01))
+    if thin:
+        upper[9] = THIN_EPS1_MAX
+    x = _best_fit(sample, starts, thin, lower, upper, min(scale_m, 0.01))
     rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
     fitted = Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
     d = taubin_distances(x, pts)

@@ -30,7 +30,6 @@ import numpy as np
 from numba import njit
 
 from semsafe.geometry.superquadric import (
-    packed_from_parameters,
     taubin_distances,
     taubin_jacobian,
     taubin_jacobian_fixed_norm,
@@ -38,7 +37,6 @@ from semsafe.geometry.superquadric import (
 
 N_PARAMS = 11
 SIZE_PRIOR = 0.1
-SUPPORT_PRIOR = 1.0
 
 
 @dataclass(frozen=True)
@@ -57,48 +55,19 @@ def soft_l1_cost(r: np.ndarray, f_scale: float) -> float:
 
 
 @njit(cache=True)
-def unsupported_extents(x: np.ndarray, cloud: np.ndarray) -> np.ndarray:
-    """max(0, a_i - max_j |l_ji|) (3,) [m]: how far the superquadric reaches along its own axis i
-    past every point of ``cloud`` (l: the points in its frame). Zero when the points reach each
-    extent on at least one side, as a partial view's do."""
-    packed = packed_from_parameters(x)
-    reach = np.zeros(3)
-    for j in range(cloud.shape[0]):
-        v0, v1, v2 = cloud[j, 0] - x[0], cloud[j, 1] - x[1], cloud[j, 2] - x[2]
-        for i in range(3):
-            local = packed[0, 3 + i] * v0 + packed[0, 6 + i] * v1 + packed[0, 9 + i] * v2
-            reach[i] = max(reach[i], abs(local))
-    return np.maximum(np.exp(x[6:9]) - reach, 0.0)
-
-
-@njit(cache=True)
 def residuals(x: np.ndarray, cloud: np.ndarray) -> np.ndarray:
-    """Taubin distances of ``cloud`` (N,) [m], the size prior SIZE_PRIOR * a (3,) [m] and the
-    support prior SUPPORT_PRIOR * ``unsupported_extents`` (3,) [m]."""
-    return np.concatenate(
-        (
-            taubin_distances(x, cloud),
-            SIZE_PRIOR * np.exp(x[6:9]),
-            SUPPORT_PRIOR * unsupported_extents(x, cloud),
-        )
-    )
+    """Taubin distances of ``cloud`` (N,) [m], then the size prior SIZE_PRIOR * a (3,) [m]."""
+    return np.concatenate((taubin_distances(x, cloud), SIZE_PRIOR * np.exp(x[6:9])))
 
 
 @njit(cache=True)
 def jacobian(x: np.ndarray, cloud: np.ndarray, exact: bool) -> np.ndarray:
-    """Jacobian (N + 6, 11) of ``residuals``, exact or fixed-norm (module doc); the support rows
-    by forward differences."""
+    """Jacobian (N + 3, 11) of ``residuals``, exact or fixed-norm (module doc)."""
     n = cloud.shape[0]
-    J = np.zeros((n + 6, N_PARAMS))
+    J = np.zeros((n + 3, N_PARAMS))
     J[:n] = taubin_jacobian(x, cloud) if exact else taubin_jacobian_fixed_norm(x, cloud)
     for k in range(3):
         J[n + k, 6 + k] = SIZE_PRIOR * np.exp(x[6 + k])
-    support = unsupported_extents(x, cloud)
-    for j in range(N_PARAMS):
-        step = 1e-6 * max(1.0, abs(x[j]))
-        xp = x.copy()
-        xp[j] += step
-        J[n + 3 :, j] = SUPPORT_PRIOR * (unsupported_extents(xp, cloud) - support) / step
     return J
 
 
