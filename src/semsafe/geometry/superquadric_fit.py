@@ -7,15 +7,20 @@ residual of point p is the first-order (Taubin) distance to the surface,
 
 with F the gauge (``superquadric``): exact for spheres and close to the Euclidean distance
 near the surface, also for thin plates (where the radial distance along rays from the centre
-is badly amplified near the rim). It is minimised with a robust (soft-L1), bounded
-Levenberg-Marquardt (``robust_least_squares``) from several starts built on the
-principal axes (box, ellipsoid, and cylinders along the longest and the shortest axis: the
-equivalent parametrisations a superquadric can switch between), on a seeded subsample of at
-most ``max_fit_points``; the best robust cost wins. Deterministic for a given seed. Three
-extra residuals SIZE_PRIOR * a_i form a weak size prior: where a partial view leaves an extent
-unseen (the back of a box), the smallest shape consistent with the points wins instead of an
-arbitrary larger one; with the whole surface seen its pull is far below the noise (measured:
-Chamfer unchanged to 0.01 mm on whole views, ``benchmarks/superquadric_fit.py``).
+is badly amplified near the rim). It is minimised with a compiled robust (soft-L1), bounded
+Levenberg-Marquardt (``superquadric_least_squares``) on a seeded subsample of at most
+``max_fit_points``. Starts: z along each of the three principal axes, each with square and
+round cross-sections and profiles (12); each is screened for SCREEN_ITERATIONS with a cheap
+Jacobian, and the best data cost wins (within TIE_TOLERANCE, the smallest shape: an extent
+the points leave open is settled by the size prior), refined with the exact Jacobian. Then the
+switched twins of the result (EMS's equivalent parametrisations: a cross-section turned 45
+degrees, rounded square <-> rounded diamond) are tried and kept when they fit clearly better.
+A thin cloud (shortest extent below THIN_RATIO of the middle one) is fitted as a plate: z along
+its thin axis and eps1 <= THIN_EPS1_MAX, no twins: at sensor noise comparable to its
+thickness the profile across it is unobservable, and Taubin distances would favour a tapered
+rim running far past the points. Three extra residuals SIZE_PRIOR * a_i form a weak size
+prior: where a partial view leaves an extent unseen (the back of a box), the smallest shape
+consistent with the points wins instead of an arbitrary larger one. Deterministic for a seed.
 
 Inliers. Isolated points (``sparse_outliers``: statistical outlier removal on k-nearest-
 neighbour distances) are left out of the fit. After the fit, sigma is the robust (MAD) spread
@@ -23,17 +28,24 @@ of the remaining residuals, and a point is an inlier when it lies inside the noi
 d <= offset + BAND_SIGMAS * sigma, where offset >= 0 is the median residual of its 8 nearest
 neighbours: the band follows a handle, a knob or a corner that the superquadric cannot
 follow, while a stray point near the surface (sensor outlier, Gaussian tail), whose neighbours
-lie on the fit, is dropped. When
-the rule would drop more than MAX_DROPPED_FRACTION of the non-isolated points, the fit does not
-follow the cloud (a shape outside the family, a poor split of a union) and every non-isolated
-point is an inlier.
+lie on the fit, is dropped. When the rule would drop more than MAX_DROPPED_FRACTION of the
+non-isolated points, the fit does not follow the cloud (a shape outside the family, a poor
+split of a union) and every non-isolated point is an inlier.
 
-Envelope (the documented inflation rule). Every scale of the fitted surface grows by the
-smallest delta >= 0 that puts every inlier inside (bracketed by the largest inlier distance,
-then bisected: the gauge of every point decreases as the scales grow). Where the fit follows
-the surface the true surface then lies BAND_SIGMAS * sigma inside the envelope; where it
-cannot, the supported points beyond the band are enclosed. The volume overhead is
-V(envelope) / V(fit) - 1.
+Envelope (the documented inflation rule). The envelope must hold the object, that is the
+surface the points measure, not every sample of the sensor noise around it (holding the 3
+sigma tail costs 3 sigma on every side: +36 % volume on a 20 x 12 x 8 cm box at 2 mm noise).
+Each inlier is therefore replaced by its surface estimate, moved along the fit's normal to
+the residual ``offset + MARGIN_SIGMAS * sigma`` (its neighbourhood's median residual, which
+averages the noise, plus a margin for the fit's own error on unseen sides), and every scale of
+the fitted surface grows by the smallest delta >= 0 that puts all those estimates inside
+(bracketed, then bisected: the gauge of every point decreases as the scales grow). Raw
+inliers of the noise tail may stay outside by up to (BAND_SIGMAS - MARGIN_SIGMAS) sigma;
+``coverage`` reports the fraction inside. A constructed cloud (``measured=False``: a
+relation's extrusion) has no noise: every one of its points is inside. The volume overhead is
+V(envelope) / V(fit) - 1. Measured on ``benchmarks/superquadric_fit.py`` (held-out seeds too):
+the true surface of every single shape inside its envelope at 1, 2 and 5 mm noise, whole
+and partial views.
 
 Degenerate clouds: fewer than 11 points, non-finite values or collinear points raise
 ``PointCloudError``; a coplanar cloud (a sheet of paper) gets a documented thin box: the
@@ -79,7 +91,8 @@ class SuperquadricFit:
         isolated: Mask (N,) of the isolated points left out of the fit.
         rms: Root-mean-square radial residual of the inliers [m].
         sigma: Robust (MAD) spread of the residuals of the non-isolated points [m].
-        coverage: Fraction of inliers inside the envelope (1 by construction).
+        coverage: Fraction of the inlier points inside the envelope (the envelope holds their
+            surface estimates; points of the noise tail may lie outside, see the module doc).
         volume_overhead: V(envelope) / V(fitted) - 1.
     """
 
@@ -116,29 +129,36 @@ def _starts(points: np.ndarray) -> tuple[list[np.ndarray], bool]:
     thin = bool(half[2] < THIN_RATIO * half[1])
     # z along each principal axis (the parametrisations a superquadric can switch between),
     # each with square and round cross-sections and profiles; a plate's z is its thin axis.
-    starts = []
-    for order in ([0, 1, 2],) if thin else ([0, 1, 2], [1, 2, 0], [2, 0, 1]):
-        rv = Rotation.from_matrix(axes[:, order]).as_rotvec()
-        for eps in ((0.3, 0.3), (0.3, 1.0), (1.0, 0.3), (1.0, 1.0)):
-            starts.append(np.concatenate([centre, rv, np.log(half[order]), eps]))
+    orders = [[0, 1, 2]] if thin else [[0, 1, 2], [1, 2, 0], [2, 0, 1]]
+    rotvecs = Rotation.from_matrix(np.stack([axes[:, order] for order in orders])).as_rotvec()
+    starts = [
+        np.concatenate([centre, rv, np.log(half[order]), eps])
+        for order, rv in zip(orders, rotvecs, strict=True)
+        for eps in ((0.3, 0.3), (0.3, 1.0), (1.0, 0.3), (1.0, 1.0))
+    ]
     return starts, thin
 
 
-def _switched(x: np.ndarray, axis: int) -> np.ndarray:
-    """An equivalent parametrisation of x (as in EMS): the cross-section normal to ``axis``
-    (0, 1, 2) rotated 45 degrees, a rounded square <-> a rounded diamond, eps -> 2 - eps. The
-    axes are first cycled so that ``axis`` becomes z (eps1 and eps2 swap when it was x or y);
+def _switched_twins(x: np.ndarray) -> list[np.ndarray]:
+    """The equivalent parametrisations of x (as in EMS), one per axis: the cross-section normal
+    to that axis rotated 45 degrees, a rounded square <-> a rounded diamond, eps -> 2 - eps. The
+    axes are first cycled so that the axis becomes z (eps1 and eps2 swap when it was x or y);
     the diagonal of |x/a|^(2/e) + |y/a|^(2/e) = 1 reaches a 2^((1 - e)/2), the new half-axes."""
     from scipy.spatial.transform import Rotation
 
-    order = [(axis + 1) % 3, (axis + 2) % 3, axis]
-    matrix = Rotation.from_rotvec(x[3:6]).as_matrix()[:, order]
-    scales = np.exp(x[6:9])[order]
-    e1, e2 = (x[9], x[10]) if axis == 2 else (x[10], x[9])
-    rotation = Rotation.from_matrix(matrix) * Rotation.from_rotvec([0.0, 0.0, np.pi / 4])
-    a = scales[:2].mean() * 2.0 ** ((1.0 - e2) / 2)
-    eps = np.clip([e1, 2.0 - e2], *EPS_BOUNDS)
-    return np.concatenate([x[:3], rotation.as_rotvec(), np.log([a, a, scales[2]]), eps])
+    matrix = Rotation.from_rotvec(x[3:6]).as_matrix()
+    orders = [[(axis + 1) % 3, (axis + 2) % 3, axis] for axis in range(3)]
+    turned = Rotation.from_matrix(np.stack([matrix[:, o] for o in orders])) * Rotation.from_rotvec(
+        [0.0, 0.0, np.pi / 4]
+    )
+    twins = []
+    for axis, order, rv in zip(range(3), orders, turned.as_rotvec(), strict=True):
+        scales = np.exp(x[6:9])[order]
+        e1, e2 = (x[9], x[10]) if axis == 2 else (x[10], x[9])
+        a = scales[:2].mean() * 2.0 ** ((1.0 - e2) / 2)
+        eps = np.clip([e1, 2.0 - e2], *EPS_BOUNDS)
+        twins.append(np.concatenate([x[:3], rv, np.log([a, a, scales[2]]), eps]))
+    return twins
 
 
 def _validate(points: np.ndarray) -> np.ndarray:
@@ -173,7 +193,7 @@ def _best_fit(
 ) -> np.ndarray:
     """Parameters (11,) fitted to ``sample`` (N, 3): every start screened briefly (cheap
     Jacobian, the first quarter of the sample), the best refined on all of it, then, unless the
-    cloud is ``thin``, its switched twins tried (``_switched``)."""
+    cloud is ``thin``, its switched twins tried (``_switched_twins``)."""
     screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
 
     def screened(x0: np.ndarray) -> LeastSquaresResult:
@@ -194,7 +214,7 @@ def _best_fit(
         return x
     # A cross-section stuck 45 degrees off (square vs diamond): its switched twin fits clearly
     # better (a near-tie is an unseen extent again, which the prior settles for x).
-    twin = min((screened(_switched(x, axis)).x for axis in range(3)), key=data_cost)
+    twin = min((screened(t).x for t in _switched_twins(x)), key=data_cost)
     if data_cost(twin) < (1.0 - TIE_TOLERANCE) * data_cost(x):
         twin = refined(twin)
         if data_cost(twin, sample) < (1.0 - TIE_TOLERANCE) * data_cost(x, sample):
