@@ -53,16 +53,31 @@ class FusionParameters:
     pixel_stride: int = 3
 
 
+TREE_REBUILD_GROWTH = 1.25
+
+
 @dataclass
 class _Object:
     """A map object with its search structures, rebuilt lazily after it changes."""
 
     obj: MapObject
     tree: cKDTree | None = None
+    tree_points: int = 0
     box: np.ndarray | None = None
 
     def changed(self) -> None:
+        """The points were replaced (denoised, merged): rebuild both structures."""
         self.tree, self.box = None, None
+
+    def grew(self, points: np.ndarray) -> None:
+        """``points`` (N, 3) were added: the box grows to hold them; the tree is rebuilt once
+        the object has TREE_REBUILD_GROWTH times the points it was built on (until then a
+        detection is scored against the object as it was a few views ago, whose surface the
+        new points mostly repeat)."""
+        if self.box is not None:
+            self.box = np.array(
+                [np.minimum(self.box[0], points.min(axis=0)), np.maximum(self.box[1], points.max(axis=0))]
+            )
 
     def bounds(self) -> np.ndarray:
         """Axis-aligned box (2, 3) [m] of the object's points."""
@@ -74,8 +89,8 @@ class _Object:
         """Fraction of ``points`` within ``radius`` of the object, estimated on at most
         ``samples`` evenly spaced points (+-2 % at 500) against every third object point
         (their spacing, ~3 voxels, stays well below ``radius``)."""
-        if self.tree is None:
-            self.tree = cKDTree(self.obj.points[::3])
+        if self.tree is None or len(self.obj.points) > TREE_REBUILD_GROWTH * self.tree_points:
+            self.tree, self.tree_points = cKDTree(self.obj.points[::3]), len(self.obj.points)
         probe = points[:: max(1, len(points) // samples)]
         return float(np.mean(self.tree.query(probe, distance_upper_bound=radius)[0] <= radius))
 
@@ -156,7 +171,7 @@ class MapBuilder:
             seen = MapObject("", points, colors, det.embedding.copy(), votes)
             if best is not None and best_score >= p.merge_threshold:
                 _absorb(best.obj, seen)
-                best.changed()
+                best.grew(points)
             else:
                 self.objects.append(_Object(seen))
         self.frames += 1

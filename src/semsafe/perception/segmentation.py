@@ -55,14 +55,27 @@ def color_embedding(colors: np.ndarray, hue_bins: int = 16, saturation_bins: int
     """L2-normalised hue x saturation histogram (hue_bins * saturation_bins + 1,) of colours
     (N, 3) uint8, dark pixels (value < 0.15) in the last bin: brightness, and so shading, is
     left out, so the lit and the shaded side of an object look alike."""
-    from matplotlib.colors import rgb_to_hsv
-
-    hsv = rgb_to_hsv(colors.reshape(-1, 3).astype(float) / 255.0)
-    h = np.minimum((hsv[:, 0] * hue_bins).astype(np.int64), hue_bins - 1)
-    sat = np.minimum((hsv[:, 1] * saturation_bins).astype(np.int64), saturation_bins - 1)
-    index = np.where(hsv[:, 2] < 0.15, hue_bins * saturation_bins, h * saturation_bins + sat)
+    hue, saturation, value = _hsv(colors.reshape(-1, 3).astype(float) / 255.0)
+    h = np.minimum((hue * hue_bins).astype(np.int64), hue_bins - 1)
+    sat = np.minimum((saturation * saturation_bins).astype(np.int64), saturation_bins - 1)
+    index = np.where(value < 0.15, hue_bins * saturation_bins, h * saturation_bins + sat)
     hist = np.bincount(index, minlength=hue_bins * saturation_bins + 1).astype(float)
     return hist / max(np.linalg.norm(hist), 1e-12)
+
+
+def _hsv(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hue, saturation and value in [0, 1] (N,) of colours rgb (N, 3) in [0, 1] (the hexcone
+    model; hue 0 for greys)."""
+    value = rgb.max(axis=1)
+    chroma = value - rgb.min(axis=1)
+    saturation = np.where(value > 0, chroma / np.maximum(value, 1e-12), 0.0)
+    r, g, b = rgb.T
+    c = np.maximum(chroma, 1e-12)
+    sector = np.where(
+        value == r, ((g - b) / c) % 6.0, np.where(value == g, (b - r) / c + 2.0, (r - g) / c + 4.0)
+    )
+    hue = np.where(chroma > 0, sector / 6.0, 0.0)
+    return hue, saturation, value
 
 
 def _detection(frame: RGBDFrame, mask: np.ndarray, label: str | None, connected: bool = False) -> Detection:
