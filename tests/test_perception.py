@@ -266,3 +266,68 @@ def test_map_file_formats_round_trip(rendered, tmp_path):
         np.testing.assert_allclose(a.points, b.points)
     with pytest.raises(FrameError, match="not an object map"):
         load_map(tmp_path / "missing")
+
+
+def test_scannet200_categories_are_the_benchmark_list():
+    from semsafe.perception.clip_labels import scannet200_categories
+
+    names = scannet200_categories()
+    assert len(names) == len(set(names)) == 200
+    assert {"wall", "floor", "laptop", "cup", "ball", "candle", "paper towel roll"} <= set(names)
+
+
+def test_clip_labeller_labels_map_objects_from_their_crops(rendered, small_scene):
+    """Stand-in encoders in a shared space (a crop's mean colour; each category's colour as the
+    oracle masks show it): the tabletop map's unlabelled objects get the category of the true
+    object they lie on, from the crops fusion kept."""
+    from semsafe.perception.clip_labels import ClipLabeller
+
+    frames = load_frames(rendered / "frames")
+    f0 = frames[0]
+    colour = {name: f0.color[f0.masks == k].mean(axis=0) for k, name in f0.labels.items()}
+    prompts = {f"a photo of a {name}.": c for name, c in colour.items()}
+    builder = MapBuilder()
+    for f in frames:
+        builder.add(f, TabletopSegmenter().segment(f))
+    object_map = builder.finish()
+    assert all(o.label == "object" for o in object_map.objects)
+    for o in object_map.objects:
+        assert 1 <= len(o.crops) <= FusionParameters().crops_per_object
+        assert all(c.dtype == np.uint8 and c.shape[2] == 3 and max(c.shape[:2]) <= 256 for _, c in o.crops)
+    labeller = ClipLabeller(
+        lambda crops: np.array([c.reshape(-1, 3).mean(axis=0) for c in crops]),
+        lambda texts: np.array([prompts[t] for t in texts]),
+        categories=list(colour),
+    )
+    chosen = labeller.label(object_map)
+    truth = {o.name: np.mean([p.position for p in o.parts], axis=0) for o in small_scene.objects}
+    for o in object_map.objects:
+        centre = o.points.mean(axis=0)
+        nearest = min(truth, key=lambda n: np.linalg.norm(truth[n][:2] - centre[:2]))
+        assert o.label == nearest == o.name.split("_")[0]
+        assert chosen[o.name][0] == nearest and -1.0 <= chosen[o.name][1] <= 1.0
+
+
+def test_clip_checkpoint_must_be_a_local_file(tmp_path):
+    from semsafe.perception.clip_labels import ClipLabeller
+
+    with pytest.raises(SemsafeError, match=r"semsafe\[clip\]|not a file"):
+        ClipLabeller.from_checkpoint(tmp_path / "missing.bin")
+
+
+def test_clip_labeller_runs_an_openclip_model_from_a_local_checkpoint(rendered, tmp_path):
+    """With the clip extra installed: a randomly initialised OpenCLIP model saved to a file
+    stands in for the user's weights (its labels are arbitrary; the plumbing is real)."""
+    open_clip = pytest.importorskip("open_clip")
+    torch = pytest.importorskip("torch")
+    from semsafe.perception.clip_labels import ClipLabeller, scannet200_categories
+
+    net = open_clip.create_model("ViT-B-32", pretrained=None)
+    torch.save(net.state_dict(), tmp_path / "weights.pt")
+    labeller = ClipLabeller.from_checkpoint(tmp_path / "weights.pt", "ViT-B-32")
+    builder = MapBuilder()
+    for f in load_frames(rendered / "frames", stride=4):
+        builder.add(f, TabletopSegmenter().segment(f))
+    object_map = builder.finish()
+    chosen = labeller.label(object_map)
+    assert chosen and all(category in scannet200_categories() for category, _ in chosen.values())

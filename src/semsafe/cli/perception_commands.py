@@ -32,6 +32,12 @@ def add_map_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sam-checkpoint", default=None, help="Segment Anything checkpoint file (sam)")
     p.add_argument("--stride", type=int, default=1, help="use every N-th frame")
     p.add_argument("--names", default=None, help='JSON {"object or label": "name"} to rename objects')
+    p.add_argument(
+        "--clip-checkpoint",
+        default=None,
+        help="label objects with this local OpenCLIP weights file against the ScanNet200 categories",
+    )
+    p.add_argument("--clip-model", default="ViT-B-32", help="OpenCLIP architecture of --clip-checkpoint")
     p.add_argument("--json", action="store_true", help="print one JSON document")
 
 
@@ -69,8 +75,15 @@ def run_map(args: argparse.Namespace) -> int:
     if args.stride < 1:
         raise FrameError(args.frames, "--stride must be a positive integer")
     segmenter = make_segmenter(args.segmenter, args.sam_checkpoint)
+    labeller = None
+    if args.clip_checkpoint:
+        from semsafe.perception.clip_labels import ClipLabeller
+
+        labeller = ClipLabeller.from_checkpoint(args.clip_checkpoint, args.clip_model)
     frames = load_frames(args.frames, args.stride)
     object_map, fps = build_map(frames, segmenter, progress=None if args.json else _progress(len(frames)))
+    if labeller is not None:
+        labeller.label(object_map)
     if args.names:
         try:
             object_map.rename(json.loads(Path(args.names).read_text()))

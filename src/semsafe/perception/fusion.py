@@ -15,7 +15,8 @@ pass joins over-segmented objects: two objects whose labels agree become one whe
 overlap (the larger of the two directed scores) reaches ``final_overlap``, or when their
 embeddings agree (cosine >= ``final_similarity``) and their boxes intersect in at least
 ``final_box_overlap`` of the smaller box (the two sides of a ball, seen from opposite views,
-share no surface), until no pair does.
+share no surface), until no pair does. Each object keeps the colour crops of its
+``crops_per_object`` largest detections for an image labeller (``clip_labels``).
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ class FusionParameters:
     min_points: int = 30
     overlap_samples: int = 500
     pixel_stride: int = 3
+    crops_per_object: int = 3
 
 
 TREE_REBUILD_GROWTH = 1.25
@@ -103,13 +105,23 @@ def _box_containment(a: _Object, b: _Object) -> float:
     return float(inter / smaller) if smaller > 0 else 0.0
 
 
+def _crop(frame: RGBDFrame, det: Detection, longest: int = 256) -> np.ndarray:
+    """The colour image (h, w, 3) inside the detection's pixel box, every k-th pixel so that
+    its longest side is at most ``longest`` (an image labeller resizes it anyway)."""
+    v, u = np.divmod(det.pixels, det.mask.shape[1])
+    box = frame.color[v.min() : v.max() + 1, u.min() : u.max() + 1]
+    step = max(1, -(-max(box.shape[:2]) // longest))
+    return box[::step, ::step].copy()
+
+
 def _labels_agree(a: str | None, b: MapObject) -> bool:
     return a is None or not b.label_votes or a == b.label
 
 
-def _absorb(target: MapObject, other: MapObject) -> None:
-    """Fuse ``other`` into ``target``: points, colours, label votes, detections, and the
-    embedding as the detection-weighted mean (re-normalised)."""
+def _absorb(target: MapObject, other: MapObject, crops: int) -> None:
+    """Fuse ``other`` into ``target``: points, colours, label votes, detections, the largest
+    ``crops`` crops, and the embedding as the detection-weighted mean (re-normalised)."""
+    target.crops = sorted(target.crops + other.crops, key=lambda c: -c[0])[:crops]
     target.points = np.vstack([target.points, other.points])
     target.colors = np.vstack([target.colors, other.colors])
     mean = target.detections * target.embedding + other.detections * other.embedding
@@ -168,9 +180,10 @@ class MapBuilder:
                 if score > best_score:
                     best, best_score = o, score
             votes = {det.label: 1} if det.label is not None else {}
-            seen = MapObject("", points, colors, det.embedding.copy(), votes)
+            crops = [(len(det.pixels), _crop(frame, det))] if p.crops_per_object > 0 else []
+            seen = MapObject("", points, colors, det.embedding.copy(), votes, crops=crops)
             if best is not None and best_score >= p.merge_threshold:
-                _absorb(best.obj, seen)
+                _absorb(best.obj, seen, p.crops_per_object)
                 best.grew(points)
             else:
                 self.objects.append(_Object(seen))
@@ -210,20 +223,14 @@ class MapBuilder:
         objects = [o for o in self.objects if o.obj.detections >= p.min_detections]
         while (pair := self._mergeable_pair(objects)) is not None:
             i, j = pair
-            _absorb(objects[i].obj, objects[j].obj)
+            _absorb(objects[i].obj, objects[j].obj, p.crops_per_object)
             objects[i].changed()
             del objects[j]
         self.objects = objects
         self._denoise()
-        result = [o.obj for o in objects]
-        counts: dict[str, int] = {}
-        for o in result:
-            counts[o.label] = counts.get(o.label, 0) + 1
-        seen: dict[str, int] = {}
-        for o in result:
-            seen[o.label] = seen.get(o.label, 0) + 1
-            o.name = o.label if counts[o.label] == 1 else f"{o.label}_{seen[o.label]}"
-        return ObjectMap(result, self.frames)
+        result = ObjectMap([o.obj for o in objects], self.frames)
+        result.name_by_labels()
+        return result
 
 
 def build_map(

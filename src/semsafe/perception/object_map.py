@@ -29,6 +29,9 @@ class MapObject:
     embedding: np.ndarray
     label_votes: dict[str, int] = field(default_factory=dict)
     detections: int = 1
+    crops: list[tuple[int, np.ndarray]] = field(default_factory=list, repr=False)
+    """(mask pixels, RGB crop (h, w, 3) uint8) of the object's largest detections, kept in
+    memory for an image labeller (``clip_labels``); not saved with the map."""
 
     @property
     def label(self) -> str:
@@ -55,6 +58,16 @@ class ObjectMap:
 
     def summary(self) -> list[dict[str, Any]]:
         return [o.summary() for o in self.objects]
+
+    def name_by_labels(self) -> None:
+        """Name every object by its label, numbered where several share one (cup_1, cup_2)."""
+        counts: dict[str, int] = {}
+        for o in self.objects:
+            counts[o.label] = counts.get(o.label, 0) + 1
+        seen: dict[str, int] = {}
+        for o in self.objects:
+            seen[o.label] = seen.get(o.label, 0) + 1
+            o.name = o.label if counts[o.label] == 1 else f"{o.label}_{seen[o.label]}"
 
     def rename(self, names: dict[str, str]) -> None:
         """Give objects the user's names (``{old name or label: new name}``)."""
