@@ -315,7 +315,7 @@ def test_clip_checkpoint_must_be_a_local_file(tmp_path):
         ClipLabeller.from_checkpoint(tmp_path / "missing.bin")
 
 
-def test_clip_labeller_runs_an_openclip_model_from_a_local_checkpoint(rendered, tmp_path):
+def test_clip_labeller_runs_an_openclip_model_from_a_local_checkpoint(tmp_path):
     """With the clip extra installed: a randomly initialised OpenCLIP model saved to a file
     stands in for the user's weights (its labels are arbitrary; the plumbing is real)."""
     open_clip = pytest.importorskip("open_clip")
@@ -325,9 +325,10 @@ def test_clip_labeller_runs_an_openclip_model_from_a_local_checkpoint(rendered, 
     net = open_clip.create_model("ViT-B-32", pretrained=None)
     torch.save(net.state_dict(), tmp_path / "weights.pt")
     labeller = ClipLabeller.from_checkpoint(tmp_path / "weights.pt", "ViT-B-32")
-    builder = MapBuilder()
-    for f in load_frames(rendered / "frames", stride=4):
-        builder.add(f, TabletopSegmenter().segment(f))
+    builder = MapBuilder(FusionParameters(min_points=5, dbscan_min_points=3, pixel_stride=1))
+    for k in range(2):
+        f = _patch_frame(f"{k}", [20, 70], [40, 90], ["a", "b"])
+        builder.add(f, [Detection(d.mask, None, d.embedding) for d in OracleSegmenter(10).segment(f)])
     object_map = builder.finish()
     chosen = labeller.label(object_map)
-    assert chosen and all(category in scannet200_categories() for category, _ in chosen.values())
+    assert len(chosen) == 2 and all(category in scannet200_categories() for category, _ in chosen.values())
