@@ -332,3 +332,32 @@ def test_clip_labeller_runs_an_openclip_model_from_a_local_checkpoint(tmp_path):
     object_map = builder.finish()
     chosen = labeller.label(object_map)
     assert len(chosen) == 2 and all(category in scannet200_categories() for category, _ in chosen.values())
+
+
+def test_sam_segmenter_runs_a_local_checkpoint(tmp_path):
+    """With the sam extra installed: a randomly initialised ViT-B saved to a file stands in for
+    the user's checkpoint, every candidate mask let through (its masks are arbitrary; the
+    wrapping is real): masks of the frame's size, on valid depth only, of at least min_pixels."""
+    torch = pytest.importorskip("torch")
+    segment_anything = pytest.importorskip("segment_anything")
+    from semsafe.perception.segmentation import SamSegmenter
+
+    torch.manual_seed(0)
+    torch.save(segment_anything.sam_model_registry["vit_b"]().state_dict(), tmp_path / "sam.pth")
+    segmenter = SamSegmenter(
+        str(tmp_path / "sam.pth"),
+        min_pixels=20,
+        points_per_side=4,
+        pred_iou_thresh=-1e9,
+        stability_score_thresh=-1e9,
+        box_nms_thresh=1.0,
+    )
+    depth = np.full((40, 100), 0.9, np.float32)
+    depth[:, :10] = 0.0  # no reading: never in a mask
+    f = frame(depth, color=np.random.default_rng(0).integers(0, 255, (40, 100, 3), dtype=np.uint8))
+    detections = segmenter.segment(f)
+    assert detections
+    for d in detections:
+        assert d.mask.shape == (40, 100) and not d.mask[:, :10].any() and d.mask.sum() >= 20
+    with pytest.raises(SemsafeError, match="not a file"):
+        SamSegmenter(str(tmp_path / "missing.pth"))

@@ -19,6 +19,7 @@ its pixels), the visual term of the fusion's similarity.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -175,7 +176,9 @@ class TabletopSegmenter:
 class SamSegmenter:
     """Segment Anything's automatic masks from a user-supplied checkpoint (module doc)."""
 
-    def __init__(self, checkpoint: str, model_type: str = "vit_b", min_pixels: int = 200) -> None:
+    def __init__(
+        self, checkpoint: str, model_type: str = "vit_b", min_pixels: int = 200, **generator_options
+    ) -> None:
         try:
             from segment_anything import SamAutomaticMaskGenerator, sam_model_registry
         except ImportError as exc:
@@ -184,7 +187,11 @@ class SamSegmenter:
             ) from exc
         if model_type not in sam_model_registry:
             raise UnknownNameError("SAM model type", model_type, sorted(sam_model_registry))
-        self.generator = SamAutomaticMaskGenerator(sam_model_registry[model_type](checkpoint=checkpoint))
+        if not Path(checkpoint).is_file():
+            raise SemsafeError(f"SAM checkpoint {checkpoint} is not a file (weights are never downloaded)")
+        model = sam_model_registry[model_type](checkpoint=str(checkpoint))
+        # generator_options: SamAutomaticMaskGenerator's own (points_per_side, pred_iou_thresh, ...)
+        self.generator = SamAutomaticMaskGenerator(model, **generator_options)
         self.min_pixels = min_pixels
 
     def segment(self, frame: RGBDFrame) -> list[Detection]:
