@@ -92,7 +92,12 @@ def fit_union(
             for c in (_split_kmeans(pts, kept, seed, min_points), _split_plane(pts, kept, seed, min_points))
             if c is not None
         ] + cuts[:CUT_CANDIDATES]
-        fitted = [[(c, _fit(pts, c, seed, measured)) for c in children] for children in candidates]
+        fitted = [
+            _reassigned(
+                pts, [(c, _fit(pts, c, seed, measured)) for c in children], seed, measured, min_points
+            )
+            for children in candidates
+        ]
         best = min(fitted, key=_pooled_rms, default=None)
         if (
             best is None
