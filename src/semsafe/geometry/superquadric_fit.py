@@ -118,7 +118,7 @@ def principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
 
 def _starts(points: np.ndarray) -> tuple[list[np.ndarray], bool]:
     """Start parameters on the principal axes, and whether the cloud is thin (a plate): its
-    shortest 1 ... 99 % extent below THIN_RATIO times the middle one."""
+    shortest 5 ... 95 % extent below THIN_RATIO times the middle one."""
     from scipy.spatial.transform import Rotation
 
     centre, axes, _ = principal_frame(points)
@@ -126,7 +126,8 @@ def _starts(points: np.ndarray) -> tuple[list[np.ndarray], bool]:
     lo, hi = np.percentile(local, 1, axis=0), np.percentile(local, 99, axis=0)
     centre = centre + axes @ ((lo + hi) / 2)
     half = np.maximum((hi - lo) / 2, 1e-3)
-    thin = bool(half[2] < THIN_RATIO * half[1])
+    core_lo, core_hi = np.percentile(local, [5.0, 95.0], axis=0)  # a few strays do not count
+    thin = bool(core_hi[2] - core_lo[2] < THIN_RATIO * (core_hi[1] - core_lo[1]))
     # z along each principal axis (the parametrisations a superquadric can switch between),
     # each with square and round cross-sections and profiles; a plate's z is its thin axis.
     orders = [[0, 1, 2]] if thin else [[0, 1, 2], [1, 2, 0], [2, 0, 1]]

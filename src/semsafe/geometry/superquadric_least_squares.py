@@ -2,7 +2,8 @@
 
 Residuals of x = (centre (3), rotation vector (3), log scales (3), eps1, eps2) on a cloud
 (N, 3) [m]: the Taubin distances of the points (``superquadric.taubin_distances``), then
-three size-prior residuals SIZE_PRIOR * a_i (see ``superquadric_fit``). Their soft-L1 cost
+three size-prior residuals w(N) a_i, w = SIZE_PRIOR sqrt(N / PRIOR_POINTS) so that the prior
+keeps its weight against the data whatever the number of points (see ``superquadric_fit``). Their soft-L1 cost
 
     C(x) = sum_i s^2 rho(r_i^2 / s^2),    rho(z) = 2 (sqrt(1 + z) - 1),
 
@@ -37,6 +38,7 @@ from semsafe.geometry.superquadric import (
 
 N_PARAMS = 11
 SIZE_PRIOR = 0.1
+PRIOR_POINTS = 300
 
 
 @dataclass(frozen=True)
@@ -55,9 +57,16 @@ def soft_l1_cost(r: np.ndarray, f_scale: float) -> float:
 
 
 @njit(cache=True)
+def _prior_weight(n: int) -> float:
+    """SIZE_PRIOR for PRIOR_POINTS points, growing as sqrt(n): the prior keeps its weight
+    against the data on a small cloud (a screening subsample, a small part of a union)."""
+    return SIZE_PRIOR * np.sqrt(n / PRIOR_POINTS)
+
+
+@njit(cache=True)
 def residuals(x: np.ndarray, cloud: np.ndarray) -> np.ndarray:
-    """Taubin distances of ``cloud`` (N,) [m], then the size prior SIZE_PRIOR * a (3,) [m]."""
-    return np.concatenate((taubin_distances(x, cloud), SIZE_PRIOR * np.exp(x[6:9])))
+    """Taubin distances of ``cloud`` (N,) [m], then the size prior w(N) * a (3,) [m]."""
+    return np.concatenate((taubin_distances(x, cloud), _prior_weight(cloud.shape[0]) * np.exp(x[6:9])))
 
 
 @njit(cache=True)
@@ -67,7 +76,7 @@ def jacobian(x: np.ndarray, cloud: np.ndarray, exact: bool) -> np.ndarray:
     J = np.zeros((n + 3, N_PARAMS))
     J[:n] = taubin_jacobian(x, cloud) if exact else taubin_jacobian_fixed_norm(x, cloud)
     for k in range(3):
-        J[n + k, 6 + k] = SIZE_PRIOR * np.exp(x[6 + k])
+        J[n + k, 6 + k] = _prior_weight(n) * np.exp(x[6 + k])
     return J
 
 
