@@ -280,19 +280,19 @@ def test_clip_labeller_labels_map_objects_from_their_crops(rendered, small_scene
     """Stand-in encoders in a shared space (a crop's mean colour; each category's colour as the
     oracle masks show it): the tabletop map's unlabelled objects get the category of the true
     object they lie on, from the crops fusion kept."""
-    from semsafe.perception.clip_labels import ClipLabeller
+    from semsafe.perception.clip_labels import CROPS_PER_OBJECT, ClipLabeller
 
     frames = load_frames(rendered / "frames")
     f0 = frames[0]
     colour = {name: f0.color[f0.masks == k].mean(axis=0) for k, name in f0.labels.items()}
     prompts = {f"a photo of a {name}.": c for name, c in colour.items()}
-    builder = MapBuilder()
+    builder = MapBuilder(FusionParameters(crops_per_object=CROPS_PER_OBJECT))
     for f in frames:
         builder.add(f, TabletopSegmenter().segment(f))
     object_map = builder.finish()
     assert all(o.label == "object" for o in object_map.objects)
     for o in object_map.objects:
-        assert 1 <= len(o.crops) <= FusionParameters().crops_per_object
+        assert 1 <= len(o.crops) <= CROPS_PER_OBJECT
         assert all(c.dtype == np.uint8 and c.shape[2] == 3 and max(c.shape[:2]) <= 256 for _, c in o.crops)
     labeller = ClipLabeller(
         lambda crops: np.array([c.reshape(-1, 3).mean(axis=0) for c in crops]),
@@ -325,7 +325,9 @@ def test_clip_labeller_runs_an_openclip_model_from_a_local_checkpoint(tmp_path):
     net = open_clip.create_model("ViT-B-32", pretrained=None)
     torch.save(net.state_dict(), tmp_path / "weights.pt")
     labeller = ClipLabeller.from_checkpoint(tmp_path / "weights.pt", "ViT-B-32")
-    builder = MapBuilder(FusionParameters(min_points=5, dbscan_min_points=3, pixel_stride=1))
+    builder = MapBuilder(
+        FusionParameters(min_points=5, dbscan_min_points=3, pixel_stride=1, crops_per_object=3)
+    )
     for k in range(2):
         f = _patch_frame(f"{k}", [20, 70], [40, 90], ["a", "b"])
         builder.add(f, [Detection(d.mask, None, d.embedding) for d in OracleSegmenter(10).segment(f)])

@@ -69,19 +69,21 @@ def _progress(total: int):
 
 def run_map(args: argparse.Namespace) -> int:
     from semsafe.perception.frame_folder import load_frames
-    from semsafe.perception.fusion import build_map
+    from semsafe.perception.fusion import FusionParameters, build_map
     from semsafe.perception.segmentation import make_segmenter
 
     if args.stride < 1:
         raise FrameError(args.frames, "--stride must be a positive integer")
     segmenter = make_segmenter(args.segmenter, args.sam_checkpoint)
-    labeller = None
+    labeller, params = None, FusionParameters()
     if args.clip_checkpoint:
-        from semsafe.perception.clip_labels import ClipLabeller
+        from semsafe.perception.clip_labels import CROPS_PER_OBJECT, ClipLabeller
 
         labeller = ClipLabeller.from_checkpoint(args.clip_checkpoint, args.clip_model)
+        params = FusionParameters(crops_per_object=CROPS_PER_OBJECT)
     frames = load_frames(args.frames, args.stride)
-    object_map, fps = build_map(frames, segmenter, progress=None if args.json else _progress(len(frames)))
+    progress = None if args.json else _progress(len(frames))
+    object_map, fps = build_map(frames, segmenter, params, progress)
     if labeller is not None:
         labeller.label(object_map)
     if args.names:

@@ -1,6 +1,7 @@
 """Open-vocabulary labels for map objects with CLIP, against the ScanNet200 categories.
 
-Each object keeps the colour crops of its largest detections (``fusion``). The labeller embeds
+Fusion keeps each object's colour crops of its largest detections when asked to
+(``FusionParameters(crops_per_object=CROPS_PER_OBJECT)``). The labeller embeds
 every crop with CLIP's image encoder and every category with its text encoder (the prompt "a
 photo of a {category}."), averages an object's unit image embeddings and gives it the
 category of highest cosine similarity; objects without crops keep their label. Labels replace
@@ -23,6 +24,9 @@ import numpy as np
 
 from semsafe.exceptions import SemsafeError
 from semsafe.perception.object_map import ObjectMap
+
+CROPS_PER_OBJECT = 3
+"""Crops per object that fusion keeps for this labeller (``FusionParameters.crops_per_object``)."""
 
 
 def scannet200_categories() -> tuple[str, ...]:

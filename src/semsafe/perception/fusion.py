@@ -15,8 +15,9 @@ pass joins over-segmented objects: two objects whose labels agree become one whe
 overlap (the larger of the two directed scores) reaches ``final_overlap``, or when their
 embeddings agree (cosine >= ``final_similarity``) and their boxes intersect in at least
 ``final_box_overlap`` of the smaller box (the two sides of a ball, seen from opposite views,
-share no surface), until no pair does. Each object keeps the colour crops of its
-``crops_per_object`` largest detections for an image labeller (``clip_labels``).
+share no surface), until no pair does. With ``crops_per_object`` > 0 (off by default) each
+object keeps the colour crops of that many of its largest detections, for an image labeller
+(``clip_labels``).
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ class FusionParameters:
     min_points: int = 30
     overlap_samples: int = 500
     pixel_stride: int = 3
-    crops_per_object: int = 3
+    crops_per_object: int = 0
 
 
 TREE_REBUILD_GROWTH = 1.25
