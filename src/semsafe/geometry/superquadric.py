@@ -229,21 +229,26 @@ def taubin_jacobian_fixed_norm(x, points):
     R = packed[0, 3:12].reshape(3, 3)
     n = points.shape[0]
     J = np.empty((n, x.size))
+    r0 = np.empty(n)
     v = np.empty(3)
     g = np.empty(3)
+    cross = np.empty(3)
     for i in range(n):
-        _, g[0], g[1], g[2] = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)
-        inv_norm = 1.0 / max(math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), 1e-9)
+        f, g[0], g[1], g[2] = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)
+        norm = max(math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), 1e-9)
+        r0[i] = (f - 1.0) / norm  # as taubin_distances
+        inv_norm = 1.0 / norm
         for k in range(3):
             v[k] = points[i, k] - x[k]
             J[i, k] = -g[k] * inv_norm
-        cross = np.array([g[1] * v[2] - g[2] * v[1], g[2] * v[0] - g[0] * v[2], g[0] * v[1] - g[1] * v[0]])
+        cross[0] = g[1] * v[2] - g[2] * v[1]
+        cross[1] = g[2] * v[0] - g[0] * v[2]
+        cross[2] = g[0] * v[1] - g[1] * v[0]
         for k in range(3):
             J[i, 3 + k] = (cross[0] * left[0, k] + cross[1] * left[1, k] + cross[2] * left[2, k]) * inv_norm
             local = R[0, k] * v[0] + R[1, k] * v[1] + R[2, k] * v[2]
             grad_local = R[0, k] * g[0] + R[1, k] * g[1] + R[2, k] * g[2]
             J[i, 6 + k] = -local * grad_local * inv_norm
-    r0 = taubin_distances(x, points)
     for j in (9, 10):
         step = 1e-6 * max(1.0, abs(x[j]))
         xp = x.copy()
