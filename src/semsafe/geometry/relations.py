@@ -116,19 +116,17 @@ def _frame_rotation(part: Primitive, frame: str) -> np.ndarray:
 def relation_region(
     part: Primitive, relation: str, params: RelationParameters | None = None
 ) -> Primitive | None:
-    """The forbidden box for ``relation`` to ``part``, or None when the region is empty."""
+    """The forbidden region for ``relation`` to ``part`` (module doc), or None when it is empty."""
     if relation not in _FRAMES:
         raise UnknownNameError("relation", relation, RELATIONS)
     p = params or RelationParameters()
-    if relation in _GROWN and part.shape != "box":
-        return _grown_round_part(part, _GROWN[relation](p))
+    grow = _growth(relation, p)
+    if grow is not None and part.shape != "box":
+        return _grown_round_part(part, grow)
     rot = _frame_rotation(part, _FRAMES[relation])
     local = part.corners_world() @ rot
     lo, hi = local.min(axis=0), local.max(axis=0)
-    if relation == "inside":
-        pass
-    elif relation in ("around", "near"):
-        grow = p.around_margin if relation == "around" else p.near_margin
+    if grow is not None:
         lo, hi = lo - grow, hi + grow
     elif relation == "beside":
         lo[:2] -= p.beside_margin
@@ -153,12 +151,10 @@ def relation_region(
     return Primitive("box", tuple(extents), rot @ ((lo + hi) / 2.0), rot)
 
 
-_GROWN = {
-    "inside": lambda p: 0.0,
-    "around": lambda p: p.around_margin,
-    "near": lambda p: p.near_margin,
-}
-"""The relations whose region is the part itself grown by a margin [m]."""
+def _growth(relation: str, p: RelationParameters) -> float | None:
+    """The margin [m] by which the part itself grows into the region of ``inside``, ``around``
+    or ``near``; None for the other relations."""
+    return {"inside": 0.0, "around": p.around_margin, "near": p.near_margin}.get(relation)
 
 
 def _grown_round_part(part: Primitive, grow: float) -> Primitive:

@@ -89,7 +89,7 @@ class SuperquadricFit:
         envelope: The fitted surface inflated to contain every inlier.
         inliers: Mask (N,) of the points the envelope contains (see the module doc).
         isolated: Mask (N,) of the isolated points left out of the fit.
-        rms: Root-mean-square radial residual of the inliers [m].
+        rms: Root-mean-square (Taubin) residual of the inliers [m].
         sigma: Robust (MAD) spread of the residuals of the non-isolated points [m].
         coverage: Fraction of the inlier points inside the envelope (the envelope holds their
             surface estimates; points of the noise tail may lie outside, see the module doc).
@@ -316,7 +316,6 @@ def fit_superquadric(
     lower[:3], upper[:3] = lo_box - 0.25 * diameter, hi_box + 0.25 * diameter
     lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
-
     if thin:
         upper[9] = THIN_EPS1_MAX
     x = _best_fit(sample, starts, thin, lower, upper, min(scale_m, 0.01))

@@ -5,12 +5,14 @@ once, by this first fit); while fewer than ``max_parts`` parts exist, the part t
 points worst (largest inlier RMS residual) is tried in two: candidate splits are seeded
 k-means, its dominant RANSAC plane (inliers vs rest) and the best ``CUT_CANDIDATES`` planar cuts
 across the world and principal axes (ranked by the summed bounding-box volume of the halves).
-Both halves of every candidate are fitted and the candidate with the smallest pooled RMS
-residual wins; it is kept when that residual is below ``split_ratio`` times the parent's (the
-parent did not follow the points: a fit that follows them is not improved by a split beyond
+Both halves of every candidate are fitted, given one round of nearest-surface reassignment
+(``_reassigned``) and refitted, and the candidate with the smallest pooled RMS residual wins;
+it is kept when that residual is below ``split_ratio`` times the parent's (the parent did not
+follow the points: a fit that follows them is not improved by a split beyond
 the noise) and its two envelopes together take at least ``min_gain`` less volume than the
 parent's; otherwise the part is final. The number of parts is thereby chosen by the data,
-bounded by ``max_parts``. Each part keeps the conservative envelope of ``fit_superquadric``.
+bounded by ``max_parts``. Two final rounds of reassignment let the parts run on to their true
+ends where they meet. Each part keeps the conservative envelope of ``fit_superquadric``.
 """
 
 from __future__ import annotations
@@ -98,10 +100,11 @@ def fit_union(
             )
             for children in candidates
         ]
-        best = min(fitted, key=_pooled_rms, default=None)
+        scored = [(_pooled_rms(f), f) for f in fitted]
+        rms, best = min(scored, key=lambda s: s[0], default=(np.inf, None))
         if (
             best is None
-            or _pooled_rms(best) > split_ratio * fit.rms
+            or rms > split_ratio * fit.rms
             or _volume(best) > (1.0 - min_gain) * fit.envelope.volume()
         ):
             done.append((idx, fit))
@@ -130,9 +133,9 @@ def _reassigned(
     min_points: int,
 ) -> list[tuple[np.ndarray, SuperquadricFit]]:
     """``parts`` refitted after every point of theirs goes to the part whose fitted surface
-    passes nearest (one round of a hard-assignment EM fit): a cut leaves each half of the corner where
-    two parts meet with the wrong part; reassigned, the parts run on to their true ends and
-    overlap there. A part left with fewer than ``min_points`` keeps its old fit."""
+    passes nearest (one round of a hard-assignment EM fit): a cut through the corner where two
+    parts meet gives each part a piece of the other; reassigned, the parts run on to their true
+    ends and overlap there. A part left with fewer than ``min_points`` keeps its old fit."""
     if len(parts) < 2:
         return parts
     members = np.unique(np.concatenate([idx[~fit.isolated] for idx, fit in parts]))
@@ -141,7 +144,7 @@ def _reassigned(
     refitted = []
     for k, (idx, fit) in enumerate(parts):
         own = members[nearest == k]
-        if len(own) >= min_points and not np.array_equal(np.sort(own), np.sort(idx[~fit.isolated])):
+        if len(own) >= min_points and not np.array_equal(own, np.sort(idx[~fit.isolated])):
             refitted.append((own, _fit(points, own, seed, measured)))
         else:
             refitted.append((idx, fit))
