@@ -2,13 +2,13 @@
 
 Shapes: box, cylinder, sphere, ellipsoid, random superquadrics, and two-part composites (an L
 bracket, a laptop). Each at Gaussian noise 1, 2 and 5 mm with 7 % outliers, seen whole or
-from three camera positions on one side (partial). Per shape and condition: Chamfer distance
-fitted surface <-> true surface (mean and worst over the seeds; a union's surface is its
-boundary: faces inside another part are left out), coverage of the true surface
-by the envelope (worst over the seeds), envelope volume
-overhead, and time per fit of 2,000 points. Both surfaces are sampled with 40,000 points for
-the Chamfer distance and the coverage, so the metric's own sampling floor (half the point
-spacing) stays below 1 mm.
+from three camera positions on one side (partial; the fit is told the cameras' positions).
+Per shape and condition: Chamfer distance fitted surface <-> true surface (mean and worst
+over the seeds; a union's surface, true or fitted, is its boundary: faces buried inside
+another part are neither seen nor measured), coverage of the true surface by the envelope
+(worst over the seeds), envelope volume overhead, and time per fit of 2,000 points. Both
+surfaces are sampled with 40,000 points for the Chamfer distance and the coverage, so the
+metric's own sampling floor (half the point spacing) stays below 1 mm.
 
 Run: python benchmarks/superquadric_fit.py [--seeds N] [--shapes box ...] [--noise 1 2 5]
 """
@@ -25,7 +25,7 @@ from scipy.spatial.transform import Rotation
 from semsafe.geometry.primitives import Primitive, rpy_to_matrix
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_union import fit_union
-from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_surface
+from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_union
 
 DENSE = 40_000
 CAMERAS = np.array([[0.0, -0.6, 0.8], [0.6, -0.6, 0.6], [-0.6, -0.4, 0.7]])
@@ -50,23 +50,6 @@ def shapes(rng: np.random.Generator) -> dict[str, list]:
     }
 
 
-def sample(part: Primitive | Superquadric, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    return sample_surface(part, n, rng) if isinstance(part, Primitive) else sample_superquadric(part, n, rng)
-
-
-def union_surface(parts: list[Superquadric], rng: np.random.Generator) -> np.ndarray:
-    """DENSE points on the boundary of a union: each part's surface samples that lie inside no
-    other part (the faces where overlapping parts meet are inside the union)."""
-    kept = []
-    for k, part in enumerate(parts):
-        pts = sample_superquadric(part, DENSE // len(parts), rng)[0]
-        for j, other in enumerate(parts):
-            if j != k:
-                pts = pts[other.gauge(pts)[0] > 1.0]
-        kept.append(pts)
-    return np.vstack(kept)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=3)
@@ -86,16 +69,19 @@ def main() -> None:
                 for seed in range(args.first_seed, args.first_seed + args.seeds):
                     rng = np.random.default_rng(seed)
                     parts = shapes(rng)[name]
-                    true = [sample(p, DENSE // len(parts), rng) for p in parts]
-                    surface = np.vstack([t[0] for t in true])
-                    normals = np.vstack([t[1] for t in true])
+                    surface, normals = sample_union(parts, DENSE // len(parts), rng)
                     seen = surface[camera_facing(surface, normals, CAMERAS)] if partial else surface
                     seen = seen[rng.choice(len(seen), 2000, replace=False)]
                     cloud = corrupt(seen, noise, 0.07, rng)
                     t0 = time.perf_counter()
-                    union = fit_union(cloud, max_parts=4 if len(parts) > 1 else 1, seed=seed)
+                    union = fit_union(
+                        cloud,
+                        max_parts=4 if len(parts) > 1 else 1,
+                        seed=seed,
+                        viewpoints=CAMERAS if partial else None,
+                    )
                     fit_ms = (time.perf_counter() - t0) * 1e3
-                    fitted = union_surface([p.fitted for p in union.parts], rng)
+                    fitted = sample_union([p.fitted for p in union.parts], DENSE // len(union.parts), rng)[0]
                     chamfer = 0.5 * (
                         cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean()
                     )

@@ -16,9 +16,10 @@ the points leave open is settled by the size prior), refined with the exact Jaco
 switched twins of the result (EMS's equivalent parametrisations: a cross-section turned 45
 degrees, rounded square <-> rounded diamond) are tried and kept when they fit clearly better.
 A thin cloud (shortest extent below THIN_RATIO of the middle one) is fitted as a plate: z along
-its thin axis and eps1 <= THIN_EPS1_MAX, no twins: at sensor noise comparable to its
-thickness the profile across it is unobservable, and Taubin distances would favour a tapered
-rim running far past the points. Three extra residuals SIZE_PRIOR * a_i form a weak size
+its thin axis, flat faces (the residual is the distance to a prism, ``plate_distance``; the
+plate is stored with eps1 = PLATE_EPS1), no twins: at sensor noise comparable to its thickness
+the profile across it is unobservable, and inside a thin superquadric Taubin distances measure
+to the rim, not to the faces. Three extra residuals SIZE_PRIOR * a_i form a weak size
 prior: where a partial view leaves an extent unseen (the back of a box), the smallest shape
 consistent with the points wins instead of an arbitrary larger one. Deterministic for a seed.
 
@@ -54,20 +55,26 @@ bounding box in its principal axes with a thickness of ``min_thickness``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from semsafe.exceptions import PointCloudError
+from semsafe.exceptions import InvalidInputError, PointCloudError
+from semsafe.geometry.plate_distance import PLATE_EPS1, plate_normals
 from semsafe.geometry.superquadric import (
     EPSILON_MAX,
     EPSILON_MIN,
     Superquadric,
     gauge_rows,
     packed_from_parameters,
-    taubin_distances,
 )
-from semsafe.geometry.superquadric_least_squares import N_PARAMS, LeastSquaresResult, soft_l1_cost, solve
+from semsafe.geometry.superquadric_least_squares import (
+    N_PARAMS,
+    LeastSquaresResult,
+    distances,
+    soft_l1_cost,
+    solve,
+)
 
 EPS_BOUNDS = (0.05, 1.9)
 SCREEN_ITERATIONS = 5
@@ -77,7 +84,6 @@ MAX_DROPPED_FRACTION = 0.02
 MARGIN_SIGMAS = 1.0
 TIE_TOLERANCE = 0.1
 THIN_RATIO = 0.2
-THIN_EPS1_MAX = 0.5
 
 
 @dataclass(frozen=True)
@@ -94,6 +100,9 @@ class SuperquadricFit:
         coverage: Fraction of the inlier points inside the envelope (the envelope holds their
             surface estimates; points of the noise tail may lie outside, see the module doc).
         volume_overhead: V(envelope) / V(fitted) - 1.
+        plate: Whether ``fitted`` is a plate (residuals by ``plate_distance``, module doc).
+        viewpoints: Camera positions (C, 3) [m] a plate's points were seen from (C = 0: from
+            every side).
     """
 
     fitted: Superquadric
@@ -104,6 +113,19 @@ class SuperquadricFit:
     sigma: float
     coverage: float
     volume_overhead: float
+    plate: bool = False
+    viewpoints: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """Residual distances (N,) [m] of ``points`` (N, 3) to the fitted surface, as the fit
+        measured them (Taubin, or to the plate)."""
+        from scipy.spatial.transform import Rotation
+
+        sq = self.fitted
+        x = np.concatenate(
+            [sq.center, Rotation.from_matrix(sq.rotation).as_rotvec(), np.log(sq.scale), sq.epsilon]
+        )
+        return distances(x, np.ascontiguousarray(points, dtype=float), self.plate, self.viewpoints)
 
 
 def principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -129,13 +151,16 @@ def _starts(points: np.ndarray) -> tuple[list[np.ndarray], bool]:
     core_lo, core_hi = np.percentile(local, [5.0, 95.0], axis=0)  # a few strays do not count
     thin = bool(core_hi[2] - core_lo[2] < THIN_RATIO * (core_hi[1] - core_lo[1]))
     # z along each principal axis (the parametrisations a superquadric can switch between),
-    # each with square and round cross-sections and profiles; a plate's z is its thin axis.
+    # each with square and round cross-sections and profiles; a plate's z is its thin axis,
+    # and its profile is flat.
     orders = [[0, 1, 2]] if thin else [[0, 1, 2], [1, 2, 0], [2, 0, 1]]
+    profiles = (PLATE_EPS1,) if thin else (0.3, 1.0)
     rotvecs = Rotation.from_matrix(np.stack([axes[:, order] for order in orders])).as_rotvec()
     starts = [
-        np.concatenate([centre, rv, np.log(half[order]), eps])
+        np.concatenate([centre, rv, np.log(half[order]), [e1, e2]])
         for order, rv in zip(orders, rotvecs, strict=True)
-        for eps in ((0.3, 0.3), (0.3, 1.0), (1.0, 0.3), (1.0, 1.0))
+        for e1 in profiles
+        for e2 in (0.3, 1.0)
     ]
     return starts, thin
 
@@ -173,6 +198,17 @@ def _validate(points: np.ndarray) -> np.ndarray:
     return pts
 
 
+def _validate_viewpoints(viewpoints: np.ndarray | None) -> np.ndarray:
+    if viewpoints is None:
+        return np.zeros((0, 3))
+    views = np.asarray(viewpoints, dtype=float)
+    if views.ndim != 2 or views.shape[1] != 3 or not np.all(np.isfinite(views)):
+        raise InvalidInputError(
+            f"viewpoints must be finite camera positions of shape (C, 3), got {views.shape}"
+        )
+    return np.ascontiguousarray(views)
+
+
 def _thin_box(points: np.ndarray, min_thickness: float) -> SuperquadricFit:
     centre, axes, _ = principal_frame(points)
     local = (points - centre) @ axes
@@ -181,30 +217,34 @@ def _thin_box(points: np.ndarray, min_thickness: float) -> SuperquadricFit:
     centre = centre + axes @ ((lo + hi) / 2)
     box = Superquadric.enclosing_box(centre, axes, half)
     everything, nothing = np.ones(len(points), bool), np.zeros(len(points), bool)
-    return SuperquadricFit(box, box, everything, nothing, 0.0, 0.0, 1.0, 0.0)
+    return SuperquadricFit(box, box, everything, nothing, 0.0, 0.0, 1.0, 0.0, plate=True)
 
 
 def _best_fit(
     sample: np.ndarray,
     starts: list[np.ndarray],
     thin: bool,
+    views: np.ndarray,
     lower: np.ndarray,
     upper: np.ndarray,
     f_scale: float,
 ) -> np.ndarray:
     """Parameters (11,) fitted to ``sample`` (N, 3): every start screened briefly (cheap
     Jacobian, the first quarter of the sample), the best refined on all of it, then, unless the
-    cloud is ``thin``, its switched twins tried (``_switched_twins``)."""
+    cloud is ``thin`` (a plate, seen from ``views``), its switched twins tried
+    (``_switched_twins``)."""
     screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
 
     def screened(x0: np.ndarray) -> LeastSquaresResult:
-        return solve(x0, screen, lower, upper, f_scale, SCREEN_ITERATIONS, exact=False)
+        return solve(
+            x0, screen, lower, upper, f_scale, SCREEN_ITERATIONS, exact=False, plate=thin, viewpoints=views
+        )
 
     def refined(x0: np.ndarray) -> np.ndarray:
-        return solve(x0, sample, lower, upper, f_scale, REFINE_ITERATIONS).x
+        return solve(x0, sample, lower, upper, f_scale, REFINE_ITERATIONS, plate=thin, viewpoints=views).x
 
     def data_cost(x: np.ndarray, cloud: np.ndarray = screen) -> float:
-        return soft_l1_cost(taubin_distances(x, cloud), f_scale)
+        return soft_l1_cost(distances(x, cloud, thin, views), f_scale)
 
     # Starts compete on the data; the size prior only breaks near-ties (an unseen extent).
     results = [screened(x0) for x0 in starts]
@@ -280,15 +320,19 @@ def fit_superquadric(
     min_thickness: float = 0.002,
     outliers: np.ndarray | None = None,
     measured: bool = True,
+    viewpoints: np.ndarray | None = None,
 ) -> SuperquadricFit:
     """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc).
 
     ``outliers`` (N,) bool marks the isolated points when the caller already knows them (a
     union splits one filtered cloud); by default ``sparse_outliers`` finds them here.
     ``measured=False`` marks constructed points (a relation's extrusion): every point that is
-    not isolated is an inlier, without the noise-band rule.
+    not isolated is an inlier, without the noise-band rule. ``viewpoints`` (C, 3) [m] are the
+    camera positions the points were seen from, None when unknown or all round: a plate's
+    face that no viewpoint sees is not fitted to the points (``plate_distance``).
     """
     pts = _validate(points)
+    views = _validate_viewpoints(viewpoints)
     _, _, spread = principal_frame(pts)
     size = max(spread[0], 1e-12)
     if spread[1] < 1e-6 * size:
@@ -306,7 +350,7 @@ def fit_superquadric(
     )
     sample = np.ascontiguousarray(sample)
     starts, thin = _starts(sample)
-    scale_m = float(np.percentile(np.abs(taubin_distances(starts[0], sample)), 50)) + 1e-3
+    scale_m = float(np.percentile(np.abs(distances(starts[0], sample, thin, views)), 50)) + 1e-3
     lower = np.full(N_PARAMS, -np.inf)
     upper = np.full(N_PARAMS, np.inf)
     # Keep the solution near the cloud: a huge superquadric whose flat face passes through a
@@ -316,12 +360,10 @@ def fit_superquadric(
     lower[:3], upper[:3] = lo_box - 0.25 * diameter, hi_box + 0.25 * diameter
     lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
-    if thin:
-        upper[9] = THIN_EPS1_MAX
-    x = _best_fit(sample, starts, thin, lower, upper, min(scale_m, 0.01))
+    x = _best_fit(sample, starts, thin, views, lower, upper, min(scale_m, 0.01))
     rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
     fitted = Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
-    d = taubin_distances(x, pts)
+    d = distances(x, pts, thin, views)
     sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
     # The band follows the neighbourhood where it lies outside the fit (see the module doc).
     offset = np.maximum(np.median(np.where(dense, d, 0.0)[knn], axis=1), 0.0)
@@ -330,8 +372,11 @@ def fit_superquadric(
         inliers = dense  # the fit does not follow the cloud: keep every point that is not isolated
     contained = pts[inliers]
     if measured:
-        grad = fitted.gauge(contained)[1]
-        normal = grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-12)[:, None]
+        if thin:
+            normal = plate_normals(x, contained)
+        else:
+            grad = fitted.gauge(contained)[1]
+            normal = grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-12)[:, None]
         target = offset + MARGIN_SIGMAS * sigma
         contained = contained - (d - target)[inliers][:, None] * normal
     envelope = grown_to_contain(fitted, contained, target[inliers] if measured else d[inliers])
@@ -345,4 +390,6 @@ def fit_superquadric(
         sigma=sigma,
         coverage=coverage,
         volume_overhead=envelope.volume() / fitted.volume() - 1.0,
+        plate=thin,
+        viewpoints=views,
     )

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from semsafe.geometry.plate_distance import plate_distances, plate_jacobian
 from semsafe.geometry.superquadric import (
     taubin_distances,
     taubin_jacobian,
@@ -64,17 +65,30 @@ def _prior_weight(n: int) -> float:
 
 
 @njit(cache=True)
-def residuals(x: np.ndarray, cloud: np.ndarray) -> np.ndarray:
-    """Taubin distances of ``cloud`` (N,) [m], then the size prior w(N) * a (3,) [m]."""
-    return np.concatenate((taubin_distances(x, cloud), _prior_weight(cloud.shape[0]) * np.exp(x[6:9])))
+def distances(x: np.ndarray, cloud: np.ndarray, plate: bool, viewpoints: np.ndarray) -> np.ndarray:
+    """Residual distances (N,) [m] of ``cloud``: Taubin, or to a ``plate`` seen from
+    ``viewpoints`` (C, 3) [m] (``plate_distance``)."""
+    return plate_distances(x, cloud, viewpoints) if plate else taubin_distances(x, cloud)
 
 
 @njit(cache=True)
-def jacobian(x: np.ndarray, cloud: np.ndarray, exact: bool) -> np.ndarray:
+def residuals(x: np.ndarray, cloud: np.ndarray, plate: bool, viewpoints: np.ndarray) -> np.ndarray:
+    """``distances`` of ``cloud`` (N,) [m], then the size prior w(N) * a (3,) [m]."""
+    prior = _prior_weight(cloud.shape[0]) * np.exp(x[6:9])
+    return np.concatenate((distances(x, cloud, plate, viewpoints), prior))
+
+
+@njit(cache=True)
+def jacobian(
+    x: np.ndarray, cloud: np.ndarray, exact: bool, plate: bool, viewpoints: np.ndarray
+) -> np.ndarray:
     """Jacobian (N + 3, 11) of ``residuals``, exact or fixed-norm (module doc)."""
     n = cloud.shape[0]
     J = np.zeros((n + 3, N_PARAMS))
-    J[:n] = taubin_jacobian(x, cloud) if exact else taubin_jacobian_fixed_norm(x, cloud)
+    if plate:
+        J[:n] = plate_jacobian(x, cloud, viewpoints)
+    else:
+        J[:n] = taubin_jacobian(x, cloud) if exact else taubin_jacobian_fixed_norm(x, cloud)
     for k in range(3):
         J[n + k, 6 + k] = _prior_weight(n) * np.exp(x[6 + k])
     return J
@@ -89,6 +103,8 @@ def solve(
     max_iterations: int,
     exact: bool = True,
     rtol: float = 1e-4,
+    plate: bool = False,
+    viewpoints: np.ndarray | None = None,
 ) -> LeastSquaresResult:
     """Minimise the soft-L1 cost of ``residuals(x, cloud)`` within the bounds (module doc).
 
@@ -104,26 +120,30 @@ def solve(
         int(max_iterations),
         bool(exact),
         float(rtol),
+        bool(plate),
+        np.zeros((0, 3)) if viewpoints is None else np.ascontiguousarray(viewpoints, dtype=float),
     )
     return LeastSquaresResult(x, cost, iterations)
 
 
 @njit(cache=True)
-def _solve(x0, cloud, lower, upper, f_scale, max_iterations, exact, rtol):
+def _solve(x0, cloud, lower, upper, f_scale, max_iterations, exact, rtol, plate, viewpoints):
     x = np.minimum(np.maximum(x0, lower), upper)
-    r = residuals(x, cloud)
+    r = residuals(x, cloud, plate, viewpoints)
     cost = soft_l1_cost(r, f_scale)
     lam = 1e-3
     iterations = 0
     while iterations < max_iterations and lam < 1e10:
-        J = jacobian(x, cloud, exact)
+        J = jacobian(x, cloud, exact, plate, viewpoints)
         iterations += 1
         w = 1.0 / np.sqrt(1.0 + (r / f_scale) ** 2)
         JtW = J.T * w
         A = JtW @ J
         g = JtW @ r
-        # Variables held at a bound by the descent direction -g stay fixed this iteration.
-        free = np.flatnonzero(~(((x <= lower) & (g > 0)) | ((x >= upper) & (g < 0))))
+        # Variables held at a bound by the descent direction -g stay fixed this iteration, and
+        # so do those the residuals do not depend on (a plate's eps1).
+        held = ((x <= lower) & (g > 0)) | ((x >= upper) & (g < 0))
+        free = np.flatnonzero(~held & (np.diag(A) > 0.0))
         A_free = A[free][:, free]
         g_free = g[free]
         diag = np.maximum(np.diag(A_free), 1e-12)
@@ -133,7 +153,7 @@ def _solve(x0, cloud, lower, upper, f_scale, max_iterations, exact, rtol):
             step = np.zeros_like(x)
             step[free] = np.linalg.solve(A_free + lam * np.diag(diag), -g_free)
             trial = np.minimum(np.maximum(x + step, lower), upper)
-            r_trial = residuals(trial, cloud)
+            r_trial = residuals(trial, cloud, plate, viewpoints)
             cost_trial = soft_l1_cost(r_trial, f_scale)
             if np.isfinite(cost_trial) and cost_trial < cost:
                 converged = cost - cost_trial <= rtol * cost

@@ -17,6 +17,7 @@ ends where they meet. Each part keeps the conservative envelope of ``fit_superqu
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,13 +74,24 @@ def fit_union(
     min_points: int = 30,
     measured: bool = True,
     split_ratio: float = 0.7,
+    viewpoints: np.ndarray | None = None,
 ) -> UnionFit:
     """Fit a union of at most ``max_parts`` superquadrics to ``points`` (N, 3) [m];
-    ``measured`` as in ``fit_superquadric``."""
+    ``measured`` and ``viewpoints`` as in ``fit_superquadric``."""
     if not (isinstance(max_parts, int) and max_parts >= 1):
         raise InvalidInputError(f"max_parts must be a positive integer, got {max_parts!r}")
     pts = np.asarray(points, dtype=float)
-    parts = [(np.arange(len(pts)), fit_superquadric(pts, seed, measured=measured))]
+    parts = [(np.arange(len(pts)), fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints))]
+
+    def fit_part(idx: np.ndarray) -> SuperquadricFit:
+        """Fit ``pts[idx]``, already free of isolated outliers: a point at a cut between two
+        parts may look isolated within its part, yet it belongs to the object and must stay
+        covered."""
+        no_outliers = np.zeros(len(idx), dtype=bool)
+        return fit_superquadric(
+            pts[idx], seed, outliers=no_outliers, measured=measured, viewpoints=viewpoints
+        )
+
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
     while parts and len(parts) + len(done) < max_parts:
         parts.sort(key=lambda part: part[1].rms)
@@ -95,9 +107,7 @@ def fit_union(
             if c is not None
         ] + cuts[:CUT_CANDIDATES]
         fitted = [
-            _reassigned(
-                pts, [(c, _fit(pts, c, seed, measured)) for c in children], seed, measured, min_points
-            )
+            _reassigned(pts, [(c, fit_part(c)) for c in children], fit_part, min_points)
             for children in candidates
         ]
         scored = [(_pooled_rms(f), f) for f in fitted]
@@ -112,24 +122,17 @@ def fit_union(
         parts.extend(best)
     parts += done
     for _ in range(REASSIGN_ROUNDS):
-        parts = _reassigned(pts, parts, seed, measured, min_points)
+        parts = _reassigned(pts, parts, fit_part, min_points)
     labels = np.full(len(pts), -1)
     for k, (idx, fit) in enumerate(parts):
         labels[idx[fit.inliers]] = k
     return UnionFit(tuple(f for _, f in parts), labels)
 
 
-def _fit(points: np.ndarray, idx: np.ndarray, seed: int, measured: bool) -> SuperquadricFit:
-    """Fit ``points[idx]``, already free of isolated outliers: a point at a cut between two parts
-    may look isolated within its part, yet it belongs to the object and must stay covered."""
-    return fit_superquadric(points[idx], seed, outliers=np.zeros(len(idx), dtype=bool), measured=measured)
-
-
 def _reassigned(
     points: np.ndarray,
     parts: list[tuple[np.ndarray, SuperquadricFit]],
-    seed: int,
-    measured: bool,
+    fit_part: Callable[[np.ndarray], SuperquadricFit],
     min_points: int,
 ) -> list[tuple[np.ndarray, SuperquadricFit]]:
     """``parts`` refitted after every point of theirs goes to the part whose fitted surface
@@ -139,22 +142,16 @@ def _reassigned(
     if len(parts) < 2:
         return parts
     members = np.unique(np.concatenate([idx[~fit.isolated] for idx, fit in parts]))
-    distance = np.stack([np.abs(_distance(fit.fitted, points[members])) for _, fit in parts], axis=1)
+    distance = np.stack([np.abs(fit.distances(points[members])) for _, fit in parts], axis=1)
     nearest = np.argmin(distance, axis=1)
     refitted = []
     for k, (idx, fit) in enumerate(parts):
         own = members[nearest == k]
         if len(own) >= min_points and not np.array_equal(own, np.sort(idx[~fit.isolated])):
-            refitted.append((own, _fit(points, own, seed, measured)))
+            refitted.append((own, fit_part(own)))
         else:
             refitted.append((idx, fit))
     return refitted
-
-
-def _distance(sq: Superquadric, points: np.ndarray) -> np.ndarray:
-    """First-order signed distances (N,) [m] of ``points`` to ``sq``: (F - 1) / ||grad F||."""
-    f, grad = sq.gauge(points)
-    return (f - 1.0) / np.maximum(np.linalg.norm(grad, axis=1), 1e-12)
 
 
 def _pooled_rms(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:

@@ -2,9 +2,10 @@
 
 ``sample_surface`` draws points uniformly by area on a box, cylinder or sphere primitive (with
 outward normals); ``sample_superquadric`` on any superquadric (uniform by area: rays from the
-centre, rejection by the area each covers). ``camera_facing`` keeps the points whose normal
-faces at least one of the given camera positions (a partial view), and ``corrupt`` adds
-Gaussian noise [m] and a fraction of uniform outliers in the padded bounding box.
+centre, rejection by the area each covers); ``sample_union`` on the boundary of a union of
+either. ``camera_facing`` keeps the points whose normal faces at least one of the given camera
+positions (a partial view), and ``corrupt`` adds Gaussian noise [m] and a fraction of uniform
+outliers in the padded bounding box.
 """
 
 from __future__ import annotations
@@ -73,6 +74,36 @@ def sample_superquadric(sq: Superquadric, n: int, rng: np.random.Generator) -> t
         count += int(keep.sum())
     both = np.vstack(chunks)[:n]
     return both[:, :3], both[:, 3:]
+
+
+def sample_union(
+    parts: list[Primitive | Superquadric], n_per_part: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """(points (M, 3), outward normals (M, 3)) on the boundary of a union of parts: each part
+    sampled with ``n_per_part`` points, of which those strictly inside another part are
+    dropped (a face buried in the union is no surface of it, and no camera sees it)."""
+    samples = [
+        sample_surface(p, n_per_part, rng)
+        if isinstance(p, Primitive)
+        else sample_superquadric(p, n_per_part, rng)
+        for p in parts
+    ]
+    points, normals = [], []
+    for k, (pts, nrm) in enumerate(samples):
+        outside = np.ones(len(pts), dtype=bool)
+        for j, other in enumerate(parts):
+            if j != k:
+                outside &= _depth_inside(other, pts) <= 1e-9
+        points.append(pts[outside])
+        normals.append(nrm[outside])
+    return np.vstack(points), np.vstack(normals)
+
+
+def _depth_inside(part: Primitive | Superquadric, points: np.ndarray) -> np.ndarray:
+    """A positive number for points strictly inside ``part``, <= 0 outside or on it."""
+    if isinstance(part, Primitive):
+        return -part.signed_distance(points)
+    return 1.0 - part.gauge(points)[0]
 
 
 def camera_facing(points: np.ndarray, normals: np.ndarray, cameras: np.ndarray) -> np.ndarray:

@@ -1,0 +1,126 @@
+"""Signed distances to a plate: the residual of a thin cloud's fit (``superquadric_fit``).
+
+A plate is a prism, the slab |z| <= c of a superellipse cylinder, in local coordinates
+l = R^T (p - c0) of x = (centre c0 (3), rotation vector (3), log scales (a, b, c), eps1, eps2):
+
+    d(p) = max(|l_z| - c,  (F2(l) - 1) / ||grad F2(l)||),
+    F2(l) = (|l_x / a|^(2/eps2) + |l_y / b|^(2/eps2))^(eps2/2),
+
+the first term the distance to the faces, the second the first-order distance to the rim of
+the outline (F2 its gauge, degree-one homogeneous: exact for circles and for rectangles). It is
+the superquadric of eps1 -> 0 (``PLATE_EPS1`` stands in for 0 when the plate is stored as a
+superquadric); eps1 itself does not enter.
+
+Why not the Taubin distance of the superquadric: inside a thin superquadric the gauge is set
+by the in-plane coordinates, so a point between the faces, where a plate's points lie when the
+sensor noise is comparable to the thickness, gets the distance to the rim (centimetres), not to
+the face. A fit then collapses the thickness, or moves the plate so that every point lies near
+one face of a thick box. Here a point between the faces has residual |l_z| - c.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from semsafe.geometry.superquadric import packed_from_parameters
+
+PLATE_EPS1 = 0.1
+"""eps1 of the superquadric that stores a fitted plate: flat faces (2/eps1 = 20), square rim
+edges rounded by under 4 % of the thickness."""
+
+
+@njit(cache=True)
+def _face_visible(x, rotation, sign, viewpoints):
+    """Whether the face of outward normal sign * R e_z is in front of any viewpoint."""
+    c = math.exp(x[8])
+    for v in range(viewpoints.shape[0]):
+        dot = 0.0
+        for k in range(3):
+            dot += (viewpoints[v, k] - x[k]) * sign * rotation[k, 2]
+        if dot > c:
+            return True
+    return False
+
+
+@njit(cache=True)
+def plate_distances(x, points, viewpoints):
+    """Signed distances d (N,) [m] of ``points`` (N, 3) [m] to the plate x, or to its seen
+    surface when ``viewpoints`` (C, 3) [m] leave one face unseen (module doc; C = 0: all seen)."""
+    packed = packed_from_parameters(x)
+    rotation = packed[0, 3:12].reshape(3, 3)
+    a, b, c = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
+    k = 2.0 / x[10]
+    # +1 (-1): only the +z (-z) face is seen; 0: both faces are, or neither (seen edge-on).
+    seen = 0.0
+    if viewpoints.shape[0] > 0:
+        top, bottom = (
+            _face_visible(x, rotation, 1.0, viewpoints),
+            _face_visible(x, rotation, -1.0, viewpoints),
+        )
+        seen = 1.0 if top and not bottom else (-1.0 if bottom and not top else 0.0)
+    out = np.empty(points.shape[0])
+    for i in range(points.shape[0]):
+        dx, dy, dz = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
+        lx = (rotation[0, 0] * dx + rotation[1, 0] * dy + rotation[2, 0] * dz) / a
+        ly = (rotation[0, 1] * dx + rotation[1, 1] * dy + rotation[2, 1] * dz) / b
+        lz = rotation[0, 2] * dx + rotation[1, 2] * dy + rotation[2, 2] * dz
+        m = max(abs(lx), abs(ly), 1e-12)  # F2 is homogeneous: evaluate at l / m, in [-1, 1]
+        ux, uy = abs(lx) / m, abs(ly) / m
+        sx, sy = ux ** (k - 1.0), uy ** (k - 1.0)
+        s = sx * ux + sy * uy
+        f2 = m * s ** (1.0 / k)
+        common = s ** (1.0 / k - 1.0)  # dF2/d(l/a) = s^(1/k - 1) u^(k - 1)
+        gx, gy = common * sx / a, common * sy / b
+        rim = (f2 - 1.0) / max(math.sqrt(gx * gx + gy * gy), 1e-9)
+        if seen == 0.0:
+            out[i] = max(abs(lz) - c, rim)
+            continue
+        z = seen * lz  # height above the mid-plane, towards the seen face
+        if z >= -c:  # the unseen face is no measurement: the nearer of the seen face and the rim
+            out[i] = max(z - c, rim)
+        else:  # behind the unseen face: distance to the rim's edge there, or to the seen face
+            out[i] = min(math.sqrt(rim * rim + (z + c) ** 2), c - z)
+    return out
+
+
+@njit(cache=True)
+def plate_jacobian(x, points, viewpoints):
+    """Forward-difference Jacobian (N, 11) of ``plate_distances`` (the eps1 column is zero)."""
+    r0 = plate_distances(x, points, viewpoints)
+    J = np.zeros((points.shape[0], x.size))
+    for j in range(x.size):
+        if j == 9:
+            continue
+        step = 1e-6 * max(1.0, abs(x[j]))
+        xp = x.copy()
+        xp[j] += step
+        J[:, j] = (plate_distances(xp, points, viewpoints) - r0) / step
+    return J
+
+
+def plate_normals(x: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Outward unit normals (N, 3) of the plate x at ``points`` (N, 3) [m]: of the face where
+    the face term of ``plate_distances`` wins, else of the rim (grad F2, in the plate's plane)."""
+    rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
+    a, b, c = np.exp(x[6:9])
+    local = (np.asarray(points, dtype=float) - x[:3]) @ rotation
+    k = 2.0 / x[10]
+    u = np.abs(local[:, :2]) / np.array([a, b])
+    m = np.maximum(u.max(axis=1), 1e-12)
+    s = np.sum((u / m[:, None]) ** k, axis=1)
+    grad = (
+        s[:, None] ** (1.0 / k - 1.0)
+        * (u / m[:, None]) ** (k - 1.0)
+        * np.sign(local[:, :2])
+        / np.array([a, b])
+    )
+    norm = np.maximum(np.linalg.norm(grad, axis=1), 1e-12)
+    rim = (m * s ** (1.0 / k) - 1.0) / norm
+    rim_normal = np.column_stack([grad / norm[:, None], np.zeros(len(local))])
+    face = np.abs(local[:, 2]) - c >= rim
+    face_normal = np.zeros_like(local)
+    face_normal[:, 2] = np.where(local[:, 2] >= 0.0, 1.0, -1.0)
+    return np.where(face[:, None], face_normal, rim_normal) @ rotation.T
