@@ -1,9 +1,10 @@
 """Obstacles and forbidden regions recovered from simulated point clouds (no primitives).
 
-Each object's parts are sampled on their true surfaces, only the points facing one of
-``CAMERAS`` (a sweep around the front and over the table) are kept, Gaussian noise and
-outliers are added (no occlusion: a face is seen when its normal faces a camera, so faces
-resting on the table are never seen), and a union of superquadrics is fitted (``fit_union``).
+Each object's outer surface (its parts' faces that no other part buries) is sampled, only the
+points facing one of ``CAMERAS`` (a sweep around the front and over the table) are kept,
+Gaussian noise and outliers are added (no occlusion: a face is seen when its normal faces a
+camera, so faces resting on the table are never seen), and a union of superquadrics is fitted
+(``fit_union``, told the camera positions).
 Each semantic region is fitted to the relation's extrusion (``fit_relation``) of points
 sampled on the object's envelopes, not of the partial cloud: the envelopes cover the unseen
 sides as well, so the regions do too. The filter then sees only these fitted envelopes;
@@ -20,7 +21,7 @@ from semsafe.control.constraint_builder import ForbiddenRegion, Obstacle
 from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.relation_clouds import fit_relation
 from semsafe.geometry.superquadric_union import fit_union
-from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_surface
+from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_union
 from semsafe.sim.scene import Scene, SceneObject
 
 CAMERAS = np.array(
@@ -48,12 +49,11 @@ class Perception:
 
 
 def observed_cloud(obj: SceneObject, perception: Perception, rng: np.random.Generator) -> np.ndarray:
-    """The camera-facing, noisy points (N, 3) [m] of one object."""
-    clouds = []
-    for part in obj.parts:
-        points, normals = sample_surface(part, perception.points_per_part, rng)
-        clouds.append(points[camera_facing(points, normals, CAMERAS)])
-    return corrupt(np.vstack(clouds), perception.noise, perception.outliers, rng)
+    """The camera-facing, noisy points (N, 3) [m] of one object's outer surface."""
+    points, normals = sample_union(list(obj.parts), perception.points_per_part, rng)
+    return corrupt(
+        points[camera_facing(points, normals, CAMERAS)], perception.noise, perception.outliers, rng
+    )
 
 
 def perceived_geometry(
@@ -63,7 +63,8 @@ def perceived_geometry(
     p = perception or Perception()
     rng = np.random.default_rng(p.seed)
     envelopes = {
-        o.name: fit_union(observed_cloud(o, p, rng), p.max_parts, p.seed).envelopes for o in scene.objects
+        o.name: fit_union(observed_cloud(o, p, rng), p.max_parts, p.seed, viewpoints=CAMERAS).envelopes
+        for o in scene.objects
     }
     obstacles = [Obstacle(name, [FittedPart(e) for e in parts]) for name, parts in envelopes.items()]
     regions = []
