@@ -181,13 +181,42 @@ def packed_from_parameters(x):
 def taubin_distances(x, points):
     """First-order distances (F - 1) / ||grad F|| [m] (N,) of points (N, 3) to the
     superquadric with parameters x = (centre (3), rotation vector (3), log scales (3), eps1,
-    eps2): the residual of ``superquadric_fit`` (argument order of scipy's least_squares)."""
+    eps2): the residual of ``superquadric_fit`` (argument order of scipy's least_squares).
+
+    Inside (F < 1) the first-order distance follows the axis that dominates the gauge, not
+    the nearest face: 15 mm for a point 7 mm under the top of a long bar, near its end. There
+    it is capped by the distance to the surface along the nearest local axis (``_axis_depth``),
+    an upper bound of the Euclidean one, exact near a box's faces (near a sphere's surface,
+    where (F - 1) / ||grad F|| is exact, the cap does not bind)."""
     packed = packed_from_parameters(x)
+    a0, a1, a2 = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
     out = np.empty(points.shape[0])
     for i in range(points.shape[0]):
         f, gx, gy, gz = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)
-        out[i] = (f - 1.0) / max(math.sqrt(gx * gx + gy * gy + gz * gz), 1e-9)
+        d = (f - 1.0) / max(math.sqrt(gx * gx + gy * gy + gz * gz), 1e-9)
+        if f < 1.0:
+            dx, dy, dz = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
+            lx = abs(packed[0, 3] * dx + packed[0, 6] * dy + packed[0, 9] * dz) / a0
+            ly = abs(packed[0, 4] * dx + packed[0, 7] * dy + packed[0, 10] * dz) / a1
+            lz = abs(packed[0, 5] * dx + packed[0, 8] * dy + packed[0, 11] * dz) / a2
+            d = max(d, -_axis_depth(lx, ly, lz, a0, a1, a2, x[9], x[10]))
+        out[i] = d
     return out
+
+
+@njit(cache=True, inline="always")
+def _axis_depth(lx, ly, lz, a0, a1, a2, e1, e2):
+    """Smallest distance [m] from an inside point, local |coordinates| / scales (lx, ly, lz),
+    to the surface along a local axis: along z the surface is at (1 - h)^(eps1/2) a_z with
+    h = (lx^(2/eps2) + ly^(2/eps2))^(eps2/eps1); along x at q^(eps2/2) a_x with
+    q = (1 - lz^(2/eps1))^(eps1/eps2) - ly^(2/eps2) (y alike)."""
+    px, py = math.pow(lx, 2.0 / e2), math.pow(ly, 2.0 / e2)
+    pz = math.pow(lz, 2.0 / e1)
+    depth = a2 * (math.pow(max(1.0 - math.pow(px + py, e2 / e1), 0.0), e1 / 2.0) - lz)
+    band = math.pow(max(1.0 - pz, 0.0), e1 / e2)
+    depth = min(depth, a0 * (math.pow(max(band - py, 0.0), e2 / 2.0) - lx))
+    depth = min(depth, a1 * (math.pow(max(band - px, 0.0), e2 / 2.0) - ly))
+    return max(depth, 0.0)
 
 
 @njit(cache=True)

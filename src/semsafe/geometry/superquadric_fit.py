@@ -70,14 +70,15 @@ from semsafe.geometry.superquadric import (
 )
 from semsafe.geometry.superquadric_least_squares import (
     N_PARAMS,
-    LeastSquaresResult,
     distances,
+    residuals,
     soft_l1_cost,
     solve,
 )
 
 EPS_BOUNDS = (0.05, 1.9)
 SCREEN_ITERATIONS = 5
+REFINED_STARTS = 2
 REFINE_ITERATIONS = 30
 BAND_SIGMAS = 3.0
 MAX_DROPPED_FRACTION = 0.02
@@ -230,35 +231,39 @@ def _best_fit(
     f_scale: float,
 ) -> np.ndarray:
     """Parameters (11,) fitted to ``sample`` (N, 3): every start screened briefly (cheap
-    Jacobian, the first quarter of the sample), the best refined on all of it, then, unless the
-    cloud is ``thin`` (a plate, seen from ``views``), its switched twins tried
-    (``_switched_twins``)."""
+    Jacobian, the first quarter of the sample) and scored on all of it, the best refined on all
+    of it, then, unless the cloud is ``thin`` (a plate, seen from ``views``), its switched twins
+    tried (``_switched_twins``). (Scored on the screening quarter alone, a start could win by
+    fitting those few points well and the rest badly.)"""
     screen = sample[: max(N_PARAMS * 4, len(sample) // 4)]
 
-    def screened(x0: np.ndarray) -> LeastSquaresResult:
+    def screened(x0: np.ndarray) -> np.ndarray:
         return solve(
             x0, screen, lower, upper, f_scale, SCREEN_ITERATIONS, exact=False, plate=thin, viewpoints=views
-        )
+        ).x
 
     def refined(x0: np.ndarray) -> np.ndarray:
         return solve(x0, sample, lower, upper, f_scale, REFINE_ITERATIONS, plate=thin, viewpoints=views).x
 
-    def data_cost(x: np.ndarray, cloud: np.ndarray = screen) -> float:
-        return soft_l1_cost(distances(x, cloud, thin, views), f_scale)
+    def data_cost(x: np.ndarray) -> float:
+        return soft_l1_cost(distances(x, sample, thin, views), f_scale)
+
+    def total_cost(x: np.ndarray) -> float:
+        return soft_l1_cost(residuals(x, sample, thin, views), f_scale)
 
     # Starts compete on the data; the size prior only breaks near-ties (an unseen extent).
-    results = [screened(x0) for x0 in starts]
-    costs = [data_cost(r.x) for r in results]
-    tied = [r for r, c in zip(results, costs, strict=True) if c <= (1.0 + TIE_TOLERANCE) * min(costs)]
-    x = refined(min(tied, key=lambda r: r.cost).x)
+    results = sorted((screened(x0) for x0 in starts), key=data_cost)
+    finals = [refined(r) for r in results[:REFINED_STARTS]]
+    best = min(data_cost(f) for f in finals)
+    x = min((f for f in finals if data_cost(f) <= (1.0 + TIE_TOLERANCE) * best), key=total_cost)
     if thin:
         return x
     # A cross-section stuck 45 degrees off (square vs diamond): its switched twin fits clearly
     # better (a near-tie is an unseen extent again, which the prior settles for x).
-    twin = min((screened(t).x for t in _switched_twins(x)), key=data_cost)
+    twin = min((screened(t) for t in _switched_twins(x)), key=data_cost)
     if data_cost(twin) < (1.0 - TIE_TOLERANCE) * data_cost(x):
         twin = refined(twin)
-        if data_cost(twin, sample) < (1.0 - TIE_TOLERANCE) * data_cost(x, sample):
+        if data_cost(twin) < (1.0 - TIE_TOLERANCE) * data_cost(x):
             return twin
     return x
 
