@@ -250,8 +250,8 @@ def test_compiled_least_squares_matches_scipy_on_a_bounded_superquadric_fit():
     ref = least_squares(
         residuals,
         x0,
-        jac=lambda x, c, plate, views: jacobian(x, c, True, plate, views),
-        args=(cloud, False, np.zeros((0, 3))),
+        jac=lambda x, c, plate, views, exact: jacobian(x, c, exact, plate, views),
+        args=(cloud, False, np.zeros((0, 3)), True),
         bounds=(lower, upper),
         loss="soft_l1",
         f_scale=0.01,

@@ -1,4 +1,4 @@
-"""``semsafe fit POINTS [--relation R] [--max-parts K] [--json]``."""
+"""``semsafe fit POINTS [--relation R] [--max-parts K] [--viewpoint X Y Z ...] [--json]``."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ def run_fit(args: argparse.Namespace) -> int:
     points = load_points(args.points)
     t0 = time.perf_counter()
     if args.relation is None:
-        union = fit_union(points, args.max_parts, args.seed)
+        union = fit_union(points, args.max_parts, args.seed, viewpoints=args.viewpoint)
     else:
         union = fit_relation(points, args.relation, max_parts=args.max_parts, seed=args.seed)
     fit_ms = (time.perf_counter() - t0) * 1e3

@@ -70,6 +70,14 @@ def build_parser() -> argparse.ArgumentParser:
     fit.add_argument("--relation", choices=RELATIONS, default=None, help="fit this relation's region instead")
     fit.add_argument("--max-parts", type=_positive_int, default=4, help="largest number of superquadrics")
     fit.add_argument("--seed", type=int, default=0)
+    fit.add_argument(
+        "--viewpoint",
+        type=float,
+        nargs=3,
+        action="append",
+        metavar=("X", "Y", "Z"),
+        help="a camera position [m] the points were seen from (repeat for several; default: all round)",
+    )
     fit.add_argument("--json", action="store_true", help="print one JSON document")
 
     bench = sub.add_parser("bench", help="filter step timings on a cluttered 17-object scene")

@@ -178,12 +178,12 @@ def packed_from_parameters(x):
 
 
 @njit(cache=True)
-def taubin_distances(x, points):
+def taubin_distances(x, points, capped=True):
     """First-order distances (F - 1) / ||grad F|| [m] (N,) of points (N, 3) to the
     superquadric with parameters x = (centre (3), rotation vector (3), log scales (3), eps1,
     eps2): the residual of ``superquadric_fit`` (argument order of scipy's least_squares).
 
-    Inside (F < 1) the first-order distance follows the axis that dominates the gauge, not
+    ``capped``: inside (F < 1) the first-order distance follows the axis that dominates the gauge, not
     the nearest face: 15 mm for a point 7 mm under the top of a long bar, near its end. There
     it is capped by the distance to the surface along the nearest local axis (``_axis_depth``),
     an upper bound of the Euclidean one, exact near a box's faces (near a sphere's surface,
@@ -194,7 +194,7 @@ def taubin_distances(x, points):
     for i in range(points.shape[0]):
         f, gx, gy, gz = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)
         d = (f - 1.0) / max(math.sqrt(gx * gx + gy * gy + gz * gz), 1e-9)
-        if f < 1.0:
+        if capped and f < 1.0:
             dx, dy, dz = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
             lx = abs(packed[0, 3] * dx + packed[0, 6] * dy + packed[0, 9] * dz) / a0
             ly = abs(packed[0, 4] * dx + packed[0, 7] * dy + packed[0, 10] * dz) / a1
@@ -234,8 +234,8 @@ def taubin_jacobian(x, points):
 
 @njit(cache=True)
 def taubin_jacobian_fixed_norm(x, points):
-    """Approximate Jacobian (N, 11) of ``taubin_distances`` d = (F - 1) / ||grad F||, about
-    four times cheaper than ``taubin_jacobian``: for screening fit starts.
+    """Approximate Jacobian (N, 11) of the uncapped ``taubin_distances`` d = (F - 1) / ||grad F||,
+    about four times cheaper than ``taubin_jacobian``: for screening fit starts.
 
     Pose and scale columns are analytic with the normalisation held fixed (its derivative
     enters multiplied by F - 1, which vanishes on the surface, but it biases the stationary
@@ -265,7 +265,7 @@ def taubin_jacobian_fixed_norm(x, points):
     for i in range(n):
         f, g[0], g[1], g[2] = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)
         norm = max(math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), 1e-9)
-        r0[i] = (f - 1.0) / norm  # as taubin_distances
+        r0[i] = (f - 1.0) / norm  # as taubin_distances, uncapped
         inv_norm = 1.0 / norm
         for k in range(3):
             v[k] = points[i, k] - x[k]
@@ -282,7 +282,7 @@ def taubin_jacobian_fixed_norm(x, points):
         step = 1e-6 * max(1.0, abs(x[j]))
         xp = x.copy()
         xp[j] += step
-        J[:, j] = (taubin_distances(xp, points) - r0) / step
+        J[:, j] = (taubin_distances(xp, points, False) - r0) / step
     return J
 
 

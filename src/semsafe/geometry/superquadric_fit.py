@@ -249,7 +249,7 @@ def _best_fit(
         return soft_l1_cost(distances(x, sample, thin, views), f_scale)
 
     def total_cost(x: np.ndarray) -> float:
-        return soft_l1_cost(residuals(x, sample, thin, views), f_scale)
+        return soft_l1_cost(residuals(x, sample, thin, views, True), f_scale)
 
     # Starts compete on the data; the size prior only breaks near-ties (an unseen extent).
     results = sorted((screened(x0) for x0 in starts), key=data_cost)

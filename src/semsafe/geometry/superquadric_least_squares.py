@@ -72,10 +72,15 @@ def distances(x: np.ndarray, cloud: np.ndarray, plate: bool, viewpoints: np.ndar
 
 
 @njit(cache=True)
-def residuals(x: np.ndarray, cloud: np.ndarray, plate: bool, viewpoints: np.ndarray) -> np.ndarray:
-    """``distances`` of ``cloud`` (N,) [m], then the size prior w(N) * a (3,) [m]."""
+def residuals(
+    x: np.ndarray, cloud: np.ndarray, plate: bool, viewpoints: np.ndarray, exact: bool
+) -> np.ndarray:
+    """``distances`` of ``cloud`` (N,) [m], then the size prior w(N) * a (3,) [m]; for
+    screening (not ``exact``) the Taubin distances are not capped inside, as their Jacobian."""
     prior = _prior_weight(cloud.shape[0]) * np.exp(x[6:9])
-    return np.concatenate((distances(x, cloud, plate, viewpoints), prior))
+    if plate or exact:
+        return np.concatenate((distances(x, cloud, plate, viewpoints), prior))
+    return np.concatenate((taubin_distances(x, cloud, False), prior))
 
 
 @njit(cache=True)
@@ -129,7 +134,7 @@ def solve(
 @njit(cache=True)
 def _solve(x0, cloud, lower, upper, f_scale, max_iterations, exact, rtol, plate, viewpoints):
     x = np.minimum(np.maximum(x0, lower), upper)
-    r = residuals(x, cloud, plate, viewpoints)
+    r = residuals(x, cloud, plate, viewpoints, exact)
     cost = soft_l1_cost(r, f_scale)
     lam = 1e-3
     iterations = 0
@@ -153,7 +158,7 @@ def _solve(x0, cloud, lower, upper, f_scale, max_iterations, exact, rtol, plate,
             step = np.zeros_like(x)
             step[free] = np.linalg.solve(A_free + lam * np.diag(diag), -g_free)
             trial = np.minimum(np.maximum(x + step, lower), upper)
-            r_trial = residuals(trial, cloud, plate, viewpoints)
+            r_trial = residuals(trial, cloud, plate, viewpoints, exact)
             cost_trial = soft_l1_cost(r_trial, f_scale)
             if np.isfinite(cost_trial) and cost_trial < cost:
                 converged = cost - cost_trial <= rtol * cost
