@@ -190,6 +190,8 @@ def test_fit_command_json(tmp_path, capsys):
     assert 1 <= len(doc["superquadrics"]) <= 2 and 0.95 <= doc["coverage"] <= 1.0
     assert set(doc["superquadrics"][0]) == {"center", "rotation", "scale", "epsilon"}
     assert doc["volume_overhead"] >= 0 and doc["fit_ms"] > 0
+    assert main(["fit", str(path), "--viewpoint", "0", "-0.6", "0.8", "--viewpoint", "0.6", "0", "0.6"]) == 0
+    assert "superquadric(s)" in capsys.readouterr().out
     bad = tmp_path / "bad.npy"
     np.save(bad, np.zeros((4, 3)))
     assert main(["fit", str(bad)]) == 2

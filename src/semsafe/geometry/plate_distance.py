@@ -67,14 +67,17 @@ def plate_distances(x, points, viewpoints):
         lx = (rotation[0, 0] * dx + rotation[1, 0] * dy + rotation[2, 0] * dz) / a
         ly = (rotation[0, 1] * dx + rotation[1, 1] * dy + rotation[2, 1] * dz) / b
         lz = rotation[0, 2] * dx + rotation[1, 2] * dy + rotation[2, 2] * dz
-        m = max(abs(lx), abs(ly), 1e-12)  # F2 is homogeneous: evaluate at l / m, in [-1, 1]
-        ux, uy = abs(lx) / m, abs(ly) / m
-        sx, sy = ux ** (k - 1.0), uy ** (k - 1.0)
-        s = sx * ux + sy * uy
-        f2 = m * s ** (1.0 / k)
-        common = s ** (1.0 / k - 1.0)  # dF2/d(l/a) = s^(1/k - 1) u^(k - 1)
-        gx, gy = common * sx / a, common * sy / b
-        rim = (f2 - 1.0) / max(math.sqrt(gx * gx + gy * gy), 1e-9)
+        m = max(abs(lx), abs(ly))  # F2 is homogeneous: evaluate at l / m, in [-1, 1]
+        if m < 1e-12:  # on the axis: the rim is a whole half-axis away
+            rim = -min(a, b)
+        else:
+            ux, uy = abs(lx) / m, abs(ly) / m
+            sx, sy = ux ** (k - 1.0), uy ** (k - 1.0)
+            s = sx * ux + sy * uy
+            f2 = m * s ** (1.0 / k)
+            common = s ** (1.0 / k - 1.0)  # dF2/d(l/a) = s^(1/k - 1) u^(k - 1)
+            gx, gy = common * sx / a, common * sy / b
+            rim = (f2 - 1.0) / max(math.sqrt(gx * gx + gy * gy), 1e-9)
         if seen == 0.0:
             out[i] = max(abs(lz) - c, rim)
             continue
@@ -110,7 +113,7 @@ def plate_normals(x: np.ndarray, points: np.ndarray) -> np.ndarray:
     k = 2.0 / x[10]
     u = np.abs(local[:, :2]) / np.array([a, b])
     m = np.maximum(u.max(axis=1), 1e-12)
-    s = np.sum((u / m[:, None]) ** k, axis=1)
+    s = np.maximum(np.sum((u / m[:, None]) ** k, axis=1), 1e-300)  # 0 only on the axis (a face)
     grad = (
         s[:, None] ** (1.0 / k - 1.0)
         * (u / m[:, None]) ** (k - 1.0)
