@@ -16,6 +16,15 @@ by the in-plane coordinates, so a point between the faces, where a plate's point
 sensor noise is comparable to the thickness, gets the distance to the rim (centimetres), not to
 the face. A fit then collapses the thickness, or moves the plate so that every point lies near
 one face of a thick box. Here a point between the faces has residual |l_z| - c.
+
+Seen faces. A face that no camera sees holds no measured point, and a slab that straddles the
+one face seen fits that face's noise better than the face itself does (with |l_z| - c the
+noise folds: the residual spread drops to 0.6 sigma at c = 0.8 sigma), so the plate collapses
+onto the seen face and its back is lost. Given the camera positions, a face is seen when some
+camera lies in front of its plane; when only one face is seen, a point is matched to that face
+or the rim, never to the unseen face (d = max(z - c, rim) with z the height towards the seen
+face; behind the unseen face, the distance to the rim's edge there, or to the seen face). The
+edges seen then set the thickness.
 """
 
 from __future__ import annotations

@@ -183,11 +183,11 @@ def taubin_distances(x, points, capped=True):
     superquadric with parameters x = (centre (3), rotation vector (3), log scales (3), eps1,
     eps2): the residual of ``superquadric_fit`` (argument order of scipy's least_squares).
 
-    ``capped``: inside (F < 1) the first-order distance follows the axis that dominates the gauge, not
-    the nearest face: 15 mm for a point 7 mm under the top of a long bar, near its end. There
-    it is capped by the distance to the surface along the nearest local axis (``_axis_depth``),
-    an upper bound of the Euclidean one, exact near a box's faces (near a sphere's surface,
-    where (F - 1) / ||grad F|| is exact, the cap does not bind)."""
+    ``capped``: inside (F < 1) the first-order distance follows the axis that dominates the
+    gauge, not the nearest face: 15 mm for a point 7 mm under the top of a long bar, near its
+    end. There it is capped by the distance to the surface along the nearest local axis
+    (``_axis_depth``), an upper bound of the Euclidean one, exact near a box's faces (near a
+    sphere's surface, where (F - 1) / ||grad F|| is exact, the cap does not bind)."""
     packed = packed_from_parameters(x)
     a0, a1, a2 = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
     out = np.empty(points.shape[0])

@@ -6,13 +6,15 @@ residual of point p is the first-order (Taubin) distance to the surface,
     d(p) = (F(p) - 1) / ||grad F(p)||,
 
 with F the gauge (``superquadric``): exact for spheres and close to the Euclidean distance
-near the surface, also for thin plates (where the radial distance along rays from the centre
-is badly amplified near the rim). It is minimised with a compiled robust (soft-L1), bounded
+near the surface (the radial distance along rays from the centre is badly amplified near a
+flat shape's rim); inside, it is capped by the distance along the nearest local axis
+(``taubin_distances``). It is minimised with a compiled robust (soft-L1), bounded
 Levenberg-Marquardt (``superquadric_least_squares``) on a seeded subsample of at most
 ``max_fit_points``. Starts: z along each of the three principal axes, each with square and
 round cross-sections and profiles (12); each is screened for SCREEN_ITERATIONS with a cheap
-Jacobian, and the best data cost wins (within TIE_TOLERANCE, the smallest shape: an extent
-the points leave open is settled by the size prior), refined with the exact Jacobian. Then the
+Jacobian and scored by its data cost on the whole subsample; the REFINED_STARTS best are
+refined with the exact Jacobian, and the best data cost wins (within TIE_TOLERANCE, the
+smallest shape: an extent the points leave open is settled by the size prior). Then the
 switched twins of the result (EMS's equivalent parametrisations: a cross-section turned 45
 degrees, rounded square <-> rounded diamond) are tried and kept when they fit clearly better.
 A thin cloud (shortest extent below THIN_RATIO of the middle one) is fitted as a plate: z along

@@ -1,7 +1,8 @@
 """The least-squares problem of the superquadric fit and its bounded, robust solver.
 
 Residuals of x = (centre (3), rotation vector (3), log scales (3), eps1, eps2) on a cloud
-(N, 3) [m]: the Taubin distances of the points (``superquadric.taubin_distances``), then
+(N, 3) [m]: the Taubin distances of the points (``superquadric.taubin_distances``), or for a
+plate the distances to its prism (``plate_distance``, given the camera positions), then
 three size-prior residuals w(N) a_i, w = SIZE_PRIOR sqrt(N / PRIOR_POINTS) so that the prior
 keeps its weight against the data whatever the number of points (see ``superquadric_fit``). Their soft-L1 cost
 
@@ -18,9 +19,11 @@ compiled: ``scipy.optimize.least_squares`` solves the same problem, but for 11 p
 a few hundred points its per-iteration machinery costs more than the residuals and Jacobian
 (whole fits of 2,000 points took 20-35 ms with it, against a budget of 20 ms).
 
-Jacobians: ``exact=True`` differentiates the Taubin distances by forward differences;
+Jacobians: ``exact=True`` differentiates the residuals by forward differences;
 ``exact=False`` uses ``taubin_jacobian_fixed_norm``, about four times cheaper, for screening
-starts (its stationary point is biased by O(sigma^2), so final fits use the exact one).
+starts, with the Taubin distances left uncapped inside as that Jacobian assumes (its
+stationary point is biased by O(sigma^2), so final fits use the exact one). Plates always use
+forward differences.
 """
 
 from __future__ import annotations
