@@ -255,7 +255,14 @@ def _best_fit(
 
     # Starts compete on the data; the size prior only breaks near-ties (an unseen extent).
     results = sorted((screened(x0) for x0 in starts), key=data_cost)
-    finals = [refined(r) for r in results[:REFINED_STARTS]]
+    # The runner-up is refined too unless it describes the same surface (another start that
+    # converged to the winner): residuals within a tenth of the loss scale.
+    winner = distances(results[0], sample, thin, views)
+    finals = [refined(results[0])] + [
+        refined(r)
+        for r in results[1:REFINED_STARTS]
+        if np.percentile(np.abs(distances(r, sample, thin, views) - winner), 90) > 0.1 * f_scale
+    ]
     best = min(data_cost(f) for f in finals)
     x = min((f for f in finals if data_cost(f) <= (1.0 + TIE_TOLERANCE) * best), key=total_cost)
     if thin:
