@@ -304,26 +304,29 @@ def grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarray
     """``sq`` with every scale grown by the smallest delta [m] (to 1e-3 of the first guess)
     that puts all ``points`` inside; ``distances`` are their signed distances to ``sq``, whose
     maximum brackets delta from above once doubled until every point is inside."""
-    # Growing the scales lowers every point's gauge, so only the points outside at delta = 0
-    # can bound delta.
+    # Growing the scales lowers every point's gauge, so a point inside at some delta is inside
+    # at every larger one: only the points outside at the last lower bound can bound delta.
     outside = sq.gauge(points)[0] > 1.0
-    points, distances = np.ascontiguousarray(points[outside]), distances[outside]
-    n = len(points)
-    if n == 0:
+    candidates, distances = np.ascontiguousarray(points[outside]), distances[outside]
+    if len(candidates) == 0:
         return sq
     centre, rot, eps = sq.center[None], sq.rotation[None], sq.epsilon[None]
-    idx, zero = np.arange(n), np.zeros(n, dtype=np.int64)
 
-    def contains(delta: float) -> bool:
-        return bool(gauge_rows(points, centre, rot, sq.scale[None] + delta, eps, idx, zero)[0].max() <= 1.0)
+    def still_outside(delta: float, pts: np.ndarray) -> np.ndarray:
+        idx, zero = np.arange(len(pts)), np.zeros(len(pts), dtype=np.int64)
+        return pts[gauge_rows(pts, centre, rot, sq.scale[None] + delta, eps, idx, zero)[0] > 1.0]
 
     hi = max(float(distances.max()), 1e-4)
-    while not contains(hi):
+    while len(still_outside(hi, candidates)):
         hi *= 2.0
     lo = 0.0
     for _ in range(10):
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if contains(mid) else (mid, hi)
+        out = still_outside(mid, candidates)
+        if len(out):
+            lo, candidates = mid, out
+        else:
+            hi = mid
     return Superquadric(sq.center, sq.rotation, sq.scale + hi, sq.epsilon)
 
 
