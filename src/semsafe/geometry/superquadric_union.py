@@ -136,9 +136,10 @@ def _reassigned(
     min_points: int,
 ) -> list[tuple[np.ndarray, SuperquadricFit]]:
     """``parts`` refitted after every point of theirs goes to the part whose fitted surface
-    passes nearest (one round of a hard-assignment EM fit): a cut through the corner where two
-    parts meet gives each part a piece of the other; reassigned, the parts run on to their true
-    ends and overlap there. A part left with fewer than ``min_points`` keeps its old fit."""
+    passes nearest, by the residual each part's fit used (one round of a hard-assignment EM
+    fit): a cut through the corner where two parts meet gives each part a piece of the other;
+    reassigned, the parts run on to their true ends and overlap there. A part left with fewer
+    than ``min_points`` keeps its old fit."""
     if len(parts) < 2:
         return parts
     members = np.unique(np.concatenate([idx[~fit.isolated] for idx, fit in parts]))
