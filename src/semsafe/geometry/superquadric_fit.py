@@ -255,13 +255,10 @@ def _best_fit(
 
     # Starts compete on the data; the size prior only breaks near-ties (an unseen extent).
     results = sorted((screened(x0) for x0 in starts), key=data_cost)
-    # The runner-up is refined too unless it describes the same surface (another start that
-    # converged to the winner): residuals within a tenth of the loss scale.
-    winner = distances(results[0], sample, thin, views)
+    # The runner-up is refined too unless it is the same solid (another start that converged
+    # to the winner, perhaps in another parametrisation).
     finals = [refined(results[0])] + [
-        refined(r)
-        for r in results[1:REFINED_STARTS]
-        if np.percentile(np.abs(distances(r, sample, thin, views) - winner), 90) > 0.1 * f_scale
+        refined(r) for r in results[1:REFINED_STARTS] if not _same_shape(r, results[0])
     ]
     best = min(data_cost(f) for f in finals)
     x = min((f for f in finals if data_cost(f) <= (1.0 + TIE_TOLERANCE) * best), key=total_cost)
@@ -275,6 +272,28 @@ def _best_fit(
         if data_cost(twin) < (1.0 - TIE_TOLERANCE) * data_cost(x):
             return twin
     return x
+
+
+def _same_shape(x: np.ndarray, y: np.ndarray, tolerance: float = 0.1) -> bool:
+    """Whether parameters x and y (11,) describe about the same solid, whatever the axis order:
+    sorted scales and volumes within ``tolerance`` (relative), centres within ``tolerance``
+    times the largest scale."""
+    scales_x, scales_y = np.sort(x[6:9]), np.sort(y[6:9])
+    near = np.linalg.norm(x[:3] - y[:3]) < tolerance * np.exp(max(scales_x[-1], scales_y[-1]))
+    volumes = [_volume(p) for p in (x, y)]
+    return bool(
+        near
+        and np.all(np.abs(scales_x - scales_y) < tolerance)
+        and abs(volumes[0] - volumes[1]) < tolerance * max(volumes)
+    )
+
+
+def _volume(x: np.ndarray) -> float:
+    """Volume [m^3] of the superquadric with parameters x (11,) (``Superquadric.volume``)."""
+    from scipy.special import beta
+
+    e1, e2 = x[9], x[10]
+    return float(2.0 * np.exp(x[6:9].sum()) * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2))
 
 
 def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
