@@ -279,3 +279,21 @@ def test_partial_view_of_a_box_recovers_its_unseen_extent():
     fit = fit_superquadric(cloud)
     np.testing.assert_allclose(np.sort(fit.fitted.scale), [0.04, 0.06, 0.1], atol=0.004)
     assert np.all(fit.envelope.gauge(surface)[0] <= 1.0)  # the unseen faces are covered too
+
+
+def test_same_shape_ignores_the_parametrisation_but_not_the_solid():
+    """The fit refines a runner-up start only when it is another solid than the winner."""
+    from semsafe.geometry.superquadric_fit import _same_shape
+
+    box = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *np.log([0.1, 0.06, 0.04]), 0.1, 0.1])
+    cycled = box.copy()  # the same box with its axes cycled (z along the longest side)
+    cycled[3:6] = Rotation.from_matrix(np.eye(3)[:, [1, 2, 0]]).as_rotvec()
+    cycled[6:9] = np.log([0.06, 0.04, 0.1])
+    thicker, rounder, moved = box.copy(), box.copy(), box.copy()
+    thicker[8] = np.log(0.06)
+    rounder[9:] = 1.0  # an ellipsoid in the box's scales: about half its volume
+    moved[:3] = [0.03, 0.0, 0.0]
+    assert _same_shape(box, cycled)
+    assert not _same_shape(box, thicker)
+    assert not _same_shape(box, rounder)
+    assert not _same_shape(box, moved)
