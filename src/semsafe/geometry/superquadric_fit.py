@@ -280,7 +280,7 @@ def _same_shape(x: np.ndarray, y: np.ndarray, tolerance: float = 0.1) -> bool:
     times the largest scale."""
     scales_x, scales_y = np.sort(x[6:9]), np.sort(y[6:9])
     near = np.linalg.norm(x[:3] - y[:3]) < tolerance * np.exp(max(scales_x[-1], scales_y[-1]))
-    volumes = [_volume(p) for p in (x, y)]
+    volumes = [_superquadric(p).volume() for p in (x, y)]
     return bool(
         near
         and np.all(np.abs(scales_x - scales_y) < tolerance)
@@ -288,12 +288,10 @@ def _same_shape(x: np.ndarray, y: np.ndarray, tolerance: float = 0.1) -> bool:
     )
 
 
-def _volume(x: np.ndarray) -> float:
-    """Volume [m^3] of the superquadric with parameters x (11,) (``Superquadric.volume``)."""
-    from scipy.special import beta
-
-    e1, e2 = x[9], x[10]
-    return float(2.0 * np.exp(x[6:9].sum()) * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2))
+def _superquadric(x: np.ndarray) -> Superquadric:
+    """The superquadric of parameters x (11,)."""
+    rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
+    return Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
 
 
 def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
@@ -397,8 +395,7 @@ def fit_superquadric(
     lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
     x = _best_fit(sample, starts, thin, views, lower, upper, min(scale_m, 0.01))
-    rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
-    fitted = Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
+    fitted = _superquadric(x)
     d = distances(x, pts, thin, views)
     sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
     # The band follows the neighbourhood where it lies outside the fit (see the module doc).
