@@ -54,6 +54,21 @@ def _face_visible(x, rotation, sign, viewpoints):
     return False
 
 
+@njit(cache=True, inline="always")
+def _rim(lx, ly, a, b, k):
+    """First-order distance [m] to the outline F2 = 1 from the in-plane point (lx, ly) (local
+    coordinates / scales), and grad F2 (world units, 1/m) there; k = 2 / eps2."""
+    m = max(abs(lx), abs(ly))  # F2 is homogeneous: evaluate at l / m, in [-1, 1]
+    if m < 1e-12:  # on the axis: the rim is a whole half-axis away
+        return -min(a, b), 0.0, 0.0
+    ux, uy = abs(lx) / m, abs(ly) / m
+    sx, sy = ux ** (k - 1.0), uy ** (k - 1.0)
+    s = sx * ux + sy * uy
+    common = s ** (1.0 / k - 1.0)  # dF2/d(l/a) = s^(1/k - 1) u^(k - 1)
+    gx, gy = math.copysign(common * sx / a, lx), math.copysign(common * sy / b, ly)
+    return (m * s ** (1.0 / k) - 1.0) / max(math.sqrt(gx * gx + gy * gy), 1e-9), gx, gy
+
+
 @njit(cache=True)
 def plate_distances(x, points, viewpoints):
     """Signed distances d (N,) [m] of ``points`` (N, 3) [m] to the plate x, or to its seen
@@ -76,17 +91,7 @@ def plate_distances(x, points, viewpoints):
         lx = (rotation[0, 0] * dx + rotation[1, 0] * dy + rotation[2, 0] * dz) / a
         ly = (rotation[0, 1] * dx + rotation[1, 1] * dy + rotation[2, 1] * dz) / b
         lz = rotation[0, 2] * dx + rotation[1, 2] * dy + rotation[2, 2] * dz
-        m = max(abs(lx), abs(ly))  # F2 is homogeneous: evaluate at l / m, in [-1, 1]
-        if m < 1e-12:  # on the axis: the rim is a whole half-axis away
-            rim = -min(a, b)
-        else:
-            ux, uy = abs(lx) / m, abs(ly) / m
-            sx, sy = ux ** (k - 1.0), uy ** (k - 1.0)
-            s = sx * ux + sy * uy
-            f2 = m * s ** (1.0 / k)
-            common = s ** (1.0 / k - 1.0)  # dF2/d(l/a) = s^(1/k - 1) u^(k - 1)
-            gx, gy = common * sx / a, common * sy / b
-            rim = (f2 - 1.0) / max(math.sqrt(gx * gx + gy * gy), 1e-9)
+        rim = _rim(lx, ly, a, b, k)[0]
         if seen == 0.0:
             out[i] = max(abs(lz) - c, rim)
             continue
@@ -113,26 +118,25 @@ def plate_jacobian(x, points, viewpoints):
     return J
 
 
-def plate_normals(x: np.ndarray, points: np.ndarray) -> np.ndarray:
+@njit(cache=True)
+def plate_normals(x, points):
     """Outward unit normals (N, 3) of the plate x at ``points`` (N, 3) [m]: of the face where
     the face term of ``plate_distances`` wins, else of the rim (grad F2, in the plate's plane)."""
     rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
-    a, b, c = np.exp(x[6:9])
-    local = (np.asarray(points, dtype=float) - x[:3]) @ rotation
+    a, b, c = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
     k = 2.0 / x[10]
-    u = np.abs(local[:, :2]) / np.array([a, b])
-    m = np.maximum(u.max(axis=1), 1e-12)
-    s = np.maximum(np.sum((u / m[:, None]) ** k, axis=1), 1e-300)  # 0 only on the axis (a face)
-    grad = (
-        s[:, None] ** (1.0 / k - 1.0)
-        * (u / m[:, None]) ** (k - 1.0)
-        * np.sign(local[:, :2])
-        / np.array([a, b])
-    )
-    norm = np.maximum(np.linalg.norm(grad, axis=1), 1e-12)
-    rim = (m * s ** (1.0 / k) - 1.0) / norm
-    rim_normal = np.column_stack([grad / norm[:, None], np.zeros(len(local))])
-    face = np.abs(local[:, 2]) - c >= rim
-    face_normal = np.zeros_like(local)
-    face_normal[:, 2] = np.where(local[:, 2] >= 0.0, 1.0, -1.0)
-    return np.where(face[:, None], face_normal, rim_normal) @ rotation.T
+    out = np.empty((points.shape[0], 3))
+    for i in range(points.shape[0]):
+        dx, dy, dz = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
+        lx = (rotation[0, 0] * dx + rotation[1, 0] * dy + rotation[2, 0] * dz) / a
+        ly = (rotation[0, 1] * dx + rotation[1, 1] * dy + rotation[2, 1] * dz) / b
+        lz = rotation[0, 2] * dx + rotation[1, 2] * dy + rotation[2, 2] * dz
+        rim, gx, gy = _rim(lx, ly, a, b, k)
+        norm = math.sqrt(gx * gx + gy * gy)
+        if abs(lz) - c >= rim or norm < 1e-12:
+            local = (0.0, 0.0, 1.0 if lz >= 0.0 else -1.0)
+        else:
+            local = (gx / norm, gy / norm, 0.0)
+        for j in range(3):
+            out[i, j] = rotation[j, 0] * local[0] + rotation[j, 1] * local[1] + rotation[j, 2] * local[2]
+    return out
