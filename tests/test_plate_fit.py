@@ -54,6 +54,16 @@ def test_an_unseen_face_is_no_measurement():
     np.testing.assert_allclose(seen_above, [-0.018, -0.002, 0.022], atol=1e-12)
 
 
+def test_behind_the_unseen_face_an_unseen_edge_is_no_measurement_either():
+    """Seen from above (+z) and from +x: 1 cm behind the unseen face, next to the rim at +x
+    (seen), a point is 1 cm from that edge; next to the rim at -x, which no camera sees, it
+    is matched to the seen face through the plate (c - z = 0.03 m)."""
+    x = _parameters(np.zeros(3), np.eye(3), [0.1, 0.1, 0.01], 0.1)
+    camera = np.array([[1.0, 0.0, 1.0]])
+    points = np.array([[0.1, 0.0, -0.02], [-0.1, 0.0, -0.02]])
+    np.testing.assert_allclose(plate_distances(x, points, camera), [0.01, 0.03], atol=1e-9)
+
+
 def test_a_screen_seen_from_both_sides_is_fitted_as_a_plate_of_its_thickness():
     rng = np.random.default_rng(1)
     surface, _ = sample_surface(SCREEN, 20000, rng)

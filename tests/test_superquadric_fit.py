@@ -297,3 +297,24 @@ def test_same_shape_ignores_the_parametrisation_but_not_the_solid():
     assert not _same_shape(box, thicker)
     assert not _same_shape(box, rounder)
     assert not _same_shape(box, moved)
+
+
+def test_parts_that_meet_share_the_points_on_both_surfaces():
+    """At the seam of an L bracket, the corner block's points next to the horizontal arm's end
+    lie on that arm's surface too and are refitted with it; the far end of the vertical arm
+    is not."""
+    from semsafe.geometry.primitives import Primitive
+    from semsafe.geometry.superquadric_union import _shared
+    from semsafe.geometry.surface_sampling import sample_surface
+
+    rng = np.random.default_rng(3)
+    horizontal = Primitive("box", (0.25, 0.05, 0.05), np.array([0.175, 0, 0.025]), np.eye(3))
+    vertical = Primitive("box", (0.05, 0.05, 0.3), np.array([0.025, 0, 0.15]), np.eye(3))
+    clouds = [corrupt(sample_surface(p, 1500, rng)[0], 0.001, 0.0, rng) for p in (horizontal, vertical)]
+    points = np.vstack(clouds)
+    idx = [np.arange(1500), np.arange(1500, 3000)]
+    shared = _shared(points, [(i, fit_superquadric(points[i])) for i in idx])
+    added = np.setdiff1d(shared[0], idx[0])
+    assert np.all(np.isin(idx[0], shared[0]))
+    assert len(added) > 0
+    assert np.all(points[added, 0] > 0.04) and np.all(points[added, 2] < 0.06)

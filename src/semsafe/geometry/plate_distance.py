@@ -23,7 +23,9 @@ noise folds: the residual spread drops to 0.6 sigma at c = 0.8 sigma), so the pl
 onto the seen face and its back is lost. Given the camera positions, a face is seen when some
 camera lies in front of its plane; when only one face is seen, a point is matched to that face
 or the rim, never to the unseen face (d = max(z - c, rim) with z the height towards the seen
-face; behind the unseen face, the distance to the rim's edge there, or to the seen face). The
+face; behind the unseen face, the distance to the rim's edge there, or to the seen face, c - z,
+when no camera sees that part of the rim either: the buried foot of a laptop's screen, whose
+back face and bottom edge no camera sees, does not claim the base's points behind it). The
 edges seen then set the thickness.
 """
 
@@ -91,16 +93,31 @@ def plate_distances(x, points, viewpoints):
         lx = (rotation[0, 0] * dx + rotation[1, 0] * dy + rotation[2, 0] * dz) / a
         ly = (rotation[0, 1] * dx + rotation[1, 1] * dy + rotation[2, 1] * dz) / b
         lz = rotation[0, 2] * dx + rotation[1, 2] * dy + rotation[2, 2] * dz
-        rim = _rim(lx, ly, a, b, k)[0]
+        rim, gx, gy = _rim(lx, ly, a, b, k)
         if seen == 0.0:
             out[i] = max(abs(lz) - c, rim)
             continue
         z = seen * lz  # height above the mid-plane, towards the seen face
         if z >= -c:  # the unseen face is no measurement: the nearer of the seen face and the rim
             out[i] = max(z - c, rim)
-        else:  # behind the unseen face: distance to the rim's edge there, or to the seen face
+        elif _rim_visible(points[i], rotation, gx, gy, viewpoints):
+            # behind the unseen face: distance to the rim's edge there, or to the seen face
             out[i] = min(math.sqrt(rim * rim + (z + c) ** 2), c - z)
+        else:  # that edge faces away from every camera too: only the seen face is measured
+            out[i] = c - z
     return out
+
+
+@njit(cache=True, inline="always")
+def _rim_visible(point, rotation, gx, gy, viewpoints):
+    """Whether the rim's outward normal R (gx, gy, 0) at ``point`` faces some viewpoint."""
+    for v in range(viewpoints.shape[0]):
+        dot = 0.0
+        for j in range(3):
+            dot += (viewpoints[v, j] - point[j]) * (rotation[j, 0] * gx + rotation[j, 1] * gy)
+        if dot > 0.0:
+            return True
+    return False
 
 
 @njit(cache=True)

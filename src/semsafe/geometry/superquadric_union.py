@@ -12,7 +12,12 @@ follow the points: a fit that follows them is not improved by a split beyond
 the noise) and its two envelopes together take at least ``min_gain`` less volume than the
 parent's; otherwise the part is final. The number of parts is thereby chosen by the data,
 bounded by ``max_parts``. Two final rounds of reassignment let the parts run on to their true
-ends where they meet. Each part keeps the conservative envelope of ``fit_superquadric``.
+ends where they meet. Last, every part of a split cloud is refitted on its points plus the
+other parts' points that lie on its surface too (``_shared``), on a subsample of
+FINAL_FIT_POINTS instead of 300: a part's extent is set by the few points on its narrow faces
+(a screen's 1 cm edges), and 300 of 1,000 points left its outline millimetres short (the
+laptop's screen edges outside its envelope). Each part keeps the conservative envelope of
+``fit_superquadric``.
 """
 
 from __future__ import annotations
@@ -33,6 +38,8 @@ from semsafe.geometry.superquadric_fit import (
 
 CUT_CANDIDATES = 2
 REASSIGN_ROUNDS = 2
+FINAL_FIT_POINTS = 1000
+SHARED_SIGMAS = 2.0
 
 
 @dataclass(frozen=True)
@@ -42,7 +49,8 @@ class UnionFit:
     Attributes:
         parts: One fit per part.
         labels: Part index of every input point (N,), -1 for outliers (isolated, or rejected
-            by their part's inlier rule, see ``superquadric_fit``).
+            by their part's inlier rule, see ``superquadric_fit``); a point at a seam, an
+            inlier of two parts, gets the later one.
     """
 
     parts: tuple[SuperquadricFit, ...]
@@ -83,13 +91,13 @@ def fit_union(
     pts = np.asarray(points, dtype=float)
     parts = [(np.arange(len(pts)), fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints))]
 
-    def fit_part(idx: np.ndarray) -> SuperquadricFit:
+    def fit_part(idx: np.ndarray, max_fit_points: int = 300) -> SuperquadricFit:
         """Fit ``pts[idx]``, already free of isolated outliers: a point at a cut between two
         parts may look isolated within its part, yet it belongs to the object and must stay
         covered."""
         no_outliers = np.zeros(len(idx), dtype=bool)
         return fit_superquadric(
-            pts[idx], seed, outliers=no_outliers, measured=measured, viewpoints=viewpoints
+            pts[idx], seed, max_fit_points, outliers=no_outliers, measured=measured, viewpoints=viewpoints
         )
 
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
@@ -123,6 +131,8 @@ def fit_union(
     parts += done
     for _ in range(REASSIGN_ROUNDS):
         parts = _reassigned(pts, parts, fit_part, min_points)
+    if len(parts) > 1:
+        parts = [(idx, fit_part(idx, FINAL_FIT_POINTS)) for idx in _shared(pts, parts)]
     labels = np.full(len(pts), -1)
     for k, (idx, fit) in enumerate(parts):
         labels[idx[fit.inliers]] = k
@@ -153,6 +163,19 @@ def _reassigned(
         else:
             refitted.append((idx, fit))
     return refitted
+
+
+def _shared(points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]]) -> list[np.ndarray]:
+    """Every part's point indices, with the points of the others that lie on its surface too
+    (within SHARED_SIGMAS of its noise): at the seam where two parts meet, a strip that one
+    part's fit ended just short of is fitted by both, which closes the gap between their
+    envelopes there."""
+    members = np.unique(np.concatenate([idx for idx, _ in parts]))
+    shared = []
+    for idx, fit in parts:
+        near = members[np.abs(fit.distances(points[members])) <= SHARED_SIGMAS * fit.sigma]
+        shared.append(np.union1d(idx, near))
+    return shared
 
 
 def _pooled_rms(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
