@@ -318,3 +318,16 @@ def test_parts_that_meet_share_the_points_on_both_surfaces():
     assert np.all(np.isin(idx[0], shared[0]))
     assert len(added) > 0
     assert np.all(points[added, 0] > 0.04) and np.all(points[added, 2] < 0.06)
+
+
+@pytest.mark.parametrize("noise", [0.001, 0.002])
+def test_surface_noise_reads_the_sensor_noise_off_a_curved_cloud(noise):
+    """The spread across local planes is the noise, not the curvature (a 8 cm sphere), and a
+    cloud that its fit follows to within it is not split further."""
+    from semsafe.geometry.superquadric_union import fit_union, surface_noise
+
+    rng = np.random.default_rng(4)
+    sphere = Superquadric(np.zeros(3), np.eye(3), np.full(3, 0.08), np.ones(2))
+    cloud = sample_superquadric(sphere, 2000, rng)[0] + rng.normal(scale=noise, size=(2000, 3))
+    assert 0.8 * noise < surface_noise(cloud) < 1.1 * noise
+    assert len(fit_union(cloud, max_parts=4).parts) == 1

@@ -2,7 +2,10 @@
 
 Recursive splitting by fit residual: one superquadric is fitted (isolated outliers are dropped
 once, by this first fit); while fewer than ``max_parts`` parts exist, the part that fits its
-points worst (largest inlier RMS residual) is tried in two: candidate splits are seeded
+points worst (largest inlier RMS residual) is tried in two, unless its RMS residual is within
+NOISE_RATIO of the cloud's own noise (``surface_noise``: no split can fit better than the
+sensor measures; single shapes read 1.0-1.5, a laptop or an L bracket fitted whole 1.6-6):
+candidate splits are seeded
 k-means, its dominant RANSAC plane (inliers vs rest) and the best ``CUT_CANDIDATES`` planar cuts
 across the world and principal axes (ranked by the summed bounding-box volume of the halves).
 Both halves of every candidate are fitted, given one round of nearest-surface reassignment
@@ -27,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.cluster.vq import kmeans2
+from scipy.spatial import cKDTree
 
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.superquadric import Superquadric
@@ -39,6 +43,7 @@ from semsafe.geometry.superquadric_fit import (
 CUT_CANDIDATES = 2
 REASSIGN_ROUNDS = 2
 FINAL_FIT_POINTS = 1000
+NOISE_RATIO = 1.5
 SHARED_SIGMAS = 2.0
 
 
@@ -101,9 +106,13 @@ def fit_union(
         )
 
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
+    noise_floor = NOISE_RATIO * surface_noise(pts[~parts[0][1].isolated]) if max_parts > 1 else 0.0
     while parts and len(parts) + len(done) < max_parts:
         parts.sort(key=lambda part: part[1].rms)
         idx, fit = parts.pop()
+        if fit.rms <= noise_floor:  # the part follows its points to within the sensor noise
+            done.append((idx, fit))
+            continue
         kept = idx[~fit.isolated]  # isolated points are dropped once, by the first fit
         cuts = sorted(
             (c for c in _split_cuts(pts, kept, min_points) if c is not None),
@@ -137,6 +146,22 @@ def fit_union(
     for k, (idx, fit) in enumerate(parts):
         labels[idx[fit.inliers]] = k
     return UnionFit(tuple(f for _, f in parts), labels)
+
+
+def surface_noise(points: np.ndarray, k: int = 16) -> float:
+    """The sensor noise [m] as the cloud shows it, whatever shape it lies on: the median over
+    the points (N, 3) of sqrt(lambda_min), the smallest eigenvalue of the covariance of each
+    point and its k - 1 nearest neighbours (the spread across a local plane). Measured on
+    ``benchmarks/superquadric_fit.py`` at 1, 2, 5 mm: 0.9-1.1, 1.7-2.0, 3.1-3.9 mm on single
+    shapes (curvature adds little; at 5 mm the patches are only a few noise widths across). A
+    plate that the neighbourhoods span (a 1 cm screen seen from both sides) reads as its half
+    thickness."""
+    if len(points) < k:
+        return 0.0
+    _, idx = cKDTree(points).query(points, k)
+    patch = points[idx] - points[idx].mean(axis=1, keepdims=True)
+    smallest = np.linalg.eigvalsh(np.einsum("nki,nkj->nij", patch, patch) / k)[:, 0]
+    return float(np.sqrt(max(np.median(smallest), 0.0)))
 
 
 def _reassigned(
