@@ -38,7 +38,7 @@ def test_plate_distance_is_the_signed_distance_of_a_disc_off_its_edges():
     d = plate_distances(x, np.ascontiguousarray(points), NO_VIEWS)
     np.testing.assert_allclose(d[off_edges], disc.signed_distance(points)[off_edges], atol=1e-9)
     # Outward normals: the face's where the face is nearer, the rim's where the rim is.
-    n = plate_normals(x, points)
+    n = plate_normals(x, points, NO_VIEWS)
     face = off_edges & (height > radial) & (radial < -0.005)
     np.testing.assert_allclose(np.abs(n[face] @ rotation[:, 2]), 1.0, atol=1e-9)
 
@@ -54,14 +54,16 @@ def test_an_unseen_face_is_no_measurement():
     np.testing.assert_allclose(seen_above, [-0.018, -0.002, 0.022], atol=1e-12)
 
 
-def test_behind_the_unseen_face_an_unseen_edge_is_no_measurement_either():
-    """Seen from above (+z) and from +x: 1 cm behind the unseen face, next to the rim at +x
-    (seen), a point is 1 cm from that edge; next to the rim at -x, which no camera sees, it
-    is matched to the seen face through the plate (c - z = 0.03 m)."""
+def test_an_unseen_edge_is_no_measurement_either():
+    """Seen from above (+z) and from +x, a point 1 cm behind the unseen face is 1 cm from the
+    rim at +x (seen), and 5 mm inside the mid-plane it is 5 mm from it; at the rim at -x,
+    which no camera sees, both are matched to the seen face instead (c - z)."""
     x = _parameters(np.zeros(3), np.eye(3), [0.1, 0.1, 0.01], 0.1)
     camera = np.array([[1.0, 0.0, 1.0]])
-    points = np.array([[0.1, 0.0, -0.02], [-0.1, 0.0, -0.02]])
-    np.testing.assert_allclose(plate_distances(x, points, camera), [0.01, 0.03], atol=1e-9)
+    behind = np.array([[0.1, 0.0, -0.02], [-0.1, 0.0, -0.02]])
+    np.testing.assert_allclose(plate_distances(x, behind, camera), [0.01, 0.03], atol=1e-9)
+    inside = np.array([[0.095, 0.0, 0.0], [-0.095, 0.0, 0.0]])
+    np.testing.assert_allclose(plate_distances(x, inside, camera), [-0.005, -0.01], atol=1e-9)
 
 
 def test_a_screen_seen_from_both_sides_is_fitted_as_a_plate_of_its_thickness():

@@ -23,10 +23,11 @@ noise folds: the residual spread drops to 0.6 sigma at c = 0.8 sigma), so the pl
 onto the seen face and its back is lost. Given the camera positions, a face is seen when some
 camera lies in front of its plane; when only one face is seen, a point is matched to that face
 or the rim, never to the unseen face (d = max(z - c, rim) with z the height towards the seen
-face; behind the unseen face, the distance to the rim's edge there, or to the seen face, c - z,
-when no camera sees that part of the rim either: the buried foot of a laptop's screen, whose
-back face and bottom edge no camera sees, does not claim the base's points behind it). The
-edges seen then set the thickness.
+face; behind the unseen face, the distance to the rim's edge there, or to the seen face). Nor
+to a stretch of rim that no camera sees (its outward normal faces away from every camera):
+inside the plate near it, d = z - c, and behind the unseen face, d = c - z. The edges seen
+then set the thickness, and the buried foot of a laptop's screen, whose back and bottom edge
+no camera sees, does not claim the points of the base around it.
 """
 
 from __future__ import annotations
@@ -71,40 +72,56 @@ def _rim(lx, ly, a, b, k):
     return (m * s ** (1.0 / k) - 1.0) / max(math.sqrt(gx * gx + gy * gy), 1e-9), gx, gy
 
 
+@njit(cache=True, inline="always")
+def _seen_side(x, rotation, viewpoints):
+    """+1 (-1): only the +z (-z) face is seen; 0: both are, or neither (seen edge-on), or the
+    viewpoints are unknown (C = 0)."""
+    if viewpoints.shape[0] == 0:
+        return 0.0
+    top = _face_visible(x, rotation, 1.0, viewpoints)
+    bottom = _face_visible(x, rotation, -1.0, viewpoints)
+    return 1.0 if top and not bottom else (-1.0 if bottom and not top else 0.0)
+
+
+@njit(cache=True, inline="always")
+def _plate_point(point, x, rotation, seen, viewpoints):
+    """Signed distance [m] of one point to the plate x (module doc) and the unit gradient of
+    that distance in local coordinates (nx, ny, nz): the outward normal of the face, rim or
+    edge it is measured to."""
+    a, b, c = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
+    dx, dy, dz = point[0] - x[0], point[1] - x[1], point[2] - x[2]
+    lx = (rotation[0, 0] * dx + rotation[1, 0] * dy + rotation[2, 0] * dz) / a
+    ly = (rotation[0, 1] * dx + rotation[1, 1] * dy + rotation[2, 1] * dz) / b
+    lz = rotation[0, 2] * dx + rotation[1, 2] * dy + rotation[2, 2] * dz
+    rim, gx, gy = _rim(lx, ly, a, b, 2.0 / x[10])
+    norm = max(math.sqrt(gx * gx + gy * gy), 1e-12)
+    rx, ry = gx / norm, gy / norm
+    if seen == 0.0:
+        if abs(lz) - c >= rim:
+            return abs(lz) - c, 0.0, 0.0, (1.0 if lz >= 0.0 else -1.0)
+        return rim, rx, ry, 0.0
+    z = seen * lz  # height above the mid-plane, towards the seen face
+    if z >= -c:  # the unseen face is no measurement: the nearer of the seen face and the rim
+        if z - c >= rim or (rim <= 0.0 and not _rim_visible(point, rotation, gx, gy, viewpoints)):
+            return z - c, 0.0, 0.0, seen
+        return rim, rx, ry, 0.0
+    # Behind the unseen face: the distance to the rim's edge there, or to the seen face.
+    edge = math.sqrt(rim * rim + (z + c) ** 2)
+    if edge < c - z and _rim_visible(point, rotation, gx, gy, viewpoints):
+        e = max(edge, 1e-12)
+        return edge, rim * rx / e, rim * ry / e, seen * (z + c) / e
+    return c - z, 0.0, 0.0, -seen
+
+
 @njit(cache=True)
 def plate_distances(x, points, viewpoints):
     """Signed distances d (N,) [m] of ``points`` (N, 3) [m] to the plate x, or to its seen
     surface when ``viewpoints`` (C, 3) [m] leave one face unseen (module doc; C = 0: all seen)."""
-    packed = packed_from_parameters(x)
-    rotation = packed[0, 3:12].reshape(3, 3)
-    a, b, c = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
-    k = 2.0 / x[10]
-    # +1 (-1): only the +z (-z) face is seen; 0: both faces are, or neither (seen edge-on).
-    seen = 0.0
-    if viewpoints.shape[0] > 0:
-        top, bottom = (
-            _face_visible(x, rotation, 1.0, viewpoints),
-            _face_visible(x, rotation, -1.0, viewpoints),
-        )
-        seen = 1.0 if top and not bottom else (-1.0 if bottom and not top else 0.0)
+    rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
+    seen = _seen_side(x, rotation, viewpoints)
     out = np.empty(points.shape[0])
     for i in range(points.shape[0]):
-        dx, dy, dz = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
-        lx = (rotation[0, 0] * dx + rotation[1, 0] * dy + rotation[2, 0] * dz) / a
-        ly = (rotation[0, 1] * dx + rotation[1, 1] * dy + rotation[2, 1] * dz) / b
-        lz = rotation[0, 2] * dx + rotation[1, 2] * dy + rotation[2, 2] * dz
-        rim, gx, gy = _rim(lx, ly, a, b, k)
-        if seen == 0.0:
-            out[i] = max(abs(lz) - c, rim)
-            continue
-        z = seen * lz  # height above the mid-plane, towards the seen face
-        if z >= -c:  # the unseen face is no measurement: the nearer of the seen face and the rim
-            out[i] = max(z - c, rim)
-        elif _rim_visible(points[i], rotation, gx, gy, viewpoints):
-            # behind the unseen face: distance to the rim's edge there, or to the seen face
-            out[i] = min(math.sqrt(rim * rim + (z + c) ** 2), c - z)
-        else:  # that edge faces away from every camera too: only the seen face is measured
-            out[i] = c - z
+        out[i] = _plate_point(points[i], x, rotation, seen, viewpoints)[0]
     return out
 
 
@@ -136,24 +153,15 @@ def plate_jacobian(x, points, viewpoints):
 
 
 @njit(cache=True)
-def plate_normals(x, points):
-    """Outward unit normals (N, 3) of the plate x at ``points`` (N, 3) [m]: of the face where
-    the face term of ``plate_distances`` wins, else of the rim (grad F2, in the plate's plane)."""
+def plate_normals(x, points, viewpoints):
+    """Outward unit normals (N, 3) at ``points`` (N, 3) [m] of the face, rim or edge of the
+    plate x that ``plate_distances`` (same ``viewpoints``) measures each point to: the
+    gradient of the distance, so p - (d - t) n moves p to distance t, to first order."""
     rotation = packed_from_parameters(x)[0, 3:12].reshape(3, 3)
-    a, b, c = math.exp(x[6]), math.exp(x[7]), math.exp(x[8])
-    k = 2.0 / x[10]
+    seen = _seen_side(x, rotation, viewpoints)
     out = np.empty((points.shape[0], 3))
     for i in range(points.shape[0]):
-        dx, dy, dz = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
-        lx = (rotation[0, 0] * dx + rotation[1, 0] * dy + rotation[2, 0] * dz) / a
-        ly = (rotation[0, 1] * dx + rotation[1, 1] * dy + rotation[2, 1] * dz) / b
-        lz = rotation[0, 2] * dx + rotation[1, 2] * dy + rotation[2, 2] * dz
-        rim, gx, gy = _rim(lx, ly, a, b, k)
-        norm = math.sqrt(gx * gx + gy * gy)
-        if abs(lz) - c >= rim or norm < 1e-12:
-            local = (0.0, 0.0, 1.0 if lz >= 0.0 else -1.0)
-        else:
-            local = (gx / norm, gy / norm, 0.0)
+        _, nx, ny, nz = _plate_point(points[i], x, rotation, seen, viewpoints)
         for j in range(3):
-            out[i, j] = rotation[j, 0] * local[0] + rotation[j, 1] * local[1] + rotation[j, 2] * local[2]
+            out[i, j] = rotation[j, 0] * nx + rotation[j, 1] * ny + rotation[j, 2] * nz
     return out

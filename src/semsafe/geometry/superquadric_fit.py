@@ -406,7 +406,7 @@ def fit_superquadric(
     contained = pts[inliers]
     if measured:
         if thin:
-            normal = plate_normals(x, contained)
+            normal = plate_normals(x, contained, views)
         else:
             grad = fitted.gauge(contained)[1]
             normal = grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-12)[:, None]
