@@ -300,9 +300,9 @@ def test_same_shape_ignores_the_parametrisation_but_not_the_solid():
 
 
 def test_parts_that_meet_share_the_points_on_both_surfaces():
-    """At the seam of an L bracket, the corner block's points next to the horizontal arm's end
-    lie on that arm's surface too and are refitted with it; the far end of the vertical arm
-    is not."""
+    """At the seam of an L bracket, the corner block's faces lie on the horizontal arm's
+    surface run on through its end, and are refitted with it down to the bracket's end at
+    x = 0; the rest of the vertical arm is not."""
     from semsafe.geometry.primitives import Primitive
     from semsafe.geometry.superquadric_union import _shared
     from semsafe.geometry.surface_sampling import sample_surface
@@ -317,7 +317,8 @@ def test_parts_that_meet_share_the_points_on_both_surfaces():
     added = np.setdiff1d(shared[0], idx[0])
     assert np.all(np.isin(idx[0], shared[0]))
     assert len(added) > 0
-    assert np.all(points[added, 0] > 0.04) and np.all(points[added, 2] < 0.06)
+    assert np.all(points[added, 2] < 0.06)
+    assert points[added, 0].min() < 0.005
 
 
 @pytest.mark.parametrize("noise", [0.001, 0.002])

@@ -16,7 +16,8 @@ the noise) and its two envelopes together take at least ``min_gain`` less volume
 parent's; otherwise the part is final. The number of parts is thereby chosen by the data,
 bounded by ``max_parts``. Two final rounds of reassignment let the parts run on to their true
 ends where they meet. Last, every part of a split cloud is refitted on its points plus the
-other parts' points that lie on its surface too (``_shared``), on a subsample of
+other parts' points that lie on its surface run on along its longest axis (``_shared``: the
+arms of an L bracket through its corner), on a subsample of
 FINAL_FIT_POINTS instead of 300: a part's extent is set by the few points on its narrow faces
 (a screen's 1 cm edges), and 300 of 1,000 points left its outline millimetres short (the
 laptop's screen edges outside its envelope). Each part keeps the conservative envelope of
@@ -26,7 +27,7 @@ laptop's screen edges outside its envelope). Each part keeps the conservative en
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.cluster.vq import kmeans2
@@ -191,14 +192,21 @@ def _reassigned(
 
 
 def _shared(points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]]) -> list[np.ndarray]:
-    """Every part's point indices, with the points of the others that lie on its surface too
-    (within SHARED_SIGMAS of its noise): at the seam where two parts meet, a strip that one
-    part's fit ended just short of is fitted by both, which closes the gap between their
-    envelopes there."""
+    """Every part's point indices, with the points of the others that lie on its surface run
+    on along its longest axis (that scale doubled), within SHARED_SIGMAS of its noise. Where
+    two parts meet, the faces there lie on both: the corner block of an L bracket belongs to
+    either arm, and reassignment gives it to one, so the other arm stops at the seam and the
+    block's unseen bottom is left to the first arm's end, which only the last points seen on
+    its sides bound. Refitted with the shared points, each arm runs on to its true end."""
     members = np.unique(np.concatenate([idx for idx, _ in parts]))
     shared = []
     for idx, fit in parts:
-        near = members[np.abs(fit.distances(points[members])) <= SHARED_SIGMAS * fit.sigma]
+        sq = fit.fitted
+        longest = np.argmax(sq.scale)
+        scale = sq.scale.copy()
+        scale[longest] *= 2.0
+        run_on = replace(fit, fitted=Superquadric(sq.center, sq.rotation, scale, sq.epsilon))
+        near = members[np.abs(run_on.distances(points[members])) <= SHARED_SIGMAS * fit.sigma]
         shared.append(np.union1d(idx, near))
     return shared
 
