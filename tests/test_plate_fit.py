@@ -125,3 +125,21 @@ def test_a_union_boundary_leaves_out_the_faces_buried_in_other_parts():
     np.testing.assert_allclose(on_both, 0.0, atol=1e-9)
     alone, _ = sample_union([base], 5000, np.random.default_rng(5))
     assert len(alone) == 5000
+
+
+@pytest.mark.parametrize("noise", [0.002, 0.005])
+def test_a_laptop_seen_from_the_front_is_split_into_base_and_screen_and_covered(noise):
+    """Three cameras in front: the union finds the base and the screen, at 5 mm noise too
+    (there a split takes the RMS residual from about 6.8 to 4.9 mm, no better than 0.7 times
+    the parent's: it is the misfit above the cloud's noise that the split removes), and the
+    envelopes hold the whole laptop, the faces no camera sees included."""
+    from semsafe.geometry.superquadric_union import fit_union
+
+    rng = np.random.default_rng(6)
+    base = Primitive("box", (0.32, 0.22, 0.02), np.array([0.0, 0.0, 0.01]), np.eye(3))
+    surface, normals = sample_union([base, SCREEN], 20000, rng)
+    seen = surface[camera_facing(surface, normals, CAMERAS)]
+    cloud = corrupt(seen[rng.choice(len(seen), 2000, replace=False)], noise, 0.07, rng)
+    union = fit_union(cloud, max_parts=4, viewpoints=CAMERAS)
+    assert len(union.parts) == 2
+    assert union.coverage(surface) == 1.0

@@ -9,12 +9,13 @@ candidate splits are seeded
 k-means, its dominant RANSAC plane (inliers vs rest) and the best ``CUT_CANDIDATES`` planar cuts
 across the world and principal axes (ranked by the summed bounding-box volume of the halves).
 Both halves of every candidate are fitted, given one round of nearest-surface reassignment
-(``_reassigned``) and refitted, and the candidate with the smallest pooled RMS residual wins;
-it is kept when that residual is below ``split_ratio`` times the parent's (the parent did not
-follow the points: a fit that follows them is not improved by a split beyond
-the noise) and its two envelopes together take at least ``min_gain`` less volume than the
-parent's; otherwise the part is final. The number of parts is thereby chosen by the data,
-bounded by ``max_parts``. Two final rounds of reassignment let the parts run on to their true
+(``_reassigned``) and refitted. Among the candidates whose two envelopes together take at
+least ``min_gain`` less volume than the parent's, the smallest pooled RMS residual wins; it is
+kept when its misfit, sqrt(rms^2 - noise^2), is below ``split_ratio`` times the parent's (the
+parent did not follow the points: a fit that follows them is not improved by a split beyond
+the noise; compared on raw RMS, a 5 mm cloud of a laptop fitted whole at 6.8 mm and split at
+4.9 mm failed the test); otherwise the part is final. The number of parts is thereby chosen
+by the data, bounded by ``max_parts``. Two final rounds of reassignment let the parts run on to their true
 ends where they meet. Last, every part of a split cloud is refitted on its points plus the
 other parts' points that lie on its surface run on along its longest axis (``_shared``: the
 arms of an L bracket through its corner), on a subsample of
@@ -107,11 +108,16 @@ def fit_union(
         )
 
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
-    noise_floor = NOISE_RATIO * surface_noise(pts[~parts[0][1].isolated]) if max_parts > 1 else 0.0
+    noise = surface_noise(pts[~parts[0][1].isolated]) if max_parts > 1 else 0.0
+
+    def misfit(rms: float) -> float:
+        """The part of an RMS residual [m] that the sensor noise does not explain."""
+        return float(np.sqrt(max(rms**2 - noise**2, 0.0)))
+
     while parts and len(parts) + len(done) < max_parts:
         parts.sort(key=lambda part: part[1].rms)
         idx, fit = parts.pop()
-        if fit.rms <= noise_floor:  # the part follows its points to within the sensor noise
+        if fit.rms <= NOISE_RATIO * noise:  # the part follows its points to within the sensor noise
             done.append((idx, fit))
             continue
         kept = idx[~fit.isolated]  # isolated points are dropped once, by the first fit
@@ -128,13 +134,9 @@ def fit_union(
             _reassigned(pts, [(c, fit_part(c)) for c in children], fit_part, min_points)
             for children in candidates
         ]
-        scored = [(_pooled_rms(f), f) for f in fitted]
-        rms, best = min(scored, key=lambda s: s[0], default=(np.inf, None))
-        if (
-            best is None
-            or rms > split_ratio * fit.rms
-            or _volume(best) > (1.0 - min_gain) * fit.envelope.volume()
-        ):
+        smaller = [f for f in fitted if _volume(f) <= (1.0 - min_gain) * fit.envelope.volume()]
+        rms, best = min(((_pooled_rms(f), f) for f in smaller), key=lambda s: s[0], default=(np.inf, None))
+        if best is None or misfit(rms) > split_ratio * misfit(fit.rms):
             done.append((idx, fit))
             continue
         parts.extend(best)
