@@ -3,26 +3,27 @@
 Recursive splitting by fit residual: one superquadric is fitted (isolated outliers are dropped
 once, by this first fit); while fewer than ``max_parts`` parts exist, the part that fits its
 points worst (largest inlier RMS residual) is tried in two, unless its RMS residual is within
-NOISE_RATIO of the cloud's own noise (``surface_noise``: no split can fit better than the
-sensor measures; single shapes read 1.0-1.5, a laptop or an L bracket fitted whole 1.6-6):
-candidate splits are seeded
-k-means, its dominant RANSAC plane (inliers vs rest) and the best ``CUT_CANDIDATES`` planar cuts
-across the world and principal axes (ranked by the summed bounding-box volume of the halves).
-Both halves of every candidate are fitted, given one round of nearest-surface reassignment
-(``_reassigned``) and refitted. Among the candidates whose two envelopes together take at
-least ``min_gain`` less volume than the parent's, the smallest pooled RMS residual wins; it is
-kept when its misfit, sqrt(rms^2 - noise^2), is below ``split_ratio`` times the parent's (the
-parent did not follow the points: a fit that follows them is not improved by a split beyond
-the noise; compared on raw RMS, a 5 mm cloud of a laptop fitted whole at 6.8 mm and split at
-4.9 mm failed the test); otherwise the part is final. The number of parts is thereby chosen
-by the data, bounded by ``max_parts``. Two final rounds of reassignment let the parts run on to their true
-ends where they meet. Last, every part of a split cloud is refitted on its points plus the
-other parts' points that lie on its surface run on along its longest axis (``_shared``: the
-arms of an L bracket through its corner), on a subsample of
-FINAL_FIT_POINTS instead of 300: a part's extent is set by the few points on its narrow faces
-(a screen's 1 cm edges), and 300 of 1,000 points left its outline millimetres short (the
-laptop's screen edges outside its envelope). Each part keeps the conservative envelope of
-``fit_superquadric``.
+NOISE_RATIO of the cloud's own noise (``surface_noise``: no split fits better than the sensor
+measures; single shapes read 1.0-1.5, a laptop or an L bracket fitted whole 1.6-6).
+
+Candidate splits are seeded k-means, the dominant RANSAC plane (inliers vs rest) and the best
+``CUT_CANDIDATES`` planar cuts across the world and principal axes (ranked by the summed
+bounding-box volume of the halves). Both halves of every candidate are fitted, given one
+round of nearest-surface reassignment (``_reassigned``) and refitted. Among the candidates
+whose two envelopes together take at least ``min_gain`` less volume than the parent's, the
+smallest pooled RMS residual wins; it is kept when its misfit, sqrt(rms^2 - noise^2), is below
+``split_ratio`` times the parent's (the parent did not follow the points: a fit that follows
+them is not improved by a split beyond the noise; compared on raw RMS, a 5 mm cloud of a
+laptop fitted whole at 6.8 mm and split at 4.9 mm failed the test); otherwise the part is
+final. The number of parts is thereby chosen by the data, bounded by ``max_parts``.
+
+Two final rounds of reassignment let the parts run on to their true ends where they meet.
+Last, every part of a split cloud is refitted on its points plus the other parts' points that
+lie on its surface run on along its longest axis (``_shared``: the arms of an L bracket
+through its corner), on a subsample of FINAL_FIT_POINTS instead of 300: a part's extent is
+set by the few points on its narrow faces (a screen's 1 cm edges), and 300 of 1,000 points
+left its outline millimetres short (the laptop's screen edges outside its envelope). Each
+part keeps the conservative envelope of ``fit_superquadric``.
 """
 
 from __future__ import annotations
