@@ -252,7 +252,9 @@ def test_compiled_least_squares_matches_scipy_on_a_bounded_superquadric_fit():
     ref = least_squares(
         residuals,
         x0,
-        jac=lambda x, c, plate, views, exact: jacobian(x, c, exact, plate, views),
+        jac=lambda x, c, plate, views, exact: jacobian(
+            x, c, exact, plate, views, residuals(x, c, plate, views, exact)
+        ),
         args=(cloud, False, np.zeros((0, 3)), True),
         bounds=(lower, upper),
         loss="soft_l1",

@@ -138,9 +138,9 @@ def _rim_visible(point, rotation, gx, gy, viewpoints):
 
 
 @njit(cache=True)
-def plate_jacobian(x, points, viewpoints):
-    """Forward-difference Jacobian (N, 11) of ``plate_distances`` (the eps1 column is zero)."""
-    r0 = plate_distances(x, points, viewpoints)
+def plate_jacobian(x, points, viewpoints, r0):
+    """Forward-difference Jacobian (N, 11) of ``plate_distances`` (the eps1 column is zero);
+    ``r0`` (N,) are the distances at x."""
     J = np.zeros((points.shape[0], x.size))
     for j in range(x.size):
         if j == 9:

@@ -220,9 +220,9 @@ def _axis_depth(lx, ly, lz, a0, a1, a2, e1, e2):
 
 
 @njit(cache=True)
-def taubin_jacobian(x, points):
-    """Forward-difference Jacobian (N, 11) of ``taubin_distances`` in one compiled call."""
-    r0 = taubin_distances(x, points)
+def taubin_jacobian(x, points, r0):
+    """Forward-difference Jacobian (N, 11) of ``taubin_distances`` in one compiled call;
+    ``r0`` (N,) are the distances at x."""
     J = np.empty((points.shape[0], x.size))
     for j in range(x.size):
         step = 1e-6 * max(1.0, abs(x[j]))

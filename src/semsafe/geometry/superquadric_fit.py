@@ -260,8 +260,9 @@ def _best_fit(
     finals = [refined(results[0])] + [
         refined(r) for r in results[1:REFINED_STARTS] if not _same_shape(r, results[0])
     ]
-    best = min(data_cost(f) for f in finals)
-    x = min((f for f in finals if data_cost(f) <= (1.0 + TIE_TOLERANCE) * best), key=total_cost)
+    costs = [data_cost(f) for f in finals]
+    near_best = [f for f, c in zip(finals, costs, strict=True) if c <= (1.0 + TIE_TOLERANCE) * min(costs)]
+    x = min(near_best, key=total_cost)
     if thin:
         return x
     # A cross-section stuck 45 degrees off (square vs diamond): its switched twin fits clearly

@@ -88,15 +88,15 @@ def residuals(
 
 @njit(cache=True)
 def jacobian(
-    x: np.ndarray, cloud: np.ndarray, exact: bool, plate: bool, viewpoints: np.ndarray
+    x: np.ndarray, cloud: np.ndarray, exact: bool, plate: bool, viewpoints: np.ndarray, r: np.ndarray
 ) -> np.ndarray:
-    """Jacobian (N + 3, 11) of ``residuals``, exact or fixed-norm (module doc)."""
+    """Jacobian (N + 3, 11) of ``residuals`` r (N + 3,) at x, exact or fixed-norm (module doc)."""
     n = cloud.shape[0]
     J = np.zeros((n + 3, N_PARAMS))
     if plate:
-        J[:n] = plate_jacobian(x, cloud, viewpoints)
+        J[:n] = plate_jacobian(x, cloud, viewpoints, r[:n])
     else:
-        J[:n] = taubin_jacobian(x, cloud) if exact else taubin_jacobian_fixed_norm(x, cloud)
+        J[:n] = taubin_jacobian(x, cloud, r[:n]) if exact else taubin_jacobian_fixed_norm(x, cloud)
     for k in range(3):
         J[n + k, 6 + k] = _prior_weight(n) * np.exp(x[6 + k])
     return J
@@ -142,7 +142,7 @@ def _solve(x0, cloud, lower, upper, f_scale, max_iterations, exact, rtol, plate,
     lam = 1e-3
     iterations = 0
     while iterations < max_iterations and lam < 1e10:
-        J = jacobian(x, cloud, exact, plate, viewpoints)
+        J = jacobian(x, cloud, exact, plate, viewpoints, r)
         iterations += 1
         w = 1.0 / np.sqrt(1.0 + (r / f_scale) ** 2)
         JtW = J.T * w
