@@ -3,12 +3,16 @@
 Shapes: box, cylinder, sphere, ellipsoid, random superquadrics, and two-part composites (an L
 bracket, a laptop). Each at Gaussian noise 1, 2 and 5 mm with 7 % outliers, seen whole or
 from three camera positions on one side (partial; the fit is told the cameras' positions).
-Per shape and condition: Chamfer distance fitted surface <-> true surface (mean and worst
-over the seeds; a union's surface, true or fitted, is its boundary: faces buried inside
-another part are neither seen nor measured), coverage of the true surface by the envelope
-(worst over the seeds), envelope volume overhead, and time per fit of 2,000 points. Both
-surfaces are sampled with 40,000 points for the Chamfer distance and the coverage, so the
-metric's own sampling floor (half the point spacing) stays below 1 mm.
+Per shape and condition, means over the seeds unless marked worst: the parameter error as
+pose and size, in a form that does not depend on the parametrisation (a box fitted with its
+cross-section as a rounded diamond turned 45 degrees is the same box): the fitted surface's
+bounding box in the object's frame against the true one, its centre offset and its largest
+half-extent error [mm]; Chamfer distance fitted surface <-> true surface (mean and worst; a
+union's surface, true or fitted, is its boundary: faces buried inside another part are
+neither seen nor measured), coverage of the true surface by the envelope (worst over the
+seeds), envelope volume overhead, and time per fit of 2,000 points. Both surfaces are sampled
+with 40,000 points, so the metrics' own sampling floor (half the point spacing) stays below
+1 mm.
 
 Run: python benchmarks/superquadric_fit.py [--seeds N] [--shapes box ...] [--noise 1 2 5]
 """
@@ -50,6 +54,16 @@ def shapes(rng: np.random.Generator) -> dict[str, list]:
     }
 
 
+def pose_and_size_error(fitted: np.ndarray, true: np.ndarray, frame: np.ndarray) -> tuple[float, float]:
+    """Centre offset and largest half-extent error [m] of the bounding box of surface samples
+    ``fitted`` (N, 3) against that of ``true`` (M, 3), both boxes in the object's ``frame``
+    (3, 3; columns its axes)."""
+    boxes = [np.array([(p @ frame).min(axis=0), (p @ frame).max(axis=0)]) for p in (fitted, true)]
+    centres = [b.mean(axis=0) for b in boxes]
+    halves = [(b[1] - b[0]) / 2 for b in boxes]
+    return float(np.linalg.norm(centres[0] - centres[1])), float(np.abs(halves[0] - halves[1]).max())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=3)
@@ -58,8 +72,8 @@ def main() -> None:
     parser.add_argument("--noise", nargs="+", type=float, default=[1.0, 2.0, 5.0], help="noise std [mm]")
     args = parser.parse_args()
     print(
-        f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'chamfer [mm]':>13s} {'worst':>6s} "
-        f"{'coverage [%]':>13s} {'overhead [%]':>13s} {'fit [ms]':>9s}"
+        f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'centre [mm]':>11s} {'size [mm]':>9s} "
+        f"{'chamfer [mm]':>13s} {'worst':>6s} {'coverage [%]':>13s} {'overhead [%]':>13s} {'fit [ms]':>9s}"
     )
     fit_union(np.random.default_rng(0).normal(size=(100, 3)), 1)  # compile the kernels first
     for name in args.shapes or shapes(np.random.default_rng(0)):
@@ -85,9 +99,12 @@ def main() -> None:
                     chamfer = 0.5 * (
                         cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean()
                     )
+                    centre_error, size_error = pose_and_size_error(fitted, surface, parts[0].rotation)
                     rows.append(
                         (
                             len(union.parts),
+                            centre_error * 1e3,
+                            size_error * 1e3,
                             chamfer * 1e3,
                             union.coverage(surface) * 100,
                             union.volume_overhead * 100,
@@ -95,11 +112,12 @@ def main() -> None:
                         )
                     )
                 r = np.mean(rows, axis=0)
-                worst_cov = min(row[2] for row in rows)
-                worst_chamfer = max(row[1] for row in rows)
+                worst_cov = min(row[4] for row in rows)
+                worst_chamfer = max(row[3] for row in rows)
                 print(
                     f"{name:10s} {noise * 1e3:4.0f}mm {'partial' if partial else 'whole':>8s} {r[0]:5.1f} "
-                    f"{r[1]:13.2f} {worst_chamfer:6.2f} {worst_cov:13.2f} {r[3]:13.1f} {r[4]:9.1f}"
+                    f"{r[1]:11.2f} {r[2]:9.2f} {r[3]:13.2f} {worst_chamfer:6.2f} {worst_cov:13.2f} "
+                    f"{r[5]:13.1f} {r[6]:9.1f}"
                 )
 
 
