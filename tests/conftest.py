@@ -12,8 +12,17 @@ from hypothesis import HealthCheck, settings
 from semsafe.sim.scene import parse_scene
 from semsafe.sim.scene_setup import SceneSetup
 
+# Derandomized: CI runs the same examples every time (a random new example must not decide
+# whether a change lands); HYPOTHESIS_PROFILE=explore searches new ones.
 settings.register_profile(
-    "semsafe", deadline=None, max_examples=30, suppress_health_check=[HealthCheck.too_slow]
+    "semsafe",
+    deadline=None,
+    max_examples=30,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile(
+    "explore", deadline=None, max_examples=300, suppress_health_check=[HealthCheck.too_slow]
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "semsafe"))
 

@@ -89,6 +89,10 @@ def _solve_proxsuite(p: QPProblem) -> QPSolution:
 
     qp = proxsuite.proxqp.dense.QP(p.n, 0, p.m, True)
     qp.settings.eps_abs = 1e-9
+    # Without the duality-gap test proxsuite stops on primal and dual residuals alone, and a
+    # variable held at its bound can end 1e-5 off the optimum (seen on a 7-variable box QP).
+    qp.settings.check_duality_gap = True
+    qp.settings.eps_duality_gap_abs = 1e-9
     qp.settings.max_iter = 10_000
     t0 = time.perf_counter()
     qp.init(p.H, p.f, None, None, p.G, p.b, np.full(p.m, _BIG), p.lb, p.ub)
