@@ -44,15 +44,18 @@ PLATE_EPS1 = 0.1
 edges rounded by under 4 % of the thickness."""
 
 
-@njit(cache=True)
-def _face_visible(x, rotation, sign, viewpoints):
-    """Whether the face of outward normal sign * R e_z is in front of any viewpoint."""
-    c = math.exp(x[8])
+@njit(cache=True, inline="always")
+def _faces_a_viewpoint(origin, nx, ny, nz, offset, viewpoints):
+    """Whether some viewpoint v (C, 3) [m] lies more than ``offset`` [m] in front of ``origin``
+    along the normal (nx, ny, nz): (v - origin) . n > offset (n of unit length when
+    ``offset`` != 0)."""
     for v in range(viewpoints.shape[0]):
-        dot = 0.0
-        for k in range(3):
-            dot += (viewpoints[v, k] - x[k]) * sign * rotation[k, 2]
-        if dot > c:
+        dot = (
+            (viewpoints[v, 0] - origin[0]) * nx
+            + (viewpoints[v, 1] - origin[1]) * ny
+            + (viewpoints[v, 2] - origin[2]) * nz
+        )
+        if dot > offset:
             return True
     return False
 
@@ -78,8 +81,9 @@ def _seen_side(x, rotation, viewpoints):
     viewpoints are unknown (C = 0)."""
     if viewpoints.shape[0] == 0:
         return 0.0
-    top = _face_visible(x, rotation, 1.0, viewpoints)
-    bottom = _face_visible(x, rotation, -1.0, viewpoints)
+    c, normal = math.exp(x[8]), rotation[:, 2]  # the +z face's plane is c along R e_z
+    top = _faces_a_viewpoint(x, normal[0], normal[1], normal[2], c, viewpoints)
+    bottom = _faces_a_viewpoint(x, -normal[0], -normal[1], -normal[2], c, viewpoints)
     return 1.0 if top and not bottom else (-1.0 if bottom and not top else 0.0)
 
 
@@ -128,13 +132,10 @@ def plate_distances(x, points, viewpoints):
 @njit(cache=True, inline="always")
 def _rim_visible(point, rotation, gx, gy, viewpoints):
     """Whether the rim's outward normal R (gx, gy, 0) at ``point`` faces some viewpoint."""
-    for v in range(viewpoints.shape[0]):
-        dot = 0.0
-        for j in range(3):
-            dot += (viewpoints[v, j] - point[j]) * (rotation[j, 0] * gx + rotation[j, 1] * gy)
-        if dot > 0.0:
-            return True
-    return False
+    nx = rotation[0, 0] * gx + rotation[0, 1] * gy
+    ny = rotation[1, 0] * gx + rotation[1, 1] * gy
+    nz = rotation[2, 0] * gx + rotation[2, 1] * gy
+    return _faces_a_viewpoint(point, nx, ny, nz, 0.0, viewpoints)
 
 
 @njit(cache=True)
