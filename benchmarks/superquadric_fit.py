@@ -28,7 +28,7 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.geometry.primitives import Primitive, rpy_to_matrix
 from semsafe.geometry.superquadric import Superquadric
-from semsafe.geometry.superquadric_union import fit_union
+from semsafe.geometry.superquadric_union import fit_union, load_kernels
 from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_union
 
 DENSE = 40_000
@@ -75,7 +75,7 @@ def main() -> None:
         f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'centre [mm]':>11s} {'size [mm]':>9s} "
         f"{'chamfer [mm]':>13s} {'worst':>6s} {'coverage [%]':>13s} {'overhead [%]':>13s} {'fit [ms]':>9s}"
     )
-    fit_union(np.random.default_rng(0).normal(size=(100, 3)), 1)  # compile the kernels first
+    load_kernels()
     for name in args.shapes or shapes(np.random.default_rng(0)):
         for noise in np.array(args.noise) * 1e-3:
             for partial in (False, True):

@@ -10,21 +10,14 @@ import numpy as np
 
 from semsafe.geometry.pointcloud_io import load_points
 from semsafe.geometry.relation_clouds import fit_relation
-from semsafe.geometry.superquadric_union import fit_union
-
-
-def _load_kernels() -> None:
-    blob = np.random.default_rng(0).normal(size=(100, 3))
-    for cloud in (blob, blob * [1.0, 1.0, 0.05]):
-        fit_union(cloud, 1)
+from semsafe.geometry.superquadric_union import fit_union, load_kernels
 
 
 def run_fit(args: argparse.Namespace) -> int:
     """Fit the cloud (or its relation region) and print the envelopes. ``fit_ms`` is the fit
-    alone: the compiled kernels are loaded first, by fits of two small clouds (a blob and a
-    plate), which a fresh process otherwise spends about 0.3 s on inside the first fit."""
+    alone: the compiled kernels are loaded first (``load_kernels``)."""
     points = load_points(args.points)
-    _load_kernels()
+    load_kernels()
     t0 = time.perf_counter()
     if args.relation is None:
         union = fit_union(points, args.max_parts, args.seed, viewpoints=args.viewpoint)

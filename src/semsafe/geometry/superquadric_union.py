@@ -153,6 +153,15 @@ def fit_union(
     return UnionFit(tuple(f for _, f in parts), labels)
 
 
+def load_kernels() -> None:
+    """Compile, or load from numba's cache, the fit's kernels, by fitting two small clouds (a
+    blob and a plate): a fresh process otherwise spends about 0.3 s on it inside its first fit,
+    which callers that time their fits (``semsafe fit``, the benchmark) do not want counted."""
+    blob = np.random.default_rng(0).normal(size=(100, 3))
+    for cloud in (blob, blob * [1.0, 1.0, 0.05]):
+        fit_union(cloud, 1)
+
+
 def surface_noise(points: np.ndarray, k: int = 16) -> float:
     """The sensor noise [m] as the cloud shows it, whatever shape it lies on: the median over
     the points (N, 3) of sqrt(lambda_min), the smallest eigenvalue of the covariance of each
