@@ -100,13 +100,13 @@ def fit_union(
     pts = np.asarray(points, dtype=float)
     parts = [(np.arange(len(pts)), fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints))]
 
-    def fit_part(idx: np.ndarray, max_fit_points: int = 300) -> SuperquadricFit:
+    def fit_part(idx: np.ndarray, **options: int) -> SuperquadricFit:
         """Fit ``pts[idx]``, already free of isolated outliers: a point at a cut between two
         parts may look isolated within its part, yet it belongs to the object and must stay
-        covered."""
+        covered. ``options`` go to ``fit_superquadric`` (``max_fit_points``)."""
         no_outliers = np.zeros(len(idx), dtype=bool)
         return fit_superquadric(
-            pts[idx], seed, max_fit_points, outliers=no_outliers, measured=measured, viewpoints=viewpoints
+            pts[idx], seed, outliers=no_outliers, measured=measured, viewpoints=viewpoints, **options
         )
 
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
@@ -146,7 +146,7 @@ def fit_union(
     for _ in range(REASSIGN_ROUNDS):
         parts = _reassigned(pts, parts, fit_part, min_points)
     if len(parts) > 1:
-        parts = [(idx, fit_part(idx, FINAL_FIT_POINTS)) for idx in _shared(pts, parts)]
+        parts = [(idx, fit_part(idx, max_fit_points=FINAL_FIT_POINTS)) for idx in _shared(pts, parts)]
     labels = np.full(len(pts), -1)
     for k, (idx, fit) in enumerate(parts):
         labels[idx[fit.inliers]] = k
