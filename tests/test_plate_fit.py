@@ -143,3 +143,36 @@ def test_a_laptop_seen_from_the_front_is_split_into_base_and_screen_and_covered(
     union = fit_union(cloud, max_parts=4, viewpoints=CAMERAS)
     assert len(union.parts) == 2
     assert union.coverage(surface) == 1.0
+
+
+@pytest.mark.parametrize("seed", [0, 2, 3, 4])
+def test_a_rectangular_plate_keeps_its_sharp_corners_inside_its_envelope(seed):
+    """The fit rounds a plate's outline off at the corners (eps2 at or near 0.05 cuts them by
+    1.7 % of each extent, more than the noise margin); the envelope takes the sharp outline."""
+    rng = np.random.default_rng(seed)
+    plate = Primitive("box", (0.3, 0.2, 0.01), np.zeros(3), np.eye(3))
+    cloud = corrupt(sample_surface(plate, 2000, rng)[0], 0.001, 0.0, rng)
+    fit = fit_superquadric(cloud, seed=seed)
+    signs = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T
+    corners = signs * [0.15, 0.1, 0.005]
+    assert fit.plate
+    assert np.all(fit.envelope.contains(corners))
+    assert fit.envelope.epsilon.max() < fit.fitted.epsilon.min()
+
+
+@pytest.mark.parametrize("seed", [4, 5])
+def test_a_laptop_seen_whole_is_covered_where_the_screen_meets_the_base(seed):
+    """The screen's last points stop short of the base (the nearer ones go to the base); run on
+    by a point spacing, its envelope reaches the base's, and its fitted foot does not run on
+    through the base and out below it (z = 0)."""
+    from semsafe.geometry.superquadric_union import fit_union
+
+    rng = np.random.default_rng(seed)
+    base = Primitive("box", (0.32, 0.22, 0.02), np.array([0.0, 0.0, 0.01]), np.eye(3))
+    surface, _ = sample_union([base, SCREEN], 20000, rng)
+    cloud = corrupt(surface[rng.choice(len(surface), 2000, replace=False)], 0.001, 0.07, rng)
+    union = fit_union(cloud, max_parts=4)
+    assert len(union.parts) == 2
+    assert union.coverage(surface) == 1.0
+    lowest = min(sample_union([p.fitted], 20000, rng)[0][:, 2].min() for p in union.parts)
+    assert lowest > -0.001

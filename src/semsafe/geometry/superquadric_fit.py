@@ -41,7 +41,8 @@ sigma tail costs 3 sigma on every side: +36 % volume on a 20 x 12 x 8 cm box at 
 Each inlier is therefore replaced by its surface estimate, moved along the fit's normal to
 the residual ``offset + MARGIN_SIGMAS * sigma`` (its neighbourhood's median residual, which
 averages the noise, plus a margin for the fit's own error on unseen sides), and every scale of
-the fitted surface grows by the smallest delta >= 0 that puts all those estimates inside
+the fitted surface, its sharp edges kept sharp (``_sharpened``: exponents up to SHARP_EPS
+become EPSILON_MIN), grows by the smallest delta >= 0 that puts all those estimates inside
 (bracketed, then bisected: the gauge of every point decreases as the scales grow). Raw
 inliers of the noise tail may stay outside by up to (BAND_SIGMAS - MARGIN_SIGMAS) sigma;
 ``coverage`` reports the fraction inside. A constructed cloud (``measured=False``: a
@@ -87,6 +88,7 @@ MAX_DROPPED_FRACTION = 0.02
 MARGIN_SIGMAS = 1.0
 TIE_TOLERANCE = 0.1
 THIN_RATIO = 0.2
+SHARP_EPS = 0.1
 
 
 @dataclass(frozen=True)
@@ -295,6 +297,19 @@ def _superquadric(x: np.ndarray) -> Superquadric:
     return Superquadric(x[:3], rotation, np.exp(x[6:9]), np.clip(x[9:], EPSILON_MIN, EPSILON_MAX))
 
 
+def _sharpened(sq: Superquadric, plate: bool) -> Superquadric:
+    """``sq`` with every exponent up to SHARP_EPS, and a plate's eps1 (which stands for 0,
+    ``plate_distance``), set to EPSILON_MIN. Such an exponent is a flat face meeting another at
+    a sharp edge (a box, a plate, a cylinder's rim), which the fit rounds off by 1 - 2^(-eps/2)
+    of each extent at the corner (1.7 % at eps = 0.05, 3.4 % at 0.1: the true corners of a
+    laptop's screen fell outside its envelope); the envelope keeps the edge sharp. It contains
+    ``sq``: inside, every |x_i| <= 1, and |x_i|^(2 / eps) falls as eps falls."""
+    eps = np.where(sq.epsilon <= SHARP_EPS, EPSILON_MIN, sq.epsilon)
+    if plate:
+        eps[0] = EPSILON_MIN
+    return Superquadric(sq.center, sq.rotation, sq.scale, eps)
+
+
 def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
     """Distances (N, k) [m] and indices (N, k) of every point's k nearest other points."""
     from scipy.spatial import cKDTree
@@ -413,7 +428,9 @@ def fit_superquadric(
             normal = grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-12)[:, None]
         target = offset + MARGIN_SIGMAS * sigma
         contained = contained - (d - target)[inliers][:, None] * normal
-    envelope = grown_to_contain(fitted, contained, target[inliers] if measured else d[inliers])
+    envelope = grown_to_contain(
+        _sharpened(fitted, thin), contained, target[inliers] if measured else d[inliers]
+    )
     coverage = float(np.mean(envelope.gauge(pts[inliers])[0] <= 1.0 + 1e-12)) if inliers.any() else 1.0
     return SuperquadricFit(
         fitted=fitted,

@@ -19,8 +19,8 @@ final. The number of parts is thereby chosen by the data, bounded by ``max_parts
 
 Two final rounds of reassignment let the parts run on to their true ends where they meet.
 Last, every part of a split cloud is refitted on its points plus the other parts' points that
-lie on its surface run on along its longest axis (``_shared``: the arms of an L bracket
-through its corner), on a subsample of FINAL_FIT_POINTS instead of 300: a part's extent is
+lie on its surface run on (``_shared``: the arms of an L bracket through its corner, a
+laptop's screen down to its base), on a subsample of FINAL_FIT_POINTS instead of 300: a part's extent is
 set by the few points on its narrow faces (a screen's 1 cm edges), and 300 of 1,000 points
 left its outline millimetres short (the laptop's screen edges outside its envelope). Each
 part keeps the conservative envelope of ``fit_superquadric``.
@@ -49,6 +49,7 @@ REASSIGN_ROUNDS = 2
 FINAL_FIT_POINTS = 1000
 NOISE_RATIO = 1.5
 SHARED_SIGMAS = 2.0
+RUN_ON_RATIO = 0.5
 
 
 @dataclass(frozen=True)
@@ -206,22 +207,32 @@ def _reassigned(
 
 def _shared(points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]]) -> list[np.ndarray]:
     """Every part's point indices, with the points of the others that lie on its surface run
-    on along its longest axis (that scale doubled), within SHARED_SIGMAS of its noise. Where
-    two parts meet, the faces there lie on both: the corner block of an L bracket belongs to
-    either arm, and reassignment gives it to one, so the other arm stops at the seam and the
-    block's unseen bottom is left to the first arm's end, which only the last points seen on
-    its sides bound. Refitted with the shared points, each arm runs on to its true end."""
+    on (``_run_on``), within SHARED_SIGMAS of its noise. Where two parts meet, the faces there
+    lie on both: the corner block of an L bracket belongs to either arm, and reassignment gives
+    it to one, so the other arm stops at the seam and the block's unseen bottom is left to the
+    first arm's end, which only the last points seen on its sides bound. Refitted with the
+    shared points, each arm runs on to its true end, and a laptop's screen down to the base."""
     members = np.unique(np.concatenate([idx for idx, _ in parts]))
+    spacing = float(np.median(cKDTree(points[members]).query(points[members], 2)[0][:, 1]))
     shared = []
     for idx, fit in parts:
-        sq = fit.fitted
-        longest = np.argmax(sq.scale)
-        scale = sq.scale.copy()
-        scale[longest] *= 2.0
-        run_on = replace(fit, fitted=Superquadric(sq.center, sq.rotation, scale, sq.epsilon))
+        run_on = replace(fit, fitted=_run_on(fit.fitted, spacing))
         near = members[np.abs(run_on.distances(points[members])) <= SHARED_SIGMAS * fit.sigma]
         shared.append(np.union1d(idx, near))
     return shared
+
+
+def _run_on(sq: Superquadric, spacing: float) -> Superquadric:
+    """``sq`` run on along its longest axis (that scale doubled: an arm through the corner
+    block it shares with another), and by ``spacing`` [m], the cloud's point spacing, along
+    every other axis at least RUN_ON_RATIO as long (a plate's other in-plane axis). A part that
+    meets another at its end, a screen on a laptop's base, has its last points within about a
+    spacing of the seam (the nearer ones went to the other part): run on by a spacing, its
+    envelope reaches the base; doubled, the screen ran on through the base and out below it."""
+    longest = np.argmax(sq.scale)
+    scale = np.where(sq.scale >= RUN_ON_RATIO * sq.scale[longest], sq.scale + spacing, sq.scale)
+    scale[longest] = 2.0 * sq.scale[longest]
+    return Superquadric(sq.center, sq.rotation, scale, sq.epsilon)
 
 
 def _pooled_rms(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
