@@ -146,3 +146,31 @@ def test_invalid_parameters_are_rejected(kwargs):
     base.update(kwargs)
     with pytest.raises(InvalidInputError):
         Superquadric(**base)
+
+
+@given(seed, exponent, exponent, scale, scale, scale)
+def test_taubin_jacobian_rotation_columns_match_central_differences(s, e1, e2, a, b, c):
+    """The rotation columns come from the point gradient by the chain rule (left Jacobian of
+    SO(3)), the others by forward differences; all against central differences of the
+    distances, away from the local axes where |x|^k is not smooth."""
+    from semsafe.geometry.superquadric import taubin_distances, taubin_jacobian
+
+    rng = np.random.default_rng(s)
+    x = np.concatenate(
+        [rng.normal(size=3) * 0.1, Rotation.random(random_state=rng).as_rotvec(), np.log([a, b, c]), [e1, e2]]
+    )
+    sq = Superquadric(
+        x[:3], Rotation.from_rotvec(x[3:6]).as_matrix(), np.array([a, b, c]), np.array([e1, e2])
+    )
+    points = x[:3] + rng.normal(scale=0.5, size=(40, 3)) * [a, b, c] @ sq.rotation.T
+    local = np.abs((points - sq.center) @ sq.rotation / sq.scale)
+    points = np.ascontiguousarray(points[np.all(local > 1e-2, axis=1)])
+    jacobian = taubin_jacobian(x, points, taubin_distances(x, points))
+    central = np.empty_like(jacobian)
+    for j in range(11):
+        step = np.zeros(11)
+        step[j] = 1e-7 * max(1.0, abs(x[j]))
+        central[:, j] = (taubin_distances(x + step, points) - taubin_distances(x - step, points)) / (
+            2 * step[j]
+        )
+    np.testing.assert_allclose(jacobian, central, rtol=1e-3, atol=1e-4 * np.abs(central).max(initial=1.0))

@@ -37,7 +37,7 @@ import math
 import numpy as np
 from numba import njit
 
-from semsafe.geometry.superquadric import packed_from_parameters
+from semsafe.geometry.superquadric import fill_rotation_columns, packed_from_parameters
 
 PLATE_EPS1 = 0.1
 """eps1 of the superquadric that stores a fitted plate: flat faces (2/eps1 = 20), square rim
@@ -140,16 +140,16 @@ def _rim_visible(point, rotation, gx, gy, viewpoints):
 
 @njit(cache=True)
 def plate_jacobian(x, points, viewpoints, r0):
-    """Forward-difference Jacobian (N, 11) of ``plate_distances`` (the eps1 column is zero);
-    ``r0`` (N,) are the distances at x."""
+    """Jacobian (N, 11) of ``plate_distances`` (the eps1 column is zero); ``r0`` (N,) are the
+    distances at x. Forward differences, but for the rotation (``fill_rotation_columns``: the
+    faces and rims seen change with the pose only in steps, where no derivative exists)."""
     J = np.zeros((points.shape[0], x.size))
-    for j in range(x.size):
-        if j == 9:
-            continue
+    for j in (0, 1, 2, 6, 7, 8, 10):
         step = 1e-6 * max(1.0, abs(x[j]))
         xp = x.copy()
         xp[j] += step
         J[:, j] = (plate_distances(xp, points, viewpoints) - r0) / step
+    fill_rotation_columns(J, x, points)
     return J
 
 

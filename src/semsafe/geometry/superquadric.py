@@ -221,15 +221,47 @@ def _axis_depth(lx, ly, lz, a0, a1, a2, e1, e2):
 
 @njit(cache=True)
 def taubin_jacobian(x, points, r0):
-    """Forward-difference Jacobian (N, 11) of ``taubin_distances`` in one compiled call;
-    ``r0`` (N,) are the distances at x."""
+    """Jacobian (N, 11) of ``taubin_distances`` in one compiled call; ``r0`` (N,) are the
+    distances at x. Forward differences, but for the rotation (``fill_rotation_columns``): 8
+    distance evaluations, not 11."""
     J = np.empty((points.shape[0], x.size))
-    for j in range(x.size):
+    for j in (0, 1, 2, 6, 7, 8, 9, 10):
         step = 1e-6 * max(1.0, abs(x[j]))
         xp = x.copy()
         xp[j] += step
         J[:, j] = (taubin_distances(xp, points) - r0) / step
+    fill_rotation_columns(J, x, points)
     return J
+
+
+@njit(cache=True)
+def fill_rotation_columns(J, x, points):
+    """Columns 3-5 of a Jacobian J (N, 11) of distances that depend on the pose only through
+    the local points l = R^T (p - c), from its centre columns 0-2: with v = p - c and the
+    point gradient grad_p d = -dd/dc,
+
+        dd/dw = (grad_p d x v)^T J_l(w),
+
+    J_l the left Jacobian of SO(3) at the rotation vector w (``_left_jacobian``)."""
+    left = _left_jacobian(x)
+    for i in range(points.shape[0]):
+        g0, g1, g2 = -J[i, 0], -J[i, 1], -J[i, 2]
+        v0, v1, v2 = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
+        c0, c1, c2 = g1 * v2 - g2 * v1, g2 * v0 - g0 * v2, g0 * v1 - g1 * v0
+        for k in range(3):
+            J[i, 3 + k] = c0 * left[0, k] + c1 * left[1, k] + c2 * left[2, k]
+
+
+@njit(cache=True)
+def _left_jacobian(x):
+    """Left Jacobian (3, 3) of SO(3) at the rotation vector w = x[3:6]: R(w + dw) = exp(J_l dw) R(w)
+    to first order."""
+    theta = math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])
+    K = np.array([[0.0, -x[5], x[4]], [x[5], 0.0, -x[3]], [-x[4], x[3], 0.0]])
+    if theta > 1e-8:
+        c1, c2 = (1.0 - math.cos(theta)) / theta**2, (theta - math.sin(theta)) / theta**3
+        return np.eye(3) + c1 * K + c2 * (K @ K)
+    return np.eye(3) + 0.5 * K
 
 
 @njit(cache=True)
@@ -248,13 +280,7 @@ def taubin_jacobian_fixed_norm(x, points):
     forward differences of d.
     """
     packed = packed_from_parameters(x)
-    theta = math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])
-    K = np.array([[0.0, -x[5], x[4]], [x[5], 0.0, -x[3]], [-x[4], x[3], 0.0]])
-    if theta > 1e-8:
-        c1, c2 = (1.0 - math.cos(theta)) / theta**2, (theta - math.sin(theta)) / theta**3
-        left = np.eye(3) + c1 * K + c2 * (K @ K)
-    else:
-        left = np.eye(3) + 0.5 * K
+    left = _left_jacobian(x)
     R = packed[0, 3:12].reshape(3, 3)
     n = points.shape[0]
     J = np.empty((n, x.size))
