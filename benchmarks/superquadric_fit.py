@@ -10,7 +10,9 @@ bounding box in the object's frame against the true one, its centre offset and i
 half-extent error [mm]; Chamfer distance fitted surface <-> true surface (mean and worst; a
 union's surface, true or fitted, is its boundary: faces buried inside another part are
 neither seen nor measured), coverage of the true surface by the envelope (worst over the
-seeds), envelope volume overhead, and time per fit of 2,000 points. Both surfaces are sampled
+seeds), envelope volume overhead, its floor for a single shape (the overhead of the smallest
+uniform growth of the fitted surface that holds the true surface: what any inflation rule of
+that fit must pay, known only from the truth), and time per fit of 2,000 points. Both surfaces are sampled
 with 40,000 points, so the metrics' own sampling floor (half the point spacing) stays below
 1 mm.
 
@@ -28,6 +30,7 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.geometry.primitives import Primitive, rpy_to_matrix
 from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.superquadric_fit import grown_to_contain
 from semsafe.geometry.superquadric_union import fit_union, load_kernels
 from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_union
 
@@ -73,7 +76,8 @@ def main() -> None:
     args = parser.parse_args()
     print(
         f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'centre [mm]':>11s} {'size [mm]':>9s} "
-        f"{'chamfer [mm]':>13s} {'worst':>6s} {'coverage [%]':>13s} {'overhead [%]':>13s} {'fit [ms]':>9s}"
+        f"{'chamfer [mm]':>13s} {'worst':>6s} {'coverage [%]':>13s} {'overhead [%]':>13s} {'floor [%]':>10s} "
+        f"{'fit [ms]':>9s}"
     )
     load_kernels()
     for name in args.shapes or shapes(np.random.default_rng(0)):
@@ -100,6 +104,13 @@ def main() -> None:
                         cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean()
                     )
                     centre_error, size_error = pose_and_size_error(fitted, surface, parts[0].rotation)
+                    floor = np.nan
+                    if len(union.parts) == 1:
+                        fit = union.parts[0]  # grown from the envelope's base: the fit, its edges kept sharp
+                        sq, sharp = fit.fitted, fit.envelope.epsilon
+                        base = Superquadric(sq.center, sq.rotation, sq.scale, sharp)
+                        grown = grown_to_contain(base, surface, fit.distances(surface))
+                        floor = grown.volume() / fit.fitted.volume() - 1.0
                     rows.append(
                         (
                             len(union.parts),
@@ -108,6 +119,7 @@ def main() -> None:
                             chamfer * 1e3,
                             union.coverage(surface) * 100,
                             union.volume_overhead * 100,
+                            floor * 100,
                             fit_ms,
                         )
                     )
@@ -117,7 +129,7 @@ def main() -> None:
                 print(
                     f"{name:10s} {noise * 1e3:4.0f}mm {'partial' if partial else 'whole':>8s} {r[0]:5.1f} "
                     f"{r[1]:11.2f} {r[2]:9.2f} {r[3]:13.2f} {worst_chamfer:6.2f} {worst_cov:13.2f} "
-                    f"{r[5]:13.1f} {r[6]:9.1f}"
+                    f"{r[5]:13.1f} {'-' if np.isnan(r[6]) else f'{r[6]:.1f}':>10s} {r[7]:9.1f}"
                 )
 
 
