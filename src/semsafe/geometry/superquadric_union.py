@@ -20,10 +20,10 @@ final. The number of parts is thereby chosen by the data, bounded by ``max_parts
 Two final rounds of reassignment let the parts run on to their true ends where they meet.
 Last, every part of a split cloud is refitted on its points plus the other parts' points that
 lie on its surface run on (``_shared``: the arms of an L bracket through its corner, a
-laptop's screen down to its base), on a subsample of FINAL_FIT_POINTS instead of 300: a part's extent is
-set by the few points on its narrow faces (a screen's 1 cm edges), and 300 of 1,000 points
-left its outline millimetres short (the laptop's screen edges outside its envelope). Each
-part keeps the conservative envelope of ``fit_superquadric``.
+laptop's screen down to its base), on a subsample of FINAL_FIT_POINTS instead of 300: a
+part's extent is set by the few points on its narrow faces (a screen's 1 cm edges), and 300
+of 1,000 points left its outline millimetres short (the laptop's screen edges outside its
+envelope). Each part keeps the conservative envelope of ``fit_superquadric``.
 """
 
 from __future__ import annotations
