@@ -156,11 +156,15 @@ def fit_union(
 
 def load_kernels() -> None:
     """Compile, or load from numba's cache, the fit's kernels, by fitting two small clouds (a
-    blob and a plate): a fresh process otherwise spends about 0.3 s on it inside its first fit,
-    which callers that time their fits (``semsafe fit``, the benchmark) do not want counted."""
+    blob and a plate) and ranking a cut of the blob: a fresh process otherwise spends about
+    0.3 s loading them inside its first fit (and seconds compiling them when numba's cache is
+    empty), which callers that time their fits (``semsafe fit``, the benchmark) do not want
+    counted."""
     blob = np.random.default_rng(0).normal(size=(100, 3))
     for cloud in (blob, blob * [1.0, 1.0, 0.05]):
         fit_union(cloud, 1)
+    _box_volume(blob)
+    _collinear(blob)
 
 
 def surface_noise(points: np.ndarray, k: int = 16) -> float:
