@@ -276,18 +276,17 @@ def taubin_jacobian_fixed_norm(x, points):
 
         dF/dc = -g,   dF/dw = (g x v)^T J_l(w),   dF/dlog a_k = -l_k h_k,
 
-    J_l the left Jacobian of SO(3) at the rotation vector w. The two exponent columns are
-    forward differences of d.
+    J_l the left Jacobian of SO(3) at the rotation vector w (the rotation columns by
+    ``fill_rotation_columns`` from the centre columns). The two exponent columns are forward
+    differences of d.
     """
     packed = packed_from_parameters(x)
-    left = _left_jacobian(x)
     R = packed[0, 3:12].reshape(3, 3)
     n = points.shape[0]
     J = np.empty((n, x.size))
     r0 = np.empty(n)
     v = np.empty(3)
     g = np.empty(3)
-    cross = np.empty(3)
     for i in range(n):
         f, g[0], g[1], g[2] = gauge_point(points[i, 0], points[i, 1], points[i, 2], packed, 0)
         norm = max(math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), 1e-9)
@@ -296,11 +295,7 @@ def taubin_jacobian_fixed_norm(x, points):
         for k in range(3):
             v[k] = points[i, k] - x[k]
             J[i, k] = -g[k] * inv_norm
-        cross[0] = g[1] * v[2] - g[2] * v[1]
-        cross[1] = g[2] * v[0] - g[0] * v[2]
-        cross[2] = g[0] * v[1] - g[1] * v[0]
         for k in range(3):
-            J[i, 3 + k] = (cross[0] * left[0, k] + cross[1] * left[1, k] + cross[2] * left[2, k]) * inv_norm
             local = R[0, k] * v[0] + R[1, k] * v[1] + R[2, k] * v[2]
             grad_local = R[0, k] * g[0] + R[1, k] * g[1] + R[2, k] * g[2]
             J[i, 6 + k] = -local * grad_local * inv_norm
@@ -309,6 +304,7 @@ def taubin_jacobian_fixed_norm(x, points):
         xp = x.copy()
         xp[j] += step
         J[:, j] = (taubin_distances(xp, points, False) - r0) / step
+    fill_rotation_columns(J, x, points)
     return J
 
 
