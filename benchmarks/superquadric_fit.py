@@ -12,9 +12,9 @@ union's surface, true or fitted, is its boundary: faces buried inside another pa
 neither seen nor measured), coverage of the true surface by the envelope (worst over the
 seeds), envelope volume overhead, its floor for a single shape (the overhead of the smallest
 uniform growth of the fitted surface that holds the true surface: what any inflation rule of
-that fit must pay, known only from the truth), and time per fit of 2,000 points. Both surfaces are sampled
-with 40,000 points, so the metrics' own sampling floor (half the point spacing) stays below
-1 mm.
+that fit must pay, known only from the truth), and time per fit of 2,000 points. Both
+surfaces are sampled with 40,000 points, so the metrics' own sampling floor (half the point
+spacing) stays below 1 mm.
 
 Run: python benchmarks/superquadric_fit.py [--seeds N] [--shapes box ...] [--noise 1 2 5]
 """
