@@ -121,6 +121,37 @@ def test_fit_is_deterministic_and_order_and_motion_invariant():
     np.testing.assert_allclose(moved.fitted.gauge(probe @ R.T + t)[0], a.fitted.gauge(probe)[0], rtol=0.05)
 
 
+def test_a_refit_from_an_earlier_fit_is_one_refinement_back_to_the_same_surface(monkeypatch):
+    """Started from an earlier fit moved 5 mm and grown 5 %, the fit refines that start alone
+    (one solve, not the multi-start search) and returns to the surface it came from; a plate
+    ignores the start and searches as before (same result as without it)."""
+    import dataclasses
+
+    import semsafe.geometry.superquadric_fit as fit_module
+
+    _, cloud = _box_cloud(noise=0.001)
+    cold = fit_superquadric(cloud, seed=2)
+    sq = cold.fitted
+    moved = dataclasses.replace(
+        cold, fitted=Superquadric(sq.center + 0.005, sq.rotation, 1.05 * sq.scale, sq.epsilon)
+    )
+    solves = []
+    solve = fit_module.solve
+    monkeypatch.setattr(fit_module, "solve", lambda *a, **k: solves.append(1) or solve(*a, **k))
+    warm = fit_superquadric(cloud, seed=2, start=moved)
+    assert len(solves) == 1
+    probe = sq.center + np.random.default_rng(3).uniform(-0.12, 0.12, (500, 3))
+    np.testing.assert_allclose(warm.fitted.gauge(probe)[0], sq.gauge(probe)[0], rtol=0.01)
+    assert warm.envelope.volume() == pytest.approx(cold.envelope.volume(), rel=0.02)
+
+    plate_cloud = cloud * [1.0, 1.0, 0.1]
+    plate = fit_superquadric(plate_cloud, seed=2)
+    solves.clear()
+    again = fit_superquadric(plate_cloud, seed=2, start=dataclasses.replace(plate, fitted=moved.fitted))
+    assert plate.plate and len(solves) > 1
+    np.testing.assert_array_equal(again.fitted.scale, plate.fitted.scale)
+
+
 def _box_cloud(noise: float = 0.0):
     from semsafe.geometry.primitives import Primitive
     from semsafe.geometry.surface_sampling import sample_surface

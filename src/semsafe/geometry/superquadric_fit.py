@@ -121,16 +121,22 @@ class SuperquadricFit:
     plate: bool = False
     viewpoints: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
-    def distances(self, points: np.ndarray) -> np.ndarray:
-        """Residual distances (N,) [m] of ``points`` (N, 3) to the fitted surface, as the fit
-        measured them (Taubin, or to the plate)."""
+    @property
+    def parameters(self) -> np.ndarray:
+        """The fitted surface as the fit's parameters x (11,) (module doc)."""
         from scipy.spatial.transform import Rotation
 
         sq = self.fitted
-        x = np.concatenate(
+        return np.concatenate(
             [sq.center, Rotation.from_matrix(sq.rotation).as_rotvec(), np.log(sq.scale), sq.epsilon]
         )
-        return distances(x, np.ascontiguousarray(points, dtype=float), self.plate, self.viewpoints)
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """Residual distances (N,) [m] of ``points`` (N, 3) to the fitted surface, as the fit
+        measured them (Taubin, or to the plate)."""
+        return distances(
+            self.parameters, np.ascontiguousarray(points, dtype=float), self.plate, self.viewpoints
+        )
 
 
 def principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -371,6 +377,7 @@ def fit_superquadric(
     outliers: np.ndarray | None = None,
     measured: bool = True,
     viewpoints: np.ndarray | None = None,
+    start: SuperquadricFit | None = None,
 ) -> SuperquadricFit:
     """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc).
 
@@ -379,7 +386,11 @@ def fit_superquadric(
     ``measured=False`` marks constructed points (a relation's extrusion): every point that is
     not isolated is an inlier, without the noise-band rule. ``viewpoints`` (C, 3) [m] are the
     camera positions the points were seen from, None when unknown or all round: a plate's
-    face that no viewpoint sees is not fitted to the points (``plate_distance``).
+    face that no viewpoint sees is not fitted to the points (``plate_distance``). ``start``
+    is an earlier fit of about the same points (a union's part after its points were
+    reassigned): the fit is refined from it alone, without the multi-start search, unless
+    either is a plate. (A plate's search is only two starts, and refined from an earlier fit
+    whose points reached over a seam, a laptop's screen kept twice its thickness.)
     """
     pts = _validate(points)
     views = _validate_viewpoints(viewpoints)
@@ -410,7 +421,12 @@ def fit_superquadric(
     lower[:3], upper[:3] = lo_box - 0.25 * diameter, hi_box + 0.25 * diameter
     lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
     lower[9:], upper[9:] = EPS_BOUNDS
-    x = _best_fit(sample, starts, thin, views, lower, upper, min(scale_m, 0.01))
+    f_scale = min(scale_m, 0.01)
+    if start is not None and not start.plate and not thin:
+        x0 = np.minimum(np.maximum(start.parameters, lower), upper)
+        x = solve(x0, sample, lower, upper, f_scale, REFINE_ITERATIONS, plate=thin, viewpoints=views).x
+    else:
+        x = _best_fit(sample, starts, thin, views, lower, upper, f_scale)
     fitted = _superquadric(x)
     d = distances(x, pts, thin, views)
     sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6

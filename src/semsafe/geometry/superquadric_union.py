@@ -18,6 +18,10 @@ laptop fitted whole at 6.8 mm and split at 4.9 mm failed the test); otherwise th
 final. The number of parts is thereby chosen by the data, bounded by ``max_parts``.
 
 Two final rounds of reassignment let the parts run on to their true ends where they meet.
+A part refitted after reassignment, or with the shared points below, is refined from its
+previous fit (``fit_superquadric``'s ``start``) instead of searched from scratch: 14 of the 23
+fits of a split union can be such refits (L bracket unions 0.5 -> 0.35 s, figures unchanged or
+better on ``benchmarks/superquadric_fit.py``).
 Last, every part of a split cloud is refitted on its points plus the other parts' points that
 lie on its surface run on (``_shared``: the arms of an L bracket through its corner, a
 laptop's screen down to its base), on a subsample of FINAL_FIT_POINTS instead of 300: a
@@ -101,10 +105,10 @@ def fit_union(
     pts = np.asarray(points, dtype=float)
     parts = [(np.arange(len(pts)), fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints))]
 
-    def fit_part(idx: np.ndarray, **options: int) -> SuperquadricFit:
+    def fit_part(idx: np.ndarray, **options) -> SuperquadricFit:
         """Fit ``pts[idx]``, already free of isolated outliers: a point at a cut between two
         parts may look isolated within its part, yet it belongs to the object and must stay
-        covered. ``options`` go to ``fit_superquadric`` (``max_fit_points``)."""
+        covered. ``options`` go to ``fit_superquadric`` (``max_fit_points``, ``start``)."""
         no_outliers = np.zeros(len(idx), dtype=bool)
         return fit_superquadric(
             pts[idx], seed, outliers=no_outliers, measured=measured, viewpoints=viewpoints, **options
@@ -147,7 +151,10 @@ def fit_union(
     for _ in range(REASSIGN_ROUNDS):
         parts = _reassigned(pts, parts, fit_part, min_points)
     if len(parts) > 1:
-        parts = [(idx, fit_part(idx, max_fit_points=FINAL_FIT_POINTS)) for idx in _shared(pts, parts)]
+        parts = [
+            (idx, fit_part(idx, max_fit_points=FINAL_FIT_POINTS, start=fit))
+            for idx, (_, fit) in zip(_shared(pts, parts), parts, strict=True)
+        ]
     labels = np.full(len(pts), -1)
     for k, (idx, fit) in enumerate(parts):
         labels[idx[fit.inliers]] = k
@@ -186,7 +193,7 @@ def surface_noise(points: np.ndarray, k: int = 16) -> float:
 def _reassigned(
     points: np.ndarray,
     parts: list[tuple[np.ndarray, SuperquadricFit]],
-    fit_part: Callable[[np.ndarray], SuperquadricFit],
+    fit_part: Callable[..., SuperquadricFit],
     min_points: int,
 ) -> list[tuple[np.ndarray, SuperquadricFit]]:
     """``parts`` refitted after every point of theirs goes to the part whose fitted surface
@@ -203,7 +210,7 @@ def _reassigned(
     for k, (idx, fit) in enumerate(parts):
         own = members[nearest == k]
         if len(own) >= min_points and not np.array_equal(own, np.sort(idx[~fit.isolated])):
-            refitted.append((own, fit_part(own)))
+            refitted.append((own, fit_part(own, start=fit)))
         else:
             refitted.append((idx, fit))
     return refitted
