@@ -12,11 +12,13 @@ union's surface, true or fitted, is its boundary: faces buried inside another pa
 neither seen nor measured), coverage of the true surface by the envelope (worst over the
 seeds), envelope volume overhead, its floor for a single shape (the overhead of the smallest
 uniform growth of the fitted surface that holds the true surface: what any inflation rule of
-that fit must pay, known only from the truth), and time per fit of 2,000 points. Both
+that fit must pay, known only from the truth), and time per fit of 2,000 points (the fastest
+of ``--repeats`` runs of the same fit: on a shared machine one run can take twice as long). Both
 surfaces are sampled with 40,000 points, so the metrics' own sampling floor (half the point
 spacing) stays below 1 mm.
 
-Run: python benchmarks/superquadric_fit.py [--seeds N] [--shapes box ...] [--noise 1 2 5]
+Run: python benchmarks/superquadric_fit.py [--seeds N] [--first-seed S] [--shapes box ...] [--noise 1 2 5]
+     [--repeats R]
 """
 
 from __future__ import annotations
@@ -73,7 +75,12 @@ def main() -> None:
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--shapes", nargs="+", help="names of the shapes to run (default: all)")
     parser.add_argument("--noise", nargs="+", type=float, default=[1.0, 2.0, 5.0], help="noise std [mm]")
+    parser.add_argument(
+        "--repeats", type=int, default=1, help="time every fit this many times and keep the fastest"
+    )
     args = parser.parse_args()
+    if args.repeats < 1:
+        parser.error(f"--repeats must be at least 1, got {args.repeats}")
     print(
         f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'centre [mm]':>11s} {'size [mm]':>9s} "
         f"{'chamfer [mm]':>13s} {'worst':>6s} {'coverage [%]':>13s} {'overhead [%]':>13s} {'floor [%]':>10s} "
@@ -91,14 +98,16 @@ def main() -> None:
                     seen = surface[camera_facing(surface, normals, CAMERAS)] if partial else surface
                     seen = seen[rng.choice(len(seen), 2000, replace=False)]
                     cloud = corrupt(seen, noise, 0.07, rng)
-                    t0 = time.perf_counter()
-                    union = fit_union(
-                        cloud,
-                        max_parts=4 if len(parts) > 1 else 1,
-                        seed=seed,
-                        viewpoints=CAMERAS if partial else None,
-                    )
-                    fit_ms = (time.perf_counter() - t0) * 1e3
+                    fit_ms = np.inf
+                    for _ in range(args.repeats):  # the same fit each time (deterministic)
+                        t0 = time.perf_counter()
+                        union = fit_union(
+                            cloud,
+                            max_parts=4 if len(parts) > 1 else 1,
+                            seed=seed,
+                            viewpoints=CAMERAS if partial else None,
+                        )
+                        fit_ms = min(fit_ms, (time.perf_counter() - t0) * 1e3)
                     fitted = sample_union([p.fitted for p in union.parts], DENSE // len(union.parts), rng)[0]
                     chamfer = 0.5 * (
                         cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean()
