@@ -148,12 +148,26 @@ def test_invalid_parameters_are_rejected(kwargs):
         Superquadric(**base)
 
 
+def _central_differences(x: np.ndarray, points: np.ndarray) -> np.ndarray:
+    from semsafe.geometry.superquadric import taubin_distances
+
+    central = np.empty((len(points), 11))
+    for j in range(11):
+        step = np.zeros(11)
+        step[j] = 1e-7 * max(1.0, abs(x[j]))
+        central[:, j] = (taubin_distances(x + step, points) - taubin_distances(x - step, points)) / (
+            2 * step[j]
+        )
+    return central
+
+
 @given(seed, exponent, exponent, scale, scale, scale)
-def test_taubin_jacobian_rotation_columns_match_central_differences(s, e1, e2, a, b, c):
-    """The rotation columns come from the point gradient by the chain rule (left Jacobian of
-    SO(3)), the others by forward differences; all against central differences of the
-    distances, away from the local axes where |x|^k is not smooth."""
-    from semsafe.geometry.superquadric import taubin_distances, taubin_jacobian
+def test_taubin_jacobian_matches_central_differences(s, e1, e2, a, b, c):
+    """The analytic Jacobian (gauge Hessian, exponents by logarithmic differentiation, the
+    cap's gradient where it binds, rotation columns by the chain rule) against central
+    differences of the distances, inside and outside, away from the local axes where |x|^k is
+    not smooth."""
+    from semsafe.geometry.superquadric import taubin_jacobian
 
     rng = np.random.default_rng(s)
     x = np.concatenate(
@@ -165,12 +179,22 @@ def test_taubin_jacobian_rotation_columns_match_central_differences(s, e1, e2, a
     points = x[:3] + rng.normal(scale=0.5, size=(40, 3)) * [a, b, c] @ sq.rotation.T
     local = np.abs((points - sq.center) @ sq.rotation / sq.scale)
     points = np.ascontiguousarray(points[np.all(local > 1e-2, axis=1)])
-    jacobian = taubin_jacobian(x, points, taubin_distances(x, points))
-    central = np.empty_like(jacobian)
-    for j in range(11):
-        step = np.zeros(11)
-        step[j] = 1e-7 * max(1.0, abs(x[j]))
-        central[:, j] = (taubin_distances(x + step, points) - taubin_distances(x - step, points)) / (
-            2 * step[j]
-        )
+    jacobian = taubin_jacobian(x, points)
+    central = _central_differences(x, points)
     np.testing.assert_allclose(jacobian, central, rtol=1e-3, atol=1e-4 * np.abs(central).max(initial=1.0))
+
+
+def test_taubin_jacobian_where_the_depth_cap_binds():
+    """Inside a box-like superquadric near its faces the distance is the capped axis depth: its
+    rows of the Jacobian are the depth's gradient, checked against central differences."""
+    from semsafe.geometry.superquadric import taubin_distances, taubin_jacobian
+
+    rng = np.random.default_rng(3)
+    x = np.concatenate([[0.1, -0.2, 0.3], [0.3, -0.5, 0.2], np.log([0.2, 0.12, 0.08]), [0.15, 0.3]])
+    rotation = Rotation.from_rotvec(x[3:6]).as_matrix()
+    local = rng.uniform(0.05, 0.95, size=(400, 3)) * rng.choice([-1.0, 1.0], size=(400, 3))
+    points = np.ascontiguousarray(x[:3] + (local * np.exp(x[6:9])) @ rotation.T)
+    capped = np.abs(taubin_distances(x, points) - taubin_distances(x, points, False)) > 1e-9
+    assert capped.sum() > 100
+    central = _central_differences(x, points)
+    np.testing.assert_allclose(taubin_jacobian(x, points), central, rtol=1e-3, atol=1e-5)

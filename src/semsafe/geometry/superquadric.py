@@ -219,17 +219,213 @@ def _axis_depth(lx, ly, lz, a0, a1, a2, e1, e2):
     return max(depth, 0.0)
 
 
+@njit(cache=True, inline="always")
+def _log_power(u, k):
+    """(log u, u^k) for u >= 0, k > 0 (log 0 stands as 0: every term it enters is multiplied by
+    a power of u that vanishes)."""
+    if u > 0.0:
+        lu = math.log(u)
+        return lu, math.exp(k * lu)
+    return 0.0, 0.0
+
+
 @njit(cache=True)
-def taubin_jacobian(x, points, r0):
-    """Jacobian (N, 11) of ``taubin_distances`` in one compiled call; ``r0`` (N,) are the
-    distances at x. Forward differences, but for the rotation (``fill_rotation_columns``): 8
-    distance evaluations, not 11."""
+def _axis_depth_gradient(local, scale, e1, e2, grad):
+    """``_axis_depth`` of the point with local coordinates ``local`` (3,) [m] (unscaled, signed)
+    in a superquadric of scales ``scale`` (3,) [m], and its gradient ``grad`` (8,) over (local,
+    log scales, eps1, eps2), filled in place (zero where the depth is clipped at 0)."""
+    l0, l1, l2 = local[0], local[1], local[2]
+    a0, a1, a2 = scale[0], scale[1], scale[2]
+    sx, sy, sz = math.copysign(1.0, l0), math.copysign(1.0, l1), math.copysign(1.0, l2)
+    X, Y, Z = abs(l0) / a0, abs(l1) / a1, abs(l2) / a2
+    p, q, r, t, k, h = 2.0 / e2, 2.0 / e1, e2 / e1, e1 / 2.0, e1 / e2, e2 / 2.0
+    dp = (0.0, -p / e2)
+    dq = (-q / e1, 0.0)
+    dr = (-r / e1, 1.0 / e1)
+    dt = (0.5, 0.0)
+    dk = (1.0 / e2, -k / e2)
+    dh = (0.0, 0.5)
+    lX, px = _log_power(X, p)
+    lY, py = _log_power(Y, p)
+    lZ, pz = _log_power(Z, q)
+    # d(px)/d l0 = p X^(p - 1) sx / a0, zero on the axis (p >= 1).
+    dpx = p * px / X * sx / a0 if X > 0.0 else 0.0
+    dpy = p * py / Y * sy / a1 if Y > 0.0 else 0.0
+    dpz = q * pz / Z * sz / a2 if Z > 0.0 else 0.0
+    # Along z: a2 W^t - |l2|, W = 1 - S^r, S = px + py.
+    grad[:] = 0.0
+    grad[2] = -sz
+    best = -abs(l2)
+    S = px + py
+    lS, Sr = _log_power(S, r)
+    W = 1.0 - Sr
+    if W > 0.0:
+        lW = math.log(W)
+        Wt = math.exp(t * lW)
+        best += a2 * Wt
+        dz_dS = -a2 * t * Wt / W * r * Sr / S if S > 0.0 else 0.0
+        grad[0], grad[1] = dz_dS * dpx, dz_dS * dpy
+        grad[3], grad[4], grad[5] = -dz_dS * p * px, -dz_dS * p * py, a2 * Wt
+        for m in range(2):
+            dS = dp[m] * (px * lX + py * lY)
+            dW = -Sr * (dr[m] * lS + r * dS / S) if S > 0.0 else 0.0
+            grad[6 + m] = a2 * Wt * (dt[m] * lW + t * dW / W)
+    # Along x (y alike): a0 V^h - |l0|, V = B - py, B = U^k, U = 1 - pz.
+    U = 1.0 - pz
+    lU, B = _log_power(U, k)
+    dB_dl2 = k * B / U * (-dpz) if U > 0.0 else 0.0
+    dB_db2 = k * B / U * (q * pz) if U > 0.0 else 0.0
+    g = np.empty(8)
+    for axis in range(2):
+        ax, la, s_own = (a0, l0, sx) if axis == 0 else (a1, l1, sy)
+        other_p, other_dp, other_l = (py, dpy, lY) if axis == 0 else (px, dpx, lX)
+        V = B - other_p
+        value = -abs(la)
+        g[:] = 0.0
+        g[axis] = -s_own
+        if V > 0.0:
+            lV = math.log(V)
+            Vh = math.exp(h * lV)
+            value += ax * Vh
+            fac = ax * h * Vh / V
+            g[1 - axis] = fac * (-other_dp)
+            g[2] = fac * dB_dl2
+            g[3 + axis] = ax * Vh
+            g[4 - axis] = fac * (p * other_p)
+            g[5] = fac * dB_db2
+            for m in range(2):
+                dU = -pz * dq[m] * lZ
+                dBm = B * (dk[m] * lU + k * dU / U) if U > 0.0 else 0.0
+                dV = dBm - other_p * dp[m] * other_l
+                g[6 + m] = ax * Vh * (dh[m] * lV + h * dV / V)
+        if value < best:
+            best = value
+            grad[:] = g
+    if best <= 0.0:
+        grad[:] = 0.0
+        return 0.0
+    return best
+
+
+@njit(cache=True, inline="always")
+def _gauge_derivatives(xs, e1, e2, G, H, dG):
+    """Gauge F of the local scaled point ``xs`` (3,) and, filled in place, its gradient G (3,)
+    and Hessian H (3, 3) in xs and dG/d(eps1, eps2) (3, 2); returns (F, dF/deps1, dF/deps2).
+
+    With s_i = |xs_i|, p = 2/eps2, q = 2/eps1, r = eps2/eps1, t = eps1/2: A = s_1^p + s_2^p,
+    g = A^r + s_3^q, F = g^t, so |G_i| = g^(t-1) A^(r-1) s_i^(p-1) (i = 1, 2),
+    |G_3| = g^(t-1) s_3^(q-1); the derivatives in eps by differentiating the logarithms.
+    Evaluated at u = xs / m, m = max s_i (homogeneity: F = m F(u), G = G(u), H = H(u) / m)."""
+    p, q, r, t = 2.0 / e2, 2.0 / e1, e2 / e1, e1 / 2.0
+    m = max(abs(xs[0]), abs(xs[1]), abs(xs[2]), 1e-12)
+    sg = (math.copysign(1.0, xs[0]), math.copysign(1.0, xs[1]), math.copysign(1.0, xs[2]))
+    powers = (p, p, q)
+    lu0, pw0 = _log_power(abs(xs[0]) / m, p)
+    lu1, pw1 = _log_power(abs(xs[1]) / m, p)
+    lu2, pw2 = _log_power(abs(xs[2]) / m, q)
+    lu = (lu0, lu1, lu2)
+    # u^(power - 1) and u^(power - 2), 0 at u = 0 (power > 1)
+    pm1 = (
+        math.exp((p - 1.0) * lu0) if pw0 > 0.0 else 0.0,
+        math.exp((p - 1.0) * lu1) if pw1 > 0.0 else 0.0,
+        math.exp((q - 1.0) * lu2) if pw2 > 0.0 else 0.0,
+    )
+    pm2 = (
+        math.exp((p - 2.0) * lu0) if pw0 > 0.0 else 0.0,
+        math.exp((p - 2.0) * lu1) if pw1 > 0.0 else 0.0,
+        math.exp((q - 2.0) * lu2) if pw2 > 0.0 else 0.0,
+    )
+    A = max(pw0 + pw1, _TINY)
+    lA = math.log(A)
+    Ar = math.exp(r * lA)
+    g = max(Ar + pw2, _TINY)
+    lg = math.log(g)
+    Fu = math.exp(t * lg)
+    P, Q = Fu / g, Ar / A  # g^(t-1), A^(r-1)
+    c = (Q * pm1[0], Q * pm1[1], pm1[2])  # |G| = P c
+    # H_ij = dP/du_j c_i + P dc_i/du_j, dP/du_j = (t - 1) P q c_j / g; dc_i/du_j is zero
+    # between z and the cross-section.
+    cross = Q * (r - 1.0) * p / A
+    for i in range(3):
+        G[i] = P * c[i] * sg[i]
+        for j in range(3):
+            dc = cross * pm1[i] * pm1[j] if i < 2 and j < 2 else 0.0
+            if i == j:
+                dc += (powers[i] - 1.0) * pm2[i] * (Q if i < 2 else 1.0)
+            H[i, j] = ((t - 1.0) * P * q * c[i] * c[j] / g + P * dc) * sg[i] * sg[j] / m
+    # d/deps1 and d/deps2 of p, q, r, t.
+    dp, dq, dr, dt = (0.0, -p / e2), (-q / e1, 0.0), (-r / e1, 1.0 / e1), (0.5, 0.0)
+    dF = (0.0, 0.0)
+    for e in range(2):
+        dA = dp[e] * (pw0 * lu0 + pw1 * lu1)
+        dg = Ar * (dr[e] * lA + r * dA / A) + pw2 * dq[e] * lu2
+        common = dt[e] * lg + (t - 1.0) * dg / g
+        for i in range(2):
+            dG[i, e] = G[i] * (common + dr[e] * lA + (r - 1.0) * dA / A + dp[e] * lu[i])
+        dG[2, e] = G[2] * (common + dq[e] * lu2)
+        dF_e = m * Fu * (dt[e] * lg + t * dg / g)
+        dF = (dF_e, dF[1]) if e == 0 else (dF[0], dF_e)
+    return m * Fu, dF[0], dF[1]
+
+
+@njit(cache=True)
+def taubin_jacobian(x, points):
+    """Jacobian (N, 11) of ``taubin_distances`` (capped) at x, analytic, in one compiled call.
+
+    With local points l = R^T (p - c), scaled x_i = l_i / a_i, the gauge F(x), its gradient G
+    and Hessian H in x (at u = x / max|x_i|, by homogeneity: F = m F(u), G = G(u),
+    H = H(u) / m), the local gradient q_i = G_i / a_i and N = ||q||, d = (F - 1) / N and
+
+        dd/dtheta = dF/dtheta / N - d dN/dtheta / N,   dN/dtheta = (q . dq/dtheta) / N,
+
+    with dF/dl_j = q_j, dq_i/dl_j = H_ij / (a_i a_j); dF/dlog a_k = -G_k x_k,
+    dq_i/dlog a_k = -H_ik x_k / a_i - delta_ik q_i; dq_i/deps_m = (dG_i/deps_m) / a_i,
+
+    the exponent derivatives by logarithmic differentiation of the powers; dd/dc = -R dd/dl, and
+    the rotation columns by ``fill_rotation_columns``. Where the cap binds inside, the row is
+    minus the gradient of ``_axis_depth`` (``_axis_depth_gradient``). About 2.5 distance
+    evaluations (forward differences took 8)."""
+    packed = packed_from_parameters(x)
     J = np.empty((points.shape[0], x.size))
-    for j in (0, 1, 2, 6, 7, 8, 9, 10):
-        step = 1e-6 * max(1.0, abs(x[j]))
-        xp = x.copy()
-        xp[j] += step
-        J[:, j] = (taubin_distances(xp, points) - r0) / step
+    a = np.exp(x[6:9])
+    local, xs, q, dd_dl = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    G, H, dG, depth_grad = np.empty(3), np.empty((3, 3)), np.empty((3, 2)), np.empty(8)
+    for i in range(points.shape[0]):
+        v0, v1, v2 = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
+        for k in range(3):
+            local[k] = packed[0, 3 + k] * v0 + packed[0, 6 + k] * v1 + packed[0, 9 + k] * v2
+            xs[k] = local[k] / a[k]
+        F, dF1, dF2 = _gauge_derivatives(xs, x[9], x[10], G, H, dG)
+        for k in range(3):
+            q[k] = G[k] / a[k]
+        norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
+        keep = 1.0 if norm > 1e-9 else 0.0  # as taubin_distances: a floored norm is constant
+        norm = max(norm, 1e-9)
+        d = (F - 1.0) / norm
+        scale = keep * d / (norm * norm)  # dd = dF / N - d dN / N with dN = (q . dq) / N
+        for j in range(3):
+            q_dq = 0.0
+            for k in range(3):
+                q_dq += q[k] * H[k, j] / (a[k] * a[j])
+            dd_dl[j] = q[j] / norm - scale * q_dq
+        for k in range(3):
+            q_dq = -q[k] * q[k]
+            for j in range(3):
+                q_dq -= q[j] * H[j, k] * xs[k] / a[j]
+            J[i, 6 + k] = -G[k] * xs[k] / norm - scale * q_dq
+        for e, dF in ((0, dF1), (1, dF2)):
+            q_dq = q[0] * dG[0, e] / a[0] + q[1] * dG[1, e] / a[1] + q[2] * dG[2, e] / a[2]
+            J[i, 9 + e] = dF / norm - scale * q_dq
+        if F < 1.0:
+            depth = _axis_depth_gradient(local, a, x[9], x[10], depth_grad)
+            if -depth > d:  # the cap binds (taubin_distances)
+                dd_dl[:] = -depth_grad[:3]
+                J[i, 6:11] = -depth_grad[3:]
+        for k in range(3):  # dd/dc = -R dd/dl
+            row = 3 + 3 * k
+            J[i, k] = -(
+                packed[0, row] * dd_dl[0] + packed[0, row + 1] * dd_dl[1] + packed[0, row + 2] * dd_dl[2]
+            )
     fill_rotation_columns(J, x, points)
     return J
 
@@ -267,7 +463,7 @@ def _left_jacobian(x):
 @njit(cache=True)
 def taubin_jacobian_fixed_norm(x, points):
     """Approximate Jacobian (N, 11) of the uncapped ``taubin_distances`` d = (F - 1) / ||grad F||,
-    about four times cheaper than ``taubin_jacobian``: for screening fit starts.
+    about 1.5 times cheaper than ``taubin_jacobian``: for screening fit starts.
 
     Pose and scale columns are analytic with the normalisation held fixed (its derivative
     enters multiplied by F - 1, which vanishes on the surface, but it biases the stationary

@@ -19,11 +19,11 @@ compiled: ``scipy.optimize.least_squares`` solves the same problem, but for 11 p
 a few hundred points its per-iteration machinery costs more than the residuals and Jacobian
 (whole fits of 2,000 points took 20-35 ms with it, against a budget of 20 ms).
 
-Jacobians: ``exact=True`` differentiates the residuals by forward differences;
-``exact=False`` uses ``taubin_jacobian_fixed_norm``, about four times cheaper, for screening
-starts, with the Taubin distances left uncapped inside as that Jacobian assumes (its
-stationary point is biased by O(sigma^2), so final fits use the exact one). Plates always use
-forward differences.
+Jacobians: ``exact=True`` uses the analytic ``taubin_jacobian``; ``exact=False`` uses
+``taubin_jacobian_fixed_norm``, about 1.5 times cheaper, for screening starts, with the Taubin
+distances left uncapped inside as that Jacobian assumes (its stationary point is biased by
+O(sigma^2), so final fits use the exact one). Plates use forward differences
+(``plate_jacobian``).
 """
 
 from __future__ import annotations
@@ -96,7 +96,7 @@ def jacobian(
     if plate:
         J[:n] = plate_jacobian(x, cloud, viewpoints, r[:n])
     else:
-        J[:n] = taubin_jacobian(x, cloud, r[:n]) if exact else taubin_jacobian_fixed_norm(x, cloud)
+        J[:n] = taubin_jacobian(x, cloud) if exact else taubin_jacobian_fixed_norm(x, cloud)
     for k in range(3):
         J[n + k, 6 + k] = _prior_weight(n) * np.exp(x[6 + k])
     return J
