@@ -11,10 +11,14 @@ Candidate splits are seeded k-means, the dominant RANSAC plane (inliers vs rest)
 bounding-box volume of the halves). Both halves of every candidate are fitted, given one
 round of nearest-surface reassignment (``_reassigned``) and refitted. Among the candidates
 whose two envelopes together take at least ``min_gain`` less volume than the parent's, the
-smallest pooled RMS residual wins; it is kept when its misfit, sqrt(rms^2 - noise^2), is below
-``split_ratio`` times the parent's (the parent did not follow the points: a fit that follows
-them is not improved by a split beyond the noise; compared on raw RMS, a 5 mm cloud of a
-laptop fitted whole at 6.8 mm and split at 4.9 mm failed the test); otherwise the part is
+smallest pooled RMS residual wins, or, among those within that RMS's own relative standard
+error 1 / sqrt(2 n) of it (n points: a difference the noise can make), the smallest summed
+envelope volume (``_best_split``; on ``benchmarks/superquadric_fit.py`` the worst L bracket
+Chamfer at 2 mm fell from 4.05 to 3.10 mm, at 5 mm from 16.0 to 12.7 mm). It is kept when its
+misfit, sqrt(rms^2 - noise^2), is below ``split_ratio`` times the parent's (the parent did not
+follow the points: a fit that follows them is not improved by a split beyond the noise;
+compared on raw RMS, a 5 mm cloud of a laptop fitted whole at 6.8 mm and split at 4.9 mm
+failed the test); otherwise the part is
 final. The number of parts is thereby chosen by the data, bounded by ``max_parts``.
 
 Two final rounds of reassignment let the parts run on to their true ends where they meet.
@@ -142,7 +146,7 @@ def fit_union(
             for children in candidates
         ]
         smaller = [f for f in fitted if _volume(f) <= (1.0 - min_gain) * fit.envelope.volume()]
-        rms, best = min(((_pooled_rms(f), f) for f in smaller), key=lambda s: s[0], default=(np.inf, None))
+        rms, best = _best_split(smaller, len(kept))
         if best is None or misfit(rms) > split_ratio * misfit(fit.rms):
             done.append((idx, fit))
             continue
@@ -254,6 +258,22 @@ def _pooled_rms(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
 
 def _volume(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
     return sum(f.envelope.volume() for _, f in fits)
+
+
+def _best_split(
+    splits: list[list[tuple[np.ndarray, SuperquadricFit]]], n_points: int
+) -> tuple[float, list[tuple[np.ndarray, SuperquadricFit]] | None]:
+    """(pooled RMS [m], split) of the candidate ``splits`` of a part of ``n_points`` points with
+    the smallest pooled RMS, or of the smallest envelope volume among those within the RMS's
+    own relative standard error, 1 / sqrt(2 n), of it (a difference the noise can make: then
+    the smallest union consistent with the points wins, as the size prior settles a single
+    fit); (inf, None) without candidates."""
+    if not splits:
+        return np.inf, None
+    pooled = [_pooled_rms(f) for f in splits]
+    near = [k for k, r in enumerate(pooled) if r <= (1.0 + 1.0 / np.sqrt(2.0 * n_points)) * min(pooled)]
+    best = min(near, key=lambda k: _volume(splits[k]))
+    return pooled[best], splits[best]
 
 
 @njit(cache=True)
