@@ -308,9 +308,9 @@ def _axis_depth_gradient(local, scale, e1, e2, grad):
 
 
 @njit(cache=True, inline="always")
-def _gauge_derivatives(xs, e1, e2, G, H, dG):
-    """Gauge F of the local scaled point ``xs`` (3,) and, filled in place, its gradient G (3,)
-    and Hessian H (3, 3) in xs and dG/d(eps1, eps2) (3, 2); returns (F, dF/deps1, dF/deps2).
+def _gauge_derivatives(xs, e1, e2, G, H, dG, dF):
+    """Gauge F of the local scaled point ``xs`` (3,); filled in place, its gradient G (3,) and
+    Hessian H (3, 3) in xs, dG/d(eps1, eps2) (3, 2) and dF/d(eps1, eps2) (2,).
 
     With s_i = |xs_i|, p = 2/eps2, q = 2/eps1, r = eps2/eps1, t = eps1/2: A = s_1^p + s_2^p,
     g = A^r + s_3^q, F = g^t, so |G_i| = g^(t-1) A^(r-1) s_i^(p-1) (i = 1, 2),
@@ -355,7 +355,6 @@ def _gauge_derivatives(xs, e1, e2, G, H, dG):
             H[i, j] = ((t - 1.0) * P * q * c[i] * c[j] / g + P * dc) * sg[i] * sg[j] / m
     # d/deps1 and d/deps2 of p, q, r, t.
     dp, dq, dr, dt = (0.0, -p / e2), (-q / e1, 0.0), (-r / e1, 1.0 / e1), (0.5, 0.0)
-    dF = (0.0, 0.0)
     for e in range(2):
         dA = dp[e] * (pw0 * lu0 + pw1 * lu1)
         dg = Ar * (dr[e] * lA + r * dA / A) + pw2 * dq[e] * lu2
@@ -363,9 +362,8 @@ def _gauge_derivatives(xs, e1, e2, G, H, dG):
         for i in range(2):
             dG[i, e] = G[i] * (common + dr[e] * lA + (r - 1.0) * dA / A + dp[e] * lu[i])
         dG[2, e] = G[2] * (common + dq[e] * lu2)
-        dF_e = m * Fu * (dt[e] * lg + t * dg / g)
-        dF = (dF_e, dF[1]) if e == 0 else (dF[0], dF_e)
-    return m * Fu, dF[0], dF[1]
+        dF[e] = m * Fu * (dt[e] * lg + t * dg / g)
+    return m * Fu
 
 
 @njit(cache=True)
@@ -389,13 +387,13 @@ def taubin_jacobian(x, points):
     J = np.empty((points.shape[0], x.size))
     a = np.exp(x[6:9])
     local, xs, q, dd_dl = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    G, H, dG, depth_grad = np.empty(3), np.empty((3, 3)), np.empty((3, 2)), np.empty(8)
+    G, H, dG, dF, depth_grad = np.empty(3), np.empty((3, 3)), np.empty((3, 2)), np.empty(2), np.empty(8)
     for i in range(points.shape[0]):
         v0, v1, v2 = points[i, 0] - x[0], points[i, 1] - x[1], points[i, 2] - x[2]
         for k in range(3):
             local[k] = packed[0, 3 + k] * v0 + packed[0, 6 + k] * v1 + packed[0, 9 + k] * v2
             xs[k] = local[k] / a[k]
-        F, dF1, dF2 = _gauge_derivatives(xs, x[9], x[10], G, H, dG)
+        F = _gauge_derivatives(xs, x[9], x[10], G, H, dG, dF)
         for k in range(3):
             q[k] = G[k] / a[k]
         norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
@@ -413,9 +411,9 @@ def taubin_jacobian(x, points):
             for j in range(3):
                 q_dq -= q[j] * H[j, k] * xs[k] / a[j]
             J[i, 6 + k] = -G[k] * xs[k] / norm - scale * q_dq
-        for e, dF in ((0, dF1), (1, dF2)):
+        for e in range(2):
             q_dq = q[0] * dG[0, e] / a[0] + q[1] * dG[1, e] / a[1] + q[2] * dG[2, e] / a[2]
-            J[i, 9 + e] = dF / norm - scale * q_dq
+            J[i, 9 + e] = dF[e] / norm - scale * q_dq
         if F < 1.0:
             depth = _axis_depth_gradient(local, a, x[9], x[10], depth_grad)
             if -depth > d:  # the cap binds (taubin_distances)
@@ -463,7 +461,7 @@ def _left_jacobian(x):
 @njit(cache=True)
 def taubin_jacobian_fixed_norm(x, points):
     """Approximate Jacobian (N, 11) of the uncapped ``taubin_distances`` d = (F - 1) / ||grad F||,
-    about 1.5 times cheaper than ``taubin_jacobian``: for screening fit starts.
+    1.0-1.5 times cheaper than ``taubin_jacobian``: for screening fit starts.
 
     Pose and scale columns are analytic with the normalisation held fixed (its derivative
     enters multiplied by F - 1, which vanishes on the surface, but it biases the stationary

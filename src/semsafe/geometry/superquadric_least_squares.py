@@ -20,10 +20,12 @@ a few hundred points its per-iteration machinery costs more than the residuals a
 (whole fits of 2,000 points took 20-35 ms with it, against a budget of 20 ms).
 
 Jacobians: ``exact=True`` uses the analytic ``taubin_jacobian``; ``exact=False`` uses
-``taubin_jacobian_fixed_norm``, about 1.5 times cheaper, for screening starts, with the Taubin
-distances left uncapped inside as that Jacobian assumes (its stationary point is biased by
-O(sigma^2), so final fits use the exact one). Plates use forward differences
-(``plate_jacobian``).
+``taubin_jacobian_fixed_norm`` for screening starts, with the Taubin distances left uncapped
+inside as that Jacobian assumes (its stationary point is biased by O(sigma^2), so final fits
+use the exact one). It is only 1.0-1.5 times cheaper than the analytic one, but screening with
+the exact Jacobian and capped distances gave mixed figures on the benchmark (the worst Chamfer
+of the partial random superquadric at 1 mm rose from 1.01 to 3.13 mm). Plates use forward
+differences (``plate_jacobian``).
 """
 
 from __future__ import annotations
