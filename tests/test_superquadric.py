@@ -198,3 +198,17 @@ def test_taubin_jacobian_where_the_depth_cap_binds():
     assert capped.sum() > 100
     central = _central_differences(x, points)
     np.testing.assert_allclose(taubin_jacobian(x, points), central, rtol=1e-3, atol=1e-5)
+
+
+@pytest.mark.parametrize("e1, e2", [(0.05, 0.05), (1.5, 0.3), (1.9, 0.05), (0.3, 1.9), (1.0, 1.0)])
+def test_taubin_jacobian_is_finite_on_the_local_axes_and_at_the_centre(e1, e2):
+    """Points exactly on a local axis or plane, or at the centre (a constructed cloud can hold
+    them), give finite rows: the powers' logarithms at 0 must not turn 0 * inf into NaN."""
+    from semsafe.geometry.superquadric import taubin_jacobian
+
+    x = np.concatenate([np.zeros(6), np.log([0.1, 0.06, 0.04]), [e1, e2]])
+    points = np.array(
+        [[0, 0, 0], [0, 0, 0.03], [0, 0, 0.06], [0.05, 0, 0], [0, 0.2, 0], [0.05, 0.02, 0], [0, 0.03, 0.05]],
+        dtype=float,
+    )
+    assert np.all(np.isfinite(taubin_jacobian(x, points)))

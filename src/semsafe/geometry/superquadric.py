@@ -344,8 +344,9 @@ def _gauge_derivatives(xs, e1, e2, G, H, dG, dF):
     P, Q = Fu / g, Ar / A  # g^(t-1), A^(r-1)
     c = (Q * pm1[0], Q * pm1[1], pm1[2])  # |G| = P c
     # H_ij = dP/du_j c_i + P dc_i/du_j, dP/du_j = (t - 1) P q c_j / g; dc_i/du_j is zero
-    # between z and the cross-section.
-    cross = Q * (r - 1.0) * p / A
+    # between z and the cross-section, and so is every cross-section term on the z axis
+    # (u_1 = u_2 = 0, where A is floored and Q / A could overflow).
+    cross = Q * (r - 1.0) * p / A if pw0 + pw1 > 0.0 else 0.0
     for i in range(3):
         G[i] = P * c[i] * sg[i]
         for j in range(3):
