@@ -382,8 +382,8 @@ def taubin_jacobian(x, points):
 
     the exponent derivatives by logarithmic differentiation of the powers; dd/dc = -R dd/dl, and
     the rotation columns by ``fill_rotation_columns``. Where the cap binds inside, the row is
-    minus the gradient of ``_axis_depth`` (``_axis_depth_gradient``). About 2.5 distance
-    evaluations (forward differences took 8)."""
+    minus the gradient of ``_axis_depth`` (``_axis_depth_gradient``). It costs about 2.8
+    distance evaluations (98 against 35 us at 300 points); forward differences took 8."""
     packed = packed_from_parameters(x)
     J = np.empty((points.shape[0], x.size))
     a = np.exp(x[6:9])

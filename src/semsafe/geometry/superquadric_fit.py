@@ -423,8 +423,8 @@ def fit_superquadric(
     lower[9:], upper[9:] = EPS_BOUNDS
     f_scale = min(scale_m, 0.01)
     if start is not None and not start.plate and not thin:
-        x0 = np.minimum(np.maximum(start.parameters, lower), upper)
-        x = solve(x0, sample, lower, upper, f_scale, REFINE_ITERATIONS, plate=thin, viewpoints=views).x
+        # the solver clips the start to the bounds
+        x = solve(start.parameters, sample, lower, upper, f_scale, REFINE_ITERATIONS, viewpoints=views).x
     else:
         x = _best_fit(sample, starts, thin, views, lower, upper, f_scale)
     fitted = _superquadric(x)
