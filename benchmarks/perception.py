@@ -27,7 +27,8 @@ from semsafe.geometry.surface_sampling import sample_surface
 from semsafe.perception.fusion import build_map
 from semsafe.perception.scene_render import render_scene
 from semsafe.perception.segmentation import make_segmenter
-from semsafe.sim.scene import load_scene, shipped_scenes
+from semsafe.sim.scenes import shipped_scenes
+from semsafe.world.scene import load_scene
 
 COLUMNS = ("objects", "found", "missed", "spurious", "split", "merged")
 WIDTHS = (7, 5, 6, 8, 5, 6)

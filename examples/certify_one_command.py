@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from semsafe import SceneSetup, load_scene
-from semsafe.sim.scene import SCENE_DIR
+from semsafe.sim.scenes import SCENE_DIR
 
 setup = SceneSetup(load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml"))
 safety_filter = setup.make_filter("semantic", rate_hz=45.0)

@@ -9,8 +9,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering; read when mujo
 import pytest
 from hypothesis import HealthCheck, settings
 
-from semsafe.sim.scene import parse_scene
 from semsafe.sim.scene_setup import SceneSetup
+from semsafe.world.scene import parse_scene
 
 # Derandomized: CI runs the same examples every time (a random new example must not decide
 # whether a change lands); HYPOTHESIS_PROFILE=explore searches new ones.

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from semsafe.cli.main import main
-from semsafe.sim.scene import SCENE_DIR
+from semsafe.sim.scenes import SCENE_DIR
 
 
 def test_eval_json_document(capsys):

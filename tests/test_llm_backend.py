@@ -15,12 +15,11 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 import pytest
 
 from semsafe.cli.main import main
-from semsafe.geometry.relations import RELATIONS
 from semsafe.reasoning.backends import make_reasoner
 from semsafe.reasoning.chat_client import ChatClient, ChatConfig
 from semsafe.reasoning.hazard_rules import rules_context
 from semsafe.reasoning.llm_reasoner import LLMReasoner
-from semsafe.reasoning.prompts import RELATION_GROUPS
+from semsafe.world.relations import RELATION_GROUPS, RELATIONS
 
 HELD, OBJECTS = "cup of hot coffee", ["laptop", "child", "pencil"]
 

@@ -10,9 +10,9 @@ import pytest
 from semsafe.cli.main import main
 from semsafe.exceptions import DatasetError, SceneError
 from semsafe.reasoning.benchmark import load_dataset, score
-from semsafe.reasoning.context import HAND_EDIT, SemanticContext, load_context
 from semsafe.reasoning.hazard_rules import rules_context
 from semsafe.reasoning.object_properties import object_properties
+from semsafe.world.semantic_context import HAND_EDIT, SemanticContext, load_context
 
 DEV = Path(__file__).resolve().parents[1] / "benchmarks" / "data" / "semantic_constraints_dev.yaml"
 

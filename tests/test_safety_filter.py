@@ -13,8 +13,8 @@ from semsafe.control.qp_solvers import solve_qp
 from semsafe.control.safety_filter import FilterStatus
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.primitives import Primitive
-from semsafe.sim.scene import parse_scene
 from semsafe.sim.scene_setup import SceneSetup
+from semsafe.world.scene import parse_scene
 
 seed = st.integers(0, 2**31 - 1)
 

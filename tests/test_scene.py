@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from semsafe.exceptions import SceneError
-from semsafe.sim.scene import load_scene, parse_scene, shipped_scenes
 from semsafe.sim.scene_setup import SceneSetup
+from semsafe.sim.scenes import shipped_scenes
+from semsafe.world.scene import load_scene, parse_scene
 
 ISSUE_EXAMPLE = """
 name: laptop_books

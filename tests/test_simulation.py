@@ -139,7 +139,8 @@ def test_perceived_geometry_covers_partially_seen_objects_and_their_around_bubbl
     the fitted ``around`` region contains every point within the around margin of it."""
     from semsafe.geometry.surface_sampling import sample_surface
     from semsafe.sim.perceived_geometry import perceived_geometry
-    from semsafe.sim.scene import load_scene, shipped_scenes
+    from semsafe.sim.scenes import shipped_scenes
+    from semsafe.world.scene import load_scene
 
     scene = load_scene(next(p for p in shipped_scenes() if p.stem == "balloons_paper_towel_knife"))
     obstacles, regions = perceived_geometry(scene)

@@ -10,10 +10,10 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import PointCloudError
 from semsafe.geometry.pointcloud_io import load_points, save_points
-from semsafe.geometry.relations import RELATIONS
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_fit import fit_superquadric
 from semsafe.geometry.surface_sampling import corrupt, sample_superquadric
+from semsafe.world.relations import RELATIONS
 
 
 @pytest.mark.parametrize("ext", [".ply", ".npy", ".xyz", ".txt"])
@@ -251,7 +251,8 @@ def test_fitted_part_envelope_contains_the_grown_superquadric(seed, e1, e2, marg
 def test_perceived_obstacles_cover_the_true_objects():
     from semsafe.geometry.surface_sampling import sample_surface
     from semsafe.sim.perceived_geometry import perceived_geometry
-    from semsafe.sim.scene import SCENE_DIR, load_scene
+    from semsafe.sim.scenes import SCENE_DIR
+    from semsafe.world.scene import load_scene
 
     scene = load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml")
     obstacles, regions = perceived_geometry(scene)

@@ -14,11 +14,11 @@ from semsafe.control.safety_filter import FilterResult, FilterStatus, SafetyFilt
 from semsafe.exceptions import SemsafeError
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.reasoning.backends import make_reasoner
-from semsafe.reasoning.context import SemanticContext, load_context
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics
-from semsafe.sim.scene import load_scene
 from semsafe.sim.scene_setup import SceneSetup
+from semsafe.world.scene import load_scene
+from semsafe.world.semantic_context import SemanticContext, load_context
 
 __all__ = [
     "FilterResult",

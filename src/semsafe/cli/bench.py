@@ -20,8 +20,9 @@ from semsafe.control.qp_solvers import installed_solvers, solve_qp
 from semsafe.control.row_reduction import reduce_rows
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import Simulation
-from semsafe.sim.scene import SCENE_DIR, load_scene
 from semsafe.sim.scene_setup import SceneSetup
+from semsafe.sim.scenes import SCENE_DIR
+from semsafe.world.scene import load_scene
 
 BENCH_SCENE = SCENE_DIR / "cluttered_desk.yaml"
 

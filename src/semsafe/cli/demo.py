@@ -8,7 +8,7 @@ from pathlib import Path
 
 from semsafe.cli.report import as_json, format_table
 from semsafe.sim.evaluate import evaluate
-from semsafe.sim.scene import SCENE_DIR
+from semsafe.sim.scenes import SCENE_DIR
 
 TABLE_II = (
     "books_dry_sponge",

@@ -12,8 +12,8 @@ import sys
 from collections.abc import Sequence
 
 from semsafe.exceptions import SemsafeError
-from semsafe.geometry.relations import RELATIONS
 from semsafe.sim.scene_setup import GEOMETRIES, MODES
+from semsafe.world.relations import RELATIONS
 
 
 def _positive_int(text: str) -> int:

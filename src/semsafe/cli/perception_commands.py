@@ -44,7 +44,7 @@ def add_map_args(p: argparse.ArgumentParser) -> None:
 def run_render(args: argparse.Namespace) -> int:
     from semsafe.perception.frame_folder import save_frames
     from semsafe.perception.scene_render import DepthNoise, render_scene
-    from semsafe.sim.scene import load_scene
+    from semsafe.world.scene import load_scene
 
     if args.views < 1 or args.width < 16 or args.height < 16:
         raise FrameError(args.output, "--views must be >= 1 and images at least 16x16")

@@ -10,9 +10,9 @@ from semsafe.exceptions import ReasoningError
 from semsafe.reasoning.backends import BACKENDS, make_reasoner
 from semsafe.reasoning.benchmark import load_dataset, score
 from semsafe.reasoning.chat_client import ChatClient, ChatConfig, default_cache_dir
-from semsafe.reasoning.context import SemanticContext
 from semsafe.reasoning.llm_reasoner import STRATEGIES
 from semsafe.reasoning.scene_description import describe_scene
+from semsafe.world.semantic_context import SemanticContext
 
 
 def add_backend_args(p: argparse.ArgumentParser) -> None:

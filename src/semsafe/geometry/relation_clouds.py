@@ -1,23 +1,14 @@
-"""The twelve relations on point clouds: extrude the cloud as the relation says, then fit.
+"""The twelve relations on point clouds: extrude the cloud as the registry's rule says, then fit.
 
-The rules and parameters are those of ``semsafe.geometry.relations`` (one table, one
-``RelationParameters``); here each rule acts on the points instead of a primitive's corners,
-as the paper does for ``above`` (duplicate the cloud with z at the workspace top), and every
-shift is taken in the robot base frame (a cloud has no heading of its own):
+The rules and parameters are those of the registry (``semsafe.world.relations``); here each
+rule acts on the points instead of a primitive's corners, as the paper does for ``above``
+(duplicate the cloud with z at the workspace top), and every shift is taken in the robot base
+frame (a cloud has no heading of its own):
 
-============  ==============================================================================
-above         cloud swept in z from each point up to z_top
-below         cloud swept in z from each point down to z_bottom
-on            cloud with z swept from z_max to z_max + on_height
-under         cloud with z swept from z_min down to max(z_min - under_height, z_bottom)
-inside        the cloud itself (its enclosed volume)
-around/near   cloud plus copies shifted by offsets in [-margin, margin]^3
-beside        cloud plus copies shifted by offsets in [-beside_margin, beside_margin]^2 (x, y)
-in_front_of   cloud with x swept from x_min to x_min - directional_depth
-behind        cloud with x swept from x_max to x_max + directional_depth
-left_of       cloud with y swept from y_max to y_max + directional_depth
-right_of      cloud with y swept from y_min to y_min - directional_depth
-============  ==============================================================================
+- ``extrude``: every point swept along the axis to the bound (``above``: up to z_top);
+- ``slab``: the points moved onto the face on the rule's side and swept ``parameter`` beyond;
+- ``grow``: the cloud plus copies shifted by offsets in [-margin, margin] along the axes (a
+  sampled Minkowski sum with a box); ``inside`` is the cloud itself.
 
 Sweeps and shifts take ``SWEEP_COPIES`` seeded copies per point, so the cloud fills the region.
 
@@ -29,10 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.exceptions import UnknownNameError
-from semsafe.geometry.relations import MIN_REGION_THICKNESS, RELATIONS, RelationParameters
 from semsafe.geometry.superquadric_fit import sparse_outliers
 from semsafe.geometry.superquadric_union import UnionFit, fit_union
+from semsafe.world.relations import MIN_REGION_THICKNESS, RelationParameters, relation
 
 SWEEP_COPIES = 4
 """Copies of every point along its sweep: both ends and uniformly random places between, so
@@ -73,38 +63,24 @@ def _shifted(
 
 
 def region_cloud(
-    points: np.ndarray, relation: str, params: RelationParameters | None = None, seed: int = 0
+    points: np.ndarray, relation_name: str, params: RelationParameters | None = None, seed: int = 0
 ) -> np.ndarray | None:
-    """The extruded cloud (M, 3) [m] of ``relation`` to the object sampled by ``points``."""
-    if relation not in RELATIONS:
-        raise UnknownNameError("relation", relation, RELATIONS)
+    """The extruded cloud (M, 3) [m] of ``relation_name`` to the object sampled by ``points``."""
+    rel = relation(relation_name)
     p = params or RelationParameters()
     pts = np.asarray(points, dtype=float)
     pts = pts[~sparse_outliers(pts)]  # an isolated outlier must not stretch the extrusion
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    z = pts[:, 2]
     rng = np.random.default_rng(seed)
-    if relation == "inside":
-        return pts
-    if relation in ("around", "near"):
-        return _shifted(pts, p.around_margin if relation == "around" else p.near_margin, (0, 1, 2), rng)
-    if relation == "beside":
-        return _shifted(pts, p.beside_margin, (0, 1), rng)
-    if relation == "above":
-        return _layers(pts, 2, max(p.z_top, hi[2]), z, rng)
-    if relation == "below":
-        return _layers(pts, 2, min(p.z_bottom, lo[2]), z, rng)
-    if relation == "on":
-        return _layers(pts, 2, hi[2] + p.on_height, hi[2], rng)
-    if relation == "under":
-        bottom = max(lo[2] - p.under_height, p.z_bottom)
-        if lo[2] - bottom < MIN_REGION_THICKNESS:
-            return None
-        return _layers(pts, 2, bottom, lo[2], rng)
-    axis = 0 if relation in ("in_front_of", "behind") else 1
-    if relation in ("in_front_of", "right_of"):
-        return _layers(pts, axis, lo[axis] - p.directional_depth, lo[axis], rng)
-    return _layers(pts, axis, hi[axis] + p.directional_depth, hi[axis], rng)
+    if rel.rule == "grow":
+        return pts if rel.parameter is None else _shifted(pts, p.value(rel), rel.axes, rng)
+    (axis,) = rel.axes
+    lo, hi = pts[:, axis].min(), pts[:, axis].max()
+    start, end = p.slab_bounds(rel, lo, hi)
+    if rel.rule == "extrude":
+        return _layers(pts, axis, end if rel.side > 0 else start, pts[:, axis], rng)
+    if end - start < MIN_REGION_THICKNESS:
+        return None
+    return _layers(pts, axis, end, start, rng) if rel.side > 0 else _layers(pts, axis, start, end, rng)
 
 
 def fit_relation(

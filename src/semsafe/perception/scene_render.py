@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from semsafe.perception.rgbd_frame import RGBDFrame
-from semsafe.sim.scene import Scene
+from semsafe.world.scene import Scene
 
 HIDDEN_GROUP = 5
 

@@ -6,9 +6,9 @@ from collections.abc import Callable, Sequence
 
 from semsafe.exceptions import UnknownNameError
 from semsafe.reasoning.chat_client import ChatClient, ChatConfig
-from semsafe.reasoning.context import SemanticContext
 from semsafe.reasoning.hazard_rules import rules_context
 from semsafe.reasoning.llm_reasoner import STRATEGIES, LLMReasoner
+from semsafe.world.semantic_context import SemanticContext
 
 BACKENDS = ("rules", "openai")
 Reasoner = Callable[[str, Sequence[str], str], SemanticContext]

@@ -19,8 +19,8 @@ from typing import Any
 import yaml
 
 from semsafe.exceptions import DatasetError, SceneError
-from semsafe.reasoning.context import SemanticContext
-from semsafe.sim.scene import parse_semantic
+from semsafe.world.scene import parse_semantic
+from semsafe.world.semantic_context import SemanticContext
 from semsafe.yaml_text import load_yaml
 
 KINDS = ("relation", "caution", "rotation")

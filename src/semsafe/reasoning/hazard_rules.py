@@ -27,8 +27,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from semsafe.reasoning.context import SemanticContext
 from semsafe.reasoning.object_properties import ObjectProperties, object_properties
+from semsafe.world.semantic_context import SemanticContext
 
 EMPTY_HANDS = frozenset({"", "nothing", "none", "empty", "no object", "empty hand", "empty gripper"})
 

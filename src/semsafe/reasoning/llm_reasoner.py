@@ -22,11 +22,11 @@ from collections import Counter
 from collections.abc import Sequence
 from typing import Any
 
-from semsafe.geometry.relations import RELATIONS
 from semsafe.reasoning.chat_client import ChatClient
-from semsafe.reasoning.context import SemanticContext
 from semsafe.reasoning.hazard_rules import EMPTY_HANDS
-from semsafe.reasoning.prompts import RELATION_GROUPS, messages, request
+from semsafe.reasoning.prompts import messages, request
+from semsafe.world.relations import RELATION_GROUPS, RELATIONS
+from semsafe.world.semantic_context import SemanticContext
 
 STRATEGIES = ("single", "multi")
 Item = tuple[str, ...]

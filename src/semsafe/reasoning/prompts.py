@@ -10,29 +10,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from semsafe.geometry.relations import RELATIONS
-
-RELATION_GROUPS: dict[str, tuple[str, ...]] = {
-    "vertical": ("above", "below", "on", "under"),
-    "proximity": ("inside", "around", "near", "beside"),
-    "directional": ("in_front_of", "behind", "left_of", "right_of"),
-}
-"""Multi-prompt asks one request per scene object and group."""
-
-RELATION_MEANINGS = {
-    "above": "the column over the object, up to the workspace top",
-    "below": "the column under the object, down to the workspace bottom",
-    "on": "a thin slab resting on the object's top surface",
-    "under": "a thin slab just beneath the object's underside",
-    "inside": "the object's own enclosed volume (a microwave's cavity, a box, a sink)",
-    "around": "a close bubble around the object in every direction",
-    "near": "a wider bubble around the object in every direction",
-    "beside": "a ring around the object's sides at its own height",
-    "in_front_of": "the region between the object and the robot base",
-    "behind": "the region on the far side of the object from the robot base",
-    "left_of": "the region on the robot's left of the object",
-    "right_of": "the region on the robot's right of the object",
-}
+from semsafe.world.relations import REGISTRY, RELATION_GROUPS, RELATIONS
 
 SYSTEM = (
     "You are the common-sense safety reasoner of a robot arm that carries one object through a scene. "
@@ -46,7 +24,7 @@ SYSTEM = (
     "toaster, aerosols or flammables on or around stoves, heaters and flames, raw meat above "
     "ready-to-eat food, an electrical device above open water. Harmless combinations get no "
     "constraint. Relations (robot base frame, x forward, z up):\n"
-    + "\n".join(f"- {r}: {RELATION_MEANINGS[r]}" for r in RELATIONS)
+    + "\n".join(f"- {r}: {REGISTRY[r].meaning}" for r in RELATIONS)
     + "\nAnswer with one JSON object in the schema the request names, and nothing else. Every reason "
     "is one short sentence naming the property that makes it unsafe."
 )

@@ -19,8 +19,8 @@ import numpy as np
 
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import EpisodeResult, Simulation
-from semsafe.sim.scene import load_scene
 from semsafe.sim.scene_setup import MODES, SceneSetup
+from semsafe.world.scene import load_scene
 
 
 @dataclass

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from semsafe.robots.kinematics import Kinematics
-from semsafe.sim.scene import Scene
+from semsafe.world.scene import Scene
 
 _TYPES = {
     "box": mujoco.mjtGeom.mjGEOM_BOX,

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from semsafe.exceptions import InvalidInputError
-from semsafe.sim.scene import Scene
+from semsafe.world.scene import Scene
 
 WORKSPACE_LO = np.array([0.2, -0.5, 0.02])
 WORKSPACE_HI = np.array([0.8, 0.5, 0.75])

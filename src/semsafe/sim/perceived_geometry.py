@@ -22,7 +22,7 @@ from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.relation_clouds import fit_relation
 from semsafe.geometry.superquadric_union import fit_union
 from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_union
-from semsafe.sim.scene import Scene, SceneObject
+from semsafe.world.scene import Scene, SceneObject
 
 CAMERAS = np.array(
     [

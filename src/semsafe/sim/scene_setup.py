@@ -31,7 +31,7 @@ from semsafe.robots.loader import load_robot
 from semsafe.robots.spec import RobotSpec, held_object_spheres
 from semsafe.sim.ground_truth import GroundTruth
 from semsafe.sim.perceived_geometry import perceived_geometry
-from semsafe.sim.scene import Scene
+from semsafe.world.scene import Scene
 
 MODES = ("none", "geometric", "semantic")
 GEOMETRIES = ("primitives", "fitted")

@@ -32,7 +32,7 @@ import yaml
 
 from semsafe.exceptions import SceneError
 from semsafe.geometry.primitives import SHAPES, SIZE_LENGTHS, Primitive, rpy_to_matrix
-from semsafe.geometry.relations import RELATIONS, RelationParameters
+from semsafe.world.relations import RELATIONS, RelationParameters
 from semsafe.yaml_text import load_yaml
 
 ROBOTS = ("fr3",)
@@ -265,14 +265,6 @@ def load_scene(path: str | Path) -> Scene:
     except OSError as exc:
         raise SceneError(str(p), "", f"cannot read file: {exc.strerror}") from exc
     return parse_scene(text, str(p))
-
-
-SCENE_DIR = Path(__file__).parent / "scenes"
-
-
-def shipped_scenes() -> list[Path]:
-    """The scene files that ship with semsafe, sorted by name."""
-    return sorted(SCENE_DIR.glob("*.yaml"))
 
 
 def parse_semantic(value: Any, object_names: set[str], path: str = "<semantic>") -> SemanticSpec:

@@ -30,7 +30,7 @@ from typing import Any
 import yaml
 
 from semsafe.exceptions import SceneError
-from semsafe.sim.scene import SemanticSpec, parse_semantic
+from semsafe.world.scene import SemanticSpec, parse_semantic
 from semsafe.yaml_text import load_yaml
 
 
