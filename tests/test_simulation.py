@@ -138,12 +138,13 @@ def test_perceived_geometry_covers_partially_seen_objects_and_their_around_bubbl
     """From camera-facing clouds only: every object's envelope contains its true surface, and
     the fitted ``around`` region contains every point within the around margin of it."""
     from semsafe.geometry.surface_sampling import sample_surface
-    from semsafe.sim.perceived_geometry import perceived_geometry
+    from semsafe.sim.perceived_geometry import fitted_safety_map
     from semsafe.sim.scenes import shipped_scenes
     from semsafe.world.scene import load_scene
 
     scene = load_scene(next(p for p in shipped_scenes() if p.stem == "balloons_paper_towel_knife"))
-    obstacles, regions = perceived_geometry(scene)
+    fitted = fitted_safety_map(scene)
+    obstacles, regions = fitted.objects, fitted.regions
     rng = np.random.default_rng(0)
     parts = {o.name: o.parts for o in scene.objects}
 

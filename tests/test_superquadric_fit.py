@@ -250,12 +250,13 @@ def test_fitted_part_envelope_contains_the_grown_superquadric(seed, e1, e2, marg
 
 def test_perceived_obstacles_cover_the_true_objects():
     from semsafe.geometry.surface_sampling import sample_surface
-    from semsafe.sim.perceived_geometry import perceived_geometry
+    from semsafe.sim.perceived_geometry import fitted_safety_map
     from semsafe.sim.scenes import SCENE_DIR
     from semsafe.world.scene import load_scene
 
     scene = load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml")
-    obstacles, regions = perceived_geometry(scene)
+    fitted = fitted_safety_map(scene)
+    obstacles, regions = fitted.objects, fitted.regions
     rng = np.random.default_rng(5)
     for obstacle, obj in zip(obstacles, scene.objects, strict=True):
         truth = np.vstack([sample_surface(p, 2000, rng)[0] for p in obj.parts])

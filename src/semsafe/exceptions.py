@@ -22,7 +22,12 @@ class SceneError(SemsafeError):
     def __init__(self, path: str, field: str, message: str) -> None:
         self.path = path
         self.field = field
+        self.message = message
         super().__init__(f"{path}: {field}: {message}")
+
+
+class SafetyMapError(SceneError):
+    """A safety map folder is malformed: names the file (``safety_map.yaml``) and the field."""
 
 
 class RobotModelError(SemsafeError):

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from semsafe.exceptions import InvalidInputError, RobotModelError
-from semsafe.robots.spec import CollisionSphere, RobotSpec
+from semsafe.robots.spec import CollisionSphere, RobotSpec, held_object_spheres
 
 
 @dataclass
@@ -202,3 +202,17 @@ def _point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hing
             if is_hinge[j] == 1.0 and mask[t, j] != 0.0:
                 J_tcp[3 + i, j] = xaxis[jids[j], i]
     return p, J, R, J_tcp
+
+
+def kinematics_holding(
+    spec: RobotSpec, held_shape: str | None = None, held_size: tuple[float, ...] = ()
+) -> tuple[Kinematics, list[int]]:
+    """The arm's kinematics with the held object's covering spheres (``held_object_spheres``)
+    at the TCP, and the indices of those spheres; no held object when ``held_shape`` is None."""
+    held: tuple[CollisionSphere, ...] = ()
+    if held_shape is not None:
+        body, tcp_pos, tcp_rot = Kinematics(spec).tcp_frame()
+        last_link = max(sp.link_index for sp in spec.spheres)
+        held = held_object_spheres(held_shape, held_size, body, tcp_pos, tcp_rot, last_link)
+    n_arm = len(spec.spheres)
+    return Kinematics(spec, held), list(range(n_arm, n_arm + len(held)))

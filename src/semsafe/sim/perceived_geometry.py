@@ -17,11 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.control.constraint_builder import ForbiddenRegion, Obstacle
 from semsafe.geometry.fitted_part import FittedPart
-from semsafe.geometry.relation_clouds import fit_relation
+from semsafe.geometry.relation_envelopes import relation_envelopes
 from semsafe.geometry.superquadric_union import fit_union
-from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_union
+from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_union
+from semsafe.world.safety_map import GuardedObject, RegionEnvelope, SafetyMap, safety_map_from_scene
 from semsafe.world.scene import Scene, SceneObject
 
 CAMERAS = np.array(
@@ -56,22 +56,24 @@ def observed_cloud(obj: SceneObject, perception: Perception, rng: np.random.Gene
     )
 
 
-def perceived_geometry(
-    scene: Scene, perception: Perception | None = None
-) -> tuple[list[Obstacle], list[ForbiddenRegion]]:
-    """Fitted obstacles of every object and fitted regions of every semantic relation."""
+def fitted_safety_map(scene: Scene, perception: Perception | None = None) -> SafetyMap:
+    """The scene's safety map with fitted envelopes for every object and every region of its
+    ``semantic:`` block (module doc)."""
     p = perception or Perception()
     rng = np.random.default_rng(p.seed)
-    envelopes = {
-        o.name: fit_union(observed_cloud(o, p, rng), p.max_parts, p.seed, viewpoints=CAMERAS).envelopes
-        for o in scene.objects
-    }
-    obstacles = [Obstacle(name, [FittedPart(e) for e in parts]) for name, parts in envelopes.items()]
-    regions = []
-    for obj, rel in scene.semantic.relations:
-        surface = np.vstack([sample_superquadric(e, p.points_per_part, rng)[0] for e in envelopes[obj]])
-        union = fit_relation(surface, rel, scene.workspace, p.max_parts, p.seed)
-        regions.append(
-            ForbiddenRegion(obj, rel, [] if union is None else [FittedPart(e) for e in union.envelopes])
+    objects = []
+    for o in scene.objects:
+        cloud = observed_cloud(o, p, rng)
+        union = fit_union(cloud, p.max_parts, p.seed, viewpoints=CAMERAS)
+        parts = tuple(FittedPart(e) for e in union.envelopes)
+        objects.append(GuardedObject(o.name, o.name, "scene", 1.0, parts, cloud, len(cloud)))
+    by_name = {o.name: o.parts for o in objects}
+    ideal = safety_map_from_scene(scene)
+    regions = tuple(
+        RegionEnvelope(
+            obj, rel, tuple(relation_envelopes(by_name[obj], rel, scene.workspace, p.max_parts, p.seed))
         )
-    return obstacles, regions
+        for obj, rel in scene.semantic.relations
+    )
+    provenance = {**ideal.provenance, "geometry": "fitted to simulated partial clouds", "perception": vars(p)}
+    return SafetyMap(tuple(objects), scene.held, ideal.context, regions, scene.workspace, provenance)

@@ -1,86 +1,66 @@
-"""From a Scene to the pieces a run needs: kinematics, filters per mode, ground truth.
+"""From a Scene to the pieces a run needs: the robot, the safety map the filters read, ground truth.
 
-Modes (the columns of the paper's Table II):
-
-* ``none``: the command goes to the robot unfiltered;
-* ``geometric``: environment collision, table, self collision and joint limits only;
-* ``semantic``: all of those, plus the scene's forbidden regions for the held object, caution
-  (scaled class-K functions) and, when the rotation is constrained, the soft rotation cost.
+The filters are built from a ``SafetyMap`` alone (``control.map_filter``), as on a real robot;
+the scene file is the simulator's ground truth. The map is the scene's primitives and its
+``semantic:`` block (``primitives``), superquadrics fitted to simulated partial clouds with
+that block (``fitted``), or whatever is passed in (``perceived``: the pipeline's map from
+rendered frames, ``sim.perceived_map``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
-from semsafe.control.constraint_builder import (
-    FilterGains,
-    ForbiddenRegion,
-    Obstacle,
-    build_constraints,
-)
-from semsafe.control.discrete_margin import DiscreteMargin
-from semsafe.control.rotation_cost import RotationCost
+from semsafe.control.map_filter import MODES, FilterSettings, filter_from_map
 from semsafe.control.safety_filter import SafetyFilter
 from semsafe.exceptions import SceneError, UnknownNameError
 from semsafe.geometry.relations import relation_regions
 from semsafe.robots.fr3 import fr3_spec
-from semsafe.robots.kinematics import Kinematics
+from semsafe.robots.kinematics import kinematics_holding
 from semsafe.robots.loader import load_robot
-from semsafe.robots.spec import RobotSpec, held_object_spheres
+from semsafe.robots.spec import RobotSpec
 from semsafe.sim.ground_truth import GroundTruth
-from semsafe.sim.perceived_geometry import perceived_geometry
+from semsafe.world.safety_map import SafetyMap, safety_map_from_scene
 from semsafe.world.scene import Scene
 
-MODES = ("none", "geometric", "semantic")
-GEOMETRIES = ("primitives", "fitted")
-
-
-@dataclass
-class FilterSettings:
-    """Tunable parameters of the filters built for a scene."""
-
-    gains: FilterGains = field(default_factory=FilterGains)
-    margin: DiscreteMargin = field(default_factory=DiscreteMargin)
-    rotation: RotationCost = field(default_factory=RotationCost)
-    max_joint_speed: float | None = 1.5
-    solver: str = "daqp"
+__all__ = ["GEOMETRIES", "MODES", "FilterSettings", "SceneSetup"]
+GEOMETRIES = ("primitives", "fitted", "perceived")
 
 
 class SceneSetup:
-    """Robot, held object, obstacles and regions of one scene.
+    """Robot, held object, the filters' safety map and the exact regions of one scene.
 
-    ``geometry`` chooses what the filter sees: the scene file's primitives, or superquadric
-    envelopes fitted to simulated partial, noisy clouds (``perceived_geometry``). Ground truth
-    always uses the primitives and the exact relation boxes.
+    Ground truth always uses the scene's primitives, the exact relation boxes of its
+    ``semantic:`` block and its held object.
     """
 
     def __init__(
-        self, scene: Scene, settings: FilterSettings | None = None, geometry: str = "primitives"
+        self,
+        scene: Scene,
+        settings: FilterSettings | None = None,
+        geometry: str = "primitives",
+        safety_map: SafetyMap | None = None,
     ) -> None:
         if geometry not in GEOMETRIES:
             raise UnknownNameError("geometry", geometry, GEOMETRIES)
         self.scene = scene
         self.settings = settings or FilterSettings()
         self.robot: RobotSpec = fr3_spec() if scene.robot == "fr3" else load_robot(scene.robot)
-        held = ()
-        if scene.held is not None:
-            body, tcp_pos, tcp_rot = Kinematics(self.robot).tcp_frame()
-            last_link = max(sp.link_index for sp in self.robot.spheres)
-            held = held_object_spheres(scene.held.shape, scene.held.size, body, tcp_pos, tcp_rot, last_link)
-        self.kinematics = Kinematics(self.robot, held)
-        n_arm = len(self.robot.spheres)
-        self.held_indices = list(range(n_arm, n_arm + len(held)))
+        held = scene.held
+        self.kinematics, self.held_indices = kinematics_holding(
+            self.robot, held.shape if held else None, held.size if held else ()
+        )
         self.true_regions = [
-            ForbiddenRegion(obj, rel, relation_regions(list(scene.object(obj).parts), rel, scene.workspace))
+            (obj, rel, relation_regions(list(scene.object(obj).parts), rel, scene.workspace))
             for obj, rel in scene.semantic.relations
         ]
-        if geometry == "fitted":
-            self.obstacles, self.regions = perceived_geometry(scene)
-        else:
-            self.obstacles = [Obstacle(o.name, o.parts) for o in scene.objects]
-            self.regions = self.true_regions
+        if safety_map is None and geometry == "perceived":
+            raise UnknownNameError("geometry without a map", geometry, ("primitives", "fitted"))
+        if safety_map is None and geometry == "fitted":
+            from semsafe.sim.perceived_geometry import fitted_safety_map
+
+            safety_map = fitted_safety_map(scene)
+        self.safety_map = safety_map or safety_map_from_scene(scene)
         self.start_q = scene.start_q if scene.start_q is not None else self.robot.q_home.copy()
         if self.start_q.shape != (self.robot.dof,):
             raise SceneError(
@@ -88,32 +68,9 @@ class SceneSetup:
             )
 
     def make_filter(self, mode: str, rate_hz: float) -> SafetyFilter | None:
-        """The filter of a mode (None for ``none``)."""
-        if mode not in MODES:
-            raise UnknownNameError("mode", mode, MODES)
-        if mode == "none":
-            return None
-        s = self.settings
-        semantic = mode == "semantic" and self.scene.held is not None
-        constraints = build_constraints(
-            self.kinematics,
-            self.held_indices,
-            self.obstacles,
-            self.regions if semantic else (),
-            frozenset(self.scene.semantic.caution) if semantic else frozenset(),
-            s.gains,
-            s.margin,
-        )
-        rotation = s.rotation if semantic and self.scene.semantic.rotation_constrained else None
-        return SafetyFilter(
-            self.kinematics,
-            constraints,
-            rate_hz,
-            s.margin,
-            rotation,
-            s.max_joint_speed,
-            s.gains.joint_limits,
-            s.solver,
+        """The filter of a mode (None for ``none``), built from the safety map alone."""
+        return filter_from_map(
+            self.safety_map, self.robot, mode, rate_hz, self.settings, (self.kinematics, self.held_indices)
         )
 
     def ground_truth(self) -> GroundTruth:
@@ -123,7 +80,7 @@ class SceneSetup:
         regions = (
             []
             if self.scene.held is None
-            else [(r.obj, r.relation, part) for r in self.true_regions for part in r.parts]
+            else [(obj, rel, part) for obj, rel, parts in self.true_regions for part in parts]
         )
         return GroundTruth(
             radii=self.kinematics.radii,

@@ -40,8 +40,8 @@ def render_scene(
     with mujoco.Renderer(model, size[1], size[0]) as renderer:
         renderer.update_scene(data, camera, option)
         if show_regions and setup.scene.held is not None:
-            for region in setup.true_regions:
-                for box in region.parts:
+            for _, _, boxes in setup.true_regions:
+                for box in boxes:
                     _add_box(renderer.scene, box.position, box.half_extents, box.rotation)
         Image.fromarray(renderer.render()).save(path)
 

@@ -16,6 +16,7 @@ block, so a reviewed context can be pasted into a scene (or loaded by ``load_con
       laptop above: cup of water is an open liquid (cup of water); laptop is electronic (laptop)
       caution laptop: ...
       rotation: ...
+    unknown: []                 # objects the reasoner could not place, constrained conservatively
 
 Reasons are keyed "OBJECT RELATION", "caution OBJECT" and "rotation"; an engineer who adds
 a constraint by hand may leave its reason out ("added by hand" is recorded on loading).
@@ -42,7 +43,7 @@ yaml.SafeDumper.add_representer(
     _Flow, lambda dumper, data: dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=True)
 )
 
-_FIELDS = {"held", "scene", "objects", "backend", "status", "semantic", "reasons"}
+_FIELDS = {"held", "scene", "objects", "backend", "status", "semantic", "reasons", "unknown"}
 HAND_EDIT = "added by hand"
 
 
@@ -60,6 +61,8 @@ class SemanticContext:
         scene: Free-text scene description.
         backend: Which reasoner produced it.
         status: "ok", or what failed (then the context is the conservative fallback).
+        unknown: Objects whose names carry no known property; they are constrained
+            conservatively (``hazard_rules.UNKNOWN_OBJECT``) and reported.
     """
 
     held: str
@@ -71,6 +74,7 @@ class SemanticContext:
     scene: str = ""
     backend: str = "rules"
     status: str = "ok"
+    unknown: tuple[str, ...] = ()
 
     def items(self) -> set[tuple[str, ...]]:
         """Scoring items: ("relation", obj, rel), ("caution", obj), ("rotation",) if constrained."""
@@ -98,6 +102,7 @@ class SemanticContext:
                 "rotation": self.rotation,
             },
             "reasons": dict(self.reasons),
+            "unknown": _Flow(self.unknown),
         }
 
     def save(self, path: str | Path) -> None:
@@ -137,6 +142,9 @@ def context_from_document(doc: Any, path: str = "<context>") -> SemanticContext:
     keys = [f"{o} {r}" for o, r in spec.relations] + [f"caution {o}" for o in spec.caution]
     keys += ["rotation"] if spec.rotation == "constrained" else []
     full = {k: str(reasons.get(k, HAND_EDIT)) for k in keys}
+    unknown = doc.get("unknown") or []
+    if not (isinstance(unknown, list) and all(isinstance(o, str) and o in objects for o in unknown)):
+        raise SceneError(path, "unknown", "must be a list of the context's object names")
     return SemanticContext(
         held=held,
         objects=tuple(objects),
@@ -147,4 +155,5 @@ def context_from_document(doc: Any, path: str = "<context>") -> SemanticContext:
         scene=str(doc.get("scene") or ""),
         backend=str(doc.get("backend") or "file"),
         status=str(doc.get("status") or "ok"),
+        unknown=tuple(unknown),
     )

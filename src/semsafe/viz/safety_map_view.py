@@ -1,0 +1,70 @@
+"""A picture of a safety map: top view and 3-D view, envelopes by object, forbidden regions in red."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from semsafe.geometry.surface_sampling import sample_superquadric
+from semsafe.world.safety_map import SafetyMap
+
+POINTS_PER_ENVELOPE = 600
+REGION_CLIP_Z = 0.6
+"""[m] Regions that reach the workspace top are drawn up to this height, so the scene stays legible."""
+
+
+def _surface(parts, rng: np.random.Generator) -> np.ndarray:
+    """Points (N, 3) [m] on the envelopes (margin 0) of ``parts``."""
+    clouds = [sample_superquadric(p.envelope(0.0), POINTS_PER_ENVELOPE, rng)[0] for p in parts]
+    return np.vstack(clouds) if clouds else np.zeros((0, 3))
+
+
+def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
+    """Write a PNG: top view (x forward up the page, y to the robot's left) and a 3-D view."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rng = np.random.default_rng(0)
+    fig = plt.figure(figsize=(12, 5.5))
+    top = fig.add_subplot(1, 2, 1)
+    view = fig.add_subplot(1, 2, 2, projection="3d")
+    colours = plt.get_cmap("tab10")
+    for k, obj in enumerate(safety_map.objects):
+        pts = _surface(obj.parts, rng)
+        c = colours(k % 10)
+        top.scatter(pts[:, 1], pts[:, 0], s=1, color=c, alpha=0.6)
+        view.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=1, color=c, alpha=0.5)
+        centre = pts.mean(axis=0)
+        flag = " (unknown)" if obj.name in safety_map.context.unknown else ""
+        top.annotate(obj.name + flag, (centre[1], centre[0]), fontsize=8, ha="center", weight="bold")
+    for region in safety_map.regions:
+        pts = _surface(region.parts, rng)
+        pts = pts[pts[:, 2] <= REGION_CLIP_Z]
+        top.scatter(pts[:, 1], pts[:, 0], s=0.5, color="red", alpha=0.08)
+        view.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=0.5, color="red", alpha=0.05)
+    top.scatter([0.0], [0.0], marker="^", s=80, color="black")
+    top.annotate(
+        "robot base", (0.0, 0.0), fontsize=8, xytext=(0, -12), textcoords="offset points", ha="center"
+    )
+    top.set_xlabel("y [m] (robot's left)")
+    top.set_ylabel("x [m] (forward)")
+    top.invert_xaxis()
+    top.set_aspect("equal")
+    held = safety_map.held.name if safety_map.held else "nothing"
+    ctx = safety_map.context
+    top.set_title(
+        f"held: {held}; {len(ctx.relations)} unsafe relations, caution {len(ctx.caution)}, "
+        f"rotation {ctx.rotation}",
+        fontsize=9,
+    )
+    view.set_xlabel("x [m]")
+    view.set_ylabel("y [m]")
+    view.set_zlabel("z [m]")
+    view.set_title("envelopes (colour) and forbidden regions (red)", fontsize=9)
+    view.view_init(elev=25, azim=-140)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
