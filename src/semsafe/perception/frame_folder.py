@@ -9,6 +9,9 @@ semsafe layout (``save_frames`` writes it, ``semsafe render`` produces it)::
     masks/NNNNNN.png        optional, uint16 instance ids (0 = background)
     labels.json             optional, {"id": "name"}
     depth_scale.txt         optional, the depth scale
+    joints/NNNNNN.txt       optional, the robot's joint positions [rad] at that frame
+    robot.json              optional, {"robot": "fr3", "held": {"name", "shape", "size"} | null}:
+                            the robot in the frames and what it holds (for self-masking)
 
 Replica (NICE-SLAM export): ``results/frameNNNNNN.jpg``, ``results/depthNNNNNN.png``,
 ``traj.txt`` (one row-major 4x4 camera-to-world per line) and ``cam_params.json``
@@ -56,7 +59,9 @@ def _matrix(path: Path, shape: tuple[int, int], frame: str) -> np.ndarray:
         m = np.loadtxt(path, dtype=float)
     except (OSError, ValueError) as exc:
         raise FrameError(frame, f"cannot read {path.name}: {exc}") from exc
-    if m.size != shape[0] * shape[1]:
+    if shape[1] == -1:  # a vector of any length
+        shape = (1, m.size)
+    if m.size != shape[0] * shape[1] or m.size == 0:
         raise FrameError(frame, f"{path.name} must hold a {shape[0]}x{shape[1]} matrix, got {m.size} numbers")
     m = m.reshape(shape)
     if not np.all(np.isfinite(m)):
@@ -120,7 +125,9 @@ def iter_frames(folder: str | Path, stride: int = 1) -> Iterator[RGBDFrame]:
         pose = root / "poses" / f"{stem}.txt"
         if not pose.exists():
             raise FrameError(stem, f"missing pose poses/{stem}.txt")
-        masks = None
+        masks, q_robot = None, None
+        if (root / "joints" / f"{stem}.txt").exists():
+            q_robot = np.atleast_1d(_matrix(root / "joints" / f"{stem}.txt", (1, -1), stem).reshape(-1))
         if (root / "masks").is_dir():
             masks = _image(_find(root / "masks", stem, stem, "mask"), stem).astype(np.int32)
         yield RGBDFrame(
@@ -131,6 +138,7 @@ def iter_frames(folder: str | Path, stride: int = 1) -> Iterator[RGBDFrame]:
             T_world_camera=_matrix(pose, (4, 4), stem),
             masks=masks,
             labels=labels,
+            q_robot=q_robot,
         )
 
 
@@ -176,8 +184,11 @@ def _scannet(root: Path, stride: int) -> Iterator[RGBDFrame]:
         yield RGBDFrame(stem, color, depth, K, _matrix(pose, (4, 4), stem))
 
 
-def save_frames(folder: str | Path, frames: list[RGBDFrame], depth_scale: float = 1000.0) -> None:
-    """Write ``frames`` in the semsafe layout (module doc); the intrinsics of the first frame."""
+def save_frames(
+    folder: str | Path, frames: list[RGBDFrame], depth_scale: float = 1000.0, robot: dict | None = None
+) -> None:
+    """Write ``frames`` in the semsafe layout (module doc); the intrinsics of the first frame;
+    ``robot`` is written as ``robot.json``."""
     root = Path(folder)
     for sub in ("color", "depth", "poses", "masks"):
         (root / sub).mkdir(parents=True, exist_ok=True)
@@ -193,8 +204,27 @@ def save_frames(folder: str | Path, frames: list[RGBDFrame], depth_scale: float 
         np.savetxt(root / "poses" / f"{f.name}.txt", f.T_world_camera)
         if f.masks is not None:
             Image.fromarray(f.masks.astype(np.uint16)).save(root / "masks" / f"{f.name}.png")
+        if f.q_robot is not None:
+            (root / "joints").mkdir(exist_ok=True)
+            np.savetxt(root / "joints" / f"{f.name}.txt", f.q_robot[None])
         labels.update(f.labels)
+    if robot is not None:
+        (root / "robot.json").write_text(json.dumps(robot, indent=1))
     if labels:
         (root / "labels.json").write_text(
             json.dumps({str(k): v for k, v in sorted(labels.items())}, indent=1)
         )
+
+
+def load_robot_info(folder: str | Path) -> dict | None:
+    """The folder's ``robot.json`` ({"robot", "held"}), or None when it has none."""
+    path = Path(folder) / "robot.json"
+    if not path.exists():
+        return None
+    try:
+        info = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise FrameError("robot.json", f"unreadable: {exc}") from exc
+    if not isinstance(info, dict) or not isinstance(info.get("robot", "fr3"), str):
+        raise FrameError("robot.json", 'must be {"robot": NAME, "held": {"name", "shape", "size"} or null}')
+    return info

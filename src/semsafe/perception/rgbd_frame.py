@@ -8,7 +8,8 @@ frame is the computer-vision one (x right, y down, z forward), and ``T_world_cam
     p = T_world_camera @ [z (u - cx) / fx, z (v - cy) / fy, z, 1].
 
 ``masks`` (optional) holds instance ids per pixel (0 = background) and ``labels`` the name
-of each id.
+of each id; ``q_robot`` (optional) the robot's joint positions [rad] when the frame was taken,
+so perception can remove the robot's own pixels (``robot_mask``).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ class RGBDFrame:
     T_world_camera: np.ndarray
     masks: np.ndarray | None = None
     labels: dict[int, str] = field(default_factory=dict)
+    q_robot: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         h, w = self.depth.shape[:2] if self.depth.ndim == 2 else (0, 0)
@@ -51,6 +53,11 @@ class RGBDFrame:
         R = T[:3, :3]
         if not np.allclose(R @ R.T, np.eye(3), atol=1e-4) or np.linalg.det(R) < 0:
             raise FrameError(self.name, "the camera pose's rotation is not a rotation matrix")
+        if self.q_robot is not None:
+            q = np.asarray(self.q_robot, float).reshape(-1)
+            if not np.all(np.isfinite(q)):
+                raise FrameError(self.name, "the robot's joint positions must be finite")
+            object.__setattr__(self, "q_robot", q)
         object.__setattr__(self, "intrinsics", K)
         object.__setattr__(self, "T_world_camera", T)
 

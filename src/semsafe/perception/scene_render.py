@@ -3,9 +3,12 @@
 Cameras: ``views`` poses on an arc in front of and beside the table (azimuth sweeping
 -150 ... 150 deg around the objects' centre, the robot's side left out, elevation 35 ... 60 deg
 down, distance 0.75 ... 1.05 m, a little hand jitter), all looking at the objects' centre.
-The arm and the held object are hidden (a map of the scene, not of the robot); the table and
-every object part are drawn, and MuJoCo's segmentation buffer gives the instance masks (id
-k + 1 for the k-th scene object, 0 for table and background).
+The arm (its collision spheres, the geometry semsafe models it by) stands at the scene's start
+configuration holding the held object, visible as on a real robot (``show_robot=False`` hides
+both); every frame records those joint positions (``q_robot``) so perception can remove the
+robot's own pixels. The table and every object part are drawn, and MuJoCo's segmentation
+buffer gives the instance masks (id k + 1 for the k-th scene object, 0 for the table, the
+robot and the background).
 
 Depth noise (``DepthNoise``): the axial noise of structured-light and time-of-flight sensors
 grows with distance, sigma(z) = sigma_0 + k (z - z_0)^2 (Nguyen, Izadi and Lovell 2012:
@@ -71,6 +74,7 @@ def render_scene(
     height: int = 480,
     noise: DepthNoise | None = None,
     seed: int = 0,
+    show_robot: bool = True,
 ) -> list[RGBDFrame]:
     """Render ``views`` RGB-D frames of ``scene`` (module doc) with instance masks and labels."""
     os.environ.setdefault("MUJOCO_GL", "egl")
@@ -81,17 +85,23 @@ def render_scene(
 
     noise = noise or DepthNoise()
     rng = np.random.default_rng(seed)
-    model = build_model(scene, SceneSetup(scene).kinematics)
+    setup = SceneSetup(scene)
+    model = build_model(scene, setup.kinematics)
     instance = np.zeros(model.ngeom, dtype=np.int32)
+    robot_geoms = {sp.name for sp in setup.robot.spheres} | {"held"}
     for g in range(model.ngeom):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
         if "/part" in name:
             instance[g] = 1 + [o.name for o in scene.objects].index(name.split("/part")[0])
-        elif name != "table":
+        elif name == "table" or (show_robot and name in robot_geoms):
+            model.geom_group[g] = 0
+        else:
             model.geom_group[g] = HIDDEN_GROUP
     model.vis.global_.offwidth, model.vis.global_.offheight = max(width, 640), max(height, 480)
     model.vis.global_.ipd = 0.0  # mono rendering averages two eyes ipd apart; make them one
     data = mujoco.MjData(model)
+    joints = setup.robot.joints
+    data.qpos[[model.joint(j).qposadr[0] for j in joints]] = setup.start_q
     mujoco.mj_forward(model, data)
     option = mujoco.MjvOption()
     option.geomgroup[:] = 1
@@ -128,6 +138,7 @@ def render_scene(
                     T_world_camera=_camera_pose(gl_cam),
                     masks=masks,
                     labels=labels,
+                    q_robot=setup.start_q.copy() if show_robot else None,
                 )
             )
     return frames

@@ -21,6 +21,14 @@ For the held object H and every scene object O (properties from ``object_propert
 
 Rules combine (a kettle of boiling water is an open and a hot liquid). Everything else gives
 no constraint and a free rotation. Deterministic, offline, microseconds per object.
+
+Unknown objects are never safe by default. A scene object none of whose words the lexicon
+knows (an unnamed ``object_3``, a word never seen) is taken to be everything a hazard can
+harm (``UNKNOWN_OBJECT``: electronic, fragile, a paper valuable, flammable, heat-sensitive,
+inflatable and alive), so every relation a hazardous held object has with any such object is
+constrained; an unknown held object is taken to be every hazard (``UNKNOWN_HELD``: an open
+liquid, an open flame, sharp and heavy). Each such item's reason starts with
+``UNKNOWN_REASON`` and the context lists the objects in ``unknown``.
 """
 
 from __future__ import annotations
@@ -85,6 +93,12 @@ RULES: tuple[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...], bool, str,
     (("electronic", "electrical"), ("open_water",), ("above",), True, "electrical", "open water"),
 )
 
+UNKNOWN_OBJECT = frozenset(
+    {"electronic", "fragile", "paper_valuable", "flammable", "heat_sensitive", "inflatable", "person"}
+)
+UNKNOWN_HELD = frozenset({"open_liquid", "flame", "sharp", "heavy"})
+UNKNOWN_REASON = "unknown object: constrained conservatively"
+
 ROTATION_PROPERTIES = ("open_liquid", "flame")
 """Held properties that constrain the rotation (spilling, tipping a flame)."""
 
@@ -93,22 +107,35 @@ def _first(props: ObjectProperties, wanted: tuple[str, ...]) -> str | None:
     return next((p for p in wanted if p in props.properties), None)
 
 
+def _conservative(props: ObjectProperties, assumed: frozenset[str]) -> ObjectProperties:
+    """``props`` of an unknown object with the ``assumed`` properties (module doc)."""
+    if props.known:
+        return props
+    because = "not in the lexicon"
+    return ObjectProperties(props.name, props.properties | assumed, dict.fromkeys(assumed, because), False)
+
+
 def rules_context(held: str, objects: Sequence[str], scene: str = "") -> SemanticContext:
     """The semantic context the hazard rules (module doc) infer for ``held`` among ``objects``."""
     objects = tuple(objects)
     if held.strip().lower() in EMPTY_HANDS:
         return SemanticContext(held, objects, scene=scene, backend="rules")
-    h = object_properties(held)
+    h = _conservative(object_properties(held), UNKNOWN_HELD)
+    unknown = [] if h.known else [held]
     relations: list[tuple[str, str]] = []
     caution: list[str] = []
     reasons: dict[str, str] = {}
     for name in objects:
-        o = object_properties(name)
+        o = _conservative(object_properties(name), UNKNOWN_OBJECT)
+        if not o.known:
+            unknown.append(name)
         for held_props, obj_props, rels, careful, held_words, obj_words in RULES:
             hp, op = _first(h, held_props), _first(o, obj_props)
             if hp is None or op is None:
                 continue
             why = f"{held} is {held_words} ({h.why(hp)}); {name} is {obj_words} ({o.why(op)})"
+            if not (o.known and h.known):
+                why = f"{UNKNOWN_REASON}; {why}"
             for rel in rels:
                 if (name, rel) not in relations:
                     relations.append((name, rel))
@@ -122,4 +149,15 @@ def rules_context(held: str, objects: Sequence[str], scene: str = "") -> Semanti
         rotation = "constrained"
         what = "an open liquid" if turn == "open_liquid" else "an open flame"
         reasons["rotation"] = f"{held} is {what} ({h.why(turn)}): keep it upright"
-    return SemanticContext(held, objects, tuple(relations), tuple(caution), rotation, reasons, scene, "rules")
+    return SemanticContext(
+        held,
+        objects,
+        tuple(relations),
+        tuple(caution),
+        rotation,
+        reasons,
+        scene,
+        "rules",
+        "ok",
+        tuple(unknown),
+    )

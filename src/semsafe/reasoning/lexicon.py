@@ -292,7 +292,8 @@ _GROUPS = [
         "deli meat, salami, sushi, pizza, burger, hamburger, hot dog, taco, burrito, wrap, noodles, "
         "cooked rice, rice, pasta, leftovers, meal, lunch, dinner, breakfast, cereal, granola, "
         "yogurt, butter, jam, sandwiches, vegetables, lettuce, tomato, tomatoes, cucumber, carrot, "
-        "carrots, avocado, olives, dip, hummus, bowl of fruit, plate of food, food, cooked food, "
+        "carrots, onion, onions, garlic, potato, potatoes, pepper, peppers, "
+        "avocado, olives, dip, hummus, bowl of fruit, plate of food, food, cooked food, "
         "cooked chicken, roast chicken, rotisserie chicken, baked goods, bun, buns, roll of bread",
     ),
     (
@@ -327,6 +328,17 @@ _GROUPS = [
         "glass bowl, glass plate, ceramic bowl, ceramic plate, ceramic mug, cake stand, candle holder",
     ),
 ]
+
+_INERT = (
+    # Common objects no hazard rule concerns: known, so not constrained as unknown objects.
+    "pen, pencil, pen holder, pencil holder, marker, crayon, eraser, ruler, stapler, paper clip, "
+    "tape dispenser, cutting board, chopping board, salt shaker, pepper shaker, pepper mill, spoon, "
+    "fork, chopsticks, ladle, spatula, whisk, tongs, coaster, placemat, tray, chair, stool, table, "
+    "desk, shelf, cabinet, drawer, door, wall, floor, plant pot, flower pot, brick, stone, rock, "
+    "wooden block, toy block, block, ball, toy, dice, key, keys, coin, comb, brush, hairbrush, sponge, "
+    "cloth hanger, hanger, hook, clamp, bracket, stand, holder, rack, bin, trash can, basket"
+)
+_GROUPS.append(("", _INERT))
 
 NOUNS: dict[str, frozenset[str]] = {}
 for _props, _words in _GROUPS:

@@ -43,6 +43,10 @@ class ObjectProperties:
     name: str
     properties: frozenset[str]
     evidence: dict[str, str] = field(default_factory=dict, compare=False)
+    known: bool = True
+    """Whether any word of the name is in the lexicon (a noun, a material or a modifier); an
+    unknown object (``object_3``, a word semsafe has never seen) is constrained conservatively
+    by the hazard rules."""
 
     def has(self, *props: str) -> bool:
         """True when the object has any of ``props``."""
@@ -229,4 +233,8 @@ def object_properties(name: str) -> ObjectProperties:
         "water" in content_words or "filled" in out.props
     ):
         out.add({"open_water"}, name)
-    return ObjectProperties(name, frozenset(out.props), dict(out.evidence))
+    content_phrase = _parse(content_words) if content_words else _Phrase([], [], False)
+    known = bool(
+        main_phrase.nouns or main_phrase.modifiers or content_phrase.nouns or content_phrase.modifiers
+    )
+    return ObjectProperties(name, frozenset(out.props), dict(out.evidence), known)

@@ -43,8 +43,8 @@ def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
     for region in safety_map.regions:
         pts = _surface(region.parts, rng)
         pts = pts[pts[:, 2] <= REGION_CLIP_Z]
-        top.scatter(pts[:, 1], pts[:, 0], s=0.5, color="red", alpha=0.08)
-        view.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=0.5, color="red", alpha=0.05)
+        top.scatter(pts[:, 1], pts[:, 0], s=0.5, color="red", alpha=0.2)
+        view.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=0.5, color="red", alpha=0.15)
     top.scatter([0.0], [0.0], marker="^", s=80, color="black")
     top.annotate(
         "robot base", (0.0, 0.0), fontsize=8, xytext=(0, -12), textcoords="offset points", ha="center"

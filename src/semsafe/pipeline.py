@@ -1,0 +1,264 @@
+"""From camera frames to a safety map: the chain of the paper, read top to bottom.
+
+    frames ──robot pixels out──▶ segment + fuse ──▶ labels ──▶ unique names   (map_objects)
+           ──▶ envelopes per object (unions of superquadrics)                 (fit_objects)
+           ──▶ semantic context of the held object ──▶ region envelopes        (guard)
+           ──▶ SafetyMap, which ``control.map_filter.filter_from_map`` turns into the filter
+
+``perceive`` runs all of it. Every stage reports its time to ``progress(stage, message)`` and
+into the map's provenance. The held object is given (name, shape, size): the robot knows what
+it holds; the scene is only seen.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from semsafe.exceptions import UnknownNameError
+from semsafe.geometry.fitted_part import FittedPart
+from semsafe.geometry.relation_envelopes import relation_envelopes
+from semsafe.geometry.superquadric_union import fit_union, load_kernels
+from semsafe.perception.detection_labels import OracleLabelled, Unlabelled
+from semsafe.perception.fusion import FusionParameters, build_map
+from semsafe.perception.object_map import ObjectMap
+from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.perception.robot_mask import ROBOT_MARGIN, without_robot
+from semsafe.perception.segmentation import make_segmenter
+from semsafe.reasoning.backends import Reasoner, make_reasoner
+from semsafe.robots.fr3 import fr3_spec
+from semsafe.robots.kinematics import kinematics_holding
+from semsafe.robots.spec import RobotSpec
+from semsafe.world.names import UNNAMED, unique_names
+from semsafe.world.relations import RelationParameters
+from semsafe.world.safety_map import GuardedObject, RegionEnvelope, SafetyMap
+from semsafe.world.scene import HeldObject
+
+LABELLERS = ("oracle", "names", "clip", "none")
+Progress = Callable[[str, str], None]
+
+
+@dataclass(frozen=True)
+class PipelineOptions:
+    """How the chain runs.
+
+    Attributes:
+        segmenter: ``tabletop`` (no weights), ``oracle`` (rendered masks) or ``sam``.
+        labels: ``oracle`` (majority of the rendered instance masks), ``names`` (``names``:
+            {map name or label: name}), ``clip`` (``clip_checkpoint``) or ``none`` (unnamed).
+        fit_points: Points per object the envelopes are fitted to (a seeded subsample).
+        max_parts: Largest number of superquadrics per object and per region.
+        robot_margin: [m] How far beyond its spheres a point is the robot's (``robot_mask``).
+    """
+
+    segmenter: str = "tabletop"
+    labels: str = "oracle"
+    names: dict[str, str] = field(default_factory=dict)
+    clip_checkpoint: str | None = None
+    clip_model: str = "ViT-B-32"
+    sam_checkpoint: str | None = None
+    fit_points: int = 2000
+    max_parts: int = 4
+    robot_margin: float = ROBOT_MARGIN
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.labels not in LABELLERS:
+            raise UnknownNameError("labeller", self.labels, LABELLERS)
+
+
+@dataclass
+class PerceivedObjects:
+    """The scene's objects with envelopes, before any held object is considered."""
+
+    objects: tuple[GuardedObject, ...]
+    provenance: dict
+
+
+def _quiet(stage: str, message: str) -> None:
+    pass
+
+
+def map_objects(
+    frames: Sequence[RGBDFrame],
+    options: PipelineOptions,
+    robot: RobotSpec | None = None,
+    held_in_frames: HeldObject | None = None,
+    progress: Progress = _quiet,
+) -> tuple[ObjectMap, dict]:
+    """Frames -> object map with unique names; the robot's pixels (and those of the object it
+    held in the frames) removed first. Returns the map and its provenance."""
+    t0 = time.perf_counter()
+    kin, _ = kinematics_holding(
+        robot or fr3_spec(),
+        held_in_frames.shape if held_in_frames else None,
+        held_in_frames.size if held_in_frames else (),
+    )
+    frames = [without_robot(f, kin, options.robot_margin) for f in frames]
+    segmenter = make_segmenter(options.segmenter, options.sam_checkpoint)
+    params, labeller = FusionParameters(), None
+    if options.labels == "oracle":
+        segmenter = OracleLabelled(segmenter)
+    elif options.labels == "clip":
+        from semsafe.perception.clip_labels import CROPS_PER_OBJECT, ClipLabeller
+
+        if not options.clip_checkpoint:
+            raise UnknownNameError("clip checkpoint", "", ("a local OpenCLIP weights file",))
+        labeller = ClipLabeller.from_checkpoint(options.clip_checkpoint, options.clip_model)
+        params = FusionParameters(crops_per_object=CROPS_PER_OBJECT)
+    else:  # names come after fusion; none and names start from unlabelled detections
+        segmenter = Unlabelled(segmenter)
+    object_map, fps = build_map(frames, segmenter, params)
+    if labeller is not None:
+        labeller.label(object_map)
+    if options.labels == "names":
+        object_map.rename(options.names)
+    names, warnings = unique_names(
+        [
+            o.name if options.labels == "names" and o.name in options.names.values() else o.label
+            for o in object_map.objects
+        ]
+    )
+    for o, name in zip(object_map.objects, names, strict=True):
+        o.name = name
+    for w in warnings:
+        progress("map", f"warning: {w}")
+    seconds = time.perf_counter() - t0
+    progress("map", f"{len(object_map.objects)} objects from {len(frames)} frames in {seconds:.1f} s")
+    provenance = {
+        "frames": len(frames),
+        "segmenter": options.segmenter,
+        "labeller": options.labels,
+        "robot_pixels_removed": any(f.q_robot is not None for f in frames),
+        "frames_per_second": round(fps, 2),
+        "warnings": warnings,
+        "seconds": {"map": round(seconds, 3)},
+    }
+    return object_map, provenance
+
+
+def fit_objects(
+    object_map: ObjectMap,
+    viewpoints: np.ndarray | None,
+    options: PipelineOptions,
+    label_source: str,
+    progress: Progress = _quiet,
+) -> PerceivedObjects:
+    """Envelopes (a union of superquadrics) of every map object, fitted to at most
+    ``fit_points`` of its points, told the cameras' positions ``viewpoints`` (V, 3) [m]."""
+    t0 = time.perf_counter()
+    load_kernels()
+    rng = np.random.default_rng(options.seed)
+    objects = []
+    for o in object_map.objects:
+        pts = o.points
+        sample = (
+            pts
+            if len(pts) <= options.fit_points
+            else pts[rng.choice(len(pts), options.fit_points, replace=False)]
+        )
+        union = fit_union(sample, options.max_parts, options.seed, viewpoints=viewpoints)
+        votes = sum(o.label_votes.values())
+        confidence = o.label_votes.get(o.label, 0) / votes if votes else 0.0
+        source = label_source if o.label != UNNAMED else "none"
+        parts = tuple(FittedPart(e) for e in union.envelopes)
+        objects.append(GuardedObject(o.name, o.label, source, confidence, parts, pts, len(pts)))
+    seconds = time.perf_counter() - t0
+    n_parts = sum(len(o.parts) for o in objects)
+    progress("fit", f"{n_parts} superquadrics for {len(objects)} objects in {seconds:.1f} s")
+    return PerceivedObjects(
+        tuple(objects),
+        {
+            "seconds": {"fit": round(seconds, 3)},
+            "fit": {"points": options.fit_points, "max_parts": options.max_parts, "seed": options.seed},
+        },
+    )
+
+
+def guard(
+    perceived: PerceivedObjects,
+    held: HeldObject | None,
+    reasoner: Reasoner,
+    workspace: RelationParameters | None = None,
+    scene_description: str = "",
+    options: PipelineOptions | None = None,
+    backend: str = "rules",
+    progress: Progress = _quiet,
+) -> SafetyMap:
+    """The semantic context of ``held`` among the objects and its regions' envelopes."""
+    options = options or PipelineOptions()
+    workspace = workspace or RelationParameters()
+    t0 = time.perf_counter()
+    names = [o.name for o in perceived.objects]
+    context = reasoner(held.name if held else "nothing", names, scene_description)
+    t_reason = time.perf_counter() - t0
+    for name in context.unknown:
+        progress("reason", f"warning: unknown object {name!r}: constrained conservatively")
+    progress(
+        "reason",
+        f"{len(context.relations)} unsafe relations, {len(context.caution)} caution, rotation "
+        f"{context.rotation} ({backend}, status {context.status}) in {t_reason:.2f} s",
+    )
+    t1 = time.perf_counter()
+    by_name = {o.name: o.parts for o in perceived.objects}
+    regions = tuple(
+        RegionEnvelope(
+            obj, rel, tuple(relation_envelopes(by_name[obj], rel, workspace, options.max_parts, options.seed))
+        )
+        for obj, rel in context.relations
+    )
+    t_regions = time.perf_counter() - t1
+    progress(
+        "regions",
+        f"{sum(len(r.parts) for r in regions)} superquadrics for {len(regions)} regions in {t_regions:.1f} s",
+    )
+    seconds = {
+        **perceived.provenance.get("seconds", {}),
+        "reason": round(t_reason, 3),
+        "regions": round(t_regions, 3),
+    }
+    provenance = {
+        **perceived.provenance,
+        "reasoner": {"backend": backend, "status": context.status},
+        "seconds": seconds,
+    }
+    return SafetyMap(perceived.objects, held, context, regions, workspace, provenance)
+
+
+def perceive(
+    frames: Sequence[RGBDFrame],
+    held: HeldObject | None,
+    options: PipelineOptions | None = None,
+    reasoner: Reasoner | None = None,
+    backend: str = "rules",
+    workspace: RelationParameters | None = None,
+    scene_description: str = "",
+    robot: RobotSpec | None = None,
+    held_in_frames: HeldObject | None = None,
+    progress: Progress = _quiet,
+) -> SafetyMap:
+    """The whole chain (module doc): frames -> SafetyMap. ``held_in_frames`` is what the robot
+    held when the frames were taken (default: ``held``), for removing its pixels."""
+    options = options or PipelineOptions()
+    object_map, provenance = map_objects(frames, options, robot, held_in_frames or held, progress)
+    viewpoints = np.array([f.T_world_camera[:3, 3] for f in frames]) if frames else None
+    perceived = fit_objects(object_map, viewpoints, options, options.labels, progress)
+    perceived.provenance = {
+        **provenance,
+        **perceived.provenance,
+        "seconds": {**provenance["seconds"], **perceived.provenance["seconds"]},
+        "options": {k: v for k, v in asdict(options).items() if k != "names"},
+    }
+    return guard(
+        perceived,
+        held,
+        reasoner or make_reasoner(backend),
+        workspace,
+        scene_description,
+        options,
+        backend,
+        progress,
+    )
