@@ -22,6 +22,7 @@ from semsafe.exceptions import UnknownNameError
 from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.relation_envelopes import relation_envelopes
 from semsafe.geometry.superquadric_union import fit_union, load_kernels
+from semsafe.perception.cloud_ops import grounded
 from semsafe.perception.detection_labels import OracleLabelled, Unlabelled
 from semsafe.perception.fusion import FusionParameters, build_map
 from semsafe.perception.object_map import ObjectMap
@@ -52,6 +53,8 @@ class PipelineOptions:
         fit_points: Points per object the envelopes are fitted to (a seeded subsample).
         max_parts: Largest number of superquadrics per object and per region.
         robot_margin: [m] How far beyond its spheres a point is the robot's (``robot_mask``).
+        table_z: [m] Height of the support surface in the robot base frame; an object whose
+            cloud ends just above it gets its unseen foot filled in (``cloud_ops.grounded``).
     """
 
     segmenter: str = "tabletop"
@@ -63,6 +66,7 @@ class PipelineOptions:
     fit_points: int = 2000
     max_parts: int = 4
     robot_margin: float = ROBOT_MARGIN
+    table_z: float = 0.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -148,7 +152,8 @@ def fit_objects(
     progress: Progress = _quiet,
 ) -> PerceivedObjects:
     """Envelopes (a union of superquadrics) of every map object, fitted to at most
-    ``fit_points`` of its points, told the cameras' positions ``viewpoints`` (V, 3) [m]."""
+    ``fit_points`` of its points with its foot on the table filled in (``grounded``), told
+    the cameras' positions ``viewpoints`` (V, 3) [m]."""
     t0 = time.perf_counter()
     load_kernels()
     rng = np.random.default_rng(options.seed)
@@ -160,7 +165,9 @@ def fit_objects(
             if len(pts) <= options.fit_points
             else pts[rng.choice(len(pts), options.fit_points, replace=False)]
         )
-        union = fit_union(sample, options.max_parts, options.seed, viewpoints=viewpoints)
+        union = fit_union(
+            grounded(sample, options.table_z), options.max_parts, options.seed, viewpoints=viewpoints
+        )
         votes = sum(o.label_votes.values())
         confidence = o.label_votes.get(o.label, 0) / votes if votes else 0.0
         source = label_source if o.label != UNNAMED else "none"

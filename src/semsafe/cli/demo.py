@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 from pathlib import Path
 
-from semsafe.cli.report import as_json, format_table
-from semsafe.sim.evaluate import evaluate
+from semsafe.cli.eval_command import run_scenes
+from semsafe.cli.report import as_json, format_perception, format_table
+from semsafe.sim.scene_setup import MODES
 from semsafe.sim.scenes import SCENE_DIR
 
 TABLE_II = (
@@ -24,20 +26,15 @@ TABLE_II = (
 
 
 def run_demo(args: argparse.Namespace) -> int:
-    """Run the eight rows, print the table, write demo.json and demo.png into ``--out``."""
+    """Run the eight rows (by default from pixels: render, map, reason, fit, filter), print the
+    per-stage summary and the table, write demo.json and demo.png into ``--out``."""
     paths = [SCENE_DIR / f"{name}.yaml" for name in TABLE_II]
-    results = evaluate(
-        paths,
-        args.episodes,
-        args.seed,
-        args.rate,
-        args.duration,
-        workers=args.workers,
-        geometry=args.geometry,
-    )
+    t0 = time.perf_counter()
+    results = run_scenes(args, paths, MODES)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    doc = as_json(results)
+    doc = as_json(results, args.geometry)
+    doc["seconds"] = round(time.perf_counter() - t0, 1)
     (out / "demo.json").write_text(json.dumps(doc, indent=2))
     from semsafe.viz.plots import plot_violations
 
@@ -45,10 +42,12 @@ def run_demo(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(doc, indent=2))
     else:
+        if args.geometry == "perceived":
+            print(format_perception(results) + "\n")
         print(
             f"Violating time steps (1 kHz ground truth), {args.episodes} careless-operator "
             f"episodes per row, filter at {args.rate:g} Hz on {args.geometry} geometry\n"
         )
         print(format_table(results))
-        print(f"\nwrote {out / 'demo.json'} and {out / 'demo.png'}")
+        print(f"\nwrote {out / 'demo.json'} and {out / 'demo.png'} in {doc['seconds']:.0f} s")
     return 0

@@ -35,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="semsafe", description="Semantic safety filter for manipulators.")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    def episodes_args(p: argparse.ArgumentParser, episodes: int) -> None:
+    def episodes_args(p: argparse.ArgumentParser, episodes: int, geometry: str) -> None:
         p.add_argument(
             "--episodes",
             type=_positive_int,
@@ -50,20 +50,40 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument(
             "--geometry",
             choices=GEOMETRIES,
-            default="primitives",
-            help="what the filter sees: scene primitives, or superquadrics fitted to simulated clouds",
+            default=geometry,
+            help="what the filter sees: scene primitives, superquadrics fitted to simulated clouds, or "
+            "the safety map perceived from rendered frames (render, map, reason, fit)",
         )
+        perceived_args(p)
+
+    def perceived_args(p: argparse.ArgumentParser) -> None:
+        from semsafe.perception.segmentation import SEGMENTERS
+        from semsafe.pipeline import LABELLERS
+        from semsafe.reasoning.backends import BACKENDS
+
+        g = p.add_argument_group("perceived geometry")
+        g.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop")
+        g.add_argument(
+            "--labels",
+            choices=LABELLERS,
+            default="oracle",
+            help="oracle: rendered instance masks vote; names: the scene's names; none: all unnamed",
+        )
+        g.add_argument("--backend", choices=BACKENDS, default="rules", help="the reasoner")
+        g.add_argument("--views", type=_positive_int, default=16, help="rendered camera views per scene")
+        g.add_argument("--width", type=_positive_int, default=640, help="rendered image width [px]")
+        g.add_argument("--height", type=_positive_int, default=480, help="rendered image height [px]")
 
     demo = sub.add_parser(
         "demo", help="the paper's Table II: three scenes, their held objects, three filters"
     )
-    episodes_args(demo, 5)
+    episodes_args(demo, 5, "perceived")
     demo.add_argument("--out", default="semsafe_out", help="folder for demo.json and demo.png")
 
     ev = sub.add_parser("eval", help="violation rates of the three modes on scene files")
     ev.add_argument("scenes", nargs="+", help="scene YAML files")
     ev.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="filters to run")
-    episodes_args(ev, 5)
+    episodes_args(ev, 5, "primitives")
 
     fit = sub.add_parser("fit", help="superquadric envelopes of a point cloud (.ply .pcd .xyz .txt .npy)")
     fit.add_argument("points", help="point-cloud file [m]")

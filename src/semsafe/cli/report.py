@@ -29,16 +29,61 @@ def format_table(results: list[dict], group_key: str = "objects") -> str:
     return "\n".join(lines)
 
 
-def as_json(results: list[dict]) -> dict:
-    """The document of ``semsafe eval --json``."""
-    return {
-        "scenes": [
-            {
-                "scene": r["scene"],
-                "held": r["held"],
-                "episodes": r["episodes"],
-                "results": {m: s.as_json() for m, s in r["results"].items()},
+def format_perception(results: list[dict]) -> str:
+    """Per scene: objects matched / missed / merged / spurious, the reasoner's precision and
+    recall against the scene's block, the worst envelope coverage and the time per stage."""
+    header = (
+        f"{'Scene':34s} {'objects':>7s} {'match':>5s} {'miss':>4s} {'merge':>5s} {'spur':>4s} "
+        f"{'prec':>5s} {'recall':>6s} {'cover':>6s} {'unknown':>7s}  seconds (map fit reason regions)"
+    )
+    lines = [header, "-" * len(header)]
+    notes = []
+    for r in results:
+        sc, m = r["score"], r["map"]
+        t = m.provenance.get("seconds", {})
+        times = " ".join(f"{t.get(k, 0.0):.1f}" for k in ("map", "fit", "reason", "regions"))
+        lines.append(
+            f"{r['scene'][:34]:34s} {len(r['objects']):7d} {sc.matched:5d} {sc.missed:4d} {sc.merged:5d} "
+            f"{sc.spurious:4d} {sc.precision:5.2f} {sc.recall:6.2f} {sc.coverage:6.3f} "
+            f"{len(m.context.unknown):7d}  {times}"
+        )
+        if sc.missed_objects:
+            notes.append(
+                f"{r['scene']}: missed {', '.join(sc.missed_objects)}: a missed object is not guarded"
+            )
+        if sc.merged_objects:
+            notes.append(
+                f"{r['scene']}: merged {', '.join(sc.merged_objects)} into another object's envelopes"
+            )
+        if m.context.unknown:
+            notes.append(
+                f"{r['scene']}: unknown objects constrained conservatively: {', '.join(m.context.unknown)}"
+            )
+    return "\n".join(lines + notes)
+
+
+def as_json(results: list[dict], geometry: str = "primitives") -> dict:
+    """The document of ``semsafe eval --json``; ``perceived`` scenes add ``perception``,
+    ``reasoning`` and ``geometry`` (``PerceptionScore.as_json``), the map's constraints and
+    the time per stage."""
+    scenes = []
+    for r in results:
+        entry = {
+            "scene": r["scene"],
+            "held": r["held"],
+            "episodes": r["episodes"],
+            "results": {m: s.as_json() for m, s in r["results"].items()},
+        }
+        if "score" in r:
+            m = r["map"]
+            entry |= r["score"].as_json()
+            entry["map"] = {
+                "objects": [o.name for o in m.objects],
+                "relations": [list(p) for p in m.context.relations],
+                "caution": list(m.context.caution),
+                "rotation": m.context.rotation,
+                "unknown": list(m.context.unknown),
+                "seconds": m.provenance.get("seconds", {}),
             }
-            for r in results
-        ]
-    }
+        scenes.append(entry)
+    return {"geometry": geometry, "scenes": scenes}

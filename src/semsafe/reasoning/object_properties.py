@@ -2,8 +2,8 @@
 
 A name is read as ``[modifiers] [noun modifiers] head [content word content]``:
 
-- Normalise: lower case, possessives and hyphens split ("person's hand" -> "person hand"),
-  articles and size words dropped.
+- Normalise: lower case, possessives, hyphens and underscores split ("person's hand" ->
+  "person hand"), articles, size words and numbers dropped ("books_2" -> "books").
 - Split off the content at the first content word ("cup | of | water", "sink | filled with |
   water"); the content is read the same way.
 - Match noun phrases greedily, longest first (three words down to one), each word also
@@ -67,7 +67,8 @@ def _tokens(text: str) -> list[str]:
             words.append(word)
         else:
             words.extend(w for w in word.split("-") if w)
-    return [w for w in words if w not in STOPWORDS]
+    # Numbers carry no hazard: "books_2" (a numbered duplicate) is read as "books".
+    return [w for w in words if w not in STOPWORDS and not w.isdigit()]
 
 
 def _singulars(word: str) -> list[str]:

@@ -1,7 +1,9 @@
 """Violation rates of the three modes over careless-operator episodes (the paper's Table II).
 
-``geometry`` is what the filters see: the scene's primitives or envelopes fitted to simulated
-partial clouds (``SceneSetup``); ground truth is always the primitives.
+``geometry`` is what the filters see: the scene's primitives, envelopes fitted to simulated
+partial clouds (``SceneSetup``), or ``perceived``: the safety map the pipeline makes from the
+scene's rendered frames (``perceived_map``), computed once per scene in the calling process and
+scored against the scene file (``perception_score``). Ground truth is always the scene file.
 
 Episode ``e`` of a scene uses operator seed ``seed + e`` in every mode, so the modes see the
 same operator. Work is spread over processes, one (scene, mode, episode) task each.
@@ -9,17 +11,22 @@ same operator. Work is spread over processes, one (scene, mode, episode) task ea
 
 from __future__ import annotations
 
+import hashlib
 import os
+import pickle
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
-from functools import cache
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from semsafe.sim.operators import careless_operator
+from semsafe.sim.perceived_map import PerceivedSettings, perceived_safety_map
+from semsafe.sim.perception_score import score_safety_map
 from semsafe.sim.rollout import EpisodeResult, Simulation
 from semsafe.sim.scene_setup import MODES, SceneSetup
+from semsafe.world.safety_map import SafetyMap
 from semsafe.world.scene import load_scene
 
 
@@ -51,16 +58,29 @@ class ModeSummary:
         }
 
 
-@cache
-def _simulation(scene_path: str, geometry: str) -> Simulation:
-    return Simulation(SceneSetup(load_scene(scene_path), geometry=geometry))
+_SIMULATIONS: dict[tuple, Simulation] = {}
+
+
+def _simulation(scene_path: str, geometry: str, safety_map: SafetyMap | None) -> Simulation:
+    digest = hashlib.sha1(pickle.dumps(safety_map)).hexdigest() if safety_map is not None else ""
+    key = (scene_path, geometry, digest)
+    if key not in _SIMULATIONS:
+        setup = SceneSetup(load_scene(scene_path), geometry=geometry, safety_map=safety_map)
+        _SIMULATIONS[key] = Simulation(setup)
+    return _SIMULATIONS[key]
 
 
 def run_task(
-    scene_path: str, mode: str, seed: int, rate_hz: float, duration: float, geometry: str = "primitives"
+    scene_path: str,
+    mode: str,
+    seed: int,
+    rate_hz: float,
+    duration: float,
+    geometry: str = "primitives",
+    safety_map: SafetyMap | None = None,
 ) -> EpisodeResult:
-    """One episode (a process-pool task; scenes are cached per process)."""
-    sim = _simulation(scene_path, geometry)
+    """One episode (a process-pool task; simulations are cached per process)."""
+    sim = _simulation(scene_path, geometry, safety_map)
     filt = sim.setup.make_filter(mode, rate_hz)
     operator = careless_operator(sim.setup.scene, seed)
     return sim.run(operator, filt, rate_hz, duration)
@@ -90,25 +110,46 @@ def evaluate(
     modes: tuple[str, ...] = MODES,
     workers: int | None = None,
     geometry: str = "primitives",
+    perceived: PerceivedSettings | None = None,
+    progress: Callable[[str, str], None] | None = None,
 ) -> list[dict]:
-    """Per scene: ``{"scene", "episodes", "held", "objects", "results": {mode: ModeSummary}}``."""
+    """Per scene: ``{"scene", "episodes", "held", "objects", "results": {mode: ModeSummary}}``,
+    and for ``perceived`` geometry ``"map"`` (the SafetyMap) and ``"score"`` (PerceptionScore)."""
     scenes = [load_scene(p) for p in scene_paths]  # validate every file before any work
+    maps: dict[str, SafetyMap | None] = {str(p): None for p in scene_paths}
+    scores = {}
+    if geometry == "perceived":
+        for p, scene in zip(scene_paths, scenes, strict=True):
+            if progress is not None:
+                progress("scene", f"{scene.name} (held: {scene.held.name if scene.held else 'nothing'})")
+            safety_map = perceived_safety_map(scene, perceived, progress)
+            scores[str(p)] = score_safety_map(safety_map, scene)
+            # Workers need the envelopes, not the clouds.
+            maps[str(p)] = replace(
+                safety_map, objects=tuple(replace(o, points=None) for o in safety_map.objects)
+            )
     tasks = [(str(p), mode, seed + e) for p in scene_paths for mode in modes for e in range(episodes)]
     workers = workers or min(os.cpu_count() or 1, len(tasks))
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            futures = [pool.submit(run_task, p, m, s, rate_hz, duration, geometry) for p, m, s in tasks]
+            futures = [
+                pool.submit(run_task, p, m, s, rate_hz, duration, geometry, maps[p]) for p, m, s in tasks
+            ]
             results = [f.result() for f in futures]
     else:
-        results = [run_task(p, m, s, rate_hz, duration, geometry) for p, m, s in tasks]
+        results = [run_task(p, m, s, rate_hz, duration, geometry, maps[p]) for p, m, s in tasks]
     out = []
     for i, (path, scene) in enumerate(zip(scene_paths, scenes, strict=True)):
         per_mode = {}
         for j, mode in enumerate(modes):
             start = (i * len(modes) + j) * episodes
             per_mode[mode] = summarise(results[start : start + episodes])
+        entry = {}
+        if str(path) in scores:
+            entry = {"map": maps[str(path)], "score": scores[str(path)]}
         out.append(
             {
+                **entry,
                 "scene": scene.name,
                 "path": str(path),
                 "objects": [o.name for o in scene.objects],

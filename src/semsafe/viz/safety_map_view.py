@@ -20,6 +20,20 @@ def _surface(parts, rng: np.random.Generator) -> np.ndarray:
     return np.vstack(clouds) if clouds else np.zeros((0, 3))
 
 
+def _box_edges(sq) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The 12 edges of a superquadric's bounding box (its scales along its axes), z clipped
+    to ``REGION_CLIP_Z``."""
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    corners = sq.center + (signs * sq.scale) @ sq.rotation.T
+    corners[:, 2] = np.minimum(corners[:, 2], REGION_CLIP_Z)
+    return [
+        (corners[i], corners[j])
+        for i in range(8)
+        for j in range(i + 1, 8)
+        if np.count_nonzero(signs[i] != signs[j]) == 1
+    ]
+
+
 def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
     """Write a PNG: top view (x forward up the page, y to the robot's left) and a 3-D view."""
     import matplotlib
@@ -41,10 +55,10 @@ def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
         flag = " (unknown)" if obj.name in safety_map.context.unknown else ""
         top.annotate(obj.name + flag, (centre[1], centre[0]), fontsize=8, ha="center", weight="bold")
     for region in safety_map.regions:
-        pts = _surface(region.parts, rng)
-        pts = pts[pts[:, 2] <= REGION_CLIP_Z]
-        top.scatter(pts[:, 1], pts[:, 0], s=0.5, color="red", alpha=0.2)
-        view.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=0.5, color="red", alpha=0.15)
+        for part in region.parts:
+            for a, b in _box_edges(part.envelope(0.0)):
+                top.plot([a[1], b[1]], [a[0], b[0]], color="red", lw=0.8, alpha=0.6)
+                view.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color="red", lw=0.8, alpha=0.6)
     top.scatter([0.0], [0.0], marker="^", s=80, color="black")
     top.annotate(
         "robot base", (0.0, 0.0), fontsize=8, xytext=(0, -12), textcoords="offset points", ha="center"
@@ -63,7 +77,7 @@ def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
     view.set_xlabel("x [m]")
     view.set_ylabel("y [m]")
     view.set_zlabel("z [m]")
-    view.set_title("envelopes (colour) and forbidden regions (red)", fontsize=9)
+    view.set_title("envelopes (colour) and forbidden regions (red boxes)", fontsize=9)
     view.view_init(elev=25, azim=-140)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
