@@ -1,5 +1,5 @@
 """The ``semsafe`` command: ``demo``, ``eval``, ``fit``, ``bench``, ``reason``, ``bench-reasoner``,
-``render`` and ``map``.
+``render``, ``map`` and ``perceive``.
 
 Every sub-command is reachable through ``main(argv)`` (tests call it directly). User errors
 (a malformed scene file, an unknown name) print one line to stderr and exit with code 2.
@@ -85,8 +85,12 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="filters to run")
     episodes_args(ev, 5, "primitives")
 
-    fit = sub.add_parser("fit", help="superquadric envelopes of a point cloud (.ply .pcd .xyz .txt .npy)")
-    fit.add_argument("points", help="point-cloud file [m]")
+    fit = sub.add_parser(
+        "fit", help="superquadric envelopes of a point cloud (.ply .pcd .xyz .txt .npy) or of a map's objects"
+    )
+    fit.add_argument(
+        "points", help="point-cloud file [m], or a safety map or object map folder (every object)"
+    )
     fit.add_argument("--relation", choices=RELATIONS, default=None, help="fit this relation's region instead")
     fit.add_argument("--max-parts", type=_positive_int, default=4, help="largest number of superquadrics")
     fit.add_argument("--seed", type=int, default=0)
@@ -111,6 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
     reason.add_argument("--held", required=True, help='the held object, e.g. "cup of water" ("nothing")')
     reason.add_argument("--objects", nargs="+", default=None, help="the scene objects")
     reason.add_argument(
+        "--map", default=None, help="take the objects from this safety map or object map folder"
+    )
+    reason.add_argument(
         "--images", nargs="+", default=None, help="openai: name the objects from these images (a VLM)"
     )
     reason.add_argument("--scene", default="", help='scene description, e.g. "home office desk"')
@@ -121,7 +128,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench_reasoner.add_argument("dataset", help="dataset YAML (format of semantic_constraints_dev.yaml)")
     add_backend_args(bench_reasoner)
 
+    from semsafe.cli.perceive_command import add_perceive_args
     from semsafe.cli.perception_commands import add_map_args, add_render_args
+
+    add_perceive_args(
+        sub.add_parser("perceive", help="frames -> safety map: map, reason and fit, in one command")
+    )
 
     add_render_args(sub.add_parser("render", help="RGB-D frames of a scene file, rendered by MuJoCo"))
     add_map_args(sub.add_parser("map", help="object map (clouds, labels) from RGB-D frames"))
@@ -148,6 +160,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from semsafe.cli.perception_commands import run_map, run_render
 
             return run_render(args) if args.command == "render" else run_map(args)
+        if args.command == "perceive":
+            from semsafe.cli.perceive_command import run_perceive
+
+            return run_perceive(args)
         if args.command == "eval":
             from semsafe.cli.eval_command import run_eval
 

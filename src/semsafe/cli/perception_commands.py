@@ -21,6 +21,11 @@ def add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sigma0", type=float, default=0.0012, help="depth noise at z0 = 0.4 m [m]")
     p.add_argument("--sigma-k", type=float, default=0.0019, help="quadratic growth of the noise [m/m^2]")
     p.add_argument("--edge-dropout", type=float, default=0.5, help="fraction of depth-edge pixels missing")
+    p.add_argument(
+        "--hide-robot",
+        action="store_true",
+        help="leave the arm and the held object out of the frames (default: visible, as on a real robot)",
+    )
 
 
 def add_map_args(p: argparse.ArgumentParser) -> None:
@@ -51,8 +56,18 @@ def run_render(args: argparse.Namespace) -> int:
     noise = DepthNoise(
         enabled=not args.no_noise, sigma_0=args.sigma0, k=args.sigma_k, edge_dropout=args.edge_dropout
     )
-    frames = render_scene(load_scene(args.scene), args.views, args.width, args.height, noise, args.seed)
-    save_frames(args.output, frames)
+    scene = load_scene(args.scene)
+    frames = render_scene(scene, args.views, args.width, args.height, noise, args.seed, not args.hide_robot)
+    robot = None
+    if not args.hide_robot:
+        held = scene.held
+        robot = {
+            "robot": scene.robot,
+            "held": None
+            if held is None
+            else {"name": held.name, "shape": held.shape, "size": list(held.size)},
+        }
+    save_frames(args.output, frames, robot=robot)
     print(f"wrote {len(frames)} frames ({args.width}x{args.height}) to {args.output}")
     return 0
 

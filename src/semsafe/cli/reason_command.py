@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from semsafe.exceptions import ReasoningError
@@ -12,6 +13,7 @@ from semsafe.reasoning.benchmark import load_dataset, score
 from semsafe.reasoning.chat_client import ChatClient, ChatConfig, default_cache_dir
 from semsafe.reasoning.llm_reasoner import STRATEGIES
 from semsafe.reasoning.scene_description import describe_scene
+from semsafe.world.names import unique_names
 from semsafe.world.semantic_context import SemanticContext
 
 
@@ -57,17 +59,41 @@ def _print_context(context: SemanticContext) -> None:
     print(f"  rotation {context.rotation}  {context.reasons.get('rotation', '')}")
 
 
+def map_object_names(folder: str) -> list[str]:
+    """The object names of a safety map folder or of an object map (``semsafe map``)."""
+    from semsafe.world.safety_map import is_safety_map, load_safety_map
+
+    if is_safety_map(folder):
+        return [o.name for o in load_safety_map(folder).objects]
+    from semsafe.perception.object_map import load_map
+
+    return [o.name for o in load_map(folder).objects]
+
+
+def warn(message: str) -> None:
+    print(f"semsafe: warning: {message}", file=sys.stderr)
+
+
 def run_reason(args: argparse.Namespace) -> int:
     """Infer and print (or save) the semantic context of one held object."""
     objects, scene = args.objects, args.scene
+    if args.map:
+        objects = (objects or []) + map_object_names(args.map)
     if args.images:
         if args.backend != "openai":
             raise ReasoningError("--images needs --backend openai (a vision-language model)")
         described, seen = describe_scene(args.images, ChatClient(_chat(args)))
         objects, scene = objects or seen, scene or described
     if not objects:
-        raise ReasoningError("name the scene objects with --objects (or --images with --backend openai)")
+        raise ReasoningError(
+            "name the scene objects with --objects or --map (or --images with --backend openai)"
+        )
+    objects, duplicates = unique_names(objects)
+    for message in duplicates:
+        warn(message)
     context = _reasoner(args)(args.held, objects, scene)
+    for name in context.unknown:
+        warn(f"unknown object {name!r}: constrained conservatively")
     if args.output:
         context.save(args.output)
     if args.json:

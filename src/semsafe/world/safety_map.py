@@ -37,7 +37,7 @@ from semsafe.geometry.pointcloud_io import load_points, save_points
 from semsafe.geometry.primitives import SHAPES, Primitive, rpy_to_matrix
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.world.relations import RelationParameters
-from semsafe.world.scene import HeldObject, Scene, parse_scene
+from semsafe.world.scene import HeldObject, Scene, parse_held, parse_scene
 from semsafe.world.semantic_context import SemanticContext, _Flow, context_from_document
 from semsafe.yaml_text import load_yaml
 
@@ -280,11 +280,8 @@ class _MapReader:
         )
 
     def held(self, value: Any) -> HeldObject | None:
-        if value is None:
-            return None
-        doc = {"name": "held", "objects": [], "held": value}
         try:
-            return parse_scene(yaml.safe_dump(doc), self.path).held
+            return parse_held(value, self.path)
         except SceneError as exc:
             raise self.fail(exc.field, exc.message) from exc
 

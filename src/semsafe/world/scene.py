@@ -270,3 +270,8 @@ def load_scene(path: str | Path) -> Scene:
 def parse_semantic(value: Any, object_names: set[str], path: str = "<semantic>") -> SemanticSpec:
     """Validate a ``semantic:`` block (as in scene files) against the scene's object names."""
     return _Reader(path).semantic(value, object_names)
+
+
+def parse_held(value: Any, path: str = "<held>") -> HeldObject | None:
+    """Validate a ``held:`` mapping (as in scene files); None stays None."""
+    return _Reader(path).held(value)
