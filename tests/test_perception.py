@@ -210,13 +210,16 @@ def test_segmenters_need_their_inputs():
 
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory):
-    """Twelve noisy 320 x 240 views of the small test scene, written by ``semsafe render``."""
+    """Twelve noisy 320 x 240 views of the small test scene, written by ``semsafe render``:
+    ``frames`` with the arm and the held object in view, ``frames_hidden`` without them (for
+    the fusion's own tests)."""
     from conftest import SMALL_SCENE
 
     root = tmp_path_factory.mktemp("render")
     (root / "scene.yaml").write_text(SMALL_SCENE)
-    argv = ["render", str(root / "scene.yaml"), "-o", str(root / "frames"), "--views", "12"]
-    assert main([*argv, "--width", "320", "--height", "240"]) == 0
+    for folder, extra in (("frames", []), ("frames_hidden", ["--hide-robot"])):
+        argv = ["render", str(root / "scene.yaml"), "-o", str(root / folder), "--views", "12", *extra]
+        assert main([*argv, "--width", "320", "--height", "240"]) == 0
     return root
 
 
@@ -254,7 +257,7 @@ def test_rendered_frames_have_masks_labels_and_consistent_geometry(rendered, sma
 
 
 def test_map_file_formats_round_trip(rendered, tmp_path):
-    frames = load_frames(rendered / "frames", stride=3)
+    frames = load_frames(rendered / "frames_hidden", stride=3)
     builder = MapBuilder()
     for f in frames:
         builder.add(f, TabletopSegmenter().segment(f))
@@ -282,7 +285,7 @@ def test_clip_labeller_labels_map_objects_from_their_crops(rendered, small_scene
     object they lie on, from the crops fusion kept."""
     from semsafe.perception.clip_labels import CROPS_PER_OBJECT, ClipLabeller
 
-    frames = load_frames(rendered / "frames")
+    frames = load_frames(rendered / "frames_hidden")
     f0 = frames[0]
     colour = {name: f0.color[f0.masks == k].mean(axis=0) for k, name in f0.labels.items()}
     prompts = {f"a photo of a {name}.": c for name, c in colour.items()}

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from semsafe.exceptions import UnknownNameError
+from semsafe.exceptions import SemsafeError, UnknownNameError
 from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.relation_envelopes import relation_envelopes
 from semsafe.geometry.superquadric_union import fit_union, load_kernels
@@ -48,8 +48,9 @@ class PipelineOptions:
 
     Attributes:
         segmenter: ``tabletop`` (no weights), ``oracle`` (rendered masks) or ``sam``.
-        labels: ``oracle`` (majority of the rendered instance masks), ``names`` (``names``:
-            {map name or label: name}), ``clip`` (``clip_checkpoint``) or ``none`` (unnamed).
+        labels: ``oracle`` (majority of the rendered instance masks), ``names`` (the
+            segmenter's own labels, renamed by ``names``: {map name or label: name}), ``clip``
+            (``clip_checkpoint``) or ``none`` (every object unnamed).
         fit_points: Points per object the envelopes are fitted to (a seeded subsample).
         max_parts: Largest number of superquadrics per object and per region.
         robot_margin: [m] How far beyond its spheres a point is the robot's (``robot_mask``).
@@ -110,22 +111,18 @@ def map_objects(
         from semsafe.perception.clip_labels import CROPS_PER_OBJECT, ClipLabeller
 
         if not options.clip_checkpoint:
-            raise UnknownNameError("clip checkpoint", "", ("a local OpenCLIP weights file",))
+            raise SemsafeError("--labels clip needs --clip-checkpoint FILE (weights are never downloaded)")
         labeller = ClipLabeller.from_checkpoint(options.clip_checkpoint, options.clip_model)
         params = FusionParameters(crops_per_object=CROPS_PER_OBJECT)
-    else:  # names come after fusion; none and names start from unlabelled detections
+    elif options.labels == "none":
         segmenter = Unlabelled(segmenter)
+    # names: the user's names replace the segmenter's labels (or object_k) after fusion
     object_map, fps = build_map(frames, segmenter, params)
     if labeller is not None:
         labeller.label(object_map)
     if options.labels == "names":
         object_map.rename(options.names)
-    names, warnings = unique_names(
-        [
-            o.name if options.labels == "names" and o.name in options.names.values() else o.label
-            for o in object_map.objects
-        ]
-    )
+    names, warnings = unique_names([o.label for o in object_map.objects])
     for o, name in zip(object_map.objects, names, strict=True):
         o.name = name
     for w in warnings:

@@ -43,6 +43,13 @@ def add_map_args(p: argparse.ArgumentParser) -> None:
         help="label objects with this local OpenCLIP weights file against the ScanNet200 categories",
     )
     p.add_argument("--clip-model", default="ViT-B-32", help="OpenCLIP architecture of --clip-checkpoint")
+    p.add_argument(
+        "--labels",
+        choices=("oracle", "none"),
+        default=None,
+        help="oracle: name every detection by the rendered instance masks; none: all unnamed "
+        "(default: the segmenter's own labels)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON document")
 
 
@@ -83,29 +90,47 @@ def _progress(total: int):
 
 
 def run_map(args: argparse.Namespace) -> int:
-    from semsafe.perception.frame_folder import load_frames
-    from semsafe.perception.fusion import FusionParameters, build_map
-    from semsafe.perception.segmentation import make_segmenter
+    """Frames -> object map (``pipeline.map_objects``: the robot's pixels removed, segmented,
+    fused, labelled, uniquely named)."""
+    from semsafe.perception.frame_folder import load_frames, load_robot_info
+    from semsafe.pipeline import PipelineOptions, map_objects
+    from semsafe.robots.fr3 import fr3_spec
+    from semsafe.robots.loader import load_robot
+    from semsafe.world.scene import parse_held
 
     if args.stride < 1:
         raise FrameError(args.frames, "--stride must be a positive integer")
-    segmenter = make_segmenter(args.segmenter, args.sam_checkpoint)
-    labeller, params = None, FusionParameters()
-    if args.clip_checkpoint:
-        from semsafe.perception.clip_labels import CROPS_PER_OBJECT, ClipLabeller
-
-        labeller = ClipLabeller.from_checkpoint(args.clip_checkpoint, args.clip_model)
-        params = FusionParameters(crops_per_object=CROPS_PER_OBJECT)
-    frames = load_frames(args.frames, args.stride)
-    progress = None if args.json else _progress(len(frames))
-    object_map, fps = build_map(frames, segmenter, params, progress)
-    if labeller is not None:
-        labeller.label(object_map)
+    names = {}
     if args.names:
         try:
-            object_map.rename(json.loads(Path(args.names).read_text()))
-        except (OSError, ValueError, AttributeError) as exc:
+            names = json.loads(Path(args.names).read_text())
+            if not isinstance(names, dict):
+                raise ValueError("not an object")
+        except (OSError, ValueError) as exc:
             raise FrameError(args.names, f"--names must be a JSON object of names: {exc}") from exc
+    labels = "clip" if args.clip_checkpoint else "names" if args.names else args.labels
+    if labels is None:
+        labels = "names"  # the segmenter's own labels: the oracle's names, or none
+    options = PipelineOptions(
+        segmenter=args.segmenter,
+        labels=labels,
+        names={str(k): str(v) for k, v in names.items()},
+        clip_checkpoint=args.clip_checkpoint,
+        clip_model=args.clip_model,
+        sam_checkpoint=args.sam_checkpoint,
+    )
+    info = load_robot_info(args.frames) or {}
+    robot = fr3_spec() if info.get("robot", "fr3") == "fr3" else load_robot(info["robot"])
+    frames = load_frames(args.frames, args.stride)
+    progress = None if args.json else _progress(len(frames))
+    if progress is not None:
+        progress(0)
+    object_map, provenance = map_objects(frames, options, robot, parse_held(info.get("held"), "robot.json"))
+    if progress is not None:
+        progress(len(frames))
+    for warning in provenance["warnings"]:
+        print(f"semsafe: warning: {warning}", file=sys.stderr)
+    fps = provenance["frames_per_second"]
     out = Path(args.output)
     object_map.save(out)
     picture = out.with_suffix(".png") if out.suffix == ".npz" else out / "top_view.png"
