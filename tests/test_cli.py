@@ -73,14 +73,22 @@ def test_bad_arguments_exit_2():
     assert exc.value.code == 2
 
 
-def test_demo_writes_json_and_plot(tmp_path, capsys):
+def test_demo_runs_the_chain_from_pixels_and_writes_json_plot_and_maps(tmp_path, capsys):
+    """The default demo renders, maps, reasons and fits every Table II scene, then filters from
+    the perceived maps: every object found, every true constraint recalled, none violated."""
     out = tmp_path / "demo"
     assert main(["demo", "--episodes", "1", "--duration", "1", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "{books}" in text and "lit candle" in text and "knife" in text
+    assert "match" in text and "recall" in text  # the per-stage summary before Table II
     doc = json.loads((out / "demo.json").read_text())
-    assert len(doc["scenes"]) == 8
+    assert doc["geometry"] == "perceived" and len(doc["scenes"]) == 8
+    for scene in doc["scenes"]:
+        assert scene["perception"]["missed"] == 0 and scene["perception"]["spurious"] == 0, scene["scene"]
+        assert scene["reasoning"]["recall"] == 1.0, scene["scene"]
+        assert scene["results"]["semantic"]["violating_steps"] == 0, scene["scene"]
     assert (out / "demo.png").stat().st_size > 10_000
+    assert (out / "maps" / "laptop_books_cup_of_water" / "safety_map.yaml").is_file()
 
 
 def test_bench_json(capsys):

@@ -35,6 +35,9 @@ def run_demo(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     doc = as_json(results, args.geometry)
     doc["seconds"] = round(time.perf_counter() - t0, 1)
+    for r in results:  # the safety map each row's filter read, for review
+        if "map" in r:
+            r["map"].save(out / "maps" / r["scene"])
     (out / "demo.json").write_text(json.dumps(doc, indent=2))
     from semsafe.viz.plots import plot_violations
 
@@ -49,5 +52,6 @@ def run_demo(args: argparse.Namespace) -> int:
             f"episodes per row, filter at {args.rate:g} Hz on {args.geometry} geometry\n"
         )
         print(format_table(results))
-        print(f"\nwrote {out / 'demo.json'} and {out / 'demo.png'} in {doc['seconds']:.0f} s")
+        maps = f", the safety maps in {out / 'maps'}" if args.geometry == "perceived" else ""
+        print(f"\nwrote {out / 'demo.json'} and {out / 'demo.png'}{maps} in {doc['seconds']:.0f} s")
     return 0
