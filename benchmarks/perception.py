@@ -1,9 +1,10 @@
 """Object maps from rendered RGB-D sweeps against the scene files' ground truth (prints only).
 
 For every scene: ``--views`` noisy 640 x 480 frames (``semsafe render``'s sweep and depth
-noise), mapped with each segmenter. A map object belongs to the true object that holds the
-largest share of its points within 1 cm of the true surface; below half it is spurious, and
-when another true object holds more than a fifth of its points it has merged them. Per scene:
+noise, the arm hidden), mapped with each segmenter. A map object belongs to the true object
+that holds the largest share of its points within 1 cm of the true surface; below half it is
+spurious, and when another true object holds more than a fifth of its points it has merged
+them (``sim.perception_score.point_owners``). Per scene:
 objects found / missed / spurious, objects split into several map objects, merges, label
 accuracy (oracle), the Chamfer distance between each fused cloud and its true surface (mean
 of fused -> true and true -> fused, the true surface sampled where some frame saw it:
@@ -27,6 +28,7 @@ from semsafe.geometry.surface_sampling import sample_surface
 from semsafe.perception.fusion import build_map
 from semsafe.perception.scene_render import render_scene
 from semsafe.perception.segmentation import make_segmenter
+from semsafe.sim.perception_score import point_owners
 from semsafe.sim.scenes import shipped_scenes
 from semsafe.world.scene import load_scene
 
@@ -56,19 +58,9 @@ def visible(points: np.ndarray, frames) -> np.ndarray:
 def evaluate(scene, object_map, frames, rng) -> dict:
     names = [o.name for o in scene.objects]
     parts = {o.name: o.parts for o in scene.objects}
-    owner, spurious, merges = [], 0, 0
-    for obj in object_map.objects:
-        dist = np.array(
-            [np.min([np.abs(p.signed_distance(obj.points)) for p in parts[n]], axis=0) for n in names]
-        )
-        share = np.mean(dist < 0.01, axis=1)
-        best = int(np.argmax(share))
-        if share[best] < 0.5:
-            spurious += 1
-            owner.append(None)
-            continue
-        merges += int(np.sum(share > 0.2) > 1)
-        owner.append(names[best])
+    owner, holders = point_owners([o.points for o in object_map.objects], scene)
+    spurious = owner.count(None)
+    merges = sum(n is not None and len(h) > 1 for n, h in zip(owner, holders, strict=True))
     found = {n for n in owner if n is not None}
     labels_ok = [o.label == n for o, n in zip(object_map.objects, owner, strict=True) if n is not None]
     chamfers = []
@@ -105,7 +97,7 @@ def main() -> None:
     )
     for path in paths:
         scene = load_scene(path)
-        frames = render_scene(scene, views=args.views)
+        frames = render_scene(scene, views=args.views, show_robot=False)
         for name in args.segmenters:
             object_map, fps = build_map(frames, make_segmenter(name))
             r = evaluate(scene, object_map, frames, np.random.default_rng(0))

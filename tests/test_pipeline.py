@@ -42,7 +42,7 @@ def test_rendered_frames_show_the_robot_and_its_pixels_are_removed(frames_dir, s
         objects_lost += int((mask & (f.masks > 0)).sum())
         object_pixels += int((f.valid & (f.masks > 0)).sum())
         # every removed pixel is within the margin of a robot sphere
-        pts, flat = f.points(mask)
+        pts, _ = f.points(mask)
         centres = kin.compute(f.q_robot).p_spheres
         gap = np.min(np.linalg.norm(pts[:, None] - centres[None], axis=2) - kin.radii, axis=1)
         assert np.all(gap <= 0.03 + 1e-9)

@@ -1,7 +1,8 @@
 """semsafe: a semantic safety filter for robot manipulators.
 
-The main entry points; everything else lives in the stage packages (``geometry``, ``robots``,
-``control``, ``reasoning``, ``sim``, ``viz``, ``cli``).
+The main entry points; everything else lives in the stage packages (``world``, ``perception``,
+``reasoning``, ``geometry``, ``robots``, ``control``, ``sim``, ``viz``, ``cli``) and in
+``pipeline`` (frames -> safety map).
 """
 
 import os
@@ -10,6 +11,7 @@ import os
 # mujoco is imported; EGL works headless. A value the user set wins.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from semsafe.control.map_filter import filter_from_map
 from semsafe.control.safety_filter import FilterResult, FilterStatus, SafetyFilter
 from semsafe.exceptions import SemsafeError
 from semsafe.geometry.superquadric import Superquadric
@@ -18,6 +20,7 @@ from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.world.scene import load_scene
+from semsafe.world.safety_map import SafetyMap, load_safety_map
 from semsafe.world.semantic_context import SemanticContext, load_context
 
 __all__ = [
@@ -25,12 +28,15 @@ __all__ = [
     "FilterStatus",
     "Kinematics",
     "SafetyFilter",
+    "SafetyMap",
     "SceneSetup",
     "SemanticContext",
     "SemsafeError",
     "Superquadric",
+    "filter_from_map",
     "fr3_spec",
     "load_context",
+    "load_safety_map",
     "load_scene",
     "make_reasoner",
 ]
