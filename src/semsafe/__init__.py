@@ -19,8 +19,8 @@ from semsafe.reasoning.backends import make_reasoner
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics
 from semsafe.sim.scene_setup import SceneSetup
-from semsafe.world.scene import load_scene
 from semsafe.world.safety_map import SafetyMap, load_safety_map
+from semsafe.world.scene import load_scene
 from semsafe.world.semantic_context import SemanticContext, load_context
 
 __all__ = [

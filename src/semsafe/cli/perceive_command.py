@@ -39,44 +39,33 @@ def add_perceive_args(p: argparse.ArgumentParser) -> None:
     add_backend_args(p)
 
 
-def _held(args: argparse.Namespace, robot_info: dict | None) -> HeldObject | None:
-    """The held object of the command line; shape and size default to those the frames'
-    ``robot.json`` records, else a 4 cm x 10 cm cylinder."""
+def _held(args: argparse.Namespace, in_frames: HeldObject | None) -> HeldObject | None:
+    """The held object of the command line; shape and size default to those of the object the
+    frames' ``robot.json`` records, else a 4 cm x 10 cm cylinder."""
     if args.held.strip().lower() in EMPTY_HANDS:
         return None
-    stored = (robot_info or {}).get("held") or {}
-    shape = args.held_shape or stored.get("shape") or "cylinder"
-    size = args.held_size or (stored.get("size") if shape == stored.get("shape") else None) or [0.04, 0.10]
+    shape = args.held_shape or (in_frames.shape if in_frames else "cylinder")
+    stored = list(in_frames.size) if in_frames and in_frames.shape == shape else None
+    size = args.held_size or stored or [0.04, 0.10]
     return parse_held({"name": args.held, "shape": shape, "size": list(size)}, "--held")
 
 
 def run_perceive(args: argparse.Namespace) -> int:
     """Run the pipeline on the frames and write the safety map (``semsafe.pipeline``)."""
     from semsafe.cli.eval_command import stage_printer
+    from semsafe.cli.perception_commands import frames_robot, read_names
     from semsafe.cli.reason_command import _reasoner
-    from semsafe.perception.frame_folder import load_frames, load_robot_info
+    from semsafe.perception.frame_folder import load_frames
     from semsafe.pipeline import PipelineOptions, perceive
-    from semsafe.robots.fr3 import fr3_spec
-    from semsafe.robots.loader import load_robot
     from semsafe.world.relations import RelationParameters
 
     if args.stride < 1 or args.max_parts < 1:
         raise FrameError(args.frames, "--stride and --max-parts must be positive integers")
-    names = {}
-    if args.labels == "names":
-        if not args.names:
-            raise FrameError("--names", "--labels names needs --names names.json")
-        try:
-            names = json.loads(Path(args.names).read_text())
-            if not isinstance(names, dict):
-                raise ValueError("not an object")
-        except (OSError, ValueError) as exc:
-            raise FrameError(args.names, f"--names must be a JSON object of names: {exc}") from exc
-    info = load_robot_info(args.frames)
-    robot_name = (info or {}).get("robot", "fr3")
-    robot = fr3_spec() if robot_name == "fr3" else load_robot(robot_name)
-    held = _held(args, info)
-    in_frames = parse_held((info or {}).get("held"), "robot.json")
+    if args.labels == "names" and not args.names:
+        raise FrameError("--names", "--labels names needs --names names.json")
+    names = read_names(args.names) if args.labels == "names" else {}
+    robot, in_frames = frames_robot(args.frames)
+    held = _held(args, in_frames)
     try:
         workspace = RelationParameters(z_top=args.z_top, z_bottom=args.z_bottom)
     except InvalidInputError as exc:
@@ -84,7 +73,7 @@ def run_perceive(args: argparse.Namespace) -> int:
     options = PipelineOptions(
         segmenter=args.segmenter,
         labels=args.labels,
-        names={str(k): str(v) for k, v in names.items()},
+        names=names,
         clip_checkpoint=args.clip_checkpoint,
         clip_model=args.clip_model,
         sam_checkpoint=args.sam_checkpoint,

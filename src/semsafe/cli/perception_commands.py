@@ -89,43 +89,56 @@ def _progress(total: int):
     return show
 
 
-def run_map(args: argparse.Namespace) -> int:
-    """Frames -> object map (``pipeline.map_objects``: the robot's pixels removed, segmented,
-    fused, labelled, uniquely named)."""
-    from semsafe.perception.frame_folder import load_frames, load_robot_info
-    from semsafe.pipeline import PipelineOptions, map_objects
+def read_names(path: str) -> dict[str, str]:
+    """The ``--names`` JSON file: {"map name or label": "name"}."""
+    try:
+        names = json.loads(Path(path).read_text())
+        if not isinstance(names, dict):
+            raise ValueError("not an object")
+    except (OSError, ValueError) as exc:
+        raise FrameError(path, f"--names must be a JSON object of names: {exc}") from exc
+    return {str(k): str(v) for k, v in names.items()}
+
+
+def frames_robot(folder: str):
+    """(robot spec, held object or None) the frames' ``robot.json`` records (default: the FR3,
+    holding nothing)."""
+    from semsafe.perception.frame_folder import load_robot_info
     from semsafe.robots.fr3 import fr3_spec
     from semsafe.robots.loader import load_robot
     from semsafe.world.scene import parse_held
 
+    info = load_robot_info(folder) or {}
+    robot = fr3_spec() if info.get("robot", "fr3") == "fr3" else load_robot(info["robot"])
+    return robot, parse_held(info.get("held"), "robot.json")
+
+
+def run_map(args: argparse.Namespace) -> int:
+    """Frames -> object map (``pipeline.map_objects``: the robot's pixels removed, segmented,
+    fused, labelled, uniquely named)."""
+    from semsafe.perception.frame_folder import load_frames
+    from semsafe.pipeline import PipelineOptions, map_objects
+
     if args.stride < 1:
         raise FrameError(args.frames, "--stride must be a positive integer")
-    names = {}
-    if args.names:
-        try:
-            names = json.loads(Path(args.names).read_text())
-            if not isinstance(names, dict):
-                raise ValueError("not an object")
-        except (OSError, ValueError) as exc:
-            raise FrameError(args.names, f"--names must be a JSON object of names: {exc}") from exc
+    names = read_names(args.names) if args.names else {}
     labels = "clip" if args.clip_checkpoint else "names" if args.names else args.labels
     if labels is None:
         labels = "names"  # the segmenter's own labels: the oracle's names, or none
     options = PipelineOptions(
         segmenter=args.segmenter,
         labels=labels,
-        names={str(k): str(v) for k, v in names.items()},
+        names=names,
         clip_checkpoint=args.clip_checkpoint,
         clip_model=args.clip_model,
         sam_checkpoint=args.sam_checkpoint,
     )
-    info = load_robot_info(args.frames) or {}
-    robot = fr3_spec() if info.get("robot", "fr3") == "fr3" else load_robot(info["robot"])
+    robot, held_in_frames = frames_robot(args.frames)
     frames = load_frames(args.frames, args.stride)
     progress = None if args.json else _progress(len(frames))
     if progress is not None:
         progress(0)
-    object_map, provenance = map_objects(frames, options, robot, parse_held(info.get("held"), "robot.json"))
+    object_map, provenance = map_objects(frames, options, robot, held_in_frames)
     if progress is not None:
         progress(len(frames))
     for warning in provenance["warnings"]:
