@@ -26,7 +26,7 @@ from scipy.spatial import cKDTree
 
 from semsafe.geometry.surface_sampling import sample_surface
 from semsafe.perception.fusion import build_map
-from semsafe.perception.scene_render import render_scene
+from semsafe.sim.camera import render_scene
 from semsafe.perception.segmentation import make_segmenter
 from semsafe.sim.perception_score import point_owners
 from semsafe.sim.scenes import shipped_scenes

@@ -55,7 +55,7 @@ def add_map_args(p: argparse.ArgumentParser) -> None:
 
 def run_render(args: argparse.Namespace) -> int:
     from semsafe.perception.frame_folder import save_frames
-    from semsafe.perception.scene_render import DepthNoise, render_scene
+    from semsafe.sim.camera import DepthNoise, render_scene
     from semsafe.world.scene import load_scene
 
     if args.views < 1 or args.width < 16 or args.height < 16:

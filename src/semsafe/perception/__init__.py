@@ -1,1 +1,1 @@
-"""From RGB-D frames to an object map: frames, rendering, segmentation, fusion, labelling."""
+"""From RGB-D frames to an object map: frames, robot self-masking, segmentation, fusion, labelling."""

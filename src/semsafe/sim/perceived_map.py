@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from semsafe.perception.scene_render import render_scene
+from semsafe.sim.camera import render_scene
 from semsafe.pipeline import PerceivedObjects, PipelineOptions, fit_objects, guard, map_objects
 from semsafe.reasoning.backends import make_reasoner
 from semsafe.robots.fr3 import fr3_spec
