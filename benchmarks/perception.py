@@ -26,8 +26,8 @@ from scipy.spatial import cKDTree
 
 from semsafe.geometry.surface_sampling import sample_surface
 from semsafe.perception.fusion import build_map
-from semsafe.sim.camera import render_scene
 from semsafe.perception.segmentation import make_segmenter
+from semsafe.sim.camera import render_scene
 from semsafe.sim.perception_score import point_owners
 from semsafe.sim.scenes import shipped_scenes
 from semsafe.world.scene import load_scene

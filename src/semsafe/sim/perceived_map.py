@@ -16,11 +16,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from semsafe.sim.camera import render_scene
 from semsafe.pipeline import PerceivedObjects, PipelineOptions, fit_objects, guard, map_objects
 from semsafe.reasoning.backends import make_reasoner
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.loader import load_robot
+from semsafe.sim.camera import render_scene
 from semsafe.world.safety_map import SafetyMap
 from semsafe.world.scene import Scene
 
