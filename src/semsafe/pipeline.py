@@ -73,6 +73,8 @@ class PipelineOptions:
     def __post_init__(self) -> None:
         if self.labels not in LABELLERS:
             raise UnknownNameError("labeller", self.labels, LABELLERS)
+        if self.labels == "clip" and not self.clip_checkpoint:
+            raise SemsafeError("--labels clip needs --clip-checkpoint FILE (weights are never downloaded)")
 
 
 @dataclass
@@ -110,8 +112,6 @@ def map_objects(
     elif options.labels == "clip":
         from semsafe.perception.clip_labels import CROPS_PER_OBJECT, ClipLabeller
 
-        if not options.clip_checkpoint:
-            raise SemsafeError("--labels clip needs --clip-checkpoint FILE (weights are never downloaded)")
         labeller = ClipLabeller.from_checkpoint(options.clip_checkpoint, options.clip_model)
         params = FusionParameters(crops_per_object=CROPS_PER_OBJECT)
     elif options.labels == "none":

@@ -18,7 +18,9 @@ def perceived_settings(args: argparse.Namespace):
 
     return PerceivedSettings(
         CameraSweep(args.views, args.width, args.height, args.seed),
-        PipelineOptions(segmenter=args.segmenter, labels=args.labels, seed=args.seed),
+        PipelineOptions(
+            segmenter=args.segmenter, labels=args.labels, clip_checkpoint=args.clip_checkpoint, seed=args.seed
+        ),
         args.backend,
     )
 

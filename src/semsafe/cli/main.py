@@ -67,8 +67,10 @@ def build_parser() -> argparse.ArgumentParser:
             "--labels",
             choices=LABELLERS,
             default="oracle",
-            help="oracle: rendered instance masks vote; names: the scene's names; none: all unnamed",
+            help="oracle: the rendered instance masks vote; names: the scene file's names, as a user "
+            "would type them (given by the same vote); clip: OpenCLIP; none: every object unnamed",
         )
+        g.add_argument("--clip-checkpoint", default=None, help="--labels clip: local OpenCLIP weights file")
         g.add_argument("--backend", choices=BACKENDS, default="rules", help="the reasoner")
         g.add_argument("--views", type=_positive_int, default=16, help="rendered camera views per scene")
         g.add_argument("--width", type=_positive_int, default=640, help="rendered image width [px]")
