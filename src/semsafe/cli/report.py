@@ -26,6 +26,13 @@ def format_table(results: list[dict], group_key: str = "objects") -> str:
         cells = " ".join(f"{_cell(r['results'][m]):>18s}" for m in modes)
         lines.append(f"{shown[:28]:28s} {held[:16]:16s} {cells}")
     lines.append("* the held object carries semantic constraints in this scene")
+    for m in modes:
+        d = [r["results"][m].as_json() for r in results]
+        lines.append(
+            f"{MODE_TITLES[m]}: {sum(x['violating_steps'] for x in d)} violating steps of "
+            f"{sum(x['steps'] for x in d)}, {sum(x['stops'] for x in d)} stops of "
+            f"{sum(x['filter_steps'] for x in d)} filter steps"
+        )
     return "\n".join(lines)
 
 
