@@ -232,6 +232,27 @@ def guard(
     return SafetyMap(perceived.objects, held, context, regions, workspace, provenance)
 
 
+def perceive_objects(
+    frames: Sequence[RGBDFrame],
+    options: PipelineOptions,
+    robot: RobotSpec | None = None,
+    held_in_frames: HeldObject | None = None,
+    progress: Progress = _quiet,
+) -> PerceivedObjects:
+    """Frames -> objects with envelopes (``map_objects``, then ``fit_objects`` told the
+    cameras' positions), with the provenance of both stages."""
+    object_map, provenance = map_objects(frames, options, robot, held_in_frames, progress)
+    viewpoints = np.array([f.T_world_camera[:3, 3] for f in frames]) if frames else None
+    perceived = fit_objects(object_map, viewpoints, options, options.labels, progress)
+    perceived.provenance = {
+        **provenance,
+        **perceived.provenance,
+        "seconds": {**provenance["seconds"], **perceived.provenance["seconds"]},
+        "options": {k: v for k, v in asdict(options).items() if k != "names"},
+    }
+    return perceived
+
+
 def perceive(
     frames: Sequence[RGBDFrame],
     held: HeldObject | None,
@@ -247,22 +268,6 @@ def perceive(
     """The whole chain (module doc): frames -> SafetyMap. ``held_in_frames`` is what the robot
     held when the frames were taken (default: ``held``), for removing its pixels."""
     options = options or PipelineOptions()
-    object_map, provenance = map_objects(frames, options, robot, held_in_frames or held, progress)
-    viewpoints = np.array([f.T_world_camera[:3, 3] for f in frames]) if frames else None
-    perceived = fit_objects(object_map, viewpoints, options, options.labels, progress)
-    perceived.provenance = {
-        **provenance,
-        **perceived.provenance,
-        "seconds": {**provenance["seconds"], **perceived.provenance["seconds"]},
-        "options": {k: v for k, v in asdict(options).items() if k != "names"},
-    }
-    return guard(
-        perceived,
-        held,
-        reasoner or make_reasoner(backend),
-        workspace,
-        scene_description,
-        options,
-        backend,
-        progress,
-    )
+    perceived = perceive_objects(frames, options, robot, held_in_frames or held, progress)
+    reasoner = reasoner or make_reasoner(backend)
+    return guard(perceived, held, reasoner, workspace, scene_description, options, backend, progress)

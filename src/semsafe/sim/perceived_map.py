@@ -10,13 +10,12 @@ the held object.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from dataclasses import dataclass, field
 
-import numpy as np
-
-from semsafe.pipeline import PerceivedObjects, PipelineOptions, fit_objects, guard, map_objects
+from semsafe.pipeline import PerceivedObjects, PipelineOptions, guard, perceive_objects
 from semsafe.reasoning.backends import make_reasoner
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.loader import load_robot
@@ -70,17 +69,9 @@ def perceived_objects(scene: Scene, settings: PerceivedSettings, progress=None) 
         quiet("render", f"{len(frames)} frames {c.width}x{c.height} of {scene.name}")
         robot = fr3_spec() if scene.robot == "fr3" else load_robot(scene.robot)
         if options.labels == "names":  # a user's names: here, the true names by the oracle
-            options = PipelineOptions(**{**options.__dict__, "labels": "oracle"})
-        object_map, provenance = map_objects(frames, options, robot, scene.held, quiet)
-        viewpoints = np.array([f.T_world_camera[:3, 3] for f in frames])
-        fitted = fit_objects(object_map, viewpoints, options, options.labels, quiet)
-        fitted.provenance = {
-            **provenance,
-            **fitted.provenance,
-            "seconds": {**provenance["seconds"], **fitted.provenance["seconds"]},
-            "camera": vars(c),
-            "rendered_from": scene.path,
-        }
+            options = dataclasses.replace(options, labels="oracle")
+        fitted = perceive_objects(frames, options, robot, scene.held, quiet)
+        fitted.provenance |= {"camera": vars(c), "rendered_from": scene.path}
         _CACHE[key] = fitted
     return _CACHE[key]
 

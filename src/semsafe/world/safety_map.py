@@ -24,7 +24,7 @@ field raises ``SafetyMapError`` naming the file and the field.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -403,10 +403,3 @@ def safety_map_from_scene(scene: Scene) -> SafetyMap:
         for obj, rel in spec.relations
     )
     return SafetyMap(objects, scene.held, context, regions, scene.workspace, {"source": scene.path})
-
-
-def with_context(
-    safety_map: SafetyMap, context: SemanticContext, regions: tuple[RegionEnvelope, ...]
-) -> SafetyMap:
-    """A copy of ``safety_map`` with another context and its regions."""
-    return replace(safety_map, context=context, regions=regions)
