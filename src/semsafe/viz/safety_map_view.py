@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from semsafe.geometry.surface_sampling import sample_superquadric
 from semsafe.world.safety_map import SafetyMap
@@ -20,22 +21,9 @@ def _surface(parts, rng: np.random.Generator) -> np.ndarray:
     return np.vstack(clouds) if clouds else np.zeros((0, 3))
 
 
-def _box_edges(sq) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The 12 edges of a superquadric's bounding box (its scales along its axes), z clipped
-    to ``REGION_CLIP_Z``."""
-    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
-    corners = sq.center + (signs * sq.scale) @ sq.rotation.T
-    corners[:, 2] = np.minimum(corners[:, 2], REGION_CLIP_Z)
-    return [
-        (corners[i], corners[j])
-        for i in range(8)
-        for j in range(i + 1, 8)
-        if np.count_nonzero(signs[i] != signs[j]) == 1
-    ]
-
-
 def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
-    """Write a PNG: top view (x forward up the page, y to the robot's left) and a 3-D view."""
+    """Write a PNG: top view (x forward up the page, y to the robot's left; each region's
+    outline from above) and a 3-D view (points on every envelope and region surface)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -56,9 +44,15 @@ def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
         top.annotate(obj.name + flag, (centre[1], centre[0]), fontsize=8, ha="center", weight="bold")
     for region in safety_map.regions:
         for part in region.parts:
-            for a, b in _box_edges(part.envelope(0.0)):
-                top.plot([a[1], b[1]], [a[0], b[0]], color="red", lw=0.8, alpha=0.6)
-                view.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color="red", lw=0.8, alpha=0.6)
+            pts = _surface([part], rng)
+            pts = pts[pts[:, 2] <= REGION_CLIP_Z]
+            if len(pts) < 4:
+                continue
+            hull = ConvexHull(pts[:, :2])
+            outline = pts[np.append(hull.vertices, hull.vertices[0])]
+            top.fill(outline[:, 1], outline[:, 0], color="red", alpha=0.08)
+            top.plot(outline[:, 1], outline[:, 0], color="red", lw=0.8, alpha=0.7)
+            view.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=2, color="red", alpha=0.3)
     top.scatter([0.0], [0.0], marker="^", s=80, color="black")
     top.annotate(
         "robot base", (0.0, 0.0), fontsize=8, xytext=(0, -12), textcoords="offset points", ha="center"
@@ -77,7 +71,7 @@ def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
     view.set_xlabel("x [m]")
     view.set_ylabel("y [m]")
     view.set_zlabel("z [m]")
-    view.set_title("envelopes (colour) and forbidden regions (red boxes)", fontsize=9)
+    view.set_title("envelopes (colour) and forbidden regions (red)", fontsize=9)
     view.view_init(elev=25, azim=-140)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
