@@ -13,7 +13,7 @@ import numpy as np
 
 from semsafe.control.map_filter import MODES, FilterSettings, filter_from_map
 from semsafe.control.safety_filter import SafetyFilter
-from semsafe.exceptions import SceneError, UnknownNameError
+from semsafe.exceptions import SceneError, SemsafeError, UnknownNameError
 from semsafe.geometry.relations import relation_regions
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import kinematics_holding
@@ -55,7 +55,9 @@ class SceneSetup:
             for obj, rel in scene.semantic.relations
         ]
         if safety_map is None and geometry == "perceived":
-            raise UnknownNameError("geometry without a map", geometry, ("primitives", "fitted"))
+            raise SemsafeError(
+                "geometry 'perceived' needs its safety map (sim.perceived_map.perceived_safety_map)"
+            )
         if safety_map is None and geometry == "fitted":
             from semsafe.sim.perceived_geometry import fitted_safety_map
 
