@@ -4,7 +4,17 @@ from __future__ import annotations
 
 
 class SemsafeError(Exception):
-    """Root of every error semsafe raises on purpose."""
+    """Root of every error semsafe raises on purpose.
+
+    Subclasses whose constructor takes other arguments than the message keep them in
+    ``_fields`` order, so that an error survives pickling (worker pools send them back)."""
+
+    _fields: tuple[str, ...] = ()
+
+    def __reduce__(self):
+        if not self._fields:
+            return super().__reduce__()
+        return type(self), tuple(getattr(self, f) for f in self._fields)
 
 
 class InvalidInputError(SemsafeError, ValueError):
@@ -18,6 +28,8 @@ class SceneError(SemsafeError):
         path: The scene file.
         field: Dotted path of the offending field, e.g. ``objects[2].parts[0].size``.
     """
+
+    _fields = ("path", "field", "message")
 
     def __init__(self, path: str, field: str, message: str) -> None:
         self.path = path
@@ -37,6 +49,8 @@ class RobotModelError(SemsafeError):
 class UnknownNameError(SemsafeError, KeyError):
     """A name (object, relation, solver, backend) is not one of the valid choices."""
 
+    _fields = ("kind", "name", "choices")
+
     def __init__(self, kind: str, name: str, choices: list[str] | tuple[str, ...]) -> None:
         self.kind = kind
         self.name = name
@@ -54,6 +68,8 @@ class SolverNotInstalledError(SemsafeError, ImportError):
 class PointCloudError(SemsafeError):
     """A point cloud cannot be read or cannot be fitted. Carries the source and the reason."""
 
+    _fields = ("source", "reason")
+
     def __init__(self, source: str, reason: str) -> None:
         self.source = source
         self.reason = reason
@@ -63,10 +79,13 @@ class PointCloudError(SemsafeError):
 class DatasetError(SemsafeError):
     """A reasoning benchmark dataset is malformed. Names the file, the case and the field."""
 
+    _fields = ("path", "case", "field", "message")
+
     def __init__(self, path: str, case: str, field: str, message: str) -> None:
         self.path = path
         self.case = case
         self.field = field
+        self.message = message
         super().__init__(f"{path}: case {case}: {field}: {message}")
 
 
@@ -76,6 +95,8 @@ class ReasoningError(SemsafeError):
 
 class FrameError(SemsafeError):
     """An RGB-D frame or a frame folder is unusable. Names the frame (or file) and the reason."""
+
+    _fields = ("frame", "reason")
 
     def __init__(self, frame: str, reason: str) -> None:
         self.frame = frame

@@ -8,6 +8,7 @@ backend exceptions are wrapped into a failed ``QPSolution``, never leaked into t
 from __future__ import annotations
 
 import functools
+import logging
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,6 +19,7 @@ from semsafe.control.qp_problem import QPProblem
 from semsafe.exceptions import SolverNotInstalledError, UnknownNameError
 
 _BIG = 1e20
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -30,6 +32,8 @@ class QPSolution:
         status: Backend-specific text, e.g. ``optimal``, ``infeasible``, ``error: ...``.
         duals: Multipliers of the inequality rows (m,) when the backend gives them.
         solve_time: Wall time of the backend call [s].
+        infeasible: The backend's own verdict (a status code, not its text) that no x
+            satisfies the rows and bounds.
     """
 
     x: np.ndarray | None
@@ -37,6 +41,7 @@ class QPSolution:
     status: str
     duals: np.ndarray | None
     solve_time: float
+    infeasible: bool = False
 
 
 def _solve_daqp(p: QPProblem) -> QPSolution:
@@ -67,7 +72,7 @@ def _solve_daqp(p: QPProblem) -> QPSolution:
         -5: "nonconvex",
         -6: "initial point infeasible",
     }.get(exitflag, f"exitflag {exitflag}")
-    return QPSolution(None, False, status, None, dt)
+    return QPSolution(None, False, status, None, dt, infeasible=exitflag == -1)
 
 
 def _solve_quadprog(p: QPProblem) -> QPSolution:
@@ -79,8 +84,9 @@ def _solve_quadprog(p: QPProblem) -> QPSolution:
     t0 = time.perf_counter()
     try:
         x, _, _, _, lagr, _ = quadprog.solve_qp(p.H, -p.f, c_mat, c_vec, 0)
-    except ValueError as exc:  # quadprog signals infeasibility this way
-        return QPSolution(None, False, f"infeasible: {exc}", None, time.perf_counter() - t0)
+    except ValueError as exc:  # quadprog's only signal; H is positive definite here, so the
+        # one ValueError it can raise is "constraints are inconsistent, no solution"
+        return QPSolution(None, False, f"infeasible: {exc}", None, time.perf_counter() - t0, infeasible=True)
     return QPSolution(np.asarray(x), True, "optimal", np.asarray(lagr[: p.m]), time.perf_counter() - t0)
 
 
@@ -101,7 +107,8 @@ def _solve_proxsuite(p: QPProblem) -> QPSolution:
     status = qp.results.info.status
     if status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
         return QPSolution(np.array(qp.results.x), True, "optimal", -np.array(qp.results.z), dt)
-    return QPSolution(None, False, str(status), None, dt)
+    infeasible = status == proxsuite.proxqp.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE
+    return QPSolution(None, False, str(status), None, dt, infeasible=infeasible)
 
 
 SOLVERS: dict[str, tuple[str, Callable[[QPProblem], QPSolution]]] = {
@@ -135,4 +142,5 @@ def solve_qp(problem: QPProblem, solver: str = "daqp") -> QPSolution:
     try:
         return SOLVERS[solver][1](problem)
     except Exception as exc:
+        log.warning("QP backend %s failed: %s: %s", solver, type(exc).__name__, exc)
         return QPSolution(None, False, f"error: {type(exc).__name__}: {exc}", None, 0.0)

@@ -40,6 +40,10 @@ from semsafe.robots.kinematics import Kinematics
 
 FEASIBILITY_TOL = 1e-6
 ACTIVE_TOL = 1e-7
+COMMAND_SCALE_CAP = 100.0
+"""A command larger than this many times the speed limit (max |u_j| > cap * max v_j) is scaled
+down to it, its direction kept, before the QP: no joint can follow it anyway, and the QP's
+tolerances break down for commands near 1e15 (u = 0 feasible, yet reported infeasible)."""
 
 
 class FilterStatus(StrEnum):
@@ -165,10 +169,17 @@ class SafetyFilter:
 
     # ------------------------------------------------------------------ internals
     def _checked(self, x: np.ndarray, name: str) -> np.ndarray:
+        """``x`` as a float array (n,); anything but finite real numbers is refused: complex,
+        boolean, string, datetime or object values, masked arrays, integers beyond float."""
+        if isinstance(x, np.ma.MaskedArray):
+            raise InvalidInputError(f"{name} must be a plain array of numbers, got a masked array")
         try:
-            arr = np.asarray(x, dtype=float)
-        except (TypeError, ValueError) as exc:
+            raw = np.asarray(x)
+        except (TypeError, ValueError, OverflowError) as exc:
             raise InvalidInputError(f"{name} must be an array of numbers: {exc}") from exc
+        if raw.dtype.kind not in "iuf":
+            raise InvalidInputError(f"{name} must hold real numbers, got dtype {raw.dtype}")
+        arr = raw.astype(float)
         n = self.kinematics.dof
         if arr.shape != (n,):
             raise InvalidInputError(f"{name} must have shape ({n},), got {arr.shape}")
@@ -199,16 +210,19 @@ class SafetyFilter:
         """
         state = self.kinematics.compute(q)
         H = self._H0.copy()
-        f = -2.0 * u_cmd
+        largest, cap = float(np.abs(u_cmd).max(initial=0.0)), COMMAND_SCALE_CAP * float(self.v_limit.max())
+        f = -2.0 * (u_cmd * (cap / largest) if largest > cap else u_cmd)
         if self.rotation is not None:
             if self.R_des is None:
                 self.R_des = state.R_tcp.copy()
             h_add, f_add, _ = self.rotation.quadratic(self.R_des, state.R_tcp, state.J_tcp[3:])
             H += h_add
             f += f_add
-        g = self.joint_gain
-        ub = np.minimum(self.v_limit, g * (self.q_hi - q))
-        lb = np.minimum(np.maximum(-self.v_limit, g * (self.q_lo - q)), ub)
+        # Joint position barriers, clipped to the speed limit: outside a limit the joint heads
+        # back at most at v_limit (never faster than the cap, whatever the gain asks).
+        g, v = self.joint_gain, self.v_limit
+        ub = np.clip(g * (self.q_hi - q), -v, v)
+        lb = np.minimum(np.clip(g * (self.q_lo - q), -v, v), ub)
         cons = self.constraints
         h, dh_dq = cons.evaluate(state)
         ellipsoid = None
@@ -237,11 +251,7 @@ class SafetyFilter:
         reduced = QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
         sol = solve_qp(reduced, self.solver)
         if not sol.success or sol.x is None:
-            status = (
-                FilterStatus.STOP_INFEASIBLE
-                if "infeasible" in sol.status
-                else FilterStatus.STOP_SOLVER_FAILED
-            )
+            status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
             return self._stop(status, h, t0, sol.status)
         u = sol.x
         slack = rows @ u - rhs
