@@ -71,8 +71,11 @@ class FakeServer:
                     return
                 query = json.loads(content)
                 override = server.script(body, query, n) if server.script else None
-                if isinstance(override, int):
-                    self.send_response(override)
+                if isinstance(override, int | tuple):  # a status code, or (code, headers)
+                    code, extra = override if isinstance(override, tuple) else (override, {})
+                    self.send_response(code)
+                    for name, value in extra.items():
+                        self.send_header(name, value)
                     self.end_headers()
                     return
                 if isinstance(override, float):
@@ -199,6 +202,25 @@ def test_retries_recover_from_transient_errors(server):
     server.script = lambda body, query, n: 503 if n == 1 else None
     context = reasoner(server, "single", retries=2).infer(HELD, OBJECTS)
     assert context.status == "ok" and len(server.requests) == 2
+
+
+def test_retry_after_is_honoured_on_429(server):
+    server.script = lambda body, query, n: (429, {"Retry-After": "0.4"}) if n == 1 else None
+    t0 = time.perf_counter()
+    context = reasoner(server, "single", retries=1).infer(HELD, OBJECTS)  # back-off 0.01 s
+    assert context.status == "ok" and len(server.requests) == 2
+    assert time.perf_counter() - t0 >= 0.4
+
+
+def test_no_server_configured_is_refused_at_once(monkeypatch, capsys):
+    for name in ("SEMSAFE_LLM_BASE_URL", "OPENAI_BASE_URL", "SEMSAFE_LLM_API_KEY", "OPENAI_API_KEY"):
+        monkeypatch.delenv(name, raising=False)
+    t0 = time.perf_counter()
+    assert main(["reason", "--backend", "openai", "--held", "knife", "--objects", "cat"]) == 2
+    assert time.perf_counter() - t0 < 2.0
+    assert "--base-url" in capsys.readouterr().err
+    monkeypatch.setenv("SEMSAFE_LLM_BASE_URL", "http://127.0.0.1:9/v1")  # a local server is enough
+    assert ChatClient(ChatConfig()).config.base_url == "http://127.0.0.1:9/v1"
 
 
 def test_answers_are_cached_on_disk_by_request(server, tmp_path):
