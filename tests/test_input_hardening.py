@@ -103,3 +103,117 @@ def test_errors_survive_pickling(error):
     back = pickle.loads(pickle.dumps(error))
     assert type(back) is type(error) and str(back) == str(error)
     assert vars(back) == vars(error)
+
+
+# ---------------------------------------------------------------- the command line (item 6)
+SCENE_HEAD = (
+    "name: x\nobjects:\n"
+    "  - {name: laptop, parts: [{shape: box, size: [0.2, 0.2, 0.02], position: [0.5, 0, 0.01]}]}\n"
+)
+BAD_FILES = [
+    ("latin-1", "name: caf\xe9\nobjects: []\n".encode("latin-1"), "not UTF-8 text"),
+    ("binary", b"\x00\x01\x02\xff\xfe", "not UTF-8 text"),
+    ("caution list", (SCENE_HEAD + "semantic: {caution: [[laptop]]}\n").encode(), "semantic.caution[0]"),
+    ("nested", ("a: " + "[" * 20000 + "]" * 20000 + "\n").encode(), "nested deeper than"),
+    ("alias bomb", b"a: &a [x, x]\nb: &b [*a, *a]\nc: [*b, *b]\nname: x\nobjects: []\n", "aliases"),
+    ("syntax", b"name: x\nobjects: [unclosed\n", "not valid YAML"),
+    ("huge workspace", (SCENE_HEAD + "workspace: {z_top: 1e400}\n").encode(), "workspace.z_top"),
+    ("string workspace", (SCENE_HEAD + "workspace: {z_top: '1.0'}\n").encode(), "workspace.z_top"),
+    ("start_q outside", (SCENE_HEAD + "start_q: [0, 0, 0, 0.5, 0, 1.5, 0]\n").encode(), "start_q[3]"),
+]
+
+
+@pytest.mark.parametrize(("kind", "content", "message"), BAD_FILES, ids=[b[0] for b in BAD_FILES])
+def test_bad_scene_files_are_one_line_errors(kind, content, message, tmp_path, capsys):
+    from semsafe.cli.main import main
+
+    path = tmp_path / "scene.yaml"
+    path.write_bytes(content)
+    assert main(["eval", str(path), "--episodes", "1", "--duration", "0.1", "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(path) in err and message in err, err
+
+
+@pytest.mark.parametrize("duration", ["nan", "-5", "0", "inf"])
+def test_eval_refuses_durations_that_are_not_positive(duration, capsys):
+    from semsafe.cli.main import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "x.yaml", "--duration", duration])
+    assert exc.value.code == 2 and "positive number of seconds" in capsys.readouterr().err
+
+
+def test_bad_point_clouds_are_one_line_errors(tmp_path, capsys):
+    from semsafe.cli.main import main
+
+    (tmp_path / "empty.npy").write_bytes(b"")
+    np.save(tmp_path / "far.npy", np.random.default_rng(0).random((50, 3)) * 1e300)
+    header = (
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float128 x\nproperty float y\nproperty float z\n"
+    )
+    (tmp_path / "odd.ply").write_text(header + "end_header\n1 2 3\n")
+    for name, message in (
+        ("empty.npy", "EOFError"),
+        ("far.npy", "coordinates reach"),
+        ("odd.ply", "float128"),
+    ):
+        assert main(["fit", str(tmp_path / name)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and message in err, err
+
+
+def test_bad_frame_folders_are_one_line_errors(tmp_path, capsys):
+    from PIL import Image
+
+    from semsafe.cli.main import main
+    from semsafe.perception.frame_folder import save_frames
+    from semsafe.perception.rgbd_frame import RGBDFrame
+
+    frames = [
+        RGBDFrame(
+            f"{k:06d}",
+            np.zeros((20, 30, 3), np.uint8),
+            np.ones((20, 30), np.float32),
+            np.diag([30.0, 30, 1]),
+            np.eye(4),
+        )
+        for k in range(2)
+    ]
+    root = tmp_path / "frames"
+    save_frames(root, frames)
+    for scale, message in (
+        ("abc", "must hold one number"),
+        ("0", "positive number"),
+        ("nan", "positive number"),
+    ):
+        (root / "depth_scale.txt").write_text(scale)
+        assert main(["map", str(root), "-o", str(tmp_path / "m")]) == 2
+        assert message in capsys.readouterr().err
+    (root / "depth_scale.txt").write_text("1000")
+    (root / "color" / "000001.png").unlink()  # depth without colour: an error, not a dropped frame
+    assert main(["map", str(root), "-o", str(tmp_path / "m")]) == 2
+    assert "missing colour image" in capsys.readouterr().err
+    Image.MAX_IMAGE_PIXELS, limit = 100, Image.MAX_IMAGE_PIXELS  # a stand-in for a 14000 x 14000 PNG
+    try:
+        assert main(["map", str(root), "-o", str(tmp_path / "m")]) == 2
+        assert "too large an image" in capsys.readouterr().err
+    finally:
+        Image.MAX_IMAGE_PIXELS = limit
+
+
+def test_map_writes_under_a_missing_folder(tmp_path):
+    from semsafe.perception.object_map import MapObject, ObjectMap
+
+    m = ObjectMap([MapObject("cup", np.zeros((5, 3)), np.zeros((5, 3), np.uint8), np.ones(3))], 1)
+    m.save(tmp_path / "new" / "deeper" / "map.npz")
+    assert (tmp_path / "new" / "deeper" / "map.npz").is_file()
+
+
+def test_reasoning_inputs_that_said_nothing_now_say_why(tmp_path, capsys):
+    from semsafe.cli.main import main
+
+    assert main(["reason", "--held", " ", "--objects", "laptop"]) == 2
+    assert "--held must name" in capsys.readouterr().err
+    (tmp_path / "d.yaml").write_text("cases: []\n")
+    assert main(["bench-reasoner", str(tmp_path / "d.yaml")]) == 2
+    assert "no cases" in capsys.readouterr().err

@@ -11,6 +11,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+import numpy as np
+
 from semsafe.exceptions import SemsafeError
 from semsafe.sim.scene_setup import GEOMETRIES, MODES
 from semsafe.world.relations import RELATIONS
@@ -20,6 +22,13 @@ def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
+    return value
+
+
+def _duration(text: str) -> float:
+    value = float(text)
+    if not (np.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
     return value
 
 
@@ -44,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--seed", type=int, default=0, help="seed of the first episode's operator")
         p.add_argument("--rate", type=_rate, default=45.0, help="filter rate [Hz] (physics runs at 1 kHz)")
-        p.add_argument("--duration", type=float, default=10.0, help="episode length [s]")
+        p.add_argument("--duration", type=_duration, default=10.0, help="episode length [s]")
         p.add_argument("--workers", type=_positive_int, default=None, help="processes (default: all cores)")
         p.add_argument("--json", action="store_true", help="print one JSON document")
         p.add_argument(

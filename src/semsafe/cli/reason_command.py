@@ -77,6 +77,8 @@ def warn(message: str) -> None:
 def run_reason(args: argparse.Namespace) -> int:
     """Infer and print (or save) the semantic context of one held object."""
     objects, scene = args.objects, args.scene
+    if not args.held.strip():
+        raise ReasoningError('--held must name the held object (or say "nothing")')
     if args.map:
         objects = (objects or []) + map_object_names(args.map)
     if args.images:

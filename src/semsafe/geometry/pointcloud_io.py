@@ -34,6 +34,11 @@ _PLY_TYPES = {
 }
 
 
+MAX_COORDINATE = 1e3
+"""[m] Points farther than this from the robot base are no measurement of its workspace (and
+their squares overflow the fits)."""
+
+
 def load_points(path: str | Path) -> np.ndarray:
     """Read a point cloud (N, 3) [m]; raises ``PointCloudError`` on any problem."""
     p = Path(path)
@@ -61,12 +66,23 @@ def load_points(path: str | Path) -> np.ndarray:
             points = np.array(rows, dtype=float)
     except PointCloudError as exc:
         raise PointCloudError(str(p), exc.reason) from exc
-    except (ValueError, UnicodeDecodeError, IndexError) as exc:
-        raise PointCloudError(str(p), f"malformed {suffix} file: {exc}") from exc
-    points = np.asarray(points, dtype=float)
+    except (ValueError, UnicodeDecodeError, IndexError, KeyError, EOFError, TypeError) as exc:
+        raise PointCloudError(str(p), f"malformed {suffix} file: {type(exc).__name__}: {exc}") from exc
+    try:
+        points = np.asarray(points, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise PointCloudError(str(p), f"not numbers: {exc}") from exc
     if points.ndim != 2 or points.shape[1] < 3:
         raise PointCloudError(str(p), f"expected N x 3 points, got shape {points.shape}")
-    return np.ascontiguousarray(points[:, :3])
+    points = np.ascontiguousarray(points[:, :3])
+    if not np.all(np.isfinite(points)):
+        raise PointCloudError(str(p), "coordinates must be finite")
+    if len(points) and np.abs(points).max() > MAX_COORDINATE:
+        raise PointCloudError(
+            str(p),
+            f"coordinates reach {np.abs(points).max():.3g} m; clouds lie within {MAX_COORDINATE:g} m",
+        )
+    return points
 
 
 def save_points(path: str | Path, points: np.ndarray) -> None:
@@ -110,6 +126,10 @@ def _read_ply(data: bytes) -> np.ndarray:
         elif words[0] == "property" and in_vertex:
             if words[1] == "list":
                 raise PointCloudError("", "list properties on vertices are not supported")
+            if words[1] not in _PLY_TYPES:
+                raise PointCloudError(
+                    "", f"unknown PLY property type {words[1]!r}; valid: {', '.join(sorted(_PLY_TYPES))}"
+                )
             props.append((words[2], _PLY_TYPES[words[1]]))
     names = [n for n, _ in props]
     if not {"x", "y", "z"} <= set(names):

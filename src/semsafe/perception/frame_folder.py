@@ -73,8 +73,23 @@ def _image(path: Path, frame: str, mode: str | None = None) -> np.ndarray:
     try:
         with Image.open(path) as img:
             return np.asarray(img.convert(mode) if mode else img)
+    except Image.DecompressionBombError as exc:
+        raise FrameError(frame, f"{path.name} is too large an image: {exc}") from exc
     except OSError as exc:
         raise FrameError(frame, f"cannot read {path}: {exc}") from exc
+
+
+def _depth_scale(path: Path) -> float:
+    """The folder's depth scale (units per metre; 1000 without the file), finite and positive."""
+    if not path.exists():
+        return 1000.0
+    try:
+        scale = float(path.read_text())
+    except (OSError, ValueError, UnicodeDecodeError) as exc:
+        raise FrameError(path.name, f"must hold one number (depth units per metre): {exc}") from exc
+    if not (np.isfinite(scale) and scale > 0):
+        raise FrameError(path.name, f"the depth scale must be a positive number, got {scale}")
+    return scale
 
 
 def _find(folder: Path, stem: str, frame: str, what: str) -> Path:
@@ -111,7 +126,7 @@ def iter_frames(folder: str | Path, stride: int = 1) -> Iterator[RGBDFrame]:
         yield from _scannet(root, stride)
         return
     K = _matrix(root / "intrinsics.txt", (3, 3), "intrinsics.txt")
-    scale = float((root / "depth_scale.txt").read_text()) if (root / "depth_scale.txt").exists() else 1000.0
+    scale = _depth_scale(root / "depth_scale.txt")
     labels = {}
     if (root / "labels.json").exists():
         try:
@@ -121,6 +136,9 @@ def iter_frames(folder: str | Path, stride: int = 1) -> Iterator[RGBDFrame]:
     stems = _numbered(root / "color", r"(\d+)\.(?:png|jpg|jpeg)")
     if not stems:
         raise FrameError(str(root / "color"), "no colour images")
+    # A frame with depth but no colour is an error of its own, not a frame dropped silently.
+    if (root / "depth").is_dir():
+        stems = sorted(set(stems) | set(_numbered(root / "depth", r"(\d+)\.png")), key=lambda item: item[1])
     for stem, _ in stems[::stride]:
         pose = root / "poses" / f"{stem}.txt"
         if not pose.exists():
@@ -190,7 +208,7 @@ def save_frames(
     """Write ``frames`` in the semsafe layout (module doc); the intrinsics of the first frame;
     ``robot`` is written as ``robot.json``."""
     root = Path(folder)
-    for sub in ("color", "depth", "poses", "masks"):
+    for sub in ("color", "depth", "poses"):
         (root / sub).mkdir(parents=True, exist_ok=True)
     np.savetxt(root / "intrinsics.txt", frames[0].intrinsics)
     (root / "depth_scale.txt").write_text(f"{depth_scale}\n")
@@ -203,6 +221,7 @@ def save_frames(
         )
         np.savetxt(root / "poses" / f"{f.name}.txt", f.T_world_camera)
         if f.masks is not None:
+            (root / "masks").mkdir(exist_ok=True)
             Image.fromarray(f.masks.astype(np.uint16)).save(root / "masks" / f"{f.name}.png")
         if f.q_robot is not None:
             (root / "joints").mkdir(exist_ok=True)

@@ -80,6 +80,7 @@ class ObjectMap:
     def save(self, path: str | Path) -> None:
         """Write a folder (index.json + one .ply per object) or, for ``*.npz``, one file."""
         path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
         if path.suffix == ".npz":
             arrays: dict[str, np.ndarray] = {}
             for k, o in enumerate(self.objects):

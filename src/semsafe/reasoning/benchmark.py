@@ -16,12 +16,10 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from semsafe.exceptions import DatasetError, SceneError
 from semsafe.world.scene import parse_semantic
 from semsafe.world.semantic_context import SemanticContext
-from semsafe.yaml_text import load_yaml
+from semsafe.yaml_text import YamlFileError, read_yaml
 
 KINDS = ("relation", "caution", "rotation")
 
@@ -41,11 +39,13 @@ def load_dataset(path: str | Path) -> list[Case]:
     """Read and validate a dataset; a malformed one raises ``DatasetError`` (case, field)."""
     path = str(path)
     try:
-        doc = load_yaml(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise DatasetError(path, "-", "", f"cannot read: {exc}") from exc
+        doc = read_yaml(path)
+    except YamlFileError as exc:
+        raise DatasetError(path, "-", "", exc.reason) from exc
     if not isinstance(doc, dict) or not isinstance(doc.get("cases"), list):
         raise DatasetError(path, "-", "cases", "the file must be a mapping with a list of cases")
+    if not doc["cases"]:
+        raise DatasetError(path, "-", "cases", "the dataset has no cases: nothing to score")
     cases, seen = [], set()
     for i, raw in enumerate(doc["cases"]):
         case_id = str(raw.get("id", f"#{i}")) if isinstance(raw, dict) else f"#{i}"

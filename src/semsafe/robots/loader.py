@@ -28,12 +28,11 @@ from typing import Any
 
 import mujoco
 import numpy as np
-import yaml
 
 from semsafe.exceptions import RobotModelError
 from semsafe.geometry.primitives import rpy_to_matrix
 from semsafe.robots.spec import CollisionSphere, RobotSpec
-from semsafe.yaml_text import load_yaml
+from semsafe.yaml_text import YamlFileError, read_yaml
 
 _FIELDS = {
     "model",
@@ -61,9 +60,9 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     """Read a robot spec YAML and its MJCF/URDF model."""
     path = Path(spec_path)
     try:
-        doc: Any = load_yaml(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise RobotModelError(f"{path}: cannot read robot spec: {exc}") from exc
+        doc: Any = read_yaml(path)
+    except YamlFileError as exc:
+        raise RobotModelError(f"{path}: cannot read robot spec: {exc.reason}") from exc
     if not isinstance(doc, dict):
         raise RobotModelError(f"{path}: a robot spec must be a mapping")
     unknown = sorted(set(doc) - _FIELDS)

@@ -68,6 +68,15 @@ class SceneSetup:
             raise SceneError(
                 scene.path, "start_q", f"must have {self.robot.dof} values for {self.robot.name}"
             )
+        outside = np.flatnonzero((self.start_q < self.robot.q_min) | (self.start_q > self.robot.q_max))
+        if outside.size:
+            j = int(outside[0])
+            raise SceneError(
+                scene.path,
+                f"start_q[{j}]",
+                f"{self.start_q[j]:.4f} rad is outside {self.robot.name}'s joint limits "
+                f"[{self.robot.q_min[j]:.4f}, {self.robot.q_max[j]:.4f}]",
+            )
 
     def make_filter(self, mode: str, rate_hz: float) -> SafetyFilter | None:
         """The filter of a mode (None for ``none``), built from the safety map alone."""

@@ -39,7 +39,7 @@ from semsafe.geometry.superquadric import Superquadric
 from semsafe.world.relations import RelationParameters
 from semsafe.world.scene import HeldObject, Scene, parse_held, parse_scene
 from semsafe.world.semantic_context import SemanticContext, _Flow, context_from_document
-from semsafe.yaml_text import load_yaml
+from semsafe.yaml_text import YamlFileError, read_yaml
 
 MAP_FILE = "safety_map.yaml"
 PICTURE_FILE = "safety_map.png"
@@ -359,15 +359,9 @@ def load_safety_map(folder: str | Path) -> SafetyMap:
     root = Path(folder)
     path = root if root.suffix in (".yaml", ".yml") else root / MAP_FILE
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise SafetyMapError(str(path), "", f"cannot read: {exc.strerror or exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise SafetyMapError(str(path), "", f"not a text file: {exc.reason}") from exc
-    try:
-        doc = load_yaml(text)
-    except yaml.YAMLError as exc:
-        raise SafetyMapError(str(path), "", f"not valid YAML: {str(exc).splitlines()[0]}") from exc
+        doc = read_yaml(path)
+    except YamlFileError as exc:
+        raise SafetyMapError(str(path), "", exc.reason) from exc
     return _MapReader(str(path), path.parent).safety_map(doc)
 
 

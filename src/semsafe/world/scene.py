@@ -33,7 +33,7 @@ import yaml
 from semsafe.exceptions import SceneError
 from semsafe.geometry.primitives import SHAPES, SIZE_LENGTHS, Primitive, rpy_to_matrix
 from semsafe.world.relations import RELATIONS, RelationParameters
-from semsafe.yaml_text import load_yaml
+from semsafe.yaml_text import YamlFileError, load_yaml, read_yaml, yaml_problem
 
 ROBOTS = ("fr3",)
 _TOP_FIELDS = {
@@ -135,7 +135,10 @@ class _Reader:
             isinstance(v, int | float) and not isinstance(v, bool) for v in value
         ):
             raise self.fail(where, f"must be a list of numbers, got {value!r}")
-        arr = np.array(value, dtype=float)
+        try:
+            arr = np.array(value, dtype=float)
+        except OverflowError as exc:
+            raise self.fail(where, "values must be finite") from exc
         if length is not None and arr.size != length:
             raise self.fail(where, f"must have {length} values, got {arr.size}")
         if not np.all(np.isfinite(arr)):
@@ -189,13 +192,15 @@ class _Reader:
         if not isinstance(caution, list):
             raise self.fail("semantic.caution", "must be a list of object names")
         for i, obj in enumerate(caution):
+            if not isinstance(obj, str):
+                raise self.fail(f"semantic.caution[{i}]", f"must be an object name, got {obj!r}")
             if obj not in names:
                 raise self.fail(
                     f"semantic.caution[{i}]",
                     f"unknown object {obj!r}; objects: {', '.join(sorted(names))}",
                 )
         rotation = d.get("rotation", "free")
-        if rotation not in ("constrained", "free"):
+        if not isinstance(rotation, str) or rotation not in ("constrained", "free"):
             raise self.fail("semantic.rotation", f"must be constrained or free, got {rotation!r}")
         return SemanticSpec(tuple(relations), tuple(caution), rotation)
 
@@ -231,8 +236,9 @@ class _Reader:
             start_q = self.numbers(d["start_q"], "start_q")
         ws = d.get("workspace") or {}
         wd = self.mapping(ws, "workspace", {"z_top", "z_bottom"}, set())
+        bounds = {k: float(self.numbers([v], f"workspace.{k}", 1)[0]) for k, v in wd.items()}
         try:
-            workspace = RelationParameters(**{k: float(v) for k, v in wd.items()})
+            workspace = RelationParameters(**bounds)
         except (ValueError, TypeError) as exc:
             raise self.fail("workspace", str(exc)) from exc
         return Scene(
@@ -253,18 +259,17 @@ def parse_scene(text: str, path: str = "<scene>") -> Scene:
     try:
         doc = load_yaml(text)
     except yaml.YAMLError as exc:
-        raise SceneError(path, "", f"not valid YAML: {exc}") from exc
+        raise SceneError(path, "", yaml_problem(exc)) from exc
     return _Reader(path).scene(doc)
 
 
 def load_scene(path: str | Path) -> Scene:
     """Load and validate a scene file."""
-    p = Path(path)
     try:
-        text = p.read_text()
-    except OSError as exc:
-        raise SceneError(str(p), "", f"cannot read file: {exc.strerror}") from exc
-    return parse_scene(text, str(p))
+        doc = read_yaml(path)
+    except YamlFileError as exc:
+        raise SceneError(str(path), "", exc.reason) from exc
+    return _Reader(str(path)).scene(doc)
 
 
 def parse_semantic(value: Any, object_names: set[str], path: str = "<semantic>") -> SemanticSpec:

@@ -32,7 +32,7 @@ import yaml
 
 from semsafe.exceptions import SceneError
 from semsafe.world.scene import SemanticSpec, parse_semantic
-from semsafe.yaml_text import load_yaml
+from semsafe.yaml_text import YamlFileError, read_yaml
 
 
 class _Flow(list):
@@ -116,9 +116,9 @@ def load_context(path: str | Path) -> SemanticContext:
     """Read a context YAML file; a malformed one raises ``SceneError`` naming the field."""
     path = str(path)
     try:
-        doc = load_yaml(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise SceneError(path, "", f"cannot read: {exc}") from exc
+        doc = read_yaml(path)
+    except YamlFileError as exc:
+        raise SceneError(path, "", exc.reason) from exc
     return context_from_document(doc, path)
 
 
