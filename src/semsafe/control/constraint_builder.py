@@ -11,7 +11,8 @@ envelopes later. For every sphere ``s`` (radius r_s) and part, the row's envelop
 * self: ``kinematics.self_pairs`` (the robot's pairs and the held object's).
 
 Rows of an object that asks for caution use the kind's class-K function times the caution
-weight (environment and semantic rows alike).
+weight (environment and semantic rows alike). Semantic rows of regions extruded along z
+(``above``, ``below``) escape sideways once violated (``SuperquadricBarriers``).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from semsafe.control.superquadric_barriers import SuperquadricBarriers
 from semsafe.control.table_barrier import TableBarrier
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.robots.kinematics import Kinematics
+from semsafe.world.relations import relation
 
 
 class Enclosable(Protocol):
@@ -118,7 +120,8 @@ def build_constraints(
                     )
                 )
                 ks.append(k_of(gains.semantic, reg.obj))
-    groups: list = [SuperquadricBarriers(idx, envs, rows, ks)]
+    sideways = [b.relation is not None and relation(b.relation).rule == "extrude" for b in rows]
+    groups: list = [SuperquadricBarriers(idx, envs, rows, ks, sideways)]
 
     if z_table is not None:
         exempt = kinematics.spec.table_exempt

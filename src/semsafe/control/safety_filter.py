@@ -11,6 +11,16 @@ better-conditioned problem. After the solve, u is scaled down if needed so that
 ``sum_j |u_j|`` respects the discrete-time speed cap (scaling keeps every satisfied row
 satisfied; a row already violated, h < 0, keeps recovering, possibly slower than alpha asks).
 
+Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
+forbidden region) is no reason to stop: those rows alone become soft, G_i u + s_i >= b_i with
+s_i >= 0 costing ``RECOVERY_PENALTY`` s_i^2, while collision, self collision, the table and the
+joint limits stay hard; the status is ``recovering`` and names the regions, and a warning is
+logged on the first such step. Each asks h_i to rise faster than any joint speed can
+(``RECOVERY_TARGET``), so u leads out by the fastest route the hard rows allow (a column above
+an object is left sideways: ``SuperquadricBarriers``), never through an object. Inside
+several region parts at once, the part nearest its exit leads and the others wait their turn
+(their escape directions may cancel).
+
 Safety rules of the loop: ``step`` never raises and never returns NaN. Non-finite or
 wrong-shaped input, a non-finite barrier, an infeasible QP or a solver failure all give
 ``u = 0`` (a stop: every static barrier's derivative is then zero) and a status saying why.
@@ -19,6 +29,7 @@ wrong-shaped input, a non-finite barrier, an infeasible QP or a solver failure a
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from enum import StrEnum
@@ -38,8 +49,15 @@ from semsafe.control.row_reduction import (
 from semsafe.exceptions import InvalidInputError
 from semsafe.robots.kinematics import Kinematics
 
+log = logging.getLogger(__name__)
 FEASIBILITY_TOL = 1e-6
 ACTIVE_TOL = 1e-7
+RECOVERY_PENALTY = 1e4
+"""Weight of a slack's square [per (rad/s)^2] against the command's squared deviation: large, so
+a recovery row holds whenever the hard rows allow it."""
+RECOVERY_TARGET = 10.0
+"""[rad/s] What a soft row asks of its unit gradient times u: more than any joint speed gives, so
+the QP leaves the region as fast as the hard rows and the speed limits allow."""
 COMMAND_SCALE_CAP = 100.0
 """A command larger than this many times the speed limit (max |u_j| > cap * max v_j) is scaled
 down to it, its direction kept, before the QP: no joint can follow it anyway, and the QP's
@@ -51,6 +69,9 @@ class FilterStatus(StrEnum):
 
     OK = "ok"
     """QP solved; u_cert is its solution (possibly speed-scaled, see ``FilterResult.scaled``)."""
+    RECOVERING = "recovering"
+    """A semantic barrier is violated (h < 0): u leads out of the region as fast as the hard
+    constraints allow (its rows relaxed by penalised slacks); ``detail`` names the regions."""
     STOP_INFEASIBLE = "stop: infeasible"
     """No u satisfies every row (a barrier is already violated); u = 0."""
     STOP_SOLVER_FAILED = "stop: solver failed"
@@ -63,7 +84,7 @@ class FilterStatus(StrEnum):
     @property
     def stopped(self) -> bool:
         """Whether the filter answered with the stop fallback."""
-        return self is not FilterStatus.OK
+        return self not in (FilterStatus.OK, FilterStatus.RECOVERING)
 
 
 @dataclass
@@ -143,6 +164,10 @@ class SafetyFilter:
         self.barrier_names = tuple(b.name for b in constraints.barriers)
         self.R_des: np.ndarray | None = None
         self._H0 = 2.0 * np.eye(kinematics.dof)
+        self._semantic = np.array([b.kind == "semantic" for b in constraints.barriers], bool)
+        part_names = [b.name.rsplit("/", 1)[0] for b in constraints.barriers]  # region part, less sphere
+        self._part_of = np.unique(part_names, return_inverse=True)[1] if part_names else np.zeros(0, int)
+        self._was_recovering = False
         self._zero = np.zeros(kinematics.dof)
 
     # ------------------------------------------------------------------ orientation latch
@@ -248,13 +273,18 @@ class SafetyFilter:
                     f"row {name} is not finite",
                 )
             return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {name} has no gradient")
-        reduced = QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
-        sol = solve_qp(reduced, self.solver)
+        recovering = keep[self._semantic[keep] & (h[keep] < 0.0)]
+        if recovering.size:
+            keep, rows, rhs, soft = self._recovery_rows(keep, rows, rhs, h, recovering)
+        else:
+            soft = np.zeros(0, dtype=np.int64)
+        sol = solve_qp(self._with_slack(problem, rows, rhs, soft), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
             return self._stop(status, h, t0, sol.status)
-        u = sol.x
+        u = sol.x[: self.kinematics.dof]
         slack = rows @ u - rhs
+        slack[soft] = 0.0  # a soft row holds by its slack (and asked for more than any u gives)
         lo_gap, hi_gap = u - problem.lb, problem.ub - u
         worst = min(slack.min(initial=0.0), lo_gap.min(), hi_gap.min())
         if not (np.isfinite(u).all() and worst > -FEASIBILITY_TOL):
@@ -267,14 +297,59 @@ class SafetyFilter:
         scaled = l1 > self.speed_cap
         if scaled:
             u = u * (self.speed_cap / l1)
+        status, detail = FilterStatus.OK, sol.status
+        if recovering.size:
+            status = FilterStatus.RECOVERING
+            violated = sorted({self.barrier_names[i].rsplit("/", 2)[0] for i in recovering})
+            detail = "recovering from " + ", ".join(violated)
+            if not self._was_recovering:
+                log.warning(
+                    "unsafe state: %s; leaving by the fastest route the hard constraints allow", detail
+                )
+        self._was_recovering = bool(recovering.size)
         return FilterResult(
             u,
-            FilterStatus.OK,
+            status,
             tuple(active),
             h,
             int(keep.size),
             scaled,
             sol.solve_time,
             time.perf_counter() - t0,
-            sol.status,
+            detail,
         )
+
+    def _recovery_rows(
+        self, keep: np.ndarray, rows: np.ndarray, rhs: np.ndarray, h: np.ndarray, recovering: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(keep, rows, rhs, soft): the region part nearest its exit (largest min h over its
+        violated rows) leads the recovery with soft rows; the other violated semantic rows sit
+        out this step. Parts of one union, or of overlapping regions, ask for opposite escape
+        directions that cancel; one at a time, each left part's row is hard again at once."""
+        parts = self._part_of[recovering]
+        lead = max(set(parts.tolist()), key=lambda p: h[recovering[parts == p]].min())
+        out = np.isin(keep, recovering[parts != lead])
+        keep, rows, rhs = keep[~out], rows[~out], rhs[~out]
+        soft = np.flatnonzero(np.isin(keep, recovering[parts == lead]))
+        return keep, rows, rhs, soft
+
+    def _with_slack(
+        self, problem: QPProblem, rows: np.ndarray, rhs: np.ndarray, soft: np.ndarray
+    ) -> QPProblem:
+        """The reduced QP; with ``soft`` rows (violated semantic ones) each relaxed by a slack
+        s_i >= 0 costing ``RECOVERY_PENALTY`` s_i^2 (module doc): x = (u, s)."""
+        if soft.size == 0:
+            return QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
+        rhs = rhs.copy()
+        rhs[soft] = np.maximum(rhs[soft], RECOVERY_TARGET)
+        n, k = self.kinematics.dof, soft.size
+        H = np.zeros((n + k, n + k))
+        H[:n, :n] = problem.H
+        H[n:, n:] = 2.0 * RECOVERY_PENALTY * np.eye(k)
+        G = np.zeros((rows.shape[0], n + k))
+        G[:, :n] = rows
+        G[soft, n + np.arange(k)] = 1.0
+        f = np.concatenate([problem.f, np.zeros(k)])
+        lb = np.concatenate([problem.lb, np.zeros(k)])
+        ub = np.concatenate([problem.ub, np.full(k, 1e6)])
+        return QPProblem(H, f, G, rhs, lb, ub)

@@ -30,6 +30,19 @@ from semsafe.world.safety_map import SafetyMap
 from semsafe.world.scene import load_scene
 
 
+def _recovery_summary(times: list[float | None]) -> dict | None:
+    """Median and max time to safe [s] of the episodes that started unsafe (None when none did);
+    ``unrecovered`` counts those that never became safe."""
+    if not times:
+        return None
+    done = [t for t in times if t is not None]
+    return {
+        "median": float(np.median(done)) if done else None,
+        "max": float(np.max(done)) if done else None,
+        "unrecovered": len(times) - len(done),
+    }
+
+
 @dataclass
 class ModeSummary:
     """Aggregate of one mode over a scene's episodes."""
@@ -42,6 +55,8 @@ class ModeSummary:
     filter_steps: int
     tcp_speed_mean: float = 0.0
     angular_speed_median: float = 0.0
+    start_unsafe: int = 0
+    recovery_s: list[float | None] | None = None
 
     def as_json(self) -> dict:
         """The JSON fields of ``semsafe eval --json`` (plus diagnostics)."""
@@ -55,6 +70,8 @@ class ModeSummary:
             "filter_steps": self.filter_steps,
             "tcp_speed_mean": self.tcp_speed_mean,
             "angular_speed_median": self.angular_speed_median,
+            "start_unsafe": self.start_unsafe,
+            "recovery_s": _recovery_summary(self.recovery_s or []),
         }
 
 
@@ -98,6 +115,8 @@ def summarise(results: list[EpisodeResult]) -> ModeSummary:
         filter_steps=sum(r.filter_steps for r in results),
         tcp_speed_mean=float(np.mean([r.tcp_speed_mean for r in results])),
         angular_speed_median=float(np.median([a for r in results for a in r.angular_speed])),
+        start_unsafe=sum(r.start_unsafe for r in results),
+        recovery_s=[r.recovery_s for r in results if r.start_unsafe],
     )
 
 

@@ -35,6 +35,9 @@ class EpisodeResult:
         step_times: Filter step times [s].
         tcp_speed_mean: Mean TCP speed [m/s] (how much the filter let the operator move).
         angular_speed: TCP angular speed per filter step [rad/s].
+        start_unsafe: Whether the start configuration already violated a constraint.
+        recovery_s: For an unsafe start, the time [s] to the first physics step with no
+            violation (None: the start was safe, or no such step came).
     """
 
     steps: int
@@ -45,6 +48,8 @@ class EpisodeResult:
     step_times: list[float] = field(default_factory=list)
     tcp_speed_mean: float = 0.0
     angular_speed: list[float] = field(default_factory=list)
+    start_unsafe: bool = False
+    recovery_s: float | None = None
 
     @property
     def violation_rate(self) -> float:
@@ -97,6 +102,12 @@ class Simulation:
         times: list[float] = []
         ang: list[float] = []
         speed_sum = 0.0
+        dof_q = d.qpos[self.qadr].copy()
+        start_flags = self.truth.check(
+            d.geom_xpos[self.sphere_ids][None], dof_q[None], np.zeros((1, kin.dof))
+        )
+        start_unsafe = bool(start_flags.any())
+        recovery_s = None
         for k in range(n_filter):
             q = d.qpos[self.qadr].copy()
             state = kin.compute(q)
@@ -120,6 +131,10 @@ class Simulation:
                 buf_q[i] = d.qpos[self.qadr]
                 buf_qd[i] = d.qvel[self.dadr]
             flags = self.truth.check(buf_p, buf_q, buf_qd)
+            if start_unsafe and recovery_s is None:
+                clear = np.flatnonzero(~flags.any(axis=1))
+                if clear.size:
+                    recovery_s = (k * n_sub + int(clear[0]) + 1) * m.opt.timestep
             per_kind += flags.sum(axis=0)
             violating += int(flags.any(axis=1).sum())
         return EpisodeResult(
@@ -131,4 +146,6 @@ class Simulation:
             step_times=times,
             tcp_speed_mean=speed_sum / max(n_filter, 1),
             angular_speed=ang,
+            start_unsafe=start_unsafe,
+            recovery_s=recovery_s,
         )
