@@ -12,14 +12,15 @@ better-conditioned problem. After the solve, u is scaled down if needed so that
 satisfied; a row already violated, h < 0, keeps recovering, possibly slower than alpha asks).
 
 Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
-forbidden region) is no reason to stop: those rows alone become soft, G_i u + s_i >= b_i with
-s_i >= 0 costing ``RECOVERY_PENALTY`` s_i^2, while collision, self collision, the table and the
-joint limits stay hard; the status is ``recovering`` and names the regions, and a warning is
-logged on the first such step. Each asks h_i to rise faster than any joint speed can
-(``RECOVERY_TARGET``), so u leads out by the fastest route the hard rows allow (a column above
-an object is left sideways: ``SuperquadricBarriers``), never through an object. Inside
-several region parts at once, the part nearest its exit leads and the others wait their turn
-(their escape directions may cancel).
+forbidden region) is no reason to stop. One violated region part leads until it is left (the
+one nearest its exit when the recovery starts or its leader is left): its rows become soft,
+G_i u + s_i >= b_i with s_i >= 0 costing ``RECOVERY_PENALTY`` s_i^2, and ask h_i to rise faster
+than any joint speed can (``RECOVERY_TARGET``), while collision, self collision, the table, the
+joint limits and the other semantic rows stay hard; the other violated parts wait their turn
+(escape directions of overlapping parts may cancel). So u leads out by the fastest route the
+hard rows allow (a column above an object is left sideways: ``SuperquadricBarriers``), never
+through an object. The status is ``recovering`` and names the regions; a warning is logged on
+the first such step.
 
 Safety rules of the loop: ``step`` never raises and never returns NaN. Non-finite or
 wrong-shaped input, a non-finite barrier, an infeasible QP or a solver failure all give
@@ -168,6 +169,7 @@ class SafetyFilter:
         part_names = [b.name.rsplit("/", 1)[0] for b in constraints.barriers]  # region part, less sphere
         self._part_of = np.unique(part_names, return_inverse=True)[1] if part_names else np.zeros(0, int)
         self._was_recovering = False
+        self._lead = -1
         self._zero = np.zeros(kinematics.dof)
 
     # ------------------------------------------------------------------ orientation latch
@@ -274,17 +276,16 @@ class SafetyFilter:
                 )
             return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {name} has no gradient")
         recovering = keep[self._semantic[keep] & (h[keep] < 0.0)]
+        lead = np.zeros(0, dtype=np.int64)
         if recovering.size:
-            keep, rows, rhs, soft = self._recovery_rows(keep, rows, rhs, h, recovering)
-        else:
-            soft = np.zeros(0, dtype=np.int64)
-        sol = solve_qp(self._with_slack(problem, rows, rhs, soft), self.solver)
+            keep, rows, rhs, lead = self._recovery_rows(keep, rows, rhs, h, recovering)
+        sol = solve_qp(self._with_slack(problem, rows, rhs, lead), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
             return self._stop(status, h, t0, sol.status)
         u = sol.x[: self.kinematics.dof]
         slack = rows @ u - rhs
-        slack[soft] = 0.0  # a soft row holds by its slack (and asked for more than any u gives)
+        slack[lead] += sol.x[self.kinematics.dof :]  # a soft row holds with its slack
         lo_gap, hi_gap = u - problem.lb, problem.ub - u
         worst = min(slack.min(initial=0.0), lo_gap.min(), hi_gap.min())
         if not (np.isfinite(u).all() and worst > -FEASIBILITY_TOL):
@@ -307,6 +308,8 @@ class SafetyFilter:
                     "unsafe state: %s; leaving by the fastest route the hard constraints allow", detail
                 )
         self._was_recovering = bool(recovering.size)
+        if not recovering.size:
+            self._lead = -1
         return FilterResult(
             u,
             status,
@@ -322,22 +325,25 @@ class SafetyFilter:
     def _recovery_rows(
         self, keep: np.ndarray, rows: np.ndarray, rhs: np.ndarray, h: np.ndarray, recovering: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(keep, rows, rhs, soft): the region part nearest its exit (largest min h over its
-        violated rows) leads the recovery with soft rows; the other violated semantic rows sit
-        out this step. Parts of one union, or of overlapping regions, ask for opposite escape
-        directions that cancel; one at a time, each left part's row is hard again at once."""
+        """(keep, rows, rhs, lead) of a recovery step (module doc). One violated region
+        part leads until it is left: the one nearest its exit (largest min h over its rows)
+        when the recovery starts or the last leader is left. Its rows are soft and ask for the
+        fastest exit; the other violated semantic rows sit out this step (parts of one union,
+        or overlapping regions, ask for escape directions that cancel); every other row,
+        semantic ones included, stays hard."""
         parts = self._part_of[recovering]
-        lead = max(set(parts.tolist()), key=lambda p: h[recovering[parts == p]].min())
-        out = np.isin(keep, recovering[parts != lead])
+        if self._lead not in parts:
+            self._lead = max(set(parts.tolist()), key=lambda p: h[recovering[parts == p]].min())
+        out = np.isin(keep, recovering[parts != self._lead])
         keep, rows, rhs = keep[~out], rows[~out], rhs[~out]
-        soft = np.flatnonzero(np.isin(keep, recovering[parts == lead]))
-        return keep, rows, rhs, soft
+        return keep, rows, rhs, np.flatnonzero(np.isin(keep, recovering[parts == self._lead]))
 
     def _with_slack(
         self, problem: QPProblem, rows: np.ndarray, rhs: np.ndarray, soft: np.ndarray
     ) -> QPProblem:
-        """The reduced QP; with ``soft`` rows (violated semantic ones) each relaxed by a slack
-        s_i >= 0 costing ``RECOVERY_PENALTY`` s_i^2 (module doc): x = (u, s)."""
+        """The reduced QP; with ``soft`` rows (those of the leading region part) each relaxed by
+        a slack s_i >= 0 costing ``RECOVERY_PENALTY`` s_i^2 and asking for ``RECOVERY_TARGET``
+        (module doc): x = (u, s)."""
         if soft.size == 0:
             return QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
         rhs = rhs.copy()
