@@ -111,8 +111,10 @@ def test_perceive_writes_a_safety_map_from_frames(frames_dir, capsys):
     assert set(safety_map.provenance["seconds"]) >= {"map", "fit", "reason", "regions"}
     assert safety_map.provenance["robot_pixels_removed"] is True
     assert (out / "safety_map.png").stat().st_size > 10_000
+    # At the home pose the cup is clear of the true laptop column but inside the perceived one's
+    # envelope (grown by the cup's spheres and the margins): the filter leads it out.
     result = filter_from_map(safety_map).step(fr3_spec().q_home, np.zeros(7))
-    assert result.status == "ok"
+    assert not result.status.stopped and np.isfinite(result.u_cert).all()
 
 
 def test_perceive_with_unnamed_objects_constrains_all_and_warns(frames_dir, capsys):

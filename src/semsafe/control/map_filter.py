@@ -38,6 +38,8 @@ class FilterSettings:
     rotation: RotationCost = field(default_factory=RotationCost)
     max_joint_speed: float | None = 1.5
     solver: str = "daqp"
+    max_period: float | None = None
+    """[s] Longest period the loop may take (``SafetyFilter``); None: exactly 1 / rate."""
 
 
 def filter_from_map(
@@ -79,5 +81,13 @@ def filter_from_map(
     )
     rotation = s.rotation if semantic and context.rotation == "constrained" else None
     return SafetyFilter(
-        kin, constraints, rate_hz, s.margin, rotation, s.max_joint_speed, s.gains.joint_limits, s.solver
+        kin,
+        constraints,
+        rate_hz,
+        s.margin,
+        rotation,
+        s.max_joint_speed,
+        s.gains.joint_limits,
+        s.solver,
+        s.max_period,
     )

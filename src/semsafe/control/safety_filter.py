@@ -127,6 +127,10 @@ class SafetyFilter:
         max_joint_speed: Optional cap [rad/s] tighter than the robot's velocity limits.
         joint_limit_gain: Gain g [1/s] of the joint position barriers (capped at 1/dt).
         solver: QP backend name (``daqp``, ``quadprog``, ``proxsuite``).
+        max_period: The longest time [s] a certified command may be held, when the loop can
+            overrun its period (default 1 / rate_hz). The discrete-time conditions (alpha
+            capped at h / dt, the joint-limit gain, the speed cap) are taken for dt =
+            max_period, so every period up to it keeps the guarantee: the cost is a slower arm.
     """
 
     def __init__(
@@ -139,15 +143,19 @@ class SafetyFilter:
         max_joint_speed: float | None = None,
         joint_limit_gain: float = 4.0,
         solver: str = "daqp",
+        max_period: float | None = None,
     ) -> None:
         if not (np.isfinite(rate_hz) and 1.0 <= rate_hz <= 10_000.0):
             raise InvalidInputError(f"rate_hz must lie in [1, 10000], got {rate_hz}")
+        if max_period is not None and not (np.isfinite(max_period) and 1.0 / rate_hz <= max_period <= 1.0):
+            raise InvalidInputError(f"max_period must lie in [1 / rate_hz, 1] s, got {max_period}")
         if not (np.isfinite(joint_limit_gain) and joint_limit_gain > 0):
             raise InvalidInputError(f"joint_limit_gain must be positive, got {joint_limit_gain}")
         check_solver(solver)
         self.kinematics = kinematics
         self.constraints = constraints
-        self.dt = 1.0 / rate_hz
+        self.dt = max_period or 1.0 / rate_hz
+        """The period [s] the discrete-time conditions hold for (``max_period``)."""
         self.margin = margin or DiscreteMargin()
         self.rotation = rotation
         self.solver = solver

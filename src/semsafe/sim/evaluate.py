@@ -57,6 +57,7 @@ class ModeSummary:
     angular_speed_median: float = 0.0
     start_unsafe: int = 0
     recovery_s: list[float | None] | None = None
+    recovering_steps: int = 0
 
     def as_json(self) -> dict:
         """The JSON fields of ``semsafe eval --json`` (plus diagnostics)."""
@@ -70,6 +71,7 @@ class ModeSummary:
             "filter_steps": self.filter_steps,
             "tcp_speed_mean": self.tcp_speed_mean,
             "angular_speed_median": self.angular_speed_median,
+            "recovering_steps": self.recovering_steps,
             "start_unsafe": self.start_unsafe,
             "recovery_s": _recovery_summary(self.recovery_s or []),
         }
@@ -116,6 +118,7 @@ def summarise(results: list[EpisodeResult]) -> ModeSummary:
         tcp_speed_mean=float(np.mean([r.tcp_speed_mean for r in results])),
         angular_speed_median=float(np.median([a for r in results for a in r.angular_speed])),
         start_unsafe=sum(r.start_unsafe for r in results),
+        recovering_steps=sum(r.recovering_steps for r in results),
         recovery_s=[r.recovery_s for r in results if r.start_unsafe],
     )
 

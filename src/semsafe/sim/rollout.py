@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from semsafe.control.diff_ik import DifferentialIK
-from semsafe.control.safety_filter import SafetyFilter
+from semsafe.control.safety_filter import FilterStatus, SafetyFilter
 from semsafe.sim.ground_truth import VIOLATION_KINDS, GroundTruth
 from semsafe.sim.mujoco_scene import build_model, sphere_geom_ids
 from semsafe.sim.scene_setup import SceneSetup
@@ -35,6 +35,8 @@ class EpisodeResult:
         step_times: Filter step times [s].
         tcp_speed_mean: Mean TCP speed [m/s] (how much the filter let the operator move).
         angular_speed: TCP angular speed per filter step [rad/s].
+        recovering_steps: Filter steps answered ``recovering`` (the filter found its own
+            envelope entered: at a safe start, a sign the guarantee's assumptions broke).
         start_unsafe: Whether the start configuration already violated a constraint.
         recovery_s: For an unsafe start, the time [s] to the first physics step with no
             violation (None: the start was safe, or no such step came).
@@ -50,6 +52,7 @@ class EpisodeResult:
     angular_speed: list[float] = field(default_factory=list)
     start_unsafe: bool = False
     recovery_s: float | None = None
+    recovering_steps: int = 0
 
     @property
     def violation_rate(self) -> float:
@@ -78,10 +81,14 @@ class Simulation:
         rate_hz: float,
         duration: float,
         record: list[tuple[np.ndarray, np.ndarray]] | None = None,
+        max_period: float | None = None,
+        seed: int = 0,
     ) -> EpisodeResult:
         """Run one episode from the scene's start configuration.
 
-        ``record``, if given, receives the (q, u_cmd) pair of every filter step.
+        ``record``, if given, receives the (q, u_cmd) pair of every filter step. With
+        ``max_period`` [s] the loop jitters: each command is held for a number of physics steps
+        drawn uniformly (``seed``) from the nominal period's up to ``max_period``'s.
         """
         m, d, kin = self.model, self.data, self.setup.kinematics
         mujoco.mj_resetData(m, d)
@@ -92,13 +99,15 @@ class Simulation:
         # Hold each command for the whole number of physics steps that fits in 1 / rate_hz, so
         # the realised period never exceeds the filter's dt (its discrete-time margin).
         n_sub = max(1, int(np.floor(1.0 / (rate_hz * m.opt.timestep) + 1e-9)))
-        n_filter = round(duration / (n_sub * m.opt.timestep))
+        n_max = n_sub if max_period is None else max(n_sub, int(np.floor(max_period / m.opt.timestep + 1e-9)))
+        rng = np.random.default_rng(seed)
+        total = round(duration / m.opt.timestep)
         s = len(self.sphere_ids)
-        buf_p = np.empty((n_sub, s, 3))
-        buf_q = np.empty((n_sub, kin.dof))
-        buf_qd = np.empty((n_sub, kin.dof))
+        buf_p = np.empty((n_max, s, 3))
+        buf_q = np.empty((n_max, kin.dof))
+        buf_qd = np.empty((n_max, kin.dof))
         per_kind = np.zeros(4, dtype=int)
-        violating = stops = 0
+        violating = stops = recovering = 0
         times: list[float] = []
         ang: list[float] = []
         speed_sum = 0.0
@@ -108,10 +117,13 @@ class Simulation:
         )
         start_unsafe = bool(start_flags.any())
         recovery_s = None
-        for k in range(n_filter):
+        done = n_filter = 0
+        while done < total:
+            hold = n_sub if n_max == n_sub else int(rng.integers(n_sub, n_max + 1))
+            n_filter += 1
             q = d.qpos[self.qadr].copy()
             state = kin.compute(q)
-            twist = operator(k * n_sub * m.opt.timestep, state.p_tcp, state.R_tcp)
+            twist = operator(done * m.opt.timestep, state.p_tcp, state.R_tcp)
             u_cmd = self.ik(state.J_tcp, twist, q)
             if record is not None:
                 record.append((q, u_cmd))
@@ -121,24 +133,26 @@ class Simulation:
                 res = filt.step(q, u_cmd)
                 u = res.u_cert
                 stops += res.status.stopped
+                recovering += res.status is FilterStatus.RECOVERING
                 times.append(res.step_time)
             ang.append(float(np.linalg.norm(state.J_tcp[3:] @ u)))
             speed_sum += float(np.linalg.norm(state.J_tcp[:3] @ u))
             d.ctrl[:] = u
-            for i in range(n_sub):
+            for i in range(hold):
                 mujoco.mj_step(m, d)
                 buf_p[i] = d.geom_xpos[self.sphere_ids]
                 buf_q[i] = d.qpos[self.qadr]
                 buf_qd[i] = d.qvel[self.dadr]
-            flags = self.truth.check(buf_p, buf_q, buf_qd)
+            flags = self.truth.check(buf_p[:hold], buf_q[:hold], buf_qd[:hold])
             if start_unsafe and recovery_s is None:
                 clear = np.flatnonzero(~flags.any(axis=1))
                 if clear.size:
-                    recovery_s = (k * n_sub + int(clear[0]) + 1) * m.opt.timestep
+                    recovery_s = (done + int(clear[0]) + 1) * m.opt.timestep
             per_kind += flags.sum(axis=0)
             violating += int(flags.any(axis=1).sum())
+            done += hold
         return EpisodeResult(
-            steps=n_filter * n_sub,
+            steps=done,
             violating_steps=violating,
             per_kind=dict(zip(VIOLATION_KINDS, per_kind.tolist(), strict=True)),
             stops=stops,
@@ -148,4 +162,5 @@ class Simulation:
             angular_speed=ang,
             start_unsafe=start_unsafe,
             recovery_s=recovery_s,
+            recovering_steps=recovering,
         )
