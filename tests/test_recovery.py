@@ -67,3 +67,14 @@ def test_eval_reports_unsafe_starts_and_time_to_safe(tmp_path, capsys):
     safe.write_text(text)
     assert main(["eval", str(safe), "--episodes", "1", "--duration", "1", "--workers", "1", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["scenes"][0]["results"]["semantic"]["recovery_s"] is None
+
+
+def test_recoveries_are_logged_and_quiet_silences_them(tmp_path, capsys):
+    text = (SCENE_DIR / "laptop_books_cup_of_water.yaml").read_text()
+    path = tmp_path / "unsafe.yaml"
+    path.write_text(text + f"\nstart_q: {ABOVE_THE_LAPTOP}\n")
+    argv = ["eval", str(path), "--modes", "semantic", "--episodes", "1", "--duration", "1", "--workers", "1"]
+    assert main(argv) == 0
+    assert "semsafe: WARNING: unsafe state: recovering from semantic/laptop/above" in capsys.readouterr().err
+    assert main(["--quiet", *argv]) == 0
+    assert "unsafe state" not in capsys.readouterr().err

@@ -8,6 +8,7 @@ Every sub-command is reachable through ``main(argv)`` (tests call it directly). 
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 from collections.abc import Sequence
 
@@ -39,9 +40,36 @@ def _rate(text: str) -> float:
     return value
 
 
+def configure_logging(verbose: int, quiet: bool) -> None:
+    """semsafe's log (stops, recoveries, LLM retries, degraded results) to stderr: warnings by
+    default, info with -v, debug with -vv, errors only with --quiet."""
+    level = logging.ERROR if quiet else (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)]
+    logger = logging.getLogger("semsafe")
+    logger.setLevel(level)
+    if not any(isinstance(h, _StderrHandler) for h in logger.handlers):
+        handler = _StderrHandler()
+        handler.setFormatter(logging.Formatter("semsafe: %(levelname)s: %(message)s"))
+        logger.addHandler(handler)
+
+
+class _StderrHandler(logging.StreamHandler):
+    """Writes to whatever ``sys.stderr`` is when a record comes (tests capture it per call)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.stream = sys.stderr
+        super().emit(record)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every sub-command."""
     parser = argparse.ArgumentParser(prog="semsafe", description="Semantic safety filter for manipulators.")
+    loudness = parser.add_mutually_exclusive_group()
+    loudness.add_argument(
+        "-v", "--verbose", action="count", default=0, help="log more: -v info (LLM retries), -vv debug"
+    )
+    loudness.add_argument(
+        "--quiet", action="store_true", help="log errors only (no stop or recovery warnings)"
+    )
     sub = parser.add_subparsers(dest="command", required=True)
 
     def episodes_args(p: argparse.ArgumentParser, episodes: int, geometry: str) -> None:
@@ -154,6 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     args = build_parser().parse_args(argv)
+    configure_logging(args.verbose, args.quiet)
     try:
         if args.command == "demo":
             from semsafe.cli.demo import run_demo

@@ -18,6 +18,7 @@ context's ``status`` then says how many requests failed and why; nothing is drop
 from __future__ import annotations
 
 import json
+import logging
 from collections import Counter
 from collections.abc import Sequence
 from typing import Any
@@ -27,6 +28,8 @@ from semsafe.reasoning.hazard_rules import EMPTY_HANDS
 from semsafe.reasoning.prompts import messages, request
 from semsafe.world.relations import RELATION_GROUPS, RELATIONS
 from semsafe.world.semantic_context import SemanticContext
+
+log = logging.getLogger(__name__)
 
 STRATEGIES = ("single", "multi")
 Item = tuple[str, ...]
@@ -185,5 +188,6 @@ class LLMReasoner:
             status = (
                 f"degraded: {len(failures)} of {total} requests failed ({why}); their items were constrained"
             )
+            log.warning("reasoning %s: %s", held, status)
         rotation = "constrained" if ("rotation",) in kept else "free"
         return SemanticContext(held, objects, relations, caution, rotation, text, scene, backend, status)
