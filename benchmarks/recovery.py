@@ -77,7 +77,9 @@ def main() -> None:
     with ProcessPoolExecutor(min(os.cpu_count() or 1, len(paths))) as pool:
         rows = list(
             pool.map(
-                run_scene, paths, *zip(*[(args.per_scene, args.rate, args.duration, args.seed)] * len(paths), strict=False)
+                run_scene,
+                paths,
+                *zip(*[(args.per_scene, args.rate, args.duration, args.seed)] * len(paths), strict=False),
             )
         )
     print(
@@ -87,9 +89,8 @@ def main() -> None:
     for r in rows:
         safe = sum(t is not None for t in r["times"])
         every += r["times"]
-        print(
-            f"{r['scene']:34s} {r['starts']:6d} {safe:5d} {summary(r['times'])}      {r['stops']:5d} {r['other']:5d}"
-        )
+        counts = f"{r['stops']:5d} {r['other']:5d}"
+        print(f"{r['scene']:34s} {r['starts']:6d} {safe:5d} {summary(r['times'])}      {counts}")
     safe = sum(t is not None for t in every)
     stops, other = sum(r["stops"] for r in rows), sum(r["other"] for r in rows)
     print(f"{'all':34s} {len(every):6d} {safe:5d} {summary(every)}      {stops:5d} {other:5d}")

@@ -18,14 +18,17 @@ def _rollout(setup, filt, q0, commands, rate):
     q = q0.copy()
     dt = 1.0 / rate
     worst = np.zeros(4, dtype=bool)
+    stops = 0
     for u_cmd in commands:
-        u = filt.step(q, u_cmd).u_cert
+        result = filt.step(q, u_cmd)
+        stops += result.status.stopped
+        u = result.u_cert
         for k in range(1, SUBSTEPS + 1):
             qk = q + u * dt * k / SUBSTEPS
             p = kin.compute(qk).p_spheres[None]
             worst |= truth.check(p, qk[None], u[None])[0]
         q = q + u * dt
-    return worst
+    return worst, stops
 
 
 @pytest.mark.parametrize("rate", [45.0, 200.0])
@@ -34,13 +37,13 @@ def test_random_commands_never_leave_the_safe_set(small_setup, rate, seed, scale
     rng = np.random.default_rng(seed)
     filt = small_setup.make_filter("semantic", rate)
     kin, cons = filt.kinematics, filt.constraints
-    for _ in range(50):  # a random safe start: every barrier of the filter satisfied
+    for _ in range(500):  # a random safe start: every barrier of the filter satisfied
         q0 = small_setup.start_q + rng.normal(scale=0.25, size=7)
         q0 = np.clip(q0, filt.q_lo, filt.q_hi)
         if cons.evaluate(kin.compute(q0))[0].min() >= 0:
             break
     else:
-        return
+        pytest.fail("no safe start found: the property was not tested")
     filt.latch_orientation(q0)
     n_steps = int(rate * 1.0)
     switch = rng.integers(1, 10, size=n_steps)
@@ -49,8 +52,9 @@ def test_random_commands_never_leave_the_safe_set(small_setup, rate, seed, scale
         if k % switch[k] == 0:
             u = rng.normal(scale=scale, size=7)
         commands.append(u)
-    violated = _rollout(small_setup, filt, q0, commands, rate)
+    violated, stops = _rollout(small_setup, filt, q0, commands, rate)
     assert not violated.any(), f"violated kinds {violated}"
+    assert stops == 0  # from a safe start u = 0 is always feasible: a stop would be without cause
 
 
 def test_without_filter_the_same_commands_do_violate(small_setup):

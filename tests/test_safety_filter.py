@@ -73,6 +73,9 @@ def test_certified_command_satisfies_every_barrier_condition(filt, small_setup, 
     assert np.all(np.isfinite(res.u_cert))
     if res.status.stopped:
         assert np.all(res.u_cert == 0.0)
+        # A stop needs a cause: no u satisfies the rows (checked by another exact backend).
+        assert res.status is FilterStatus.STOP_INFEASIBLE
+        assert not solve_qp(problem, "quadprog").success
         return
     lhs = problem.G @ res.u_cert
     holding = problem.b <= 0.0
