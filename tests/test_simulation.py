@@ -122,12 +122,7 @@ def test_render_writes_a_picture(small_setup, tmp_path):
     from semsafe.viz.render import render_scene
 
     path = tmp_path / "scene.png"
-    try:
-        render_scene(small_setup, path, size=(160, 120))
-    except Exception as exc:
-        import pytest
-
-        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    render_scene(small_setup, path, size=(160, 120))  # offscreen EGL is part of the set-up: a failure fails
     from PIL import Image
 
     image = np.asarray(Image.open(path))
