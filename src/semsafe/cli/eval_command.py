@@ -8,6 +8,7 @@ import sys
 import time
 
 from semsafe.cli.report import as_json, format_perception, format_table
+from semsafe.exceptions import SceneError
 from semsafe.sim.evaluate import evaluate
 
 
@@ -21,7 +22,7 @@ def perceived_settings(args: argparse.Namespace):
         PipelineOptions(
             segmenter=args.segmenter, labels=args.labels, clip_checkpoint=args.clip_checkpoint, seed=args.seed
         ),
-        args.backend,
+        args.reasoner,
     )
 
 
@@ -36,7 +37,22 @@ def stage_printer(enabled: bool):
     return show
 
 
-def run_scenes(args: argparse.Namespace, paths: list, modes: tuple[str, ...]) -> list[dict]:
+def episode_printer():
+    """A progress callback: episodes done of all, every 5 %, to stderr."""
+    shown = [-1]
+
+    def show(done: int, total: int) -> None:
+        tick = 20 * done // max(total, 1)
+        if tick != shown[0]:
+            shown[0] = tick
+            print(f"  episodes {done}/{total}", file=sys.stderr, flush=True)
+
+    return show
+
+
+def run_scenes(
+    args: argparse.Namespace, paths: list, modes: tuple[str, ...], runner: dict | None = None
+) -> list[dict]:
     """``evaluate`` with the command line's settings (shared by ``eval`` and ``demo``)."""
     perceived = args.geometry == "perceived"
     return evaluate(
@@ -50,12 +66,24 @@ def run_scenes(args: argparse.Namespace, paths: list, modes: tuple[str, ...]) ->
         args.geometry,
         perceived_settings(args) if perceived else None,
         stage_printer(perceived and not args.json),
+        runner,
     )
 
 
 def run_eval(args: argparse.Namespace) -> int:
     """Evaluate, then print the table or the JSON document."""
-    results = run_scenes(args, args.scenes, tuple(args.modes))
+    scenes = list(args.scenes) + [f"random:{args.seed + k}" for k in range(args.random_scenes)]
+    if not scenes:
+        raise SceneError("eval", "scenes", "name scene files or ask for --random-scenes N")
+    runner = {
+        "backend": args.backend,
+        "address": args.address,
+        "results": args.results,
+        "resume": args.resume,
+    }
+    if not args.json:
+        runner["progress"] = episode_printer()
+    results = run_scenes(args, scenes, tuple(args.modes), runner)
     if args.json:
         print(json.dumps(as_json(results, args.geometry), indent=2))
         return 0

@@ -108,7 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
             "would type them (given by the same vote); clip: OpenCLIP; none: every object unnamed",
         )
         g.add_argument("--clip-checkpoint", default=None, help="--labels clip: local OpenCLIP weights file")
-        g.add_argument("--backend", choices=BACKENDS, default="rules", help="the reasoner")
+        g.add_argument("--reasoner", choices=BACKENDS, default="rules", help="the reasoner's backend")
         g.add_argument("--views", type=_positive_int, default=16, help="rendered camera views per scene")
         g.add_argument("--width", type=_positive_int, default=640, help="rendered image width [px]")
         g.add_argument("--height", type=_positive_int, default=480, help="rendered image height [px]")
@@ -120,7 +120,17 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="semsafe_out", help="folder for demo.json and demo.png")
 
     ev = sub.add_parser("eval", help="violation rates of the three modes on scene files")
-    ev.add_argument("scenes", nargs="+", help="scene YAML files")
+    ev.add_argument("scenes", nargs="*", help="scene YAML files (or random:SEED)")
+    ev.add_argument(
+        "--random-scenes",
+        type=_positive_int,
+        default=0,
+        help="add N random tabletop scenes (seeds from --seed)",
+    )
+    ev.add_argument("--backend", choices=("process", "ray"), default="process", help="where episodes run")
+    ev.add_argument("--address", default=None, help="ray: the cluster's address (default: a local one)")
+    ev.add_argument("--results", default=None, help="stream every episode to this JSON Lines file")
+    ev.add_argument("--resume", action="store_true", help="skip the episodes --results already holds")
     ev.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="filters to run")
     episodes_args(ev, 5, "primitives")
 

@@ -12,22 +12,23 @@ same operator. Work is spread over processes, one (scene, mode, episode) task ea
 from __future__ import annotations
 
 import hashlib
-import os
 import pickle
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
+from semsafe.exceptions import SceneError
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.perceived_map import PerceivedSettings, perceived_safety_map
 from semsafe.sim.perception_score import score_safety_map
+from semsafe.sim.random_scenes import random_scene
 from semsafe.sim.rollout import EpisodeResult, Simulation
 from semsafe.sim.scene_setup import MODES, SceneSetup
+from semsafe.sim.task_runner import run_tasks
 from semsafe.world.safety_map import SafetyMap
-from semsafe.world.scene import load_scene
+from semsafe.world.scene import Scene, load_scene
 
 
 def _recovery_summary(times: list[float | None]) -> dict | None:
@@ -80,11 +81,28 @@ class ModeSummary:
 _SIMULATIONS: dict[tuple, Simulation] = {}
 
 
+def _task_key(task: tuple) -> list:
+    """A task's identity in a results file: scene, mode, seed, rate, duration, geometry."""
+    return list(task[:6])
+
+
+def scene_from(spec: str | Path) -> Scene:
+    """A scene file, or ``random:SEED`` for ``random_scenes.random_scene(SEED)``."""
+    text = str(spec)
+    if text.startswith("random:"):
+        try:
+            seed = int(text.removeprefix("random:"))
+        except ValueError:
+            raise SceneError(text, "", "a random scene is random:SEED with an integer seed") from None
+        return random_scene(seed)
+    return load_scene(text)
+
+
 def _simulation(scene_path: str, geometry: str, safety_map: SafetyMap | None) -> Simulation:
     digest = hashlib.sha1(pickle.dumps(safety_map)).hexdigest() if safety_map is not None else ""
     key = (scene_path, geometry, digest)
     if key not in _SIMULATIONS:
-        setup = SceneSetup(load_scene(scene_path), geometry=geometry, safety_map=safety_map)
+        setup = SceneSetup(scene_from(scene_path), geometry=geometry, safety_map=safety_map)
         _SIMULATIONS[key] = Simulation(setup)
     return _SIMULATIONS[key]
 
@@ -134,10 +152,16 @@ def evaluate(
     geometry: str = "primitives",
     perceived: PerceivedSettings | None = None,
     progress: Callable[[str, str], None] | None = None,
+    runner: dict | None = None,
 ) -> list[dict]:
     """Per scene: ``{"scene", "episodes", "held", "objects", "results": {mode: ModeSummary}}``,
-    and for ``perceived`` geometry ``"map"`` (the SafetyMap) and ``"score"`` (PerceptionScore)."""
-    scenes = [load_scene(p) for p in scene_paths]  # validate every file before any work
+    and for ``perceived`` geometry ``"map"`` (the SafetyMap) and ``"score"`` (PerceptionScore).
+
+    A scene is a file path or ``random:SEED`` (``random_scenes``). ``runner`` holds the
+    options of ``task_runner.run_tasks`` (backend, address, results file, resume); ``workers``
+    is the process pool's size."""
+    runner = {"workers": workers, **(runner or {})}
+    scenes = [scene_from(p) for p in scene_paths]  # validate every file before any work
     maps: dict[str, SafetyMap | None] = {str(p): None for p in scene_paths}
     scores = {}
     if geometry == "perceived":
@@ -150,16 +174,13 @@ def evaluate(
             maps[str(p)] = replace(
                 safety_map, objects=tuple(replace(o, points=None) for o in safety_map.objects)
             )
-    tasks = [(str(p), mode, seed + e) for p in scene_paths for mode in modes for e in range(episodes)]
-    workers = workers or min(os.cpu_count() or 1, len(tasks))
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            futures = [
-                pool.submit(run_task, p, m, s, rate_hz, duration, geometry, maps[p]) for p, m, s in tasks
-            ]
-            results = [f.result() for f in futures]
-    else:
-        results = [run_task(p, m, s, rate_hz, duration, geometry, maps[p]) for p, m, s in tasks]
+    tasks = [
+        (str(p), mode, seed + e, rate_hz, duration, geometry, maps[str(p)])
+        for p in scene_paths
+        for mode in modes
+        for e in range(episodes)
+    ]
+    results = run_tasks(run_task, tasks, key=_task_key, **runner)
     out = []
     for i, (path, scene) in enumerate(zip(scene_paths, scenes, strict=True)):
         per_mode = {}
