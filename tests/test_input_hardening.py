@@ -217,3 +217,17 @@ def test_reasoning_inputs_that_said_nothing_now_say_why(tmp_path, capsys):
     (tmp_path / "d.yaml").write_text("cases: []\n")
     assert main(["bench-reasoner", str(tmp_path / "d.yaml")]) == 2
     assert "no cases" in capsys.readouterr().err
+
+
+def test_the_first_step_of_a_stop_is_logged_once(small_setup, caplog):
+    import logging
+
+    filt = small_setup.make_filter("semantic", 45.0)
+    q, u = small_setup.start_q, np.zeros(7)
+    with caplog.at_level(logging.WARNING, logger="semsafe.control.safety_filter"):
+        for _ in range(5):
+            filt.step(np.full(7, np.nan), u)
+        assert filt.step(q, u).status == "ok"
+        filt.step([np.inf] * 7, u)
+    stops = [r for r in caplog.records if "stop: invalid input" in r.message]
+    assert len(stops) == 2  # one per stop episode, not one per step

@@ -24,7 +24,8 @@ the first such step.
 
 Safety rules of the loop: ``step`` never raises and never returns NaN. Non-finite or
 wrong-shaped input, a non-finite barrier, an infeasible QP or a solver failure all give
-``u = 0`` (a stop: every static barrier's derivative is then zero) and a status saying why.
+``u = 0`` (a stop: every static barrier's derivative is then zero) and a status saying why;
+the first step of a stop is logged as a warning.
 ``certify`` is the API-boundary twin that raises ``InvalidInputError`` on bad input.
 """
 
@@ -177,6 +178,7 @@ class SafetyFilter:
         part_names = [b.name.rsplit("/", 1)[0] for b in constraints.barriers]  # region part, less sphere
         self._part_of = np.unique(part_names, return_inverse=True)[1] if part_names else np.zeros(0, int)
         self._was_recovering = False
+        self._was_stopped = False
         self._lead = -1
         self._zero = np.zeros(kinematics.dof)
 
@@ -223,6 +225,11 @@ class SafetyFilter:
         return arr
 
     def _stop(self, status: FilterStatus, h: np.ndarray, t0: float, detail: str) -> FilterResult:
+        """u = 0 and the status; the first stop after a moving step is logged (not every step
+        of a stop, which at 1 kHz would flood the log)."""
+        if not self._was_stopped:
+            log.warning("%s: %s; sending u = 0", status.value, detail)
+        self._was_stopped = True
         return FilterResult(
             np.zeros(self.kinematics.dof),
             status,
@@ -316,6 +323,7 @@ class SafetyFilter:
                     "unsafe state: %s; leaving by the fastest route the hard constraints allow", detail
                 )
         self._was_recovering = bool(recovering.size)
+        self._was_stopped = False
         if not recovering.size:
             self._lead = -1
         return FilterResult(
