@@ -124,6 +124,7 @@ BAD_EDITS = [
     (lambda d: d["context"]["semantic"].update(relations=[["cup", "over"]]), "unknown relation 'over'"),
     (lambda d: d.update(held={"name": "cup", "shape": "cone", "size": [1]}), "held.shape"),
     (lambda d: d.update(extra=1), "extra: unknown field"),
+    (lambda d: d["workspace"].update(z_top="1.2"), "workspace.z_top"),
 ]
 
 

@@ -37,7 +37,7 @@ from semsafe.geometry.pointcloud_io import load_points, save_points
 from semsafe.geometry.primitives import SHAPES, Primitive, rpy_to_matrix
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.world.relations import RelationParameters
-from semsafe.world.scene import HeldObject, Scene, parse_held, parse_scene
+from semsafe.world.scene import HeldObject, Scene, _Reader
 from semsafe.world.semantic_context import SemanticContext, _Flow, context_from_document
 from semsafe.yaml_text import YamlFileError, read_yaml
 
@@ -186,66 +186,39 @@ def _part_document(part: Part) -> dict[str, Any]:
     }
 
 
-class _MapReader:
-    """Validates one safety map document, raising SafetyMapError(path, field, message)."""
+class _MapReader(_Reader):
+    """Validates one safety map document with the scene files' reader (parts, numbers, held
+    object), raising SafetyMapError(path, field, message)."""
 
     def __init__(self, path: str, root: Path) -> None:
-        self.path, self.root = path, root
+        super().__init__(path)
+        self.root = root
 
     def fail(self, where: str, message: str) -> SafetyMapError:
         return SafetyMapError(self.path, where, message)
 
-    def mapping(self, value: Any, where: str, required: set[str], optional: set[str] = frozenset()) -> dict:
-        if not isinstance(value, dict):
-            raise self.fail(where, f"must be a mapping, got {type(value).__name__}")
-        allowed = required | optional
-        unknown = sorted(set(map(str, value)) - allowed)
-        if unknown:
-            raise self.fail(
-                f"{where}.{unknown[0]}".lstrip("."), f"unknown field; valid: {', '.join(sorted(allowed))}"
-            )
-        missing = sorted(required - set(value))
-        if missing:
-            raise self.fail(f"{where}.{missing[0]}".lstrip("."), "required field missing")
-        return value
-
-    def numbers(self, value: Any, where: str, length: int) -> np.ndarray:
-        ok = isinstance(value, list) and all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in value
-        )
-        arr = np.array(value, dtype=float) if ok else np.zeros(0)
-        if not ok or arr.size != length or not np.all(np.isfinite(arr)):
-            raise self.fail(where, f"must be a list of {length} finite numbers, got {value!r}")
-        return arr
-
     def part(self, value: Any, where: str) -> Part:
-        d = value if isinstance(value, dict) else {}
-        shape = d.get("shape")
+        """A scene file's primitive, or a fitted superquadric (module doc)."""
+        shape = value.get("shape") if isinstance(value, dict) else None
+        if shape in SHAPES:
+            return super().part(value, where)
+        if shape != "superquadric":
+            raise self.fail(
+                f"{where}.shape", f"must be superquadric or one of {', '.join(SHAPES)}, got {shape!r}"
+            )
+        fields = {"shape", "center", "rpy", "scale", "epsilon"}
+        d = self.mapping(value, where, fields, fields)
         try:
-            if shape == "superquadric":
-                d = self.mapping(value, where, {"shape", "center", "rpy", "scale", "epsilon"})
-                return FittedPart(
-                    Superquadric(
-                        self.numbers(d["center"], f"{where}.center", 3),
-                        rpy_to_matrix(self.numbers(d["rpy"], f"{where}.rpy", 3)),
-                        self.numbers(d["scale"], f"{where}.scale", 3),
-                        self.numbers(d["epsilon"], f"{where}.epsilon", 2),
-                    )
+            return FittedPart(
+                Superquadric(
+                    self.numbers(d["center"], f"{where}.center", 3),
+                    rpy_to_matrix(self.numbers(d["rpy"], f"{where}.rpy", 3)),
+                    self.numbers(d["scale"], f"{where}.scale", 3),
+                    self.numbers(d["epsilon"], f"{where}.epsilon", 2),
                 )
-            if shape in SHAPES:
-                # A scene file's part: reuse its reader through a one-object scene.
-                d = self.mapping(value, where, {"shape", "size", "position"}, {"rpy"})
-                doc = {"name": "part", "objects": [{"name": "part", "parts": [d]}]}
-                return parse_scene(yaml.safe_dump(doc), self.path).objects[0].parts[0]
+            )
         except InvalidInputError as exc:
             raise self.fail(where, str(exc)) from exc
-        except SceneError as exc:
-            raise self.fail(
-                where + exc.field.removeprefix("objects[0].parts[0]"), str(exc).split(": ")[-1]
-            ) from exc
-        raise self.fail(
-            f"{where}.shape", f"must be superquadric or one of {', '.join(SHAPES)}, got {shape!r}"
-        )
 
     def parts(self, value: Any, where: str) -> tuple[Part, ...]:
         if not isinstance(value, list):
@@ -253,9 +226,8 @@ class _MapReader:
         return tuple(self.part(p, f"{where}[{k}]") for k, p in enumerate(value))
 
     def guarded(self, value: Any, where: str) -> GuardedObject:
-        d = self.mapping(
-            value, where, {"name", "envelopes"}, {"label", "label_source", "confidence", "points", "cloud"}
-        )
+        optional = {"label", "label_source", "confidence", "points", "cloud"}
+        d = self.mapping(value, where, {"name", "envelopes"} | optional, {"name", "envelopes"})
         name = d["name"]
         if not isinstance(name, str) or not name.strip():
             raise self.fail(f"{where}.name", "must be a non-empty string")
@@ -279,25 +251,19 @@ class _MapReader:
             name, label, str(d.get("label_source") or "file"), float(confidence), parts, points, count
         )
 
-    def held(self, value: Any) -> HeldObject | None:
-        try:
-            return parse_held(value, self.path)
-        except SceneError as exc:
-            raise self.fail(exc.field, exc.message) from exc
-
     def safety_map(self, doc: Any) -> SafetyMap:
         fields = {"safety_map", "held", "workspace", "objects", "context", "regions", "provenance"}
-        d = self.mapping(doc, "", {"safety_map", "objects", "context"}, fields)
+        d = self.mapping(doc, "", fields, {"safety_map", "objects", "context"})
         if d["safety_map"] != FORMAT_VERSION:
             raise self.fail(
                 "safety_map", f"unsupported format version {d['safety_map']!r} (this is {FORMAT_VERSION})"
             )
         held = self.held(d.get("held"))
-        ws = d.get("workspace") or {}
-        if not isinstance(ws, dict):
-            raise self.fail("workspace", "must be a mapping")
+        ws = self.mapping(d.get("workspace") or {}, "workspace", set(vars(RelationParameters())), set())
         try:
-            workspace = RelationParameters(**{str(k): float(v) for k, v in ws.items()})
+            workspace = RelationParameters(
+                **{k: self.numbers([v], f"workspace.{k}", 1)[0] for k, v in ws.items()}
+            )
         except (TypeError, ValueError) as exc:
             raise self.fail("workspace", str(exc)) from exc
         if not isinstance(d["objects"], list):
@@ -341,7 +307,9 @@ class _MapReader:
             raise self.fail("regions", "must be a list of regions")
         out = []
         for k, r in enumerate(value):
-            d = self.mapping(r, f"regions[{k}]", {"object", "relation", "envelopes"})
+            d = self.mapping(
+                r, f"regions[{k}]", {"object", "relation", "envelopes"}, {"object", "relation", "envelopes"}
+            )
             if d["object"] not in context.objects:
                 raise self.fail(f"regions[{k}].object", f"unknown object {d['object']!r}")
             out.append(
