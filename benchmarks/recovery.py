@@ -7,7 +7,7 @@ collision, no self collision, no table contact, no limit). From each, the semant
 runs at ``--rate`` with a zero command (the only motion is the recovery) for ``--duration``
 seconds. Printed per scene and overall: the starts, how many became safe, the time to safe
 (median, 95th percentile, max), the filter's stops and the violations of any other kind on
-the way out (all must be 0).
+the way out (all must be 0), and the time to plan an escape route (``EscapeRoute.plan``).
 
 Run: python benchmarks/recovery.py [--per-scene 30] [--rate 45] [--duration 3] [--seed 0]
 """
@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
+import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
@@ -46,9 +47,13 @@ def run_scene(path: str, per_scene: int, rate: float, duration: float, seed: int
     scene = load_scene(path)
     setup = SceneSetup(scene)
     starts = unsafe_starts(setup, per_scene, np.random.default_rng(seed))
-    times, others, stops = [], 0, 0
+    times, others, stops, plans = [], 0, 0, []
     for q in starts:
         start_setup = SceneSetup(dataclasses.replace(scene, start_q=q))
+        route = start_setup.make_filter("semantic", rate).recovery.route
+        t0 = time.perf_counter()
+        route.plan(start_setup.kinematics.compute(q))
+        plans.append(time.perf_counter() - t0)
         sim = Simulation(start_setup)
         result = sim.run(
             lambda t, p, R: np.zeros(6), start_setup.make_filter("semantic", rate), rate, duration
@@ -56,7 +61,14 @@ def run_scene(path: str, per_scene: int, rate: float, duration: float, seed: int
         times.append(result.recovery_s)
         others += sum(v for k, v in result.per_kind.items() if k != "semantic")
         stops += result.stops
-    return {"scene": scene.name, "starts": len(starts), "times": times, "other": others, "stops": stops}
+    return {
+        "scene": scene.name,
+        "starts": len(starts),
+        "times": times,
+        "other": others,
+        "stops": stops,
+        "plans": plans,
+    }
 
 
 def summary(times: list) -> str:
@@ -94,6 +106,8 @@ def main() -> None:
     safe = sum(t is not None for t in every)
     stops, other = sum(r["stops"] for r in rows), sum(r["other"] for r in rows)
     print(f"{'all':34s} {len(every):6d} {safe:5d} {summary(every)}      {stops:5d} {other:5d}")
+    plans = 1e3 * np.array([t for r in rows for t in r["plans"][1:]])  # the first compiles
+    print(f"escape route planning: median {np.median(plans):.1f} ms, max {plans.max():.1f} ms")
 
 
 if __name__ == "__main__":

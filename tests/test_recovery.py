@@ -11,6 +11,7 @@ import pytest
 
 from semsafe.cli.main import main
 from semsafe.control.safety_filter import FilterStatus
+from semsafe.geometry.superquadric import shifted_gauges
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
@@ -22,17 +23,31 @@ through the laptop, against its collision rows, and the filter stopped for ever.
 IN_TWO_PARTS = [1.731, -0.353, -1.174, -2.219, -0.766, 2.829, 0.165]
 """The cup where the columns over the laptop's base and screen overlap: their sideways escape
 directions cancelled and the robot stood still, recovering for ever."""
+WALLED_IN = [-1.0406, 0.2108, 1.684, -1.7612, -2.5318, 1.3231, -2.4282]
+"""cluttered_desk: the cup over the laptop and the headphones, its own regions' exits blocked
+by the books' and the desk lamp's columns: each region's escape led into a wall and the robot
+stayed inside (never safe within 3 s). The way out runs 25 cm through the two columns."""
+OUT_OF_REACH = [-0.1657, 0.1898, -0.6417, -0.8857, 1.0416, 3.2501, 1.611]
+"""cluttered_desk: the cup over the power strip with the arm near full stretch: the route's way
+out needs more reach than the arm has, the route stalls and the lead strategy takes over."""
+STARTS = {
+    "through-object": ("laptop_books_cup_of_water", ABOVE_THE_LAPTOP, "laptop"),
+    "two-parts": ("laptop_books_cup_of_water", IN_TWO_PARTS, "laptop"),
+    "walled-in": ("cluttered_desk", WALLED_IN, "headphones"),
+    "out-of-reach": ("cluttered_desk", OUT_OF_REACH, "power strip"),
+}
 
 
-@pytest.mark.parametrize("start", [ABOVE_THE_LAPTOP, IN_TWO_PARTS], ids=["through-object", "two-parts"])
-def test_an_unsafe_start_recovers_sideways_within_the_target(start, caplog):
-    scene = load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml")
+@pytest.mark.parametrize("case", STARTS.values(), ids=STARTS.keys())
+def test_an_unsafe_start_recovers_sideways_within_the_target(case, caplog):
+    scene_name, start, region = case
+    scene = load_scene(SCENE_DIR / f"{scene_name}.yaml")
     setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(start)))
     filt = setup.make_filter("semantic", 45.0)
     with caplog.at_level(logging.WARNING, logger="semsafe.control.safety_filter"):
         first = filt.step(setup.start_q, np.zeros(7))
     assert first.status is FilterStatus.RECOVERING and not first.status.stopped
-    assert "semantic/laptop/above" in first.detail and np.abs(first.u_cert).max() > 0.05
+    assert f"semantic/{region}/above" in first.detail and np.abs(first.u_cert).max() > 0.05
     assert any("unsafe state" in r.message for r in caplog.records)
     result = Simulation(setup).run(
         lambda t, p, R: np.zeros(6), setup.make_filter("semantic", 45.0), 45.0, 3.0
@@ -78,3 +93,19 @@ def test_recoveries_are_logged_and_quiet_silences_them(tmp_path, capsys):
     assert "semsafe: WARNING: unsafe state: recovering from semantic/laptop/above" in capsys.readouterr().err
     assert main(["--quiet", *argv]) == 0
     assert "unsafe state" not in capsys.readouterr().err
+
+
+def test_the_escape_route_enters_no_new_envelope_and_ends_clear_of_all():
+    scene = load_scene(SCENE_DIR / "cluttered_desk.yaml")
+    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(WALLED_IN)))
+    route = setup.make_filter("semantic", 45.0).recovery.route
+    state = setup.kinematics.compute(setup.start_q)
+    assert route.plan(state)
+    path = route.path
+    p = np.ascontiguousarray(state.p_spheres)
+    gauges = shifted_gauges(p, route._idx, route._packed, path - route.centre(state))
+    inside_now = gauges[0] < 1.0
+    assert inside_now.sum() >= 4  # two regions, both spheres
+    assert not ((gauges < 1.0) & ~inside_now).any()  # no sphere enters an envelope on the way
+    assert (gauges[-1] >= 1.0).all() and (gauges[:-1] < 1.0).any(axis=1).all()  # clear at the end only
+    assert 0.2 < np.linalg.norm(path[-1] - path[0]) < 0.35  # out through the columns, 25 cm

@@ -12,15 +12,9 @@ better-conditioned problem. After the solve, u is scaled down if needed so that
 satisfied; a row already violated, h < 0, keeps recovering, possibly slower than alpha asks).
 
 Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
-forbidden region) is no reason to stop. One violated region part leads until it is left (the
-one nearest its exit when the recovery starts or its leader is left): its rows become soft,
-G_i u + s_i >= b_i with s_i >= 0 costing ``RECOVERY_PENALTY`` s_i^2, and ask h_i to rise faster
-than any joint speed can (``RECOVERY_TARGET``), while collision, self collision, the table, the
-joint limits and the other semantic rows stay hard; the other violated parts wait their turn
-(escape directions of overlapping parts may cancel). So u leads out by the fastest route the
-hard rows allow (a column above an object is left sideways: ``SuperquadricBarriers``), never
-through an object. The status is ``recovering`` and names the regions; a warning is logged on
-the first such step.
+forbidden region) is no reason to stop: the violated rows give way to soft rows that lead out by
+the fastest route the hard rows allow, never through an object (``recovery``). The status is
+``recovering`` and names the regions; a warning is logged on the first such step.
 
 Safety rules of the loop: ``step`` never raises and never returns NaN. Non-finite or
 wrong-shaped input, a non-finite barrier, an infeasible QP or a solver failure all give
@@ -42,6 +36,7 @@ from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.discrete_margin import DiscreteMargin
 from semsafe.control.qp_problem import QPProblem
 from semsafe.control.qp_solvers import check_solver, solve_qp
+from semsafe.control.recovery import Recovery, soft_problem
 from semsafe.control.rotation_cost import RotationCost
 from semsafe.control.row_reduction import (
     optimum_ellipsoid,
@@ -49,17 +44,11 @@ from semsafe.control.row_reduction import (
     rhs_of,
 )
 from semsafe.exceptions import InvalidInputError
-from semsafe.robots.kinematics import Kinematics
+from semsafe.robots.kinematics import Kinematics, KinematicsState
 
 log = logging.getLogger(__name__)
 FEASIBILITY_TOL = 1e-6
 ACTIVE_TOL = 1e-7
-RECOVERY_PENALTY = 1e4
-"""Weight of a slack's square [per (rad/s)^2] against the command's squared deviation: large, so
-a recovery row holds whenever the hard rows allow it."""
-RECOVERY_TARGET = 10.0
-"""[rad/s] What a soft row asks of its unit gradient times u: more than any joint speed gives, so
-the QP leaves the region as fast as the hard rows and the speed limits allow."""
 COMMAND_SCALE_CAP = 100.0
 """A command larger than this many times the speed limit (max |u_j| > cap * max v_j) is scaled
 down to it, its direction kept, before the QP: no joint can follow it anyway, and the QP's
@@ -175,11 +164,10 @@ class SafetyFilter:
         self.R_des: np.ndarray | None = None
         self._H0 = 2.0 * np.eye(kinematics.dof)
         self._semantic = np.array([b.kind == "semantic" for b in constraints.barriers], bool)
-        part_names = [b.name.rsplit("/", 1)[0] for b in constraints.barriers]  # region part, less sphere
-        self._part_of = np.unique(part_names, return_inverse=True)[1] if part_names else np.zeros(0, int)
+        self.recovery = Recovery(constraints, kinematics, self.dt)
+        """Leads out of violated regions (``recovery``)."""
         self._was_recovering = False
         self._was_stopped = False
-        self._lead = -1
         self._zero = np.zeros(kinematics.dof)
 
     # ------------------------------------------------------------------ orientation latch
@@ -250,7 +238,12 @@ class SafetyFilter:
         The ellipsoid (c, L^-1, r) holds the optimum when u = 0 is feasible
         (``row_reduction``); it is None otherwise.
         """
-        state = self.kinematics.compute(q)
+        return self._problem_at(self.kinematics.compute(q), u_cmd)
+
+    def _problem_at(
+        self, state: KinematicsState, u_cmd: np.ndarray
+    ) -> tuple[QPProblem, np.ndarray, tuple[np.ndarray, np.ndarray, float] | None]:
+        """``build_problem`` at a computed kinematic state."""
         H = self._H0.copy()
         largest, cap = float(np.abs(u_cmd).max(initial=0.0)), COMMAND_SCALE_CAP * float(self.v_limit.max())
         f = -2.0 * (u_cmd * (cap / largest) if largest > cap else u_cmd)
@@ -263,8 +256,8 @@ class SafetyFilter:
         # Joint position barriers, clipped to the speed limit: outside a limit the joint heads
         # back at most at v_limit (never faster than the cap, whatever the gain asks).
         g, v = self.joint_gain, self.v_limit
-        ub = np.clip(g * (self.q_hi - q), -v, v)
-        lb = np.minimum(np.clip(g * (self.q_lo - q), -v, v), ub)
+        ub = np.clip(g * (self.q_hi - state.q), -v, v)
+        lb = np.minimum(np.clip(g * (self.q_lo - state.q), -v, v), ub)
         cons = self.constraints
         h, dh_dq = cons.evaluate(state)
         ellipsoid = None
@@ -275,7 +268,8 @@ class SafetyFilter:
 
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
-        problem, h, ellipsoid = self.build_problem(q, u_cmd)
+        state = self.kinematics.compute(q)
+        problem, h, ellipsoid = self._problem_at(state, u_cmd)
         c, L_inv, r = ellipsoid if ellipsoid is not None else (self._zero, self._H0, 0.0)
         keep, rows, rhs, infeasible = reduce_rows(
             problem.G, problem.b, problem.lb, problem.ub, c, L_inv, r, ellipsoid is not None
@@ -291,16 +285,17 @@ class SafetyFilter:
                 )
             return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {name} has no gradient")
         recovering = keep[self._semantic[keep] & (h[keep] < 0.0)]
-        lead = np.zeros(0, dtype=np.int64)
+        soft = np.zeros((0, self.kinematics.dof))
         if recovering.size:
-            keep, rows, rhs, lead = self._recovery_rows(keep, rows, rhs, h, recovering)
-        sol = solve_qp(self._with_slack(problem, rows, rhs, lead), self.solver)
+            keep, rows, rhs, soft = self.recovery.rows(state, keep, rows, rhs, h, recovering)
+        else:
+            self.recovery.reset()
+        sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
             return self._stop(status, h, t0, sol.status)
         u = sol.x[: self.kinematics.dof]
         slack = rows @ u - rhs
-        slack[lead] += sol.x[self.kinematics.dof :]  # a soft row holds with its slack
         lo_gap, hi_gap = u - problem.lb, problem.ub - u
         worst = min(slack.min(initial=0.0), lo_gap.min(), hi_gap.min())
         if not (np.isfinite(u).all() and worst > -FEASIBILITY_TOL):
@@ -324,8 +319,6 @@ class SafetyFilter:
                 )
         self._was_recovering = bool(recovering.size)
         self._was_stopped = False
-        if not recovering.size:
-            self._lead = -1
         return FilterResult(
             u,
             status,
@@ -337,41 +330,3 @@ class SafetyFilter:
             time.perf_counter() - t0,
             detail,
         )
-
-    def _recovery_rows(
-        self, keep: np.ndarray, rows: np.ndarray, rhs: np.ndarray, h: np.ndarray, recovering: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(keep, rows, rhs, lead) of a recovery step (module doc). One violated region
-        part leads until it is left: the one nearest its exit (largest min h over its rows)
-        when the recovery starts or the last leader is left. Its rows are soft and ask for the
-        fastest exit; the other violated semantic rows sit out this step (parts of one union,
-        or overlapping regions, ask for escape directions that cancel); every other row,
-        semantic ones included, stays hard."""
-        parts = self._part_of[recovering]
-        if self._lead not in parts:
-            self._lead = max(set(parts.tolist()), key=lambda p: h[recovering[parts == p]].min())
-        out = np.isin(keep, recovering[parts != self._lead])
-        keep, rows, rhs = keep[~out], rows[~out], rhs[~out]
-        return keep, rows, rhs, np.flatnonzero(np.isin(keep, recovering[parts == self._lead]))
-
-    def _with_slack(
-        self, problem: QPProblem, rows: np.ndarray, rhs: np.ndarray, soft: np.ndarray
-    ) -> QPProblem:
-        """The reduced QP; with ``soft`` rows (those of the leading region part) each relaxed by
-        a slack s_i >= 0 costing ``RECOVERY_PENALTY`` s_i^2 and asking for ``RECOVERY_TARGET``
-        (module doc): x = (u, s)."""
-        if soft.size == 0:
-            return QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
-        rhs = rhs.copy()
-        rhs[soft] = np.maximum(rhs[soft], RECOVERY_TARGET)
-        n, k = self.kinematics.dof, soft.size
-        H = np.zeros((n + k, n + k))
-        H[:n, :n] = problem.H
-        H[n:, n:] = 2.0 * RECOVERY_PENALTY * np.eye(k)
-        G = np.zeros((rows.shape[0], n + k))
-        G[:, :n] = rows
-        G[soft, n + np.arange(k)] = 1.0
-        f = np.concatenate([problem.f, np.zeros(k)])
-        lb = np.concatenate([problem.lb, np.zeros(k)])
-        ub = np.concatenate([problem.ub, np.full(k, 1e6)])
-        return QPProblem(H, f, G, rhs, lb, ub)

@@ -42,10 +42,11 @@ class SuperquadricBarriers(BarrierGroup):
         self.barriers = tuple(barriers)
         self.class_k = tuple(class_k)
         self.envelopes = tuple(envelopes)
-        self._idx = np.asarray(sphere_indices, dtype=np.int64)
+        self.sphere_indices = np.asarray(sphere_indices, dtype=np.int64)
+        """The robot sphere of every row (m,)."""
         self._sideways = np.zeros(len(barriers), bool) if sideways is None else np.asarray(sideways, bool)
         self._center_z = np.array([e.center[2] for e in envelopes], float)
-        self._packed = pack(
+        self.packed = pack(  # the envelopes, one row each (``pack``)
             np.array([e.center for e in envelopes], float).reshape(-1, 3),
             np.array([e.rotation for e in envelopes], float).reshape(-1, 3, 3),
             np.array([e.scale for e in envelopes], float).reshape(-1, 3),
@@ -53,11 +54,11 @@ class SuperquadricBarriers(BarrierGroup):
         )
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
-        h, G = gauge_jacobian_rows(state.p_spheres, state.J_spheres, self._idx, self._packed)
+        h, G = gauge_jacobian_rows(state.p_spheres, state.J_spheres, self.sphere_indices, self.packed)
         for r in np.flatnonzero(self._sideways & (h < 0.0)):  # module doc: escape sideways
-            s = self._idx[r]
+            s = self.sphere_indices[r]
             x, y = state.p_spheres[s, :2]
-            f, gx, gy, _ = gauge_point(x, y, self._center_z[r], self._packed, r)
+            f, gx, gy, _ = gauge_point(x, y, self._center_z[r], self.packed, r)
             h[r] = f - 1.0
             G[r] = gx * state.J_spheres[s, 0] + gy * state.J_spheres[s, 1]
         return h, G

@@ -157,6 +157,28 @@ def gauge_jacobian_rows(points, point_jacobians, point_idx, packed):
 
 
 @njit(cache=True)
+def shifted_gauges(points, point_idx, packed, shifts):
+    """Gauge F (C, K) of K (point, superquadric) pairs, every point moved by each of C shifts.
+
+    Row k pairs point ``point_idx[k]`` of ``points`` (P, 3) [m] with packed superquadric k;
+    ``shifts`` (C, 3) [m] are translations of all points together (a held object moved).
+    """
+    c_count, k_count = shifts.shape[0], point_idx.size
+    f = np.empty((c_count, k_count))
+    for c in range(c_count):
+        for r in range(k_count):
+            s = point_idx[r]
+            f[c, r] = gauge_point(
+                points[s, 0] + shifts[c, 0],
+                points[s, 1] + shifts[c, 1],
+                points[s, 2] + shifts[c, 2],
+                packed,
+                r,
+            )[0]
+    return f
+
+
+@njit(cache=True)
 def packed_from_parameters(x):
     """Packed row (1, PACKED_WIDTH) from x = (centre, rotation vector, log scales, eps1, eps2)."""
     theta = math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])

@@ -32,6 +32,7 @@ class KinematicsState:
         p_tcp: TCP position (3,).
         R_tcp: TCP orientation (3, 3), columns = TCP axes in the world.
         J_tcp: TCP Jacobian (6, n): rows 0-2 translational, 3-5 rotational (world frame).
+        p_joints: Joint anchors (n, 3): a point on each joint's axis.
     """
 
     q: np.ndarray
@@ -40,6 +41,7 @@ class KinematicsState:
     p_tcp: np.ndarray
     R_tcp: np.ndarray
     J_tcp: np.ndarray
+    p_joints: np.ndarray
 
 
 class Kinematics:
@@ -148,7 +150,9 @@ class Kinematics:
             self._point_mask,
             self._R_site,
         )
-        return KinematicsState(q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp)
+        return KinematicsState(
+            q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp, d.xanchor[self._jids].copy()
+        )
 
 
 @njit(cache=True)

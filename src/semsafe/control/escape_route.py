@@ -1,0 +1,207 @@
+"""EscapeRoute: the way out for a held object inside forbidden regions.
+
+Recovery from an unsafe state (``SafetyFilter``) needs a direction. Each violated region's
+own gradient points to its nearest exit, but in a cluttered scene that exit can lie inside
+the next region (still safe, so its rows are hard): following it walks the held object into
+a wall and it stays there. The route looks at all of them at once, on a horizontal grid of
+translations t of the held object (all its spheres moved together, ``STEP`` apart, up to
+``REACH`` each way; regions extruded along z are left sideways). A cell is
+
+* blocked if a sphere moved there is inside a superquadric envelope (forbidden region or
+  obstacle) it is not inside now, or if the arm cannot reach it: the held object's centre
+  lies farther from the shoulder (the second joint's anchor) than it can get (its largest
+  distance over ``REACH_SAMPLES`` random configurations) less ``REACH_MARGIN``, and farther
+  than now;
+* free if every sphere is outside every envelope;
+* passable otherwise (inside only envelopes it is inside now).
+
+A breadth-first search over 8-connected passable cells from t = 0 finds the nearest free cell
+(``_nearest_free``); failing that, straight up is tried (to the top of a column that ends).
+The way found is the route, a path of the held object's centre in the world. Moving along it
+enters no new region, so it can be followed with every other row hard. Failing both, there is
+no route (``Recovery`` then falls back on the regions' own gradients).
+
+Cost: one compiled call over (cells x rows) gauges, skipping the rows whose envelope the held
+object cannot reach by the grid's translations, and one compiled search: about 2 ms
+(at most 10 ms) for a layer of 3,721 cells and 70 rows (``benchmarks/recovery.py`` prints
+it), once per recovery, not per step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from semsafe.control.constraint_set import ConstraintSet
+from semsafe.control.superquadric_barriers import SuperquadricBarriers
+from semsafe.geometry.superquadric import PACKED_WIDTH, shifted_gauges
+from semsafe.robots.kinematics import Kinematics, KinematicsState
+
+STEP = 0.015
+"""Grid spacing of the tested translations [m]."""
+REACH = 0.45
+"""Largest translation tested along x or y [m] (and straight up)."""
+REACH_SAMPLES = 256
+"""Random configurations that estimate how far the held object's centre reaches."""
+REACH_MARGIN = 0.03
+"""[m] Cells within this of the estimated reach are blocked: the arm is stretched out there."""
+LOOKAHEAD = 3
+"""Cells ahead of the nearest path cell that the held object is steered to."""
+
+_BLOCKED, _PASSABLE, _FREE = 0, 1, 2
+
+
+def _segment(dz: float) -> np.ndarray:
+    """Vertical translations (k, 3) every ``STEP`` from 0 (excluded) up to ``dz`` [m]."""
+    k = round(dz / STEP)
+    return np.column_stack([np.zeros(k), np.zeros(k), STEP * np.arange(1, k + 1)])
+
+
+@njit(cache=True)
+def _nearest_free(cells: np.ndarray, start: int, width: int) -> np.ndarray:
+    """Cell indices of the shortest 8-connected path through passable cells from ``start`` to
+    the nearest free cell of the row-major grid ``cells`` (width x width), or an empty array."""
+    parent = np.full(cells.size, -1, np.int64)
+    queue = np.empty(cells.size, np.int64)
+    parent[start], queue[0] = start, start
+    head, tail = 0, 1
+    while head < tail:
+        c = queue[head]
+        head += 1
+        if cells[c] == _FREE:
+            length = 1
+            k = c
+            while k != start:
+                k = parent[k]
+                length += 1
+            path = np.empty(length, np.int64)
+            k = c
+            for i in range(length - 1, -1, -1):
+                path[i] = k
+                k = parent[k]
+            return path
+        row, col = c // width, c % width
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                r2, c2 = row + dr, col + dc
+                if (dr or dc) and 0 <= r2 < width and 0 <= c2 < width:
+                    k = r2 * width + c2
+                    if parent[k] < 0 and cells[k] != _BLOCKED:
+                        parent[k] = c
+                        queue[tail] = k
+                        tail += 1
+    return np.empty(0, np.int64)
+
+
+class EscapeRoute:
+    """Plans and steers the held object's way out of the regions it is inside (module doc).
+
+    Args:
+        constraints: The filter's rows; the route tests the superquadric rows (semantic and
+            environment) of the spheres that semantic rows use (the held object's).
+        kinematics: The arm's kinematics, for its reach.
+    """
+
+    def __init__(self, constraints: ConstraintSet, kinematics: Kinematics) -> None:
+        groups = [g for g in constraints.groups if isinstance(g, SuperquadricBarriers)]
+        held = {
+            int(g.sphere_indices[r]) for g in groups for r, b in enumerate(g.barriers) if b.kind == "semantic"
+        }
+        self.held = np.array(sorted(held), dtype=np.int64)
+        """Sphere indices of the held object."""
+        rows = [(g, r) for g in groups for r in np.flatnonzero(np.isin(g.sphere_indices, self.held))]
+        self._idx = np.array([g.sphere_indices[r] for g, r in rows], dtype=np.int64)
+        self._packed = np.ascontiguousarray([g.packed[r] for g, r in rows]).reshape(-1, PACKED_WIDTH)
+        envelopes = [g.envelopes[r] for g, r in rows]
+        half_extent = np.array([np.abs(e.rotation) @ e.scale for e in envelopes]).reshape(-1, 3)
+        centres = np.array([e.center for e in envelopes]).reshape(-1, 3)
+        self._box = (centres - half_extent, centres + half_extent)  # world bounding boxes (K, 3)
+        spec = kinematics.spec
+        samples = np.random.default_rng(0).uniform(spec.q_min, spec.q_max, (REACH_SAMPLES, spec.q_min.size))
+        self.reach = max((self._from_shoulder(kinematics.compute(q)) for q in samples), default=0.0)
+        """The largest distance [m] of the held object's centre from the shoulder (estimated)."""
+        half = round(REACH / STEP)
+        self._width = 2 * half + 1
+        offsets = STEP * np.arange(-half, half + 1)
+        gx, gy = np.meshgrid(offsets, offsets, indexing="ij")
+        self._grid = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
+        self._start = half * self._width + half
+        self.path: np.ndarray | None = None
+        """The planned route (L, 3) [m]: the held object's centre at each cell, or None."""
+        self._at = 0
+        self._heading: np.ndarray | None = None
+
+    def plan(self, state: KinematicsState) -> bool:
+        """Plan a route from ``state`` (module doc); whether one was found."""
+        self.path, self._at, self._heading = None, 0, None
+        if self._idx.size == 0:
+            return False
+        p = np.ascontiguousarray(state.p_spheres, float)
+        inside_now = shifted_gauges(p, self._idx, self._packed, np.zeros((1, 3)))[0] < 1.0
+        if not inside_now.any():
+            return False
+        path = _nearest_free(self._cells(state, inside_now, self._grid), self._start, self._width)
+        if path.size:
+            return self._take(state, self._grid[path[1:]])
+        up = _segment(REACH)  # straight up, to the top of a column that ends
+        cells = self._cells(state, inside_now, up)
+        stop = np.flatnonzero(cells != _PASSABLE)
+        if stop.size and cells[stop[0]] == _FREE:
+            return self._take(state, up[: stop[0] + 1])
+        return False
+
+    def _cells(self, state: KinematicsState, inside_now: np.ndarray, shifts: np.ndarray) -> np.ndarray:
+        """Class (C,) of every translation in ``shifts`` (C, 3): blocked, passable or free."""
+        p = np.ascontiguousarray(state.p_spheres, float)
+        near = self._may_enter(p, shifts)
+        inside = shifted_gauges(p, self._idx[near], self._packed[near], shifts) < 1.0
+        cells = np.where((inside & ~inside_now[near]).any(axis=1), _BLOCKED, _PASSABLE)
+        cells[~inside.any(axis=1)] = _FREE
+        reach = max(self.reach - REACH_MARGIN, self._from_shoulder(state))
+        cells[np.linalg.norm(self.centre(state) + shifts - state.p_joints[1], axis=1) > reach] = _BLOCKED
+        return cells.astype(np.int64)
+
+    def _take(self, state: KinematicsState, shifts: np.ndarray) -> bool:
+        """Keep the route through ``shifts`` (L, 3) of the held object's centre."""
+        self.path = self.centre(state) + np.vstack([np.zeros((1, 3)), shifts])
+        return True
+
+    def _may_enter(self, p: np.ndarray, shifts: np.ndarray) -> np.ndarray:
+        """Mask (K,) of the rows whose envelope's bounding box the row's sphere can enter under
+        some of ``shifts`` (C, 3): the others cannot change a cell, and are not evaluated."""
+        lo, hi = p[self._idx] + shifts.min(axis=0), p[self._idx] + shifts.max(axis=0)
+        return np.all((lo <= self._box[1]) & (hi >= self._box[0]), axis=1)
+
+    def direction(self, state: KinematicsState) -> np.ndarray | None:
+        """Unit direction (3,) to steer the held object's centre along the planned route: to
+        the cell ``LOOKAHEAD`` past the path cell nearest to it (never going back), or on at the
+        end of the path the last heading; None without a route."""
+        if self.path is None:
+            return None
+        c = self.centre(state)
+        ahead = self.path[self._at :]
+        self._at += int(np.argmin(np.linalg.norm(ahead - c, axis=1)))
+        d = self.path[min(self._at + LOOKAHEAD, len(self.path) - 1)] - c
+        norm = float(np.linalg.norm(d))
+        if norm > 1e-6:
+            self._heading = d / norm
+        return self._heading
+
+    def remaining(self, state: KinematicsState) -> float:
+        """Length [m] of the route still ahead of the held object's centre (inf without one)."""
+        if self.path is None:
+            return float("inf")
+        gap = float(np.linalg.norm(self.path[self._at] - self.centre(state)))
+        return gap + STEP * (len(self.path) - 1 - self._at)
+
+    def _from_shoulder(self, state: KinematicsState) -> float:
+        """Distance [m] of the held object's centre from the second joint's anchor."""
+        return float(np.linalg.norm(self.centre(state) - state.p_joints[1])) if self.held.size else 0.0
+
+    def centre(self, state: KinematicsState) -> np.ndarray:
+        """The held object's centre (3,) [m]: the mean of its sphere centres."""
+        return state.p_spheres[self.held].mean(axis=0)
+
+    def centre_jacobian(self, state: KinematicsState) -> np.ndarray:
+        """d(centre)/dq (3, n)."""
+        return state.J_spheres[self.held].mean(axis=0)
