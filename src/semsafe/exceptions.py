@@ -102,3 +102,7 @@ class FrameError(SemsafeError):
         self.frame = frame
         self.reason = reason
         super().__init__(f"{frame}: {reason}")
+
+
+class RobotConnectionError(SemsafeError):
+    """A robot (real or simulated) cannot be reached, or refused a command."""

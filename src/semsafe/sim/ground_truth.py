@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from semsafe.geometry.primitives import Primitive
+from semsafe.robots.kinematics import Kinematics
 
 VIOLATION_KINDS = ("semantic", "environment", "self", "limits")
 VELOCITY_TOLERANCE = 1e-3
@@ -75,3 +76,20 @@ class GroundTruth:
             | (np.abs(qd) > self.v_max * (1.0 + VELOCITY_TOLERANCE)).any(axis=1)
         )
         return flags
+
+    def score_joint_states(self, kinematics: Kinematics, q: np.ndarray, dq: np.ndarray) -> dict:
+        """Violating samples of a recorded run's joint states q, dq (T, n): ``{"samples": T,
+        "violating_steps": N, "per_kind": {kind: N}}``, the spheres placed by ``kinematics``."""
+        q, dq = (
+            np.asarray(q, float).reshape(-1, kinematics.dof),
+            np.asarray(dq, float).reshape(-1, kinematics.dof),
+        )
+        if len(q) == 0:
+            return {"samples": 0, "violating_steps": 0, "per_kind": dict.fromkeys(VIOLATION_KINDS, 0)}
+        p = np.stack([kinematics.compute(x).p_spheres for x in q])
+        flags = self.check(p, q, dq)
+        return {
+            "samples": len(q),
+            "violating_steps": int(flags.any(axis=1).sum()),
+            "per_kind": dict(zip(VIOLATION_KINDS, flags.sum(axis=0).tolist(), strict=True)),
+        }

@@ -1,0 +1,109 @@
+"""SimRobot: a scene's simulated FR3 behind the same ``RobotInterface`` as a real one.
+
+The scene's MuJoCo model (``mujoco_scene``) runs in a background thread, paced to the wall
+clock: every millisecond or so it steps the physics (1 kHz) up to the time elapsed since the
+start, holding the last commanded joint velocity, as the arm's own velocity controller would.
+The certified loop (``control.certified_loop``) therefore drives it exactly as it drives an FR3:
+it reads the state, certifies, sends, in real time. ``pause`` freezes the physics and its
+state stamps (a robot that stopped talking), for tests of the loop's watchdog.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import mujoco
+import numpy as np
+
+from semsafe.exceptions import InvalidInputError, RobotConnectionError
+from semsafe.robots.interface import JointReading, RobotInterface
+from semsafe.sim.mujoco_scene import build_model, sphere_geom_ids
+from semsafe.sim.scene_setup import SceneSetup
+
+PACE = 0.001
+"""[s] How often the physics thread catches up with the wall clock."""
+
+
+class SimRobot(RobotInterface):
+    """The scene's arm in MuJoCo, in real time (module doc).
+
+    Args:
+        setup: The scene (its arm, objects and held object).
+        physics_hz: Physics rate [Hz].
+    """
+
+    def __init__(self, setup: SceneSetup, physics_hz: float = 1000.0) -> None:
+        self.setup = setup
+        kin = setup.kinematics
+        self.dof = kin.dof
+        self.model = build_model(setup.scene, kin, physics_hz)
+        self.data = mujoco.MjData(self.model)
+        self.sphere_ids = sphere_geom_ids(self.model, kin)
+        self._qadr = np.array([self.model.joint(j).qposadr[0] for j in kin.spec.joints])
+        self._dadr = np.array([self.model.joint(j).dofadr[0] for j in kin.spec.joints])
+        self._lock = threading.Lock()
+        self._running = True
+        self._paused = False
+        self._stamp = time.monotonic()
+        self.move_to(setup.start_q)
+        self._thread = threading.Thread(target=self._physics, name="semsafe-sim-robot", daemon=True)
+        self._thread.start()
+
+    def _physics(self) -> None:
+        """Step the physics up to the wall clock, every ``PACE`` s, until closed."""
+        dt = self.model.opt.timestep
+        t_sim = time.monotonic()
+        while self._running:
+            now = time.monotonic()
+            with self._lock:
+                if self._paused:
+                    t_sim = now
+                while t_sim + dt <= now and not self._paused:
+                    mujoco.mj_step(self.model, self.data)
+                    t_sim += dt
+                    self._stamp = t_sim
+            time.sleep(PACE)
+
+    def read(self) -> JointReading:
+        with self._lock:
+            if not self._running:
+                raise RobotConnectionError("the simulated robot is closed")
+            return JointReading(
+                self.data.qpos[self._qadr].copy(), self.data.qvel[self._dadr].copy(), self._stamp
+            )
+
+    def send_velocity(self, u: np.ndarray) -> None:
+        u = np.asarray(u, float)
+        if u.shape != (self.dof,) or not np.isfinite(u).all():
+            raise InvalidInputError(f"u must be {self.dof} finite joint velocities, got {u!r}")
+        with self._lock:
+            if not self._running:
+                raise RobotConnectionError("the simulated robot is closed")
+            self.data.ctrl[:] = u
+
+    def stop(self) -> bool:
+        with self._lock:
+            self.data.ctrl[:] = 0.0
+        return self._running
+
+    def move_to(self, q: np.ndarray) -> None:
+        with self._lock:
+            mujoco.mj_resetData(self.model, self.data)
+            self.data.qpos[self._qadr] = np.asarray(q, float)
+            mujoco.mj_forward(self.model, self.data)
+
+    def pause(self, paused: bool = True) -> None:
+        """Freeze (or resume) the physics and the state stamps: a robot that stopped talking."""
+        with self._lock:
+            self._paused = paused
+
+    def sphere_positions(self) -> np.ndarray:
+        """Centres (S, 3) [m] of the collision spheres now, as the simulator has them."""
+        with self._lock:
+            return self.data.geom_xpos[self.sphere_ids].copy()
+
+    def close(self) -> None:
+        self.stop()
+        self._running = False
+        self._thread.join(timeout=1.0)
