@@ -150,9 +150,10 @@ class CertifiedLoop:
         """Run for ``duration`` [s] (or until ``should_stop()``); the arm is left at zero velocity."""
         if not (np.isfinite(duration) and duration > 0):
             raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
+        self._warm_up()
         self._report = report = LoopReport()
         self._t0 = start = time.monotonic()
-        self._last_send, self._zeroed, self._running = start, True, True
+        self._last_send, self._zeroed, self._running = start, False, True
         watchdog = threading.Thread(target=self._watch, name="semsafe-watchdog", daemon=True)
         watchdog.start()
         next_t = start
@@ -172,6 +173,16 @@ class CertifiedLoop:
             self.robot.stop()
             report.duration = time.monotonic() - start
         return report
+
+    def _warm_up(self) -> None:
+        """One untimed pass of the step's computations (the first call of a compiled kernel
+        compiles or loads it), nothing sent; the filter's step is one of its own again."""
+        reading = self.robot.read()
+        state = self.kinematics.compute(reading.q)
+        self.ik(state.J_tcp, np.zeros(6), reading.q)
+        if self.filt is not None:
+            self.filt.step(reading.q, np.zeros(self.kinematics.dof))
+            self.filt.recovery.reset()
 
     def _step(self, report: LoopReport) -> bool:
         """One period; False when the run must end (lost connection)."""

@@ -1,0 +1,149 @@
+"""The certified loop on a real-time simulated arm and on franky-sim (issue 17)."""
+
+from __future__ import annotations
+
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from semsafe.control.certified_loop import CertifiedLoop
+from semsafe.control.map_filter import FilterSettings
+from semsafe.control.session_log import SessionLog, load_session
+from semsafe.sim.operators import careless_operator
+from semsafe.sim.scene_setup import SceneSetup
+from semsafe.sim.scenes import SCENE_DIR
+from semsafe.sim.sim_robot import SimRobot
+from semsafe.world.scene import load_scene
+
+RATE = 45.0
+
+
+@pytest.fixture(scope="module")
+def setup():
+    scene = load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml")
+    return SceneSetup(scene, FilterSettings(max_period=1.5 / RATE))
+
+
+def careless(setup, seed=0):
+    op = careless_operator(setup.scene, seed)
+    return lambda t, state: op(t, state.p_tcp, state.R_tcp)
+
+
+def run(robot, setup, source, duration, mode="semantic"):
+    filt = setup.make_filter(mode, RATE)
+    names = filt.barrier_names if filt else ()
+    log = SessionLog(names, RATE, mode)
+    loop = CertifiedLoop(robot, setup.kinematics, filt, source, RATE, on_step=log.add)
+    return loop.run(duration), log
+
+
+def scored(setup, log):
+    q = np.array([r[1] for r in log.rows])
+    dq = np.array([r[2] for r in log.rows])
+    return setup.ground_truth().score_joint_states(setup.kinematics, q, dq)
+
+
+def test_a_careless_operator_is_certified_on_the_simulated_arm(setup, tmp_path):
+    with SimRobot(setup) as robot:
+        report, log = run(robot, setup, careless(setup), 4.0)
+    assert report.watchdog_stops == 0 and not report.disconnected
+    assert report.rate_hz > 0.9 * RATE and len(report.latencies) == report.steps
+    score = scored(setup, log)
+    assert score["samples"] == report.steps and score["violating_steps"] == 0
+    q = np.array([r[1] for r in log.rows])
+    assert np.abs(q[-1] - q[0]).sum() > 0.5  # it moved: the filter did not just stop
+    session = load_session(log.save(tmp_path / "run.npz"))
+    assert session["q"].shape == (report.steps, 7) and session["h"].shape[1] == len(log.barrier_names)
+
+
+def test_without_the_filter_the_same_operator_violates(setup):
+    with SimRobot(setup) as robot:
+        _, log = run(robot, setup, careless(setup), 4.0, mode="none")
+    assert scored(setup, log)["violating_steps"] > 0  # what the filter above prevented
+
+
+def stalling(source, probe, at, hold, seen):
+    """The source, blocking for ``hold`` s once at ``at`` s; ``seen`` gets ``probe()`` half-way
+    through the stall and at its end."""
+
+    def stalled(t, state):
+        if at <= t and not seen:
+            time.sleep(hold / 2)
+            seen.append(probe())
+            time.sleep(hold / 2)
+            seen.append(probe())
+        return source(t, state)
+
+    return stalled
+
+
+class Recording(SimRobot):
+    """A SimRobot that remembers the last velocity command it was sent."""
+
+    def commanded(self):
+        with self._lock:
+            return self.data.ctrl.copy()
+
+
+def test_the_watchdog_sends_zero_while_the_operator_stalls(setup):
+    seen: list = []
+    with Recording(setup) as robot:
+        source = stalling(careless(setup), robot.commanded, 1.0, 0.4, seen)
+        report, _ = run(robot, setup, source, 2.5)
+    assert report.watchdog_stops == 1, report.events
+    assert "no command" in report.events[0][1]
+    assert np.all(seen[0] == 0.0)  # during the stall the arm was commanded zero, not the last command
+
+
+def test_a_stale_state_sends_zero(setup):
+    with SimRobot(setup) as robot:
+        threading.Timer(1.0, robot.pause).start()
+        report, log = run(robot, setup, careless(setup), 2.0)
+    assert report.watchdog_stops == 1 and report.events[0][1].startswith("stale state")
+    assert all(np.all(r[4] == 0) for r in log.rows if r[7])
+
+
+@pytest.fixture
+def franky_sim():
+    """A franky-sim server (MuJoCo FR3 over the libfranka protocol) on 127.0.0.1."""
+    pytest.importorskip("franky_sim")
+    proc = subprocess.Popen(
+        ["franky-sim", "-s", "mujoco", "--hostname", "127.0.0.1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    for line in proc.stdout:
+        if "Connect to the server" in line or time.monotonic() > deadline:
+            break
+    yield proc
+    proc.kill()
+    proc.wait(10)
+
+
+def test_franky_sim_loop_is_certified_and_stops_on_stall_and_on_a_killed_server(setup, franky_sim):
+    from semsafe.robots.franky_robot import FrankyRobot
+
+    robot = FrankyRobot("127.0.0.1")
+    try:
+        robot.move_to(setup.start_q)
+        seen: list = []
+        source = stalling(careless(setup), lambda: robot.read().q, 3.0, 0.6, seen)
+        report, log = run(robot, setup, source, 4.5)
+        assert report.watchdog_stops == 1 and "no command" in report.events[0][1], report.events
+        assert np.abs(seen[1] - seen[0]).max() < 0.005  # at rest 0.3 s into the stall, not moving on
+        score = scored(setup, log)
+        assert score["samples"] > 0.9 * (4.5 - 0.6) * RATE and score["violating_steps"] == 0, score
+        q = np.array([r[1] for r in log.rows])
+        assert np.abs(q[-1] - q[0]).sum() > 0.3
+        assert np.median(report.latencies) < 0.02
+        threading.Timer(0.5, franky_sim.kill).start()
+        report, log = run(robot, setup, careless(setup, 1), 1.5)
+        assert report.watchdog_stops == 1 and report.events[0][1].startswith("stale state")
+        assert all(np.all(r[4] == 0) for r in log.rows if r[7])
+    finally:
+        robot.close()
