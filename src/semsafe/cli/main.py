@@ -185,6 +185,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
 
     add_render_args(sub.add_parser("render", help="RGB-D frames of a scene file, rendered by MuJoCo"))
+    from semsafe.cli.teleop_command import add_teleop_args
+
+    add_teleop_args(
+        sub.add_parser("teleop", help="drive the simulated or a real FR3, certified, live in the browser"),
+        False,
+    )
+    add_teleop_args(
+        sub.add_parser("view", help="watch a certified careless-operator run in the browser"), True
+    )
     add_map_args(sub.add_parser("map", help="object map (clouds, labels) from RGB-D frames"))
     return parser
 
@@ -214,6 +223,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from semsafe.cli.perceive_command import run_perceive
 
             return run_perceive(args)
+        if args.command in ("teleop", "view"):
+            from semsafe.cli.teleop_command import run_teleop
+
+            return run_teleop(args, watching=args.command == "view")
         if args.command == "eval":
             from semsafe.cli.eval_command import run_eval
 

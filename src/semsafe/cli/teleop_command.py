@@ -1,0 +1,159 @@
+"""``semsafe teleop`` and ``semsafe view``: a certified run on a simulated or a real FR3, live in the browser.
+
+``teleop SCENE.yaml|MAP_DIR --robot sim|franky [--ip HOST] --input browser|spacemouse|gamepad|careless``
+runs the certified loop (``control.certified_loop``) with that command source, at ``--rate``,
+through the filter of ``--mode`` (built from the safety map alone: the scene's, or the folder's).
+``view`` is the same run watched, not driven: the careless operator moves the arm. With the
+browser input (or ``--view``), the live view (``viz.live_view``) is served and its URL printed.
+``--record FILE.npz`` saves the session; ``--json`` prints the run's figures, with violations
+judged against the scene's ground truth on the joint states read back from the robot (null for
+a safety map folder, which has no ground truth).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+INPUTS = ("browser", "spacemouse", "gamepad", "careless")
+ROBOTS = ("sim", "franky")
+
+
+def add_teleop_args(p: argparse.ArgumentParser, watching: bool) -> None:
+    """The arguments of ``teleop`` (``watching``: of ``view``)."""
+    from semsafe.cli.main import _duration, _rate
+    from semsafe.sim.scene_setup import MODES
+
+    p.add_argument("target", help="a scene YAML file, or a safety map folder (semsafe perceive)")
+    p.add_argument("--robot", choices=ROBOTS, default="sim", help="the simulated arm, or an FR3 via franky")
+    p.add_argument("--ip", default="127.0.0.1", help="--robot franky: the robot's (or franky-sim's) address")
+    if not watching:
+        p.add_argument("--input", choices=INPUTS, default="browser", help="the command source")
+        p.add_argument("--view", action="store_true", help="serve the live view with any input")
+    p.add_argument("--mode", choices=MODES, default="semantic", help="the filter (first mode, with browser)")
+    p.add_argument("--rate", type=_rate, default=45.0, help="control loop rate [Hz]")
+    p.add_argument(
+        "--duration", type=_duration, default=None, help="stop after this long [s] (default: Ctrl+C)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="the careless operator's seed")
+    p.add_argument("--record", default=None, help="save the session (q, commands, h) to this .npz file")
+    p.add_argument("--json", action="store_true", help="print the run's figures as one JSON document")
+    p.add_argument("--host", default="127.0.0.1", help="the live view's address")
+    p.add_argument("--port", type=int, default=8080, help="the live view's port")
+
+
+def _setup(target: str):
+    """(scene, safety map, true scene) of a scene file (its own map, itself) or a safety map
+    folder (a scene of the arm and held object alone, the map, None)."""
+    from semsafe.world.safety_map import load_safety_map
+    from semsafe.world.scene import Scene, SemanticSpec, load_scene
+
+    if Path(target).is_dir():
+        safety_map = load_safety_map(target)
+        empty = Scene(Path(target).name, (), safety_map.held, SemanticSpec(), workspace=safety_map.workspace)
+        return empty, safety_map, None
+    scene = load_scene(target)
+    return scene, None, scene
+
+
+def _source(name: str, scene, view, seed: int):
+    """The command source (t, state) -> twist of ``--input``."""
+    from semsafe.sim.operators import careless_operator
+    from semsafe.viz.twist_shaping import TwistShaper
+
+    if name == "browser":
+        return view.source
+    if name == "careless":
+        op = careless_operator(scene, seed)
+        return lambda t, state: op(t, state.p_tcp, state.R_tcp)
+    from semsafe.viz.input_devices import GamepadInput, SpaceMouseInput
+
+    device = SpaceMouseInput() if name == "spacemouse" else GamepadInput()
+    shaper = TwistShaper()
+    return lambda t, state: shaper.shape(t, device.twist())
+
+
+def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
+    """Run ``teleop`` (or ``view``); exit code 0."""
+    from semsafe.control.certified_loop import CertifiedLoop
+    from semsafe.control.map_filter import FilterSettings
+    from semsafe.control.session_log import SessionLog
+    from semsafe.sim.scene_setup import MODES, SceneSetup
+
+    source_name = "careless" if watching else args.input
+    scene, safety_map, truth_scene = _setup(args.target)
+    period = 1.0 / args.rate
+    setup = SceneSetup(scene, FilterSettings(max_period=1.5 * period), safety_map=safety_map)
+    filters = {mode: setup.make_filter(mode, args.rate) for mode in MODES}
+    robot = _robot(args, setup)
+    view = None
+    try:
+        if watching or source_name == "browser" or getattr(args, "view", False):
+            from semsafe.viz.live_view import LiveView
+
+            view = LiveView(
+                setup.safety_map,
+                setup.kinematics,
+                setup.held_indices,
+                filters["semantic"],
+                truth_scene,
+                args.host,
+                args.port,
+                modes=MODES if not watching else (),
+                mode=args.mode,
+                on_mode=lambda m: setattr(loop, "filt", filters[m]),
+            )
+            print(f"semsafe: live view at {view.url}", file=sys.stderr, flush=True)
+        source = _source(source_name, scene, view, args.seed)
+        log = SessionLog(filters["semantic"].barrier_names, args.rate, args.mode)
+        steps = [log.add] + ([view.on_step] if view is not None else [])
+        loop = CertifiedLoop(
+            robot,
+            setup.kinematics,
+            filters[args.mode],
+            source,
+            args.rate,
+            on_step=lambda step: [f(step) for f in steps],
+        )
+        report = loop.run(args.duration or 1e9)
+    finally:
+        robot.close()
+        if view is not None:
+            view.close()
+    if args.record:
+        log.save(args.record)
+    summary = report.summary()
+    score = None
+    if truth_scene is not None:
+        import numpy as np
+
+        q = np.array([r[1] for r in log.rows]).reshape(-1, setup.kinematics.dof)
+        dq = np.array([r[2] for r in log.rows]).reshape(-1, setup.kinematics.dof)
+        score = setup.ground_truth().score_joint_states(setup.kinematics, q, dq)
+    summary["violating_steps"] = None if score is None else score["violating_steps"]
+    summary["per_kind"] = None if score is None else score["per_kind"]
+    if view is not None:
+        summary["view_updates_hz"] = round(view.frames / max(report.duration, 1e-9), 2)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(
+            f"{summary['steps']} steps at {summary['rate_hz']} Hz, watchdog stops "
+            f"{summary['watchdog_stops']}, violating steps {summary['violating_steps']}"
+        )
+    return 0
+
+
+def _robot(args: argparse.Namespace, setup):
+    """The arm of ``--robot``, at the scene's start configuration."""
+    if args.robot == "franky":
+        from semsafe.robots.franky_robot import FrankyRobot
+
+        robot = FrankyRobot(args.ip)
+        robot.move_to(setup.start_q)
+        return robot
+    from semsafe.sim.sim_robot import SimRobot
+
+    return SimRobot(setup)

@@ -1,0 +1,129 @@
+"""The web viewer (issue 17): drawn in headless Chromium, and driven through its Python API."""
+
+from __future__ import annotations
+
+import shutil
+import socket
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from semsafe.control.certified_loop import CertifiedLoop, LoopStep
+from semsafe.control.map_filter import FilterSettings
+from semsafe.control.session_log import SessionLog
+from semsafe.robots.interface import JointReading
+from semsafe.sim.scene_setup import MODES, SceneSetup
+from semsafe.sim.scenes import SCENE_DIR
+from semsafe.sim.sim_robot import SimRobot
+from semsafe.viz.live_view import LiveView
+from semsafe.world.scene import load_scene
+
+RATE = 45.0
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def setup():
+    scene = load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml")
+    return SceneSetup(scene, FilterSettings(max_period=1.5 / RATE))
+
+
+def view_of(setup, filters, **kw):
+    return LiveView(
+        setup.safety_map,
+        setup.kinematics,
+        setup.held_indices,
+        filters["semantic"],
+        setup.scene,
+        port=free_port(),
+        **kw,
+    )
+
+
+def dominant(image: np.ndarray, channel: int, over: tuple[int, int]) -> int:
+    """Pixels whose ``channel`` exceeds the other two channels by ``over`` (in their order)."""
+    others = [c for c in range(3) if c != channel]
+    lead = [image[..., channel] - image[..., c] > m for c, m in zip(others, over, strict=True)]
+    return int((lead[0] & lead[1]).sum())
+
+
+def test_chromium_draws_the_robot_and_the_regions(setup, tmp_path):
+    assert CHROMIUM is not None, "needs Debian's chromium (.ci/run installs it)"
+    filters = {"semantic": setup.make_filter("semantic", RATE)}
+    view = view_of(setup, filters)
+    try:
+        q = setup.start_q
+        state = setup.kinematics.compute(q)
+        reading = JointReading(q, np.zeros(7), time.monotonic())
+        view.on_step(
+            LoopStep(0.0, reading, state, np.zeros(7), filters["semantic"].step(q, np.zeros(7)), np.zeros(7))
+        )
+        time.sleep(0.3)
+        shot = tmp_path / "view.png"
+        subprocess.run(
+            [
+                CHROMIUM,
+                "--headless=new",
+                "--no-sandbox",
+                "--use-angle=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--virtual-time-budget=15000",
+                "--window-size=1200,800",
+                f"--screenshot={shot}",
+                view.url,
+            ],
+            check=True,
+            capture_output=True,
+            timeout=120,
+        )
+    finally:
+        view.close()
+    image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    assert image.std() > 10  # not a blank canvas
+    assert dominant(image, 2, (35, 35)) > 1000  # the robot's blue spheres
+    assert dominant(image, 1, (20, 10)) > 1000  # the green (safe) region over the books
+    assert view.frames > 0
+
+
+def test_the_robot_follows_the_target_and_stops_at_the_laptop_region(setup):
+    filters = {m: setup.make_filter(m, RATE) for m in MODES}
+    view = view_of(setup, filters, modes=MODES)
+    log = SessionLog(filters["semantic"].barrier_names, RATE, "semantic")
+    steps = []
+    try:
+        with SimRobot(setup) as robot:
+            loop = CertifiedLoop(
+                robot,
+                setup.kinematics,
+                filters["semantic"],
+                view.source,
+                RATE,
+                on_step=lambda s: (log.add(s), view.on_step(s), steps.append(s)),
+            )
+            free = np.array([0.45, -0.02, 0.40])  # clear of both regions
+            view.set_target(free, setup.kinematics.compute(setup.start_q).R_tcp)
+            loop.run(3.0)
+            reached = steps[-1].state.p_tcp
+            over_laptop = np.array([0.52, 0.25, 0.40])
+            threading.Timer(0.0, view.set_target, (over_laptop,)).start()
+            loop.run(4.0)
+    finally:
+        view.close()
+    assert np.linalg.norm(reached - free) < 0.03  # it follows the target
+    last = steps[-1]
+    assert np.linalg.norm(last.state.p_tcp - over_laptop) > 0.05  # but not into the region
+    assert any(a.startswith("semantic/laptop/above") for a in last.result.active)
+    q = np.array([r[1] for r in log.rows])
+    dq = np.array([r[2] for r in log.rows])
+    assert setup.ground_truth().score_joint_states(setup.kinematics, q, dq)["violating_steps"] == 0
+    assert view.frames > 0
