@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering; read when mujoco is imported
 
@@ -55,3 +57,21 @@ def small_scene():
 @pytest.fixture(scope="session")
 def small_setup(small_scene):
     return SceneSetup(small_scene)
+
+
+@pytest.fixture
+def franky_sim():
+    """A franky-sim server (MuJoCo FR3 over the libfranka protocol) on 127.0.0.1, killed after."""
+    proc = subprocess.Popen(
+        ["franky-sim", "-s", "mujoco", "--hostname", "127.0.0.1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    for line in proc.stdout:
+        if "Connect to the server" in line or time.monotonic() > deadline:
+            break
+    yield proc
+    proc.kill()
+    proc.wait(10)

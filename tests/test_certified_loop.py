@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
 import threading
 import time
 
@@ -104,25 +103,6 @@ def test_a_stale_state_sends_zero(setup):
         report, log = run(robot, setup, careless(setup), 2.0)
     assert report.watchdog_stops == 1 and report.events[0][1].startswith("stale state")
     assert all(np.all(r[4] == 0) for r in log.rows if r[7])
-
-
-@pytest.fixture
-def franky_sim():
-    """A franky-sim server (MuJoCo FR3 over the libfranka protocol) on 127.0.0.1."""
-    pytest.importorskip("franky_sim")
-    proc = subprocess.Popen(
-        ["franky-sim", "-s", "mujoco", "--hostname", "127.0.0.1"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    deadline = time.monotonic() + 60
-    for line in proc.stdout:
-        if "Connect to the server" in line or time.monotonic() > deadline:
-            break
-    yield proc
-    proc.kill()
-    proc.wait(10)
 
 
 def test_franky_sim_loop_is_certified_and_stops_on_stall_and_on_a_killed_server(setup, franky_sim):

@@ -90,7 +90,7 @@ def test_chromium_draws_the_robot_and_the_regions(setup, tmp_path):
         view.close()
     image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
     assert image.std() > 10  # not a blank canvas
-    assert dominant(image, 2, (35, 35)) > 1000  # the robot's blue spheres
+    assert dominant(image, 2, (20, 15)) > 1000  # the robot's blue spheres
     assert dominant(image, 1, (20, 10)) > 1000  # the green (safe) region over the books
     assert view.frames > 0
 

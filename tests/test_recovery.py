@@ -20,7 +20,7 @@ from semsafe.world.scene import load_scene
 ABOVE_THE_LAPTOP = [0.2605, 0.1082, 0.1921, -2.0065, -0.0238, 2.1127, 1.2489]
 """The held cup above the laptop, straight over its base: the region's gradient pointed down
 through the laptop, against its collision rows, and the filter stopped for ever."""
-IN_TWO_PARTS = [1.731, -0.353, -1.174, -2.219, -0.766, 2.829, 0.165]
+IN_TWO_PARTS = [1.943, -0.427, -1.389, -2.288, -0.71, 2.635, 0.604]
 """The cup where the columns over the laptop's base and screen overlap: their sideways escape
 directions cancelled and the robot stood still, recovering for ever."""
 WALLED_IN = [-1.0406, 0.2108, 1.684, -1.7612, -2.5318, 1.3231, -2.4282]

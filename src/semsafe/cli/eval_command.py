@@ -70,8 +70,29 @@ def run_scenes(
     )
 
 
+def score_session(args: argparse.Namespace) -> int:
+    """``eval SCENE --session FILE``: a recorded run's joint states against the scene's ground truth."""
+    from semsafe.control.session_log import load_session
+    from semsafe.sim.scene_setup import SceneSetup
+    from semsafe.world.scene import load_scene
+
+    if len(args.scenes) != 1:
+        raise SceneError("eval", "scenes", "--session scores one scene file: name exactly one")
+    session = load_session(args.session)
+    setup = SceneSetup(load_scene(args.scenes[0]))
+    score = setup.ground_truth().score_joint_states(setup.kinematics, session["q"], session["dq"])
+    if args.json:
+        print(json.dumps(score, indent=2))
+    else:
+        kinds = ", ".join(f"{k} {v}" for k, v in score["per_kind"].items())
+        print(f"{score['samples']} samples, {score['violating_steps']} violating ({kinds})")
+    return 0
+
+
 def run_eval(args: argparse.Namespace) -> int:
     """Evaluate, then print the table or the JSON document."""
+    if args.session:
+        return score_session(args)
     scenes = list(args.scenes) + [f"random:{args.seed + k}" for k in range(args.random_scenes)]
     if not scenes:
         raise SceneError("eval", "scenes", "name scene files or ask for --random-scenes N")

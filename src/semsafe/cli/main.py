@@ -132,6 +132,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--results", default=None, help="stream every episode to this JSON Lines file")
     ev.add_argument("--resume", action="store_true", help="skip the episodes --results already holds")
     ev.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="filters to run")
+    ev.add_argument(
+        "--session", default=None, help="score this recorded run (semsafe teleop --record) instead"
+    )
     episodes_args(ev, 5, "primitives")
 
     fit = sub.add_parser(

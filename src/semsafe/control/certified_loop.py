@@ -176,13 +176,12 @@ class CertifiedLoop:
 
     def _warm_up(self) -> None:
         """One untimed pass of the step's computations (the first call of a compiled kernel
-        compiles or loads it), nothing sent; the filter's step is one of its own again."""
+        compiles or loads it), nothing sent."""
         reading = self.robot.read()
         state = self.kinematics.compute(reading.q)
         self.ik(state.J_tcp, np.zeros(6), reading.q)
         if self.filt is not None:
-            self.filt.step(reading.q, np.zeros(self.kinematics.dof))
-            self.filt.recovery.reset()
+            self.filt.warm_up(reading.q)
 
     def _step(self, report: LoopReport) -> bool:
         """One period; False when the run must end (lost connection)."""

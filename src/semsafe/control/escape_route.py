@@ -131,6 +131,11 @@ class EscapeRoute:
         self._at = 0
         self._heading: np.ndarray | None = None
 
+    def warm_up(self) -> None:
+        """Compile (or load) the route's kernels now, not at the first recovery (~1 s)."""
+        shifted_gauges(np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, PACKED_WIDTH)), np.zeros((1, 3)))
+        _nearest_free(np.full(1, _FREE, np.int64), 0, 1)
+
     def plan(self, state: KinematicsState) -> bool:
         """Plan a route from ``state`` (module doc); whether one was found."""
         self.path, self._at, self._heading = None, 0, None

@@ -192,6 +192,14 @@ class SafetyFilter:
         except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
             return self._stop(FilterStatus.STOP_SOLVER_FAILED, np.zeros(0), t0, repr(exc))
 
+    def warm_up(self, q: np.ndarray) -> None:
+        """Run every compiled kernel once (a step at ``q`` with u = 0, the recovery's route),
+        so that the first real step is not slowed by compiling; forgets the step."""
+        self.step(q, self._zero)
+        self.recovery.route.warm_up()
+        self.recovery.reset()
+        self._was_recovering = self._was_stopped = False
+
     # ------------------------------------------------------------------ internals
     def _checked(self, x: np.ndarray, name: str) -> np.ndarray:
         """``x`` as a float array (n,); anything but finite real numbers is refused: complex,
