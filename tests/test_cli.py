@@ -77,7 +77,7 @@ def test_demo_runs_the_chain_from_pixels_and_writes_json_plot_and_maps(tmp_path,
     """The default demo renders, maps, reasons and fits every Table II scene, then filters from
     the perceived maps: every object found, every true constraint recalled, none violated."""
     out = tmp_path / "demo"
-    assert main(["demo", "--episodes", "1", "--duration", "1", "--out", str(out)]) == 0
+    assert main(["demo", "--episodes", "1", "--duration", "1", "--output", str(out)]) == 0
     text = capsys.readouterr().out
     assert "{books}" in text and "lit candle" in text and "knife" in text
     assert "match" in text and "recall" in text  # the per-stage summary before Table II

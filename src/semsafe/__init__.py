@@ -1,43 +1,46 @@
 """semsafe: a semantic safety filter for robot manipulators.
 
-The main entry points; everything else lives in the stage packages (``world``, ``perception``,
-``reasoning``, ``geometry``, ``robots``, ``control``, ``sim``, ``viz``, ``cli``) and in
-``pipeline`` (frames -> safety map).
+The main entry points, loaded on first use (importing ``semsafe`` imports nothing heavy and
+changes nothing: no environment variable, no library setting); everything else lives in the
+stage packages (``world``, ``perception``, ``reasoning``, ``geometry``, ``robots``, ``control``,
+``sim``, ``viz``, ``cli``) and in ``pipeline`` (frames -> safety map). Offscreen rendering
+needs ``MUJOCO_GL=egl`` on a headless machine, set before MuJoCo is imported (the ``semsafe``
+command sets it for itself).
 """
 
-import os
+from __future__ import annotations
 
-# Offscreen rendering (``semsafe render``, pictures) needs MuJoCo's GL backend chosen before
-# mujoco is imported; EGL works headless. A value the user set wins.
-os.environ.setdefault("MUJOCO_GL", "egl")
+import importlib
+from typing import Any
 
-from semsafe.control.map_filter import filter_from_map
-from semsafe.control.safety_filter import FilterResult, FilterStatus, SafetyFilter
-from semsafe.exceptions import SemsafeError
-from semsafe.geometry.superquadric import Superquadric
-from semsafe.reasoning.backends import make_reasoner
-from semsafe.robots.fr3 import fr3_spec
-from semsafe.robots.kinematics import Kinematics
-from semsafe.sim.scene_setup import SceneSetup
-from semsafe.world.safety_map import SafetyMap, load_safety_map
-from semsafe.world.scene import load_scene
-from semsafe.world.semantic_context import SemanticContext, load_context
-
-__all__ = [
-    "FilterResult",
-    "FilterStatus",
-    "Kinematics",
-    "SafetyFilter",
-    "SafetyMap",
-    "SceneSetup",
-    "SemanticContext",
-    "SemsafeError",
-    "Superquadric",
-    "filter_from_map",
-    "fr3_spec",
-    "load_context",
-    "load_safety_map",
-    "load_scene",
-    "make_reasoner",
-]
+_EXPORTS = {
+    "FilterResult": "semsafe.control.safety_filter",
+    "FilterStatus": "semsafe.control.safety_filter",
+    "Kinematics": "semsafe.robots.kinematics",
+    "SafetyFilter": "semsafe.control.safety_filter",
+    "SafetyMap": "semsafe.world.safety_map",
+    "SceneSetup": "semsafe.sim.scene_setup",
+    "SemanticContext": "semsafe.world.semantic_context",
+    "SemsafeError": "semsafe.exceptions",
+    "Superquadric": "semsafe.geometry.superquadric",
+    "filter_from_map": "semsafe.control.map_filter",
+    "fr3_spec": "semsafe.robots.fr3",
+    "load_context": "semsafe.world.semantic_context",
+    "load_safety_map": "semsafe.world.safety_map",
+    "load_scene": "semsafe.world.scene",
+    "make_reasoner": "semsafe.reasoning.backends",
+}
+__all__ = sorted(_EXPORTS)
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'semsafe' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return [*globals(), *__all__]

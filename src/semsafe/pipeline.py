@@ -95,9 +95,11 @@ def map_objects(
     robot: RobotSpec | None = None,
     held_in_frames: HeldObject | None = None,
     progress: Progress = _quiet,
+    on_frame: Callable[[int], None] | None = None,
 ) -> tuple[ObjectMap, dict]:
     """Frames -> object map with unique names; the robot's pixels (and those of the object it
-    held in the frames) removed first. Returns the map and its provenance."""
+    held in the frames) removed first; ``on_frame`` gets the count of frames fused so far.
+    Returns the map and its provenance."""
     t0 = time.perf_counter()
     kin, _ = kinematics_holding(
         robot or fr3_spec(),
@@ -117,7 +119,7 @@ def map_objects(
     elif options.labels == "none":
         segmenter = Unlabelled(segmenter)
     # names: the user's names replace the segmenter's labels (or object_k) after fusion
-    object_map, fps = build_map(frames, segmenter, params)
+    object_map, fps = build_map(frames, segmenter, params, on_frame)
     if labeller is not None:
         labeller.label(object_map)
     if options.labels == "names":

@@ -77,3 +77,21 @@ def read_yaml(path: str | Path) -> Any:
         return load_yaml(text)
     except yaml.YAMLError as exc:
         raise YamlFileError(yaml_problem(exc)) from exc
+
+
+class FlowList(list):
+    """A list written in YAML flow style by ``dump_yaml``: ``[laptop, above]``."""
+
+
+class _Dumper(yaml.SafeDumper):
+    """PyYAML's safe dumper with ``FlowList`` (a subclass: PyYAML's own stays untouched)."""
+
+
+_Dumper.add_representer(
+    FlowList, lambda dumper, data: dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=True)
+)
+
+
+def dump_yaml(doc: Any, width: int = 110) -> str:
+    """YAML text of ``doc`` (safe types and ``FlowList``), keys in their given order."""
+    return yaml.dump(doc, Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=width)

@@ -10,11 +10,11 @@ compared with daqp's solution.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
 
+from semsafe.cli.report import print_json
 from semsafe.control.qp_problem import QPProblem
 from semsafe.control.qp_solvers import installed_solvers, solve_qp
 from semsafe.control.row_reduction import reduce_rows
@@ -115,7 +115,7 @@ def run_bench(args: argparse.Namespace) -> int:
         "solvers": solvers,
     }
     if args.json:
-        print(json.dumps(doc, indent=2))
+        print_json(doc)
         return 0
     print(
         f"scene {doc['scene']} ({doc['objects']} objects), {doc['rows']} barrier rows, "

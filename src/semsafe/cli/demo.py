@@ -8,7 +8,8 @@ import time
 from pathlib import Path
 
 from semsafe.cli.eval_command import run_scenes
-from semsafe.cli.report import as_json, format_perception, format_table
+from semsafe.cli.progress import Progress
+from semsafe.cli.report import as_json, format_perception, format_table, print_json
 from semsafe.sim.scene_setup import MODES
 from semsafe.sim.scenes import SCENE_DIR
 
@@ -27,11 +28,12 @@ TABLE_II = (
 
 def run_demo(args: argparse.Namespace) -> int:
     """Run the eight rows (by default from pixels: render, map, reason, fit, filter), print the
-    per-stage summary and the table, write demo.json and demo.png into ``--out``."""
+    per-stage summary and the table, write demo.json and demo.png into ``--output``."""
     paths = [SCENE_DIR / f"{name}.yaml" for name in TABLE_II]
     t0 = time.perf_counter()
-    results = run_scenes(args, paths, MODES)
-    out = Path(args.out)
+    runner = None if args.json else {"progress": Progress(1, "episodes")}
+    results = run_scenes(args, paths, MODES, runner)
+    out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     doc = as_json(results, args.geometry)
     doc["seconds"] = round(time.perf_counter() - t0, 1)
@@ -43,7 +45,7 @@ def run_demo(args: argparse.Namespace) -> int:
 
     plot_violations(results, out / "demo.png")
     if args.json:
-        print(json.dumps(doc, indent=2))
+        print_json(doc)
     else:
         if args.geometry == "perceived":
             print(format_perception(results) + "\n")

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 
-from semsafe.cli.report import as_json, format_perception, format_table
+from semsafe.cli.progress import Progress
+from semsafe.cli.report import as_json, format_perception, format_table, print_json
 from semsafe.exceptions import SceneError
 from semsafe.sim.evaluate import evaluate
 
@@ -33,19 +33,6 @@ def stage_printer(enabled: bool):
     def show(stage: str, message: str) -> None:
         if enabled:
             print(f"  [{time.perf_counter() - t0:6.1f} s] {stage:8s} {message}", file=sys.stderr, flush=True)
-
-    return show
-
-
-def episode_printer():
-    """A progress callback: episodes done of all, every 5 %, to stderr."""
-    shown = [-1]
-
-    def show(done: int, total: int) -> None:
-        tick = 20 * done // max(total, 1)
-        if tick != shown[0]:
-            shown[0] = tick
-            print(f"  episodes {done}/{total}", file=sys.stderr, flush=True)
 
     return show
 
@@ -82,7 +69,7 @@ def score_session(args: argparse.Namespace) -> int:
     setup = SceneSetup(load_scene(args.scenes[0]))
     score = setup.ground_truth().score_joint_states(setup.kinematics, session["q"], session["dq"])
     if args.json:
-        print(json.dumps(score, indent=2))
+        print_json(score)
     else:
         kinds = ", ".join(f"{k} {v}" for k, v in score["per_kind"].items())
         print(f"{score['samples']} samples, {score['violating_steps']} violating ({kinds})")
@@ -103,10 +90,10 @@ def run_eval(args: argparse.Namespace) -> int:
         "resume": args.resume,
     }
     if not args.json:
-        runner["progress"] = episode_printer()
+        runner["progress"] = Progress(1, "episodes")
     results = run_scenes(args, scenes, tuple(args.modes), runner)
     if args.json:
-        print(json.dumps(as_json(results, args.geometry), indent=2))
+        print_json(as_json(results, args.geometry))
         return 0
     if args.geometry == "perceived":
         print(format_perception(results) + "\n")

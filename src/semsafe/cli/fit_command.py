@@ -6,12 +6,13 @@ cloud in turn, each reported under its name."""
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 
+from semsafe.cli.progress import Progress
+from semsafe.cli.report import print_json
 from semsafe.exceptions import PointCloudError
 from semsafe.geometry.pointcloud_io import load_points
 from semsafe.geometry.relation_clouds import fit_relation
@@ -87,10 +88,14 @@ def run_fit(args: argparse.Namespace) -> int:
     kernels are loaded first (``load_kernels``), so ``fit_ms`` times the fit alone."""
     clouds = _clouds(args.points)
     load_kernels()
-    fits = {name: _fit_one(points, args) for name, points in clouds}
     single = not Path(args.points).is_dir()
+    progress = Progress(len(clouds), "objects fitted", enabled=not (args.json or single))
+    fits = {}
+    for name, points in clouds:
+        fits[name] = _fit_one(points, args)
+        progress(len(fits))
     if args.json:
-        print(json.dumps(next(iter(fits.values())) if single else {"objects": fits}, indent=2))
+        print_json(next(iter(fits.values())) if single else {"objects": fits})
         return 0
     for name, doc in fits.items():
         if not single:

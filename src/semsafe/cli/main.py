@@ -1,43 +1,22 @@
-"""The ``semsafe`` command: ``demo``, ``eval``, ``fit``, ``bench``, ``reason``, ``bench-reasoner``,
-``render``, ``map`` and ``perceive``.
+"""The ``semsafe`` command: one sub-command per job, each an argument adder and a run function.
 
-Every sub-command is reachable through ``main(argv)`` (tests call it directly). User errors
-(a malformed scene file, an unknown name) print one line to stderr and exit with code 2.
+Every sub-command is reachable through ``main(argv)`` (tests call it directly). The parser is
+built lazily: ``semsafe --help`` lists the sub-commands without importing any of them, and only
+the chosen one's arguments (and modules) are loaded. User errors (a malformed scene file, an
+unknown name) print one line to stderr and exit with code 2. Help shows every default.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
-import numpy as np
-
+from semsafe.cli.arg_types import duration, positive_int, rate
 from semsafe.exceptions import SemsafeError
-from semsafe.sim.scene_setup import GEOMETRIES, MODES
-from semsafe.world.relations import RELATIONS
-
-
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
-    return value
-
-
-def _duration(text: str) -> float:
-    value = float(text)
-    if not (np.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
-    return value
-
-
-def _rate(text: str) -> float:
-    value = float(text)
-    if not 1.0 <= value <= 1000.0:
-        raise argparse.ArgumentTypeError(f"rate must lie in [1, 1000] Hz, got {text}")
-    return value
 
 
 def configure_logging(verbose: int, quiet: bool) -> None:
@@ -60,93 +39,74 @@ class _StderrHandler(logging.StreamHandler):
         super().emit(record)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every sub-command."""
-    parser = argparse.ArgumentParser(prog="semsafe", description="Semantic safety filter for manipulators.")
-    loudness = parser.add_mutually_exclusive_group()
-    loudness.add_argument(
-        "-v", "--verbose", action="count", default=0, help="log more: -v info (LLM retries), -vv debug"
+# ---------------------------------------------------------------------- argument adders
+def _episode_args(p: argparse.ArgumentParser, episodes: int, geometry: str) -> None:
+    from semsafe.sim.scene_setup import GEOMETRIES
+
+    p.add_argument("--episodes", type=positive_int, default=episodes, help="episodes per scene and mode")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode's operator")
+    p.add_argument("--rate", type=rate, default=45.0, help="filter rate [Hz] (physics runs at 1 kHz)")
+    p.add_argument("--duration", type=duration, default=10.0, help="episode length [s]")
+    p.add_argument("--workers", type=positive_int, default=None, help="processes (default: all cores)")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument(
+        "--geometry",
+        choices=GEOMETRIES,
+        default=geometry,
+        help="what the filter sees: scene primitives, superquadrics fitted to simulated clouds, or "
+        "the safety map perceived from rendered frames (render, map, reason, fit)",
     )
-    loudness.add_argument(
-        "--quiet", action="store_true", help="log errors only (no stop or recovery warnings)"
+    from semsafe.perception.segmentation import SEGMENTERS
+    from semsafe.pipeline import LABELLERS
+    from semsafe.reasoning.backends import BACKENDS
+
+    g = p.add_argument_group("perceived geometry")
+    g.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop", help="how frames become objects")
+    g.add_argument(
+        "--labels",
+        choices=LABELLERS,
+        default="oracle",
+        help="oracle: the rendered instance masks vote; names: the scene file's names, as a user "
+        "would type them (given by the same vote); clip: OpenCLIP; none: every object unnamed",
     )
-    sub = parser.add_subparsers(dest="command", required=True)
+    g.add_argument("--clip-checkpoint", default=None, help="--labels clip: local OpenCLIP weights file")
+    g.add_argument("--reasoner", choices=BACKENDS, default="rules", help="the reasoner's backend")
+    g.add_argument("--views", type=positive_int, default=16, help="rendered camera views per scene")
+    g.add_argument("--width", type=positive_int, default=640, help="rendered image width [px]")
+    g.add_argument("--height", type=positive_int, default=480, help="rendered image height [px]")
 
-    def episodes_args(p: argparse.ArgumentParser, episodes: int, geometry: str) -> None:
-        p.add_argument(
-            "--episodes",
-            type=_positive_int,
-            default=episodes,
-            help="careless-operator episodes per scene and mode",
-        )
-        p.add_argument("--seed", type=int, default=0, help="seed of the first episode's operator")
-        p.add_argument("--rate", type=_rate, default=45.0, help="filter rate [Hz] (physics runs at 1 kHz)")
-        p.add_argument("--duration", type=_duration, default=10.0, help="episode length [s]")
-        p.add_argument("--workers", type=_positive_int, default=None, help="processes (default: all cores)")
-        p.add_argument("--json", action="store_true", help="print one JSON document")
-        p.add_argument(
-            "--geometry",
-            choices=GEOMETRIES,
-            default=geometry,
-            help="what the filter sees: scene primitives, superquadrics fitted to simulated clouds, or "
-            "the safety map perceived from rendered frames (render, map, reason, fit)",
-        )
-        perceived_args(p)
 
-    def perceived_args(p: argparse.ArgumentParser) -> None:
-        from semsafe.perception.segmentation import SEGMENTERS
-        from semsafe.pipeline import LABELLERS
-        from semsafe.reasoning.backends import BACKENDS
+def _add_demo(p: argparse.ArgumentParser) -> None:
+    _episode_args(p, 5, "perceived")
+    p.add_argument("-o", "--output", default="semsafe_out", help="folder for demo.json, demo.png and maps")
 
-        g = p.add_argument_group("perceived geometry")
-        g.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop")
-        g.add_argument(
-            "--labels",
-            choices=LABELLERS,
-            default="oracle",
-            help="oracle: the rendered instance masks vote; names: the scene file's names, as a user "
-            "would type them (given by the same vote); clip: OpenCLIP; none: every object unnamed",
-        )
-        g.add_argument("--clip-checkpoint", default=None, help="--labels clip: local OpenCLIP weights file")
-        g.add_argument("--reasoner", choices=BACKENDS, default="rules", help="the reasoner's backend")
-        g.add_argument("--views", type=_positive_int, default=16, help="rendered camera views per scene")
-        g.add_argument("--width", type=_positive_int, default=640, help="rendered image width [px]")
-        g.add_argument("--height", type=_positive_int, default=480, help="rendered image height [px]")
 
-    demo = sub.add_parser(
-        "demo", help="the paper's Table II: three scenes, their held objects, three filters"
+def _add_eval(p: argparse.ArgumentParser) -> None:
+    from semsafe.sim.scene_setup import MODES
+
+    p.add_argument("scenes", nargs="*", help="scene YAML files (or random:SEED)")
+    p.add_argument(
+        "--random-scenes", type=positive_int, default=0, help="add N random scenes (seeds from --seed)"
     )
-    episodes_args(demo, 5, "perceived")
-    demo.add_argument("--out", default="semsafe_out", help="folder for demo.json and demo.png")
-
-    ev = sub.add_parser("eval", help="violation rates of the three modes on scene files")
-    ev.add_argument("scenes", nargs="*", help="scene YAML files (or random:SEED)")
-    ev.add_argument(
-        "--random-scenes",
-        type=_positive_int,
-        default=0,
-        help="add N random tabletop scenes (seeds from --seed)",
-    )
-    ev.add_argument("--backend", choices=("process", "ray"), default="process", help="where episodes run")
-    ev.add_argument("--address", default=None, help="ray: the cluster's address (default: a local one)")
-    ev.add_argument("--results", default=None, help="stream every episode to this JSON Lines file")
-    ev.add_argument("--resume", action="store_true", help="skip the episodes --results already holds")
-    ev.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="filters to run")
-    ev.add_argument(
+    p.add_argument("--backend", choices=("process", "ray"), default="process", help="where episodes run")
+    p.add_argument("--address", default=None, help="ray: the cluster's address (default: a local one)")
+    p.add_argument("--results", default=None, help="stream every episode to this JSON Lines file")
+    p.add_argument("--resume", action="store_true", help="skip the episodes --results already holds")
+    p.add_argument("--modes", nargs="+", choices=MODES, default=list(MODES), help="filters to run")
+    p.add_argument(
         "--session", default=None, help="score this recorded run (semsafe teleop --record) instead"
     )
-    episodes_args(ev, 5, "primitives")
+    _episode_args(p, 5, "primitives")
 
-    fit = sub.add_parser(
-        "fit", help="superquadric envelopes of a point cloud (.ply .pcd .xyz .txt .npy) or of a map's objects"
-    )
-    fit.add_argument(
-        "points", help="point-cloud file [m], or a safety map or object map folder (every object)"
-    )
-    fit.add_argument("--relation", choices=RELATIONS, default=None, help="fit this relation's region instead")
-    fit.add_argument("--max-parts", type=_positive_int, default=4, help="largest number of superquadrics")
-    fit.add_argument("--seed", type=int, default=0)
-    fit.add_argument(
+
+def _add_fit(p: argparse.ArgumentParser) -> None:
+    from semsafe.world.relations import RELATIONS
+
+    p.add_argument("points", help="point-cloud file [m], or a safety map or object map folder (every object)")
+    p.add_argument("--relation", choices=RELATIONS, default=None, help="fit this relation's region instead")
+    p.add_argument("--max-parts", type=positive_int, default=4, help="largest number of superquadrics")
+    p.add_argument("--seed", type=int, default=0, help="seed of the fit's random starts")
+    p.add_argument(
         "--viewpoint",
         type=float,
         nargs=3,
@@ -154,89 +114,115 @@ def build_parser() -> argparse.ArgumentParser:
         metavar=("X", "Y", "Z"),
         help="a camera position [m] the points were seen from (repeat for several; default: all round)",
     )
-    fit.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
 
-    bench = sub.add_parser("bench", help="filter step timings on a cluttered 17-object scene")
-    bench.add_argument("--steps", type=_positive_int, default=2000, help="filter steps to time")
-    bench.add_argument("--rate", type=_rate, default=45.0, help="filter rate [Hz]")
-    bench.add_argument("--json", action="store_true", help="print one JSON document")
 
+def _add_bench(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--steps", type=positive_int, default=2000, help="filter steps to time")
+    p.add_argument("--rate", type=rate, default=45.0, help="filter rate [Hz]")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+
+
+def _add_reason(p: argparse.ArgumentParser) -> None:
     from semsafe.cli.reason_command import add_backend_args
 
-    reason = sub.add_parser("reason", help="unsafe relations, caution and rotation for a held object")
-    reason.add_argument("--held", required=True, help='the held object, e.g. "cup of water" ("nothing")')
-    reason.add_argument("--objects", nargs="+", default=None, help="the scene objects")
-    reason.add_argument(
-        "--map", default=None, help="take the objects from this safety map or object map folder"
-    )
-    reason.add_argument(
+    p.add_argument("--held", required=True, help='the held object, e.g. "cup of water" ("nothing")')
+    p.add_argument("--objects", nargs="+", default=None, help="the scene objects")
+    p.add_argument("--map", default=None, help="take the objects from this safety map or object map folder")
+    p.add_argument(
         "--images", nargs="+", default=None, help="openai: name the objects from these images (a VLM)"
     )
-    reason.add_argument("--scene", default="", help='scene description, e.g. "home office desk"')
-    reason.add_argument("-o", "--output", default=None, help="write the context YAML here")
-    add_backend_args(reason)
+    p.add_argument("--scene", default="", help='scene description, e.g. "home office desk"')
+    p.add_argument("-o", "--output", default=None, help="write the context YAML here")
+    add_backend_args(p)
 
-    bench_reasoner = sub.add_parser("bench-reasoner", help="precision and recall on a constraint dataset")
-    bench_reasoner.add_argument("dataset", help="dataset YAML (format of semantic_constraints_dev.yaml)")
-    add_backend_args(bench_reasoner)
 
-    from semsafe.cli.perceive_command import add_perceive_args
-    from semsafe.cli.perception_commands import add_map_args, add_render_args
+def _add_bench_reasoner(p: argparse.ArgumentParser) -> None:
+    from semsafe.cli.reason_command import add_backend_args
 
-    add_perceive_args(
-        sub.add_parser("perceive", help="frames -> safety map: map, reason and fit, in one command")
+    p.add_argument("dataset", help="dataset YAML (format of semantic_constraints_dev.yaml)")
+    add_backend_args(p)
+
+
+def _adder(module: str, name: str, *args) -> Callable[[argparse.ArgumentParser], None]:
+    return lambda p: getattr(importlib.import_module(module), name)(p, *args)
+
+
+COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], str, str]] = {
+    # name: (help, argument adder, module, run function)
+    "demo": ("the paper's Table II: three scenes, their held objects, three filters", _add_demo,
+             "semsafe.cli.demo", "run_demo"),
+    "eval": ("violation rates of the three modes on scene files", _add_eval,
+             "semsafe.cli.eval_command", "run_eval"),
+    "fit": ("superquadric envelopes of a point cloud (.ply .pcd .xyz .txt .npy) or of a map's objects",
+            _add_fit, "semsafe.cli.fit_command", "run_fit"),
+    "bench": ("filter step timings on a cluttered 17-object scene", _add_bench,
+              "semsafe.cli.bench", "run_bench"),
+    "reason": ("unsafe relations, caution and rotation for a held object", _add_reason,
+               "semsafe.cli.reason_command", "run_reason"),
+    "bench-reasoner": ("precision and recall on a constraint dataset", _add_bench_reasoner,
+                       "semsafe.cli.reason_command", "run_bench_reasoner"),
+    "perceive": ("frames -> safety map: map, reason and fit, in one command",
+                 _adder("semsafe.cli.perceive_command", "add_perceive_args"),
+                 "semsafe.cli.perceive_command", "run_perceive"),
+    "render": ("RGB-D frames of a scene file, rendered by MuJoCo",
+               _adder("semsafe.cli.perception_commands", "add_render_args"),
+               "semsafe.cli.perception_commands", "run_render"),
+    "map": ("object map (clouds, labels) from RGB-D frames",
+            _adder("semsafe.cli.perception_commands", "add_map_args"),
+            "semsafe.cli.perception_commands", "run_map"),
+    "teleop": ("drive the simulated or a real FR3, certified, live in the browser",
+               _adder("semsafe.cli.teleop_command", "add_teleop_args", False),
+               "semsafe.cli.teleop_command", "run_teleop"),
+    "view": ("watch a certified careless-operator run in the browser",
+             _adder("semsafe.cli.teleop_command", "add_teleop_args", True),
+             "semsafe.cli.teleop_command", "run_view"),
+}  # fmt: skip
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("semsafe")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only ``command``'s arguments are added (its modules imported)."""
+    formatter = argparse.ArgumentDefaultsHelpFormatter
+    parser = argparse.ArgumentParser(
+        prog="semsafe", description="Semantic safety filter for manipulators.", formatter_class=formatter
     )
-
-    add_render_args(sub.add_parser("render", help="RGB-D frames of a scene file, rendered by MuJoCo"))
-    from semsafe.cli.teleop_command import add_teleop_args
-
-    add_teleop_args(
-        sub.add_parser("teleop", help="drive the simulated or a real FR3, certified, live in the browser"),
-        False,
+    parser.add_argument("--version", action="version", version=f"semsafe {_version()}")
+    loudness = parser.add_mutually_exclusive_group()
+    loudness.add_argument(
+        "-v", "--verbose", action="count", default=0, help="log more: -v info (LLM retries), -vv debug"
     )
-    add_teleop_args(
-        sub.add_parser("view", help="watch a certified careless-operator run in the browser"), True
+    loudness.add_argument(
+        "--quiet", action="store_true", help="log errors only (no stop or recovery warnings)"
     )
-    add_map_args(sub.add_parser("map", help="object map (clouds, labels) from RGB-D frames"))
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (text, adder, _, _) in COMMANDS.items():
+        p = sub.add_parser(name, help=text, description=text, formatter_class=formatter)
+        if name == command:
+            adder(p)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # Offscreen rendering needs MuJoCo's GL backend chosen before mujoco is imported: EGL works
+    # headless. Set for this process only (importing semsafe sets nothing); the user's value wins.
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    command = next((a for a in argv if not a.startswith("-")), None)
+    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
     configure_logging(args.verbose, args.quiet)
+    _, _, module, function = COMMANDS[args.command]
     try:
-        if args.command == "demo":
-            from semsafe.cli.demo import run_demo
-
-            return run_demo(args)
-        if args.command == "fit":
-            from semsafe.cli.fit_command import run_fit
-
-            return run_fit(args)
-        if args.command in ("reason", "bench-reasoner"):
-            from semsafe.cli.reason_command import run_bench_reasoner, run_reason
-
-            return run_reason(args) if args.command == "reason" else run_bench_reasoner(args)
-        if args.command in ("render", "map"):
-            from semsafe.cli.perception_commands import run_map, run_render
-
-            return run_render(args) if args.command == "render" else run_map(args)
-        if args.command == "perceive":
-            from semsafe.cli.perceive_command import run_perceive
-
-            return run_perceive(args)
-        if args.command in ("teleop", "view"):
-            from semsafe.cli.teleop_command import run_teleop
-
-            return run_teleop(args, watching=args.command == "view")
-        if args.command == "eval":
-            from semsafe.cli.eval_command import run_eval
-
-            return run_eval(args)
-        from semsafe.cli.bench import run_bench
-
-        return run_bench(args)
+        return getattr(importlib.import_module(module), function)(args)
     except SemsafeError as exc:
         print(f"semsafe: error: {exc}", file=sys.stderr)
         return 2

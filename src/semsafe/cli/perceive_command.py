@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
+from semsafe.cli.report import print_json
 from semsafe.exceptions import FrameError, InvalidInputError
 from semsafe.reasoning.hazard_rules import EMPTY_HANDS
 from semsafe.world.scene import HeldObject, parse_held
@@ -25,12 +25,12 @@ def add_perceive_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--held-size", type=float, nargs="+", default=None, help="box: x y z; cylinder: r h; sphere: r [m]"
     )
-    p.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop")
+    p.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop", help="how frames become objects")
     p.add_argument("--sam-checkpoint", default=None, help="Segment Anything checkpoint file (sam)")
     p.add_argument("--labels", choices=LABELLERS, default="oracle", help="who names the objects")
     p.add_argument("--names", default=None, help='--labels names: JSON {"object or label": "name"}')
     p.add_argument("--clip-checkpoint", default=None, help="--labels clip: local OpenCLIP weights file")
-    p.add_argument("--clip-model", default="ViT-B-32")
+    p.add_argument("--clip-model", default="ViT-B-32", help="OpenCLIP architecture of --clip-checkpoint")
     p.add_argument("--stride", type=int, default=1, help="use every N-th frame")
     p.add_argument("--scene", default="", help='scene description for the reasoner, e.g. "home office desk"')
     p.add_argument("--max-parts", type=int, default=4, help="largest number of superquadrics per envelope")
@@ -107,7 +107,7 @@ def run_perceive(args: argparse.Namespace) -> int:
             "context": ctx.to_document(),
             "provenance": safety_map.provenance,
         }
-        print(json.dumps(doc, default=str))
+        print_json(doc)
         return 0
     for o in safety_map.objects:
         flag = "  (unknown: constrained conservatively)" if o.name in ctx.unknown else ""

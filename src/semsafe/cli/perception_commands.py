@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from semsafe.cli.progress import Progress
+from semsafe.cli.report import print_json
 from semsafe.exceptions import FrameError
 
 
@@ -14,9 +16,9 @@ def add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", help="scene YAML file")
     p.add_argument("-o", "--output", required=True, help="frames folder to write (semsafe layout)")
     p.add_argument("--views", type=int, default=60, help="camera poses of the hand-held sweep")
-    p.add_argument("--width", type=int, default=640)
-    p.add_argument("--height", type=int, default=480)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--width", type=int, default=640, help="image width [px]")
+    p.add_argument("--height", type=int, default=480, help="image height [px]")
+    p.add_argument("--seed", type=int, default=0, help="seed of the camera poses and the depth noise")
     p.add_argument("--no-noise", action="store_true", help="exact depth (still quantised to 1 mm)")
     p.add_argument("--sigma0", type=float, default=0.0012, help="depth noise at z0 = 0.4 m [m]")
     p.add_argument("--sigma-k", type=float, default=0.0019, help="quadratic growth of the noise [m/m^2]")
@@ -33,7 +35,7 @@ def add_map_args(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("frames", help="frames folder (semsafe, Replica or ScanNet layout)")
     p.add_argument("-o", "--output", required=True, help="map to write: a folder, or a file ending in .npz")
-    p.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop")
+    p.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop", help="how frames become objects")
     p.add_argument("--sam-checkpoint", default=None, help="Segment Anything checkpoint file (sam)")
     p.add_argument("--stride", type=int, default=1, help="use every N-th frame")
     p.add_argument("--names", default=None, help='JSON {"object or label": "name"} to rename objects')
@@ -64,7 +66,16 @@ def run_render(args: argparse.Namespace) -> int:
         enabled=not args.no_noise, sigma_0=args.sigma0, k=args.sigma_k, edge_dropout=args.edge_dropout
     )
     scene = load_scene(args.scene)
-    frames = render_scene(scene, args.views, args.width, args.height, noise, args.seed, not args.hide_robot)
+    frames = render_scene(
+        scene,
+        args.views,
+        args.width,
+        args.height,
+        noise,
+        args.seed,
+        not args.hide_robot,
+        Progress(args.views, "frames rendered"),
+    )
     robot = None
     if not args.hide_robot:
         held = scene.held
@@ -77,16 +88,6 @@ def run_render(args: argparse.Namespace) -> int:
     save_frames(args.output, frames, robot=robot)
     print(f"wrote {len(frames)} frames ({args.width}x{args.height}) to {args.output}")
     return 0
-
-
-def _progress(total: int):
-    def show(done: int) -> None:
-        bar = "#" * (30 * done // max(total, 1))
-        print(
-            f"\rmapping [{bar:30s}] {done}/{total} frames", end="" if done < total else "\n", file=sys.stderr
-        )
-
-    return show
 
 
 def read_names(path: str) -> dict[str, str]:
@@ -135,12 +136,8 @@ def run_map(args: argparse.Namespace) -> int:
     )
     robot, held_in_frames = frames_robot(args.frames)
     frames = load_frames(args.frames, args.stride)
-    progress = None if args.json else _progress(len(frames))
-    if progress is not None:
-        progress(0)
-    object_map, provenance = map_objects(frames, options, robot, held_in_frames)
-    if progress is not None:
-        progress(len(frames))
+    on_frame = Progress(len(frames), "frames mapped", enabled=not args.json)
+    object_map, provenance = map_objects(frames, options, robot, held_in_frames, on_frame=on_frame)
     for warning in provenance["warnings"]:
         print(f"semsafe: warning: {warning}", file=sys.stderr)
     fps = provenance["frames_per_second"]
@@ -150,7 +147,7 @@ def run_map(args: argparse.Namespace) -> int:
     object_map.save_top_view(picture)
     doc = {"objects": object_map.summary(), "frames": object_map.frames, "fps": fps}
     if args.json:
-        print(json.dumps(doc))
+        print_json(doc)
         return 0
     for o in doc["objects"]:
         c, e = o["centroid"], o["extent"]

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
+from semsafe.cli.report import print_json
 from semsafe.exceptions import ReasoningError
 from semsafe.reasoning.backends import BACKENDS, make_reasoner
 from semsafe.reasoning.benchmark import load_dataset, score
@@ -99,7 +99,7 @@ def run_reason(args: argparse.Namespace) -> int:
     if args.output:
         context.save(args.output)
     if args.json:
-        print(json.dumps(context.to_document()))
+        print_json(context.to_document())
     else:
         _print_context(context)
         if args.output:
@@ -113,7 +113,7 @@ def run_bench_reasoner(args: argparse.Namespace) -> int:
     reason = _reasoner(args)
     result = score(cases, lambda c: reason(c.held, c.objects, c.scene))
     if args.json:
-        print(json.dumps(result.to_json()))
+        print_json(result.to_json())
         return 0
     print(f"{args.dataset}: {result.cases} cases, {result.items} expected items, backend {args.backend}")
     print(f"{'kind':10s} {'precision':>9s} {'recall':>7s} {'items':>6s}")

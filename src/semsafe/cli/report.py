@@ -94,3 +94,11 @@ def as_json(results: list[dict], geometry: str = "primitives") -> dict:
             }
         scenes.append(entry)
     return {"geometry": geometry, "scenes": scenes}
+
+
+def print_json(doc) -> None:
+    """Print one JSON document the way every command does: indented by two, numbers as they are,
+    anything else (paths) as text."""
+    import json
+
+    print(json.dumps(doc, indent=2, default=str))

@@ -13,9 +13,10 @@ a safety map folder, which has no ground truth).
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
+
+from semsafe.cli.report import print_json
 
 INPUTS = ("browser", "spacemouse", "gamepad", "careless")
 ROBOTS = ("sim", "franky")
@@ -23,7 +24,7 @@ ROBOTS = ("sim", "franky")
 
 def add_teleop_args(p: argparse.ArgumentParser, watching: bool) -> None:
     """The arguments of ``teleop`` (``watching``: of ``view``)."""
-    from semsafe.cli.main import _duration, _rate
+    from semsafe.cli.arg_types import duration, rate
     from semsafe.sim.scene_setup import MODES
 
     p.add_argument("target", help="a scene YAML file, or a safety map folder (semsafe perceive)")
@@ -33,9 +34,9 @@ def add_teleop_args(p: argparse.ArgumentParser, watching: bool) -> None:
         p.add_argument("--input", choices=INPUTS, default="browser", help="the command source")
         p.add_argument("--view", action="store_true", help="serve the live view with any input")
     p.add_argument("--mode", choices=MODES, default="semantic", help="the filter (first mode, with browser)")
-    p.add_argument("--rate", type=_rate, default=45.0, help="control loop rate [Hz]")
+    p.add_argument("--rate", type=rate, default=45.0, help="control loop rate [Hz]")
     p.add_argument(
-        "--duration", type=_duration, default=None, help="stop after this long [s] (default: Ctrl+C)"
+        "--duration", type=duration, default=None, help="stop after this long [s] (default: Ctrl+C)"
     )
     p.add_argument("--seed", type=int, default=0, help="the careless operator's seed")
     p.add_argument("--record", default=None, help="save the session (q, commands, h) to this .npz file")
@@ -137,7 +138,7 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     if view is not None:
         summary["view_updates_hz"] = round(view.frames / max(report.duration, 1e-9), 2)
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print_json(summary)
     else:
         print(
             f"{summary['steps']} steps at {summary['rate_hz']} Hz, watchdog stops "
@@ -157,3 +158,8 @@ def _robot(args: argparse.Namespace, setup):
     from semsafe.sim.sim_robot import SimRobot
 
     return SimRobot(setup)
+
+
+def run_view(args: argparse.Namespace) -> int:
+    """Run ``view``: ``teleop`` watched, the careless operator driving."""
+    return run_teleop(args, watching=True)

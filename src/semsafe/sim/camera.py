@@ -19,7 +19,7 @@ quantised to the 1 mm of a uint16 PNG.
 
 from __future__ import annotations
 
-import os
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,9 +75,11 @@ def render_scene(
     noise: DepthNoise | None = None,
     seed: int = 0,
     show_robot: bool = True,
+    progress: Callable[[int], None] | None = None,
 ) -> list[RGBDFrame]:
-    """Render ``views`` RGB-D frames of ``scene`` (module doc) with instance masks and labels."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    """Render ``views`` RGB-D frames of ``scene`` (module doc) with instance masks and labels;
+    ``progress`` is called with the number of frames rendered so far. Headless, MuJoCo must have
+    been imported with ``MUJOCO_GL=egl`` (the ``semsafe`` command sets it)."""
     import mujoco
 
     from semsafe.sim.mujoco_scene import build_model
@@ -141,6 +143,8 @@ def render_scene(
                     q_robot=setup.start_q.copy() if show_robot else None,
                 )
             )
+            if progress is not None:
+                progress(len(frames))
     return frames
 
 

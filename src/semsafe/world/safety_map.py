@@ -29,7 +29,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from semsafe.exceptions import InvalidInputError, PointCloudError, SafetyMapError, SceneError
 from semsafe.geometry.fitted_part import FittedPart
@@ -38,8 +37,8 @@ from semsafe.geometry.primitives import SHAPES, Primitive, rpy_to_matrix
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.world.relations import RelationParameters
 from semsafe.world.scene import HeldObject, Scene, _Reader
-from semsafe.world.semantic_context import SemanticContext, _Flow, context_from_document
-from semsafe.yaml_text import YamlFileError, read_yaml
+from semsafe.world.semantic_context import SemanticContext, context_from_document
+from semsafe.yaml_text import FlowList, YamlFileError, dump_yaml, read_yaml
 
 MAP_FILE = "safety_map.yaml"
 PICTURE_FILE = "safety_map.png"
@@ -125,7 +124,7 @@ class SafetyMap:
             objects.append(entry)
         held = None
         if self.held is not None:
-            held = {"name": self.held.name, "shape": self.held.shape, "size": _Flow(self.held.size)}
+            held = {"name": self.held.name, "shape": self.held.shape, "size": FlowList(self.held.size)}
         doc = {
             "safety_map": FORMAT_VERSION,
             "held": held,
@@ -139,7 +138,7 @@ class SafetyMap:
             "provenance": _plain(self.provenance),
         }
         path = root / MAP_FILE
-        path.write_text(yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=110))
+        path.write_text(dump_yaml(doc))
         if picture:
             from semsafe.viz.safety_map_view import save_safety_map_picture
 
@@ -172,17 +171,17 @@ def _part_document(part: Part) -> dict[str, Any]:
     if isinstance(part, Primitive):
         return {
             "shape": part.shape,
-            "size": _Flow(part.size),
-            "position": _Flow(part.position.tolist()),
-            "rpy": _Flow(matrix_to_rpy(part.rotation).tolist()),
+            "size": FlowList(part.size),
+            "position": FlowList(part.position.tolist()),
+            "rpy": FlowList(matrix_to_rpy(part.rotation).tolist()),
         }
     sq = part.superquadric
     return {
         "shape": "superquadric",
-        "center": _Flow(sq.center.tolist()),
-        "rpy": _Flow(matrix_to_rpy(sq.rotation).tolist()),
-        "scale": _Flow(sq.scale.tolist()),
-        "epsilon": _Flow(sq.epsilon.tolist()),
+        "center": FlowList(sq.center.tolist()),
+        "rpy": FlowList(matrix_to_rpy(sq.rotation).tolist()),
+        "scale": FlowList(sq.scale.tolist()),
+        "epsilon": FlowList(sq.epsilon.tolist()),
     }
 
 

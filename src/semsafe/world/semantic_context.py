@@ -28,20 +28,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from semsafe.exceptions import SceneError
 from semsafe.world.scene import SemanticSpec, parse_semantic
-from semsafe.yaml_text import YamlFileError, read_yaml
-
-
-class _Flow(list):
-    """A list written in YAML flow style: ``[laptop, above]``."""
-
-
-yaml.SafeDumper.add_representer(
-    _Flow, lambda dumper, data: dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=True)
-)
+from semsafe.yaml_text import FlowList, YamlFileError, dump_yaml, read_yaml
 
 _FIELDS = {"held", "scene", "objects", "backend", "status", "semantic", "reasons", "unknown"}
 HAND_EDIT = "added by hand"
@@ -93,23 +82,21 @@ class SemanticContext:
         return {
             "held": self.held,
             "scene": self.scene,
-            "objects": _Flow(self.objects),
+            "objects": FlowList(self.objects),
             "backend": self.backend,
             "status": self.status,
             "semantic": {
-                "relations": [_Flow([o, r]) for o, r in self.relations],
-                "caution": _Flow(self.caution),
+                "relations": [FlowList([o, r]) for o, r in self.relations],
+                "caution": FlowList(self.caution),
                 "rotation": self.rotation,
             },
             "reasons": dict(self.reasons),
-            "unknown": _Flow(self.unknown),
+            "unknown": FlowList(self.unknown),
         }
 
     def save(self, path: str | Path) -> None:
         """Write the YAML file (module doc)."""
-        Path(path).write_text(
-            yaml.safe_dump(self.to_document(), sort_keys=False, allow_unicode=True, width=1000)
-        )
+        Path(path).write_text(dump_yaml(self.to_document(), width=1000))
 
 
 def load_context(path: str | Path) -> SemanticContext:
