@@ -109,3 +109,30 @@ def test_the_escape_route_enters_no_new_envelope_and_ends_clear_of_all():
     assert not ((gauges < 1.0) & ~inside_now).any()  # no sphere enters an envelope on the way
     assert (gauges[-1] >= 1.0).all() and (gauges[:-1] < 1.0).any(axis=1).all()  # clear at the end only
     assert 0.2 < np.linalg.norm(path[-1] - path[0]) < 0.35  # out through the columns, 25 cm
+
+
+IN_A_MARGIN_BAND = [1.731, -0.353, -1.174, -2.219, -0.766, 2.829, 0.165]
+"""laptop_books_cup_of_water: the cup above the laptop with the hand 1 cm inside link 5's
+self-collision margin (not touching): the violated hard rows made the QP infeasible and the
+filter stopped for ever."""
+
+
+def test_a_start_inside_a_hard_rows_margin_band_recovers_without_going_deeper():
+    scene = load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml")
+    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(IN_A_MARGIN_BAND)))
+    filt = setup.make_filter("semantic", 45.0)
+    first = filt.step(setup.start_q, np.zeros(7))
+    assert first.status is FilterStatus.RECOVERING and "self/link5_s0/hand_s5" in first.detail
+    band = [i for i, n in enumerate(filt.barrier_names) if n.startswith("self/") and first.h[i] < 0]
+    state = setup.kinematics.compute(setup.start_q)
+    _, G = filt.constraints.evaluate(state)
+    assert np.all(G[band] @ first.u_cert >= -1e-9)  # the band rows do not get deeper
+    result = Simulation(setup).run(
+        lambda t, p, R: np.zeros(6), setup.make_filter("semantic", 45.0), 45.0, 3.0
+    )
+    assert result.stops == 0 and result.recovery_s is not None and result.recovery_s <= 1.5
+    assert {k: v for k, v in result.per_kind.items() if k != "semantic"} == {
+        "environment": 0,
+        "self": 0,
+        "limits": 0,
+    }

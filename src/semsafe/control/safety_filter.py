@@ -13,8 +13,11 @@ satisfied; a row already violated, h < 0, keeps recovering, possibly slower than
 
 Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
 forbidden region) is no reason to stop: the violated rows give way to soft rows that lead out by
-the fastest route the hard rows allow, never through an object (``recovery``). The status is
-``recovering`` and names the regions; a warning is logged on the first such step.
+the fastest route the hard rows allow, never through an object (``recovery``). A hard row
+already violated (a sphere inside another's margin band, not yet in contact) is held at
+"no deeper" (its right-hand side capped at 0) and asked, softly, to recover; so u = 0 always
+satisfies every hard row and the QP stays feasible. The status is ``recovering`` and names the
+rows; a warning is logged on the first such step.
 
 Safety rules of the loop: ``step`` never raises and never returns NaN. Non-finite or
 wrong-shaped input, a non-finite barrier, an infeasible QP or a solver failure all give
@@ -293,11 +296,17 @@ class SafetyFilter:
                 )
             return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {name} has no gradient")
         recovering = keep[self._semantic[keep] & (h[keep] < 0.0)]
+        inside = ~self._semantic[keep] & (h[keep] < 0.0)  # in a hard row's margin band
         soft = np.zeros((0, self.kinematics.dof))
         if recovering.size:
             keep, rows, rhs, soft = self.recovery.rows(state, keep, rows, rhs, h, recovering)
         else:
             self.recovery.reset()
+        if inside.any():
+            inside = ~self._semantic[keep] & (h[keep] < 0.0)
+            rhs = np.where(inside, np.minimum(rhs, 0.0), rhs)
+            soft = np.vstack([soft, rows[inside]])
+        recovering = np.concatenate([recovering, keep[inside]]) if inside.any() else recovering
         sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
@@ -319,7 +328,8 @@ class SafetyFilter:
         status, detail = FilterStatus.OK, sol.status
         if recovering.size:
             status = FilterStatus.RECOVERING
-            violated = sorted({self.barrier_names[i].rsplit("/", 2)[0] for i in recovering})
+            names = (self.barrier_names[i] for i in recovering)
+            violated = sorted({n.rsplit("/", 2)[0] if n.startswith("semantic/") else n for n in names})
             detail = "recovering from " + ", ".join(violated)
             if not self._was_recovering:
                 log.warning(
