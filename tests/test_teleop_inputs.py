@@ -119,3 +119,14 @@ def test_eval_refuses_a_file_that_is_not_a_session(tmp_path, capsys):
     scene = str(SCENE_DIR / "laptop_books_cup_of_water.yaml")
     assert main(["eval", scene, "--session", str(bad)]) == 2
     assert "not a semsafe session file" in capsys.readouterr().err
+
+
+def test_teleop_runs_from_a_safety_map_folder_with_no_ground_truth(tmp_path, capsys):
+    from semsafe.world.safety_map import safety_map_from_scene
+    from semsafe.world.scene import load_scene
+
+    folder = tmp_path / "map"
+    safety_map_from_scene(load_scene(SCENE_DIR / "laptop_books_cup_of_water.yaml")).save(folder)
+    assert main(["teleop", str(folder), "--input", "careless", "--duration", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["steps"] > 30 and out["violating_steps"] is None  # a map has no ground truth
