@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from semsafe.control.map_filter import FilterSettings
+from semsafe.experiments.figures import two_panels
 from semsafe.experiments.recording_filter import RecordingFilter
 from semsafe.sim.operators import WaypointOperator
 from semsafe.sim.rollout import Simulation
@@ -76,31 +77,23 @@ def run(episodes: int = 1, seed: int = 0, out: Path | None = None) -> dict:
 
 
 def _figure(runs: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
-    colours = {"normal": "tab:blue", "cautious": "tab:orange"}
-    h_line = np.linspace(0, max(r["h"].max() for r in runs.values()), 50)
-    for name, r in runs.items():
-        dh = np.diff(r["h"]) * RATE
-        ax.scatter(r["h"][1:], -dh, s=8, color=colours[name], label=f"{name}: -dh/dt")
-        ax.plot(h_line, r["gain"] * h_line, "--", color=colours[name], label=f"alpha = {r['gain']:g} h")
-        bx.plot(r["t"], r["speed"], color=colours[name], label=name)
-    ax.set_xlabel("h (books, above)")
-    ax.set_ylabel("-dh/dt [1/s]")
-    ax.set_xlim(left=0)
-    ax.legend(fontsize=8)
-    ax.set_title("barrier condition: -dh/dt <= alpha(h)")
-    bx.set_xlabel("t [s]")
-    bx.set_ylabel("held object speed [m/s]")
-    bx.legend()
-    bx.set_title("approach speed")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    with two_panels(path, (11, 4.2)) as (ax, bx):
+        colours = {"normal": "tab:blue", "cautious": "tab:orange"}
+        h_line = np.linspace(0, max(r["h"].max() for r in runs.values()), 50)
+        for name, r in runs.items():
+            dh = np.diff(r["h"]) * RATE
+            ax.scatter(r["h"][1:], -dh, s=8, color=colours[name], label=f"{name}: -dh/dt")
+            ax.plot(h_line, r["gain"] * h_line, "--", color=colours[name], label=f"alpha = {r['gain']:g} h")
+            bx.plot(r["t"], r["speed"], color=colours[name], label=name)
+        ax.set_xlabel("h (books, above)")
+        ax.set_ylabel("-dh/dt [1/s]")
+        ax.set_xlim(left=0)
+        ax.legend(fontsize=8)
+        ax.set_title("barrier condition: -dh/dt <= alpha(h)")
+        bx.set_xlabel("t [s]")
+        bx.set_ylabel("held object speed [m/s]")
+        bx.legend()
+        bx.set_title("approach speed")
 
 
 def markdown(doc: dict) -> str:

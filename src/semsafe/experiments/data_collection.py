@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from semsafe.experiments.figures import two_panels
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
@@ -122,21 +123,12 @@ def run(episodes: int = 5, seed: int = 0, out: Path | None = None, workers: int 
 
 
 def _figure(modes: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(8, 3.5))
-    names = list(modes)
-    ax.bar(names, [modes[m]["completions_per_hour"] for m in names], color=["tab:green", "tab:red"])
-    ax.set_ylabel("completions per hour")
-    bx.bar(names, [100 * modes[m]["violation_fraction"] for m in names], color=["tab:green", "tab:red"])
-    bx.set_ylabel("time in violation [%]")
-    fig.suptitle("bottle transport, simulated operator")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    with two_panels(path, (8, 3.5), "bottle transport, simulated operator") as (ax, bx):
+        names = list(modes)
+        ax.bar(names, [modes[m]["completions_per_hour"] for m in names], color=["tab:green", "tab:red"])
+        ax.set_ylabel("completions per hour")
+        bx.bar(names, [100 * modes[m]["violation_fraction"] for m in names], color=["tab:green", "tab:red"])
+        bx.set_ylabel("time in violation [%]")
 
 
 def markdown(doc: dict) -> str:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from semsafe.experiments.figures import two_panels
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
@@ -80,22 +81,14 @@ def run(episodes: int = 20, seed: int = 0, out: Path | None = None, workers: int
 
 
 def _figure(data: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 4))
-    ax.boxplot([data[m]["angular"] for m in MODES], showfliers=False)
-    ax.set_xticks([1, 2], MODES)
-    ax.set_ylabel("TCP angular speed [rad/s]")
-    bx.boxplot([data[m]["tilt"] for m in MODES], showfliers=False)
-    bx.set_xticks([1, 2], MODES)
-    bx.set_ylabel("tilt from the latched orientation [deg]")
-    fig.suptitle("rotation constraint on and off (semantic filter, careless operator)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    title = "rotation constraint on and off (semantic filter, careless operator)"
+    with two_panels(path, (9, 4), title) as (ax, bx):
+        ax.boxplot([data[m]["angular"] for m in MODES], showfliers=False)
+        ax.set_xticks([1, 2], MODES)
+        ax.set_ylabel("TCP angular speed [rad/s]")
+        bx.boxplot([data[m]["tilt"] for m in MODES], showfliers=False)
+        bx.set_xticks([1, 2], MODES)
+        bx.set_ylabel("tilt from the latched orientation [deg]")
 
 
 def markdown(doc: dict) -> str:
