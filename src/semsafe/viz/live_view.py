@@ -1,6 +1,6 @@
 """LiveView: the browser's 3-D view of a certified run, and its teleoperation controls (viser).
 
-``pip install 'semsafe[viewer]'``. A viser server (http://HOST:PORT) shows the table, every
+viser is in the default install. A viser server (http://HOST:PORT) shows the table, every
 object's envelopes (a toggle adds the scene's true shapes beside them), the held object's
 forbidden regions, coloured by how close the held object is (green: safe, h >= ``NEAR``;
 orange: near; red: a row of the region is active in the filter's QP or violated), and the
@@ -49,7 +49,7 @@ def _viser():
     try:
         import viser
     except ImportError as exc:
-        raise SemsafeError("the web viewer needs viser: pip install 'semsafe[viewer]'") from exc
+        raise SemsafeError("the web viewer needs viser: pip install viser") from exc
     return viser
 
 
