@@ -64,8 +64,9 @@ class FilterStatus(StrEnum):
     OK = "ok"
     """QP solved; u_cert is its solution (possibly speed-scaled, see ``FilterResult.scaled``)."""
     RECOVERING = "recovering"
-    """A semantic barrier is violated (h < 0): u leads out of the region as fast as the hard
-    constraints allow (its rows relaxed by penalised slacks); ``detail`` names the regions."""
+    """A semantic barrier is violated (h < 0), or a hard row is inside its margin band: u leads
+    out as fast as the hard constraints allow (the violated rows relaxed by penalised slacks);
+    ``detail`` names the regions and rows."""
     STOP_INFEASIBLE = "stop: infeasible"
     """No u satisfies every row (a barrier is already violated); u = 0."""
     STOP_SOLVER_FAILED = "stop: solver failed"
@@ -296,17 +297,16 @@ class SafetyFilter:
                 )
             return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {name} has no gradient")
         recovering = keep[self._semantic[keep] & (h[keep] < 0.0)]
-        inside = ~self._semantic[keep] & (h[keep] < 0.0)  # in a hard row's margin band
         soft = np.zeros((0, self.kinematics.dof))
         if recovering.size:
             keep, rows, rhs, soft = self.recovery.rows(state, keep, rows, rhs, h, recovering)
         else:
             self.recovery.reset()
-        if inside.any():
-            inside = ~self._semantic[keep] & (h[keep] < 0.0)
-            rhs = np.where(inside, np.minimum(rhs, 0.0), rhs)
-            soft = np.vstack([soft, rows[inside]])
-        recovering = np.concatenate([recovering, keep[inside]]) if inside.any() else recovering
+        band = ~self._semantic[keep] & (h[keep] < 0.0)  # hard rows in their margin band (module doc)
+        if band.any():
+            rhs = np.where(band, np.minimum(rhs, 0.0), rhs)
+            soft = np.vstack([soft, rows[band]])
+            recovering = np.concatenate([recovering, keep[band]])
         sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
