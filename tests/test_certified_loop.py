@@ -40,9 +40,8 @@ def run(robot, setup, source, duration, mode="semantic"):
 
 
 def scored(setup, log):
-    q = np.array([r[1] for r in log.rows])
-    dq = np.array([r[2] for r in log.rows])
-    return setup.ground_truth().score_joint_states(setup.kinematics, q, dq)
+    states = log.arrays()
+    return setup.ground_truth().score_joint_states(setup.kinematics, states["q"], states["dq"])
 
 
 def zeroed(report, prefix: str, start: float, end: float = float("inf")) -> bool:
@@ -58,7 +57,7 @@ def test_a_careless_operator_is_certified_on_the_simulated_arm(setup, tmp_path):
     assert report.rate_hz > 0.7 * RATE and len(report.latencies) > 0.9 * report.steps
     score = scored(setup, log)
     assert score["samples"] == report.steps and score["violating_steps"] == 0
-    q = np.array([r[1] for r in log.rows])
+    q = log.arrays()["q"]
     assert np.abs(q[-1] - q[0]).sum() > 0.5  # it moved: the filter did not just stop
     session = load_session(log.save(tmp_path / "run.npz"))
     assert session["q"].shape == (report.steps, 7) and session["h"].shape[1] == len(log.barrier_names)
@@ -123,7 +122,7 @@ def test_franky_sim_loop_is_certified_and_stops_on_stall_and_on_a_killed_server(
         assert np.abs(seen[1] - seen[0]).max() < 0.005  # at rest 0.3 s into the stall, not moving on
         score = scored(setup, log)
         assert score["samples"] > 0.6 * (4.5 - 0.6) * RATE and score["violating_steps"] == 0, score
-        q = np.array([r[1] for r in log.rows])
+        q = log.arrays()["q"]
         assert np.abs(q[-1] - q[0]).sum() > 0.3
         assert np.median(report.latencies) < 0.02
         threading.Timer(0.5, franky_sim.kill).start()

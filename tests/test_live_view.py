@@ -123,7 +123,11 @@ def test_the_robot_follows_the_target_and_stops_at_the_laptop_region(setup):
     last = steps[-1]
     assert np.linalg.norm(last.state.p_tcp - over_laptop) > 0.05  # but not into the region
     assert any(a.startswith("semantic/laptop/above") for a in last.result.active)
-    q = np.array([r[1] for r in log.rows])
-    dq = np.array([r[2] for r in log.rows])
-    assert setup.ground_truth().score_joint_states(setup.kinematics, q, dq)["violating_steps"] == 0
+    states = log.arrays()
+    assert (
+        setup.ground_truth().score_joint_states(setup.kinematics, states["q"], states["dq"])[
+            "violating_steps"
+        ]
+        == 0
+    )
     assert view.frames > 0

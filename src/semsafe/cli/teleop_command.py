@@ -78,15 +78,15 @@ def _source(name: str, scene, view, seed: int):
 
 def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     """Run ``teleop`` (or ``view``); exit code 0."""
-    from semsafe.control.certified_loop import CertifiedLoop
+    from semsafe.control.certified_loop import WATCHDOG_PERIODS, CertifiedLoop
     from semsafe.control.map_filter import FilterSettings
     from semsafe.control.session_log import SessionLog
     from semsafe.sim.scene_setup import MODES, SceneSetup
 
     source_name = "careless" if watching else args.input
     scene, safety_map, truth_scene = _setup(args.target)
-    period = 1.0 / args.rate
-    setup = SceneSetup(scene, FilterSettings(max_period=1.5 * period), safety_map=safety_map)
+    timeout = WATCHDOG_PERIODS / args.rate  # the filter's guarantee covers what the watchdog allows
+    setup = SceneSetup(scene, FilterSettings(max_period=timeout), safety_map=safety_map)
     filters = {mode: setup.make_filter(mode, args.rate) for mode in MODES}
     robot = _robot(args, setup)
     view = None
@@ -116,6 +116,7 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
             filters[args.mode],
             source,
             args.rate,
+            timeout,
             on_step=lambda step: [f(step) for f in steps],
         )
         report = loop.run(args.duration or 1e9)
@@ -128,11 +129,8 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     summary = report.summary()
     score = None
     if truth_scene is not None:
-        import numpy as np
-
-        q = np.array([r[1] for r in log.rows]).reshape(-1, setup.kinematics.dof)
-        dq = np.array([r[2] for r in log.rows]).reshape(-1, setup.kinematics.dof)
-        score = setup.ground_truth().score_joint_states(setup.kinematics, q, dq)
+        states = log.arrays()
+        score = setup.ground_truth().score_joint_states(setup.kinematics, states["q"], states["dq"])
     summary["violating_steps"] = None if score is None else score["violating_steps"]
     summary["per_kind"] = None if score is None else score["per_kind"]
     if view is not None:

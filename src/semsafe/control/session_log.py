@@ -37,28 +37,31 @@ class SessionLog:
             (step.t, step.reading.q, step.reading.dq, step.u_nominal, step.u_sent, h, status, step.event)
         )
 
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The recorded steps as the arrays of the session file (module doc)."""
+        cols = list(zip(*self.rows, strict=True)) if self.rows else [[]] * 8
+        t, n, m = len(self.rows), 7, len(self.barrier_names)
+        return {
+            "t": np.asarray(cols[0], float),
+            "q": np.asarray(cols[1], float).reshape(t, n),
+            "dq": np.asarray(cols[2], float).reshape(t, n),
+            "u_nominal": np.asarray(cols[3], float).reshape(t, n),
+            "u_sent": np.asarray(cols[4], float).reshape(t, n),
+            "h": np.asarray(cols[5], float).reshape(t, m),
+            "status": np.asarray(cols[6], str),
+            "event": np.asarray(cols[7], str),
+            "barrier_names": np.asarray(self.barrier_names, str),
+            "rate_hz": np.asarray(self.rate_hz),
+            "mode": np.asarray(self.mode),
+        }
+
     def save(self, path: str | Path) -> Path:
         """Write the ``.npz`` file (module doc); returns its path."""
         path = Path(path)
         if not path.parent.is_dir():
             raise SemsafeError(f"{path}: the folder {path.parent} does not exist")
-        cols = list(zip(*self.rows, strict=True)) if self.rows else [[]] * 8
-        n, m = 7, len(self.barrier_names)
         with path.open("wb") as f:
-            np.savez_compressed(
-                f,
-                t=np.asarray(cols[0], float),
-                q=np.asarray(cols[1], float).reshape(-1, n),
-                dq=np.asarray(cols[2], float).reshape(-1, n),
-                u_nominal=np.asarray(cols[3], float).reshape(-1, n),
-                u_sent=np.asarray(cols[4], float).reshape(-1, n),
-                h=np.asarray(cols[5], float).reshape(-1, m),
-                status=np.asarray(cols[6], str),
-                event=np.asarray(cols[7], str),
-                barrier_names=np.asarray(self.barrier_names, str),
-                rate_hz=self.rate_hz,
-                mode=self.mode,
-            )
+            np.savez_compressed(f, **self.arrays())
         return path
 
 
