@@ -36,6 +36,8 @@ from semsafe.robots.kinematics import Kinematics, KinematicsState
 log = logging.getLogger(__name__)
 TwistSource = Callable[[float, KinematicsState], np.ndarray]
 """Command source: (t [s] since the start, kinematic state) -> TCP twist (6,) [m/s, rad/s]."""
+WATCHDOG_PERIODS = 1.5
+"""The watchdog's default timeout, in loop periods."""
 WATCHDOG_PACE = 0.001
 """[s] How often the watchdog looks at the time since the last command."""
 
@@ -132,7 +134,7 @@ class CertifiedLoop:
         if not (np.isfinite(rate_hz) and 1.0 <= rate_hz <= 1000.0):
             raise InvalidInputError(f"rate_hz must lie in [1, 1000], got {rate_hz}")
         self.period = 1.0 / rate_hz
-        self.timeout = 1.5 * self.period if timeout is None else float(timeout)
+        self.timeout = WATCHDOG_PERIODS * self.period if timeout is None else float(timeout)
         self.stale_after = 2.0 * self.period if stale_after is None else float(stale_after)
         if not (self.timeout >= self.period and self.stale_after > 0):
             raise InvalidInputError("timeout must be at least one period and stale_after positive")

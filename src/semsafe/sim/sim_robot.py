@@ -18,7 +18,7 @@ import numpy as np
 
 from semsafe.exceptions import InvalidInputError, RobotConnectionError
 from semsafe.robots.interface import JointReading, RobotInterface
-from semsafe.sim.mujoco_scene import build_model, sphere_geom_ids
+from semsafe.sim.mujoco_scene import build_model
 from semsafe.sim.scene_setup import SceneSetup
 
 PACE = 0.001
@@ -39,7 +39,6 @@ class SimRobot(RobotInterface):
         self.dof = kin.dof
         self.model = build_model(setup.scene, kin, physics_hz)
         self.data = mujoco.MjData(self.model)
-        self.sphere_ids = sphere_geom_ids(self.model, kin)
         self._qadr = np.array([self.model.joint(j).qposadr[0] for j in kin.spec.joints])
         self._dadr = np.array([self.model.joint(j).dofadr[0] for j in kin.spec.joints])
         self._lock = threading.Lock()
@@ -97,11 +96,6 @@ class SimRobot(RobotInterface):
         """Freeze (or resume) the physics and the state stamps: a robot that stopped talking."""
         with self._lock:
             self._paused = paused
-
-    def sphere_positions(self) -> np.ndarray:
-        """Centres (S, 3) [m] of the collision spheres now, as the simulator has them."""
-        with self._lock:
-            return self.data.geom_xpos[self.sphere_ids].copy()
 
     def close(self) -> None:
         self.stop()

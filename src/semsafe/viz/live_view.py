@@ -104,8 +104,9 @@ class LiveView:
         for obj in safety_map.objects:
             v, f = merged([superquadric_mesh(p.envelope(0.0)) for p in obj.parts])
             scn.add_mesh_simple(f"/envelopes/{obj.name}", v, f, color=OBJECT, opacity=0.6)
-        self._true = [self._add_true_shapes(scene)] if scene is not None else []
-        self._regions = {}
+        self._true = self._add_true_shapes(scene) if scene is not None else []
+        self._regions = {}  # key -> (mesh handle, its semantic rows, their names)
+        self._colours = {}
         names = semantic.barrier_names if semantic is not None else ()
         for reg in safety_map.regions:
             meshes = [superquadric_mesh(p.envelope(0.0)) for p in reg.parts]
@@ -114,7 +115,8 @@ class LiveView:
             key = f"semantic/{reg.obj}/{reg.relation}/"
             rows = np.array([i for i, n in enumerate(names) if n.startswith(key)], int)
             handle = scn.add_mesh_simple(f"/regions/{reg.obj} {reg.relation}", v, f, color=SAFE, opacity=0.45)
-            self._regions[key] = (handle, rows, SAFE)
+            self._regions[key] = (handle, rows, {names[i] for i in rows})
+            self._colours[key] = SAFE
         unit = _icosphere()
         radii = kinematics.radii
         colours = np.array([HELD if i in held else ROBOT for i in range(len(radii))], np.uint8)
@@ -172,9 +174,8 @@ class LiveView:
         return handles
 
     def _show_true(self, visible: bool) -> None:
-        for group in self._true:
-            for handle in group:
-                handle.visible = visible
+        for handle in self._true:
+            handle.visible = visible
 
     # ------------------------------------------------------------------ the loop's side
     def on_step(self, step: LoopStep) -> None:
@@ -226,15 +227,13 @@ class LiveView:
         if self.semantic is not None:
             h, _ = self.semantic.constraints.evaluate(state)
             active = set(result.active) if result is not None else set()
-            for key, (handle, rows, colour) in self._regions.items():
+            for key, (handle, rows, names) in self._regions.items():
                 if not rows.size:
                     continue
-                names = {self.semantic.barrier_names[i] for i in rows}
                 hot = h[rows].min() < 0.0 or bool(names & active)
                 new = ACTIVE if hot else NEAR_COLOUR if h[rows].min() < NEAR else SAFE
-                if new != colour:
-                    handle.color = new
-                    self._regions[key] = (handle, rows, new)
+                if new != self._colours[key]:
+                    handle.color = self._colours[key] = new
         J = state.J_tcp[:3]
         lines = [
             f"**status** {result.status.value if result else 'no filter'}"
