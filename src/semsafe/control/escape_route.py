@@ -116,8 +116,10 @@ class EscapeRoute:
         half_extent = np.array([np.abs(e.rotation) @ e.scale for e in envelopes]).reshape(-1, 3)
         centres = np.array([e.center for e in envelopes]).reshape(-1, 3)
         self._box = (centres - half_extent, centres + half_extent)  # world bounding boxes (K, 3)
-        self._kinematics = kinematics
-        self._reach: float | None = None
+        spec = kinematics.spec
+        samples = np.random.default_rng(0).uniform(spec.q_min, spec.q_max, (REACH_SAMPLES, spec.q_min.size))
+        self.reach = max((self._from_shoulder(kinematics.compute(q)) for q in samples), default=0.0)
+        """The largest distance [m] of the held object's centre from the shoulder (estimated)."""
         half = round(REACH / STEP)
         self._width = 2 * half + 1
         offsets = STEP * np.arange(-half, half + 1)
@@ -129,25 +131,8 @@ class EscapeRoute:
         self._at = 0
         self._heading: np.ndarray | None = None
 
-    @property
-    def reach(self) -> float:
-        """The largest distance [m] of the held object's centre from the shoulder, estimated
-        over ``REACH_SAMPLES`` random configurations on first use (about 20 ms: most filters
-        never recover, so not at construction)."""
-        if self._reach is None:
-            spec = self._kinematics.spec
-            samples = np.random.default_rng(0).uniform(
-                spec.q_min, spec.q_max, (REACH_SAMPLES, spec.q_min.size)
-            )
-            self._reach = max(
-                (self._from_shoulder(self._kinematics.compute(q)) for q in samples), default=0.0
-            )
-        return self._reach
-
     def warm_up(self) -> None:
-        """Compile (or load) the route's kernels and estimate the reach now, not at the first
-        recovery (~1 s)."""
-        _ = self.reach
+        """Compile (or load) the route's kernels now, not at the first recovery (~1 s)."""
         shifted_gauges(np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, PACKED_WIDTH)), np.zeros((1, 3)))
         _nearest_free(np.full(1, _FREE, np.int64), 0, 1)
 
