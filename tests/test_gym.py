@@ -16,8 +16,8 @@ OVER_THE_LAPTOP = np.array([0.52, 0.25, 0.35])
 
 
 def test_every_shipped_scene_is_registered_and_the_environment_passes_check_env():
-    assert "semsafe/LaptopBooksCupOfWater-v0" in env_ids() and len(env_ids()) >= 9
-    env = gym.make("semsafe/LaptopBooksCupOfWater-v0", barriers=True)
+    assert "semsafe/Laptop-Books-Cup-Of-Water-v0" in env_ids() and len(env_ids()) >= 9
+    env = gym.make("semsafe/Laptop-Books-Cup-Of-Water-v0", barriers=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # unbounded Box observations are intended
         check_env(env.unwrapped)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from semsafe.exceptions import InvalidInputError
+from semsafe.robots.kinematics import Kinematics
 
 
 @dataclass(frozen=True)
@@ -49,3 +50,42 @@ class DifferentialIK:
             null = np.eye(n) - j_pinv @ J_tcp
             u = u + null @ (self.posture_gain * (np.asarray(self.q_posture) - q))
         return u
+
+
+MAX_STEP = 0.2
+"""[rad] Largest joint change of one ``reach_pose`` step (keeps far targets from overshooting)."""
+
+
+def reach_pose(
+    kinematics: Kinematics,
+    p_target: np.ndarray,
+    R_target: np.ndarray,
+    q_seed: np.ndarray,
+    iterations: int = 300,
+    tol: float = 1e-4,
+) -> np.ndarray:
+    """A configuration (n,) [rad] whose TCP is at ``p_target`` (3,) [m] with orientation
+    ``R_target`` (3, 3): damped Newton steps ``q <- clip(q + J^+ e)`` (at most ``MAX_STEP`` per joint) from ``q_seed``, with the
+    pose error e = (p_target - p, 1/2 sum_i r_i x r_target,i) (r_i the TCP axes).
+    Raises ``InvalidInputError`` when the pose is out of reach (error > 1 mm).
+    """
+    spec = kinematics.spec
+    step = DifferentialIK(damping=0.01)
+    q = np.asarray(q_seed, dtype=float).copy()
+    error = np.inf
+    for _ in range(iterations):
+        state = kinematics.compute(q)
+        e_rot = 0.5 * np.cross(state.R_tcp.T, np.asarray(R_target).T).sum(axis=0)
+        e = np.concatenate([np.asarray(p_target, float) - state.p_tcp, e_rot])
+        error = float(np.linalg.norm(e))
+        if error < tol:
+            return q
+        dq = step(state.J_tcp, e, q)
+        dq *= min(1.0, MAX_STEP / max(float(np.abs(dq).max()), 1e-12))
+        q = np.clip(q + dq, spec.q_min, spec.q_max)
+    if error > 1e-3:
+        raise InvalidInputError(
+            f"pose out of reach: TCP error {error:.4f} m after {iterations} steps "
+            f"toward {np.round(p_target, 3).tolist()}"
+        )
+    return q

@@ -67,8 +67,17 @@ def _grown_round_part(part: Primitive, grow: float) -> Primitive:
 
 
 def relation_regions(
-    parts: list[Primitive], relation_name: str, params: RelationParameters | None = None
+    parts: list[Primitive],
+    relation_name: str,
+    params: RelationParameters | None = None,
+    cavity: Primitive | None = None,
 ) -> list[Primitive]:
-    """Union of the regions of every part of an object (empty regions left out)."""
+    """Union of the regions of every part of an object (empty regions left out).
+
+    ``inside`` a container with a ``cavity`` (its enclosed empty volume, a box) is the cavity
+    and its walls: a metal cup inside a microwave is in the cavity, not in a wall.
+    """
     regions = (relation_region(part, relation_name, params) for part in parts)
+    if relation_name == "inside" and cavity is not None:
+        regions = (cavity, *regions)
     return [r for r in regions if r is not None]

@@ -1,7 +1,8 @@
 """Gymnasium environments of semsafe's scenes (``pip install 'semsafe[gym]'``).
 
 Importing ``semsafe.gym`` registers one environment per shipped scene, ``semsafe/<Scene>-v0``
-with the scene's name in CamelCase (``semsafe/LaptopBooksCupOfWater-v0``); ``gymnasium.make``
+with the words of the scene's name capitalised and joined by hyphens
+(``semsafe/Kitchen-Microwave-v0``, ``semsafe/Laptop-Books-Cup-Of-Water-v0``); ``gymnasium.make``
 takes ``SemsafeEnv``'s keyword arguments. ``SafetyFilterWrapper`` certifies any policy's
 actions.
 """
@@ -18,7 +19,7 @@ __all__ = ["SafetyFilterWrapper", "SemsafeEnv", "env_ids"]
 
 
 def _env_id(stem: str) -> str:
-    return "semsafe/" + "".join(w.capitalize() for w in stem.split("_")) + "-v0"
+    return "semsafe/" + "-".join(w.capitalize() for w in stem.split("_")) + "-v0"
 
 
 def env_ids() -> dict[str, str]:

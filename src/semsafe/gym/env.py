@@ -9,6 +9,9 @@ fits, as in ``sim.rollout``); ground truth is checked at every physics step.
 * Observation (flat, float64): q (7) [rad], dq (7) [rad/s], TCP position (3) [m] and
   quaternion (4, x y z w), held object's centre (3) [m], place target (3) [m]; with
   ``barriers=True`` also every semantic-filter barrier value h (m,).
+* Place target: the ``place_target`` argument; else, in a scene with a task, one of the
+  task's places drawn at each reset (``np_random``); else 15 cm in front of the start.
+  ``reset(options={"place_target": p, "start_q": q})`` sets either for one episode.
 * Reward: minus the held object's distance to the place target [m] each step, plus
   ``SUCCESS_BONUS`` when it arrives (within ``REACHED`` m): the episode terminates; it is
   truncated after ``max_steps``.
@@ -52,8 +55,7 @@ class SemsafeEnv(gym.Env):
 
     Args:
         scene: A scene file path or a parsed ``Scene``.
-        place_target: Where the held object should go (3,) [m]; default 15 cm in front of
-            where the TCP starts.
+        place_target: Where the held object should go (3,) [m] (default: module doc).
         action: ``"twist"`` or ``"joint"``.
         rate_hz: Control rate [Hz].
         max_steps: Steps before truncation.
@@ -85,12 +87,8 @@ class SemsafeEnv(gym.Env):
         self.rate_hz, self.max_steps, self.action_kind = float(rate_hz), int(max_steps), action
         self.n_sub = max(1, int(np.floor(1.0 / (rate_hz * self.model.opt.timestep) + 1e-9)))
         self.ik = DifferentialIK(q_posture=self.setup.start_q)
-        start = kin.compute(self.setup.start_q)
-        self.place_target = (
-            start.p_tcp + np.array([0.15, 0.0, 0.0])
-            if place_target is None
-            else np.asarray(place_target, float)
-        )
+        self._fixed_target = None if place_target is None else self._point(place_target, "place_target")
+        self.place_target = self._default_target()
         self._barrier_filter = self.setup.make_filter("semantic", rate_hz) if barriers else None
         n_obs = 27 + (len(self._barrier_filter.barrier_names) if barriers else 0)
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float64)
@@ -105,8 +103,17 @@ class SemsafeEnv(gym.Env):
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
+        options = options or {}
+        self.place_target = (
+            self._point(options["place_target"], "place_target")
+            if "place_target" in options
+            else self._default_target()
+        )
+        q0 = np.asarray(options.get("start_q", self.setup.start_q), float)
+        if q0.shape != (7,) or not np.all(np.isfinite(q0)):
+            raise InvalidInputError(f"start_q must be 7 finite joint angles, got {q0!r}")
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[self._qadr] = self.setup.start_q
+        self.data.qpos[self._qadr] = q0
         mujoco.mj_forward(self.model, self.data)
         self._steps = 0
         return self._observation(), {"violations": dict.fromkeys(VIOLATION_KINDS, 0), "is_success": False}
@@ -161,6 +168,21 @@ class SemsafeEnv(gym.Env):
         return self._observation(), reward, success, self._steps >= self.max_steps, info
 
     # ------------------------------------------------------------------ internals
+    @staticmethod
+    def _point(value, name: str) -> np.ndarray:
+        p = np.asarray(value, float)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise InvalidInputError(f"{name} must be 3 finite coordinates [m], got {value!r}")
+        return p
+
+    def _default_target(self) -> np.ndarray:
+        if self._fixed_target is not None:
+            return self._fixed_target.copy()
+        task = self.scene.task
+        if task is not None:
+            return task.places[int(self.np_random.integers(len(task.places)))].position.copy()
+        return self.kinematics.compute(self.setup.start_q).p_tcp + np.array([0.15, 0.0, 0.0])
+
     def _held_centre(self) -> np.ndarray:
         state = self.kinematics.compute(self.q)
         held = self.setup.held_indices

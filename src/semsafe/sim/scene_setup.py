@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from semsafe.control.diff_ik import reach_pose
 from semsafe.control.map_filter import MODES, FilterSettings, filter_from_map
 from semsafe.control.safety_filter import SafetyFilter
-from semsafe.exceptions import SceneError, SemsafeError, UnknownNameError
-from semsafe.geometry.relations import relation_regions
+from semsafe.exceptions import InvalidInputError, SceneError, SemsafeError, UnknownNameError
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import kinematics_holding
 from semsafe.robots.loader import load_robot
@@ -51,8 +51,7 @@ class SceneSetup:
             self.robot, held.shape if held else None, held.size if held else ()
         )
         self.true_regions = [
-            (obj, rel, relation_regions(list(scene.object(obj).parts), rel, scene.workspace))
-            for obj, rel in scene.semantic.relations
+            (obj, rel, scene.relation_regions(obj, rel)) for obj, rel in scene.semantic.relations
         ]
         if safety_map is None and geometry == "perceived":
             raise SemsafeError(
@@ -63,7 +62,7 @@ class SceneSetup:
 
             safety_map = fitted_safety_map(scene)
         self.safety_map = safety_map or safety_map_from_scene(scene)
-        self.start_q = scene.start_q if scene.start_q is not None else self.robot.q_home.copy()
+        self.start_q = scene.start_q if scene.start_q is not None else self._task_start()
         if self.start_q.shape != (self.robot.dof,):
             raise SceneError(
                 scene.path, "start_q", f"must have {self.robot.dof} values for {self.robot.name}"
@@ -77,6 +76,18 @@ class SceneSetup:
                 f"{self.start_q[j]:.4f} rad is outside {self.robot.name}'s joint limits "
                 f"[{self.robot.q_min[j]:.4f}, {self.robot.q_max[j]:.4f}]",
             )
+
+    def _task_start(self) -> np.ndarray:
+        """The home configuration, or with a task and no ``start_q`` the configuration holding the
+        object at the task's pick position with the home TCP orientation."""
+        home = self.robot.q_home.copy()
+        if self.scene.task is None:
+            return home
+        try:
+            R_home = self.kinematics.compute(home).R_tcp
+            return reach_pose(self.kinematics, self.scene.task.pick, R_home, home)
+        except InvalidInputError as exc:
+            raise SceneError(self.scene.path, "task.pick", str(exc)) from exc
 
     def make_filter(self, mode: str, rate_hz: float) -> SafetyFilter | None:
         """The filter of a mode (None for ``none``), built from the safety map alone."""

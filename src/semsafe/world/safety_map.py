@@ -340,8 +340,6 @@ def is_safety_map(path: str | Path) -> bool:
 def safety_map_from_scene(scene: Scene) -> SafetyMap:
     """The idealised map of a scene file: its primitives as envelopes, its ``semantic:`` block as
     the context (reason "given in the scene file") and the exact relation boxes as regions."""
-    from semsafe.geometry.relations import relation_regions
-
     names = tuple(o.name for o in scene.objects)
     spec = scene.semantic
     given = "given in the scene file"
@@ -360,7 +358,6 @@ def safety_map_from_scene(scene: Scene) -> SafetyMap:
     )
     objects = tuple(GuardedObject(o.name, o.name, "scene", 1.0, o.parts) for o in scene.objects)
     regions = tuple(
-        RegionEnvelope(obj, rel, tuple(relation_regions(list(scene.object(obj).parts), rel, scene.workspace)))
-        for obj, rel in spec.relations
+        RegionEnvelope(obj, rel, tuple(scene.relation_regions(obj, rel))) for obj, rel in spec.relations
     )
     return SafetyMap(objects, scene.held, context, regions, scene.workspace, {"source": scene.path})

@@ -10,6 +10,8 @@ Fields (``?`` marks optional ones)::
       - name: laptop
         parts:                              # box: full extents; cylinder: radius, height;
           - {shape: box, size: [..], position: [x, y, z], rpy?: [r, p, y]}   # sphere: radius
+        cavity?: {shape: box, ...}          # a container's enclosed empty volume (a microwave's
+                                            # inside): the region of its ``inside`` relation
     held?: {name: cup of water, shape: cylinder, size: [0.04, 0.10]}   # or null
     semantic?:
       relations?: [[laptop, above]]
@@ -17,6 +19,13 @@ Fields (``?`` marks optional ones)::
       rotation?: constrained                # or free (default)
     start_q?: [7 joint angles]              # default: the robot's home configuration
     workspace?: {z_top?: 1.2, z_bottom?: 0.0}   # bounds of the relation regions
+    task?:                                  # a transport task (the kitchen experiment)
+      pick: [x, y, z]                       # the held object's centre when picked up; the
+                                            # episode starts there (start_q, if not given, is
+                                            # solved for it with the home orientation)
+      places:                               # where it may be set down: its centre [m], and
+        - {name: counter, position: [x, y, z], approach?: [dx, dy, dz]}   # the last leg's
+                                            # offset [m] (default 0.12 m above: from the top)
 
 Every error names the file and the field (``SceneError``); unknown fields are errors.
 """
@@ -45,7 +54,10 @@ _TOP_FIELDS = {
     "semantic",
     "start_q",
     "workspace",
+    "task",
 }
+DEFAULT_APPROACH = (0.0, 0.0, 0.12)
+"""[m] A place is approached from this offset above it unless its ``approach`` says otherwise."""
 
 
 @dataclass(frozen=True)
@@ -54,6 +66,8 @@ class SceneObject:
 
     name: str
     parts: tuple[Primitive, ...]
+    cavity: Primitive | None = None
+    """The enclosed empty volume of a container: the region of its ``inside`` relation."""
 
 
 @dataclass(frozen=True)
@@ -80,6 +94,31 @@ class SemanticSpec:
 
 
 @dataclass(frozen=True)
+class Place:
+    """Where a transport task may set the held object down: its centre [m] (3,), reached
+    through ``position + approach`` [m] (3,) on the last leg."""
+
+    name: str
+    position: np.ndarray
+    approach: np.ndarray
+
+
+@dataclass(frozen=True)
+class TransportTask:
+    """Carry the held object from ``pick`` [m] (3,) (its centre) to one of ``places``."""
+
+    pick: np.ndarray
+    places: tuple[Place, ...]
+
+    def place(self, name: str) -> Place:
+        """The place called ``name``."""
+        for place in self.places:
+            if place.name == name:
+                return place
+        raise KeyError(name)
+
+
+@dataclass(frozen=True)
 class Scene:
     """A parsed, validated scene file."""
 
@@ -92,6 +131,7 @@ class Scene:
     """``fr3`` or the path of a robot spec YAML file."""
     start_q: np.ndarray | None = None
     workspace: RelationParameters = field(default_factory=RelationParameters)
+    task: TransportTask | None = None
     path: str = "<scene>"
 
     def object(self, name: str) -> SceneObject:
@@ -100,6 +140,13 @@ class Scene:
             if ob.name == name:
                 return ob
         raise KeyError(name)
+
+    def relation_regions(self, name: str, relation: str) -> list[Primitive]:
+        """The exact forbidden region of ``relation`` to object ``name`` (boxes or round parts)."""
+        from semsafe.geometry.relations import relation_regions
+
+        ob = self.object(name)
+        return relation_regions(list(ob.parts), relation, self.workspace, ob.cavity)
 
 
 class _Reader:
@@ -222,14 +269,17 @@ class _Reader:
         objects = []
         for i, ob in enumerate(d["objects"]):
             where = f"objects[{i}]"
-            od = self.mapping(ob, where, {"name", "parts"}, {"name", "parts"})
+            od = self.mapping(ob, where, {"name", "parts", "cavity"}, {"name", "parts"})
             oname = self.text(od["name"], f"{where}.name")
             if oname in {o.name for o in objects} or oname == "table":
                 raise self.fail(f"{where}.name", f"duplicate or reserved object name {oname!r}")
             if not isinstance(od["parts"], list) or not od["parts"]:
                 raise self.fail(f"{where}.parts", "must be a non-empty list of primitives")
             parts = tuple(self.part(p, f"{where}.parts[{k}]") for k, p in enumerate(od["parts"]))
-            objects.append(SceneObject(oname, parts))
+            cavity = None if od.get("cavity") is None else self.part(od["cavity"], f"{where}.cavity")
+            if cavity is not None and cavity.shape != "box":
+                raise self.fail(f"{where}.cavity.shape", f"a cavity is a box, got {cavity.shape!r}")
+            objects.append(SceneObject(oname, parts, cavity))
         names = {o.name for o in objects}
         start_q = None
         if d.get("start_q") is not None:
@@ -250,8 +300,28 @@ class _Reader:
             robot=robot,
             start_q=start_q,
             workspace=workspace,
+            task=self.task(d.get("task")),
             path=self.path,
         )
+
+    def task(self, value: Any) -> TransportTask | None:
+        if value is None:
+            return None
+        d = self.mapping(value, "task", {"pick", "places"}, {"pick", "places"})
+        pick = self.numbers(d["pick"], "task.pick", 3)
+        if not isinstance(d["places"], list) or not d["places"]:
+            raise self.fail("task.places", "must be a non-empty list of places")
+        places: list[Place] = []
+        for i, item in enumerate(d["places"]):
+            where = f"task.places[{i}]"
+            pd = self.mapping(item, where, {"name", "position", "approach"}, {"name", "position"})
+            name = self.text(pd["name"], f"{where}.name")
+            if name in {p.name for p in places}:
+                raise self.fail(f"{where}.name", f"duplicate place name {name!r}")
+            position = self.numbers(pd["position"], f"{where}.position", 3)
+            approach = self.numbers(pd.get("approach", list(DEFAULT_APPROACH)), f"{where}.approach", 3)
+            places.append(Place(name, position, approach))
+        return TransportTask(pick, tuple(places))
 
 
 def parse_scene(text: str, path: str = "<scene>") -> Scene:
