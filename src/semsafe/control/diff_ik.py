@@ -65,8 +65,9 @@ def reach_pose(
     tol: float = 1e-4,
 ) -> np.ndarray:
     """A configuration (n,) [rad] whose TCP is at ``p_target`` (3,) [m] with orientation
-    ``R_target`` (3, 3): damped Newton steps ``q <- clip(q + J^+ e)`` (at most ``MAX_STEP`` per joint) from ``q_seed``, with the
-    pose error e = (p_target - p, 1/2 sum_i r_i x r_target,i) (r_i the TCP axes).
+    ``R_target`` (3, 3): damped Newton steps ``q <- clip(q + J^+ e)`` from ``q_seed`` (at most
+    ``MAX_STEP`` per joint), with the pose error e = (p_target - p, 1/2 sum_i r_i x r_target,i)
+    (r_i the TCP axes).
     Raises ``InvalidInputError`` when the pose is out of reach (error > 1 mm).
     """
     spec = kinematics.spec

@@ -38,7 +38,9 @@ class TransportExpert:
         R_start: The TCP orientation to hold (3, 3).
     """
 
-    def __init__(self, pick: np.ndarray, place: np.ndarray, approach: np.ndarray, R_start: np.ndarray) -> None:
+    def __init__(
+        self, pick: np.ndarray, place: np.ndarray, approach: np.ndarray, R_start: np.ndarray
+    ) -> None:
         pick, place = np.asarray(pick, float), np.asarray(place, float)
         start = place + np.asarray(approach, float)
         z_carry = max(pick[2] + LIFT, start[2])
