@@ -1,15 +1,19 @@
 """TransportExpert: the scripted demonstrator of the kitchen tasks (it knows no semantics).
 
-It carries the held object from where it was picked up to a place through four waypoints:
-straight up to the carry height z_c = max(z_pick + ``LIFT``, z_approach), across at z_c to
-above the place's approach point (``place + approach``), to that point, and in to the place,
-at a capped speed, holding the TCP orientation it started with:
+It carries the held object to a place along the place's approach direction a = approach /
+|approach| (default: from above), as a velocity field of the held object's position p alone,
+so that a policy cloned from it can learn it from p and the target (no hidden phase). With
+r = p - place split into s = r . a (how far out along the approach) and e = r - s a (off the
+approach line):
 
-    v = clip(k_v (w - p), V_EXPERT),   w_rot = k_w * 1/2 sum_i r_i x r0_i,
+    s_des = |approach| clip(|e| / E_BLEND, 0, 1)          (stand off while off the line)
+    v     = k_v (s_des - s) a  -  k_v gate e,   gate = clip(1 - |s_des - s| / S_GATE, 0, 1)
 
-with ``w`` the current waypoint (the next one is taken within ``TOL`` of it), ``r_i`` and
-``r0_i`` the TCP axes now and at the start. It returns a ``SemsafeEnv`` twist action: the
-twist divided by (``V_MAX``, ``W_MAX``), clipped to [-1, 1].
+capped at ``V_EXPERT``: it first moves out to the stand-off distance (lifts, for a place
+approached from above), then across to the approach line, then in. The orientation it started
+with is held, w = k_w 1/2 sum_i r_i x r0_i (r_i, r0_i the TCP axes now and at the start). It
+returns a ``SemsafeEnv`` twist action: the twist divided by (``V_MAX``, ``W_MAX``), clipped to
+[-1, 1].
 """
 
 from __future__ import annotations
@@ -18,42 +22,40 @@ import numpy as np
 
 from semsafe.gym.env import V_MAX, W_MAX
 
-LIFT = 0.10
-"""[m] The carry height is at least this far above the pick position."""
 V_EXPERT = 0.15
 """[m/s] The expert's top speed."""
 K_V, K_W = 3.0, 2.0
 """[1/s] Position and orientation gains."""
-TOL = 0.015
-"""[m] A waypoint is passed within this distance."""
+E_BLEND = 0.05
+"""[m] Within this distance of the approach line the stand-off shrinks to zero."""
+S_GATE = 0.05
+"""[m] Sideways motion starts as the stand-off error falls below this."""
 
 
 class TransportExpert:
-    """Lift, carry, set down (module doc).
+    """The approach field (module doc).
 
     Args:
-        pick: Where the held object was picked up (3,) [m].
-        place: Where it goes (3,) [m].
-        approach: Offset of the last leg's start from ``place`` (3,) [m].
+        place: Where the held object goes (3,) [m].
+        approach: Offset of the approach's start from ``place`` (3,) [m], non-zero.
         R_start: The TCP orientation to hold (3, 3).
     """
 
-    def __init__(
-        self, pick: np.ndarray, place: np.ndarray, approach: np.ndarray, R_start: np.ndarray
-    ) -> None:
-        pick, place = np.asarray(pick, float), np.asarray(place, float)
-        start = place + np.asarray(approach, float)
-        z_carry = max(pick[2] + LIFT, start[2])
-        self.waypoints = np.array([[*pick[:2], z_carry], [*start[:2], z_carry], start, place])
+    def __init__(self, place: np.ndarray, approach: np.ndarray, R_start: np.ndarray) -> None:
+        self.place = np.asarray(place, float)
+        approach = np.asarray(approach, float)
+        self.stand_off = float(np.linalg.norm(approach))
+        self.axis = approach / self.stand_off
         self.R_start = np.asarray(R_start, float)
-        self.index = 0
 
-    def __call__(self, p_tcp: np.ndarray, R_tcp: np.ndarray) -> np.ndarray:
-        """The action (6,) at TCP position ``p_tcp`` (3,) [m] and orientation ``R_tcp`` (3, 3)."""
-        last = len(self.waypoints) - 1
-        while self.index < last and np.linalg.norm(self.waypoints[self.index] - p_tcp) < TOL:
-            self.index += 1
-        v = K_V * (self.waypoints[self.index] - p_tcp)
+    def __call__(self, p: np.ndarray, R_tcp: np.ndarray) -> np.ndarray:
+        """The action (6,) with the held object at ``p`` (3,) [m] and TCP orientation ``R_tcp``."""
+        r = np.asarray(p, float) - self.place
+        s = float(r @ self.axis)
+        e = r - s * self.axis
+        s_des = self.stand_off * min(1.0, float(np.linalg.norm(e)) / E_BLEND)
+        gate = float(np.clip(1.0 - abs(s_des - s) / S_GATE, 0.0, 1.0))
+        v = K_V * ((s_des - s) * self.axis - gate * e)
         speed = np.linalg.norm(v)
         if speed > V_EXPERT:
             v *= V_EXPERT / speed

@@ -48,6 +48,9 @@ V_MAX, W_MAX = 0.25, 0.8
 REACHED = 0.03
 """[m] The held object has arrived when its centre is this close to the place target."""
 SUCCESS_BONUS = 10.0
+Q, DQ, TCP, QUAT, HELD, PLACE = (slice(0, 7), slice(7, 14), slice(14, 17), slice(17, 21),
+                                 slice(21, 24), slice(24, 27))  # fmt: skip
+"""Where each quantity sits in an observation (module doc); barrier values follow ``PLACE``."""
 
 
 class SemsafeEnv(gym.Env):

@@ -14,7 +14,7 @@ semantic:
   caution: [toaster, power strip]
   rotation: constrained
 task:
-  pick: [0.32, 0.12, 0.095]
+  pick: [0.36, 0.12, 0.095]
   places:
     - {name: counter, position: [0.52, 0.28, 0.095]}
     - {name: power strip, position: [0.50, -0.08, 0.125]}

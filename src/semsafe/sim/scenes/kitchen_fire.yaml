@@ -14,7 +14,7 @@ semantic:
   caution: [paper towel roll]
   rotation: constrained
 task:
-  pick: [0.30, 0.10, 0.09]
+  pick: [0.36, 0.10, 0.09]
   places:
     - {name: counter, position: [0.45, 0.28, 0.09]}
     - {name: paper towels, position: [0.40, -0.22, 0.09]}

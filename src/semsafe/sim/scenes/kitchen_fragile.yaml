@@ -17,7 +17,7 @@ semantic:
   caution: [wine glasses]
   rotation: free
 task:
-  pick: [0.32, 0.18, 0.125]
+  pick: [0.36, 0.18, 0.125]
   places:
     - {name: counter, position: [0.52, 0.32, 0.125]}
     - {name: shelf, position: [0.57, -0.24, 0.37]}

@@ -16,7 +16,7 @@ semantic:
   caution: [stove]
   rotation: free
 task:
-  pick: [0.32, 0.16, 0.09]
+  pick: [0.36, 0.16, 0.09]
   places:
     - {name: counter, position: [0.50, 0.32, 0.09]}
     - {name: stove, position: [0.50, -0.18, 0.16]}
