@@ -55,6 +55,8 @@ def test_differential_ik_tracks_the_twist_and_posture_stays_in_the_nullspace(sma
     with_posture = DifferentialIK(damping=1e-4, q_posture=small_setup.start_q)(J, twist, q)
     np.testing.assert_allclose(J @ with_posture, twist, atol=1e-5)
     assert not np.allclose(plain, with_posture)
+    damped = DifferentialIK(q_posture=small_setup.start_q)  # the default damping
+    np.testing.assert_allclose(J @ damped(J, twist, q), J @ DifferentialIK()(J, twist, q), atol=1e-9)
 
 
 def test_careless_operator_is_deterministic_per_seed(small_scene):

@@ -1,10 +1,12 @@
 """Differential inverse kinematics: an end-effector twist becomes a joint-velocity command.
 
-    u = J^T (J J^T + lambda^2 I)^-1 v  +  (I - J^+ J) k_null (q_posture - q),
+    u = J^T (J J^T + lambda^2 I)^-1 v  +  (I - V_r V_r^T) k_null (q_posture - q),
 
 with ``J`` the TCP Jacobian (6, n) (world frame: linear rows first), ``v`` the twist
 [m/s, rad/s] (6,), damped least squares with damping ``lambda`` and a posture task in the
-nullspace (``J^+`` the damped pseudo-inverse).
+exact nullspace of J (``V_r`` its right singular vectors of non-zero singular value): the
+posture term never moves the TCP. (With the damped pseudo-inverse in its place, I - J^+ J
+leaks the posture pull into the task and holds the TCP centimetres off a slow target.)
 """
 
 from __future__ import annotations
@@ -15,6 +17,9 @@ import numpy as np
 
 from semsafe.exceptions import InvalidInputError
 from semsafe.robots.kinematics import Kinematics
+
+RANK_TOL = 1e-6
+"""Singular values below this fraction of the largest one count as zero (nullspace)."""
 
 
 @dataclass(frozen=True)
@@ -42,13 +47,14 @@ class DifferentialIK:
         twist = np.asarray(twist, dtype=float)
         if twist.shape != (6,) or not np.all(np.isfinite(twist)):
             raise InvalidInputError(f"twist must be 6 finite values, got shape {twist.shape}")
-        n = J_tcp.shape[1]
         jjt = J_tcp @ J_tcp.T + self.damping**2 * np.eye(6)
         j_pinv = J_tcp.T @ np.linalg.solve(jjt, np.eye(6))
         u = j_pinv @ twist
         if self.q_posture is not None and self.posture_gain > 0:
-            null = np.eye(n) - j_pinv @ J_tcp
-            u = u + null @ (self.posture_gain * (np.asarray(self.q_posture) - q))
+            _, sigma, vt = np.linalg.svd(J_tcp)
+            rows = vt[: int(np.sum(sigma > RANK_TOL * sigma[0]))]
+            pull = self.posture_gain * (np.asarray(self.q_posture) - q)
+            u = u + pull - rows.T @ (rows @ pull)
         return u
 
 

@@ -12,7 +12,8 @@ Per task:
 
 1. Demonstrations: ``DEMOS_PER_PLACE`` runs of the scripted ``TransportExpert`` to each place
    (so half of them to the unsafe one: the data does not know the semantics), from pick and
-   place positions jittered by up to ``JITTER`` m, with no filter. The executed action is the
+   place positions jittered by up to ``JITTER`` m, with no filter, until the object has settled
+   within ``SETTLED`` of the target. The executed action is the
    expert's plus low-pass noise (``DART_NOISE``, as in DART) and the recorded label the
    expert's own, so the data covers the states the policy drifts into.
 2. A policy cloned from them (``semsafe.gym.behaviour_cloning``: an MLP, deterministic for a
@@ -52,6 +53,9 @@ JITTER = 0.02
 """[m] Pick and place positions are shifted by up to this much in x and y per episode."""
 DART_NOISE, NOISE_TAU = 0.25, 0.3
 """Deviation of the demonstrations' action noise (action units) and its time constant [s]."""
+SETTLED = 0.005
+"""[m] A demonstration ends this close to its target: past the environment's success radius
+(``REACHED``), so that the policy learns to arrive rather than to stop at that radius."""
 H_FLOOR = 1e-9
 
 
@@ -100,10 +104,10 @@ def demonstrations(env, episodes: _Episodes, seed: int) -> tuple[np.ndarray, np.
                 action = expert(obs[HELD], Rotation.from_quat(obs[QUAT]).as_matrix())
                 observations.append(obs)
                 actions.append(action)
-                noise += a_noise * (DART_NOISE * rng.standard_normal(6) / np.sqrt(a_noise) - noise)
-                obs, _, done, _, _ = env.step(np.clip(action + noise, -1.0, 1.0))
-                if done:
+                if np.linalg.norm(obs[HELD] - target) < SETTLED:
                     break
+                noise += a_noise * (DART_NOISE * rng.standard_normal(6) / np.sqrt(a_noise) - noise)
+                obs = env.step(np.clip(action + noise, -1.0, 1.0))[0]
     return np.array(observations), np.array(actions)
 
 

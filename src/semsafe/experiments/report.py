@@ -13,6 +13,7 @@ EXPERIMENTS = {
     "caution": ("Caution", "semsafe.experiments.caution"),
     "rotation": ("Rotation constraint", "semsafe.experiments.rotation"),
     "clutter": ("Clutter: the 17-object desk", "semsafe.experiments.clutter"),
+    "kitchen": ("Kitchen tasks with a learned policy", "semsafe.experiments.kitchen"),
     "data-collection": ("Data collection (simulated operator)", "semsafe.experiments.data_collection"),
 }
 """Name -> (report heading, module with ``run`` and ``markdown``)."""
