@@ -46,3 +46,18 @@ def test_data_collection_with_a_simulated_operator(capsys, tmp_path):
     f, u = doc["modes"]["filtered"], doc["modes"]["unfiltered"]
     assert f["violation_fraction"] == 0.0 and u["violation_fraction"] > 0.0
     assert f["completions_per_hour"] > 0 and "simulated" in doc["operator"]
+
+
+def test_kitchen_tasks_with_a_learned_policy(capsys, tmp_path):
+    doc = run(capsys, "kitchen", tmp_path, "--episodes", "1")
+    assert [t["task"] for t in doc["tasks"]] == ["microwave", "stove", "fragile", "fire", "electrical"]
+    for t in doc["tasks"]:
+        r = t["results"]
+        assert sorted(t["places"].values()) == ["safe", "unsafe"]
+        # h is the filter's barrier on envelopes grown by its margin: a dip of 1e-4 is in the margin
+        assert r["semantic"]["violating_steps"] == 0 and r["semantic"]["min_normalized_h"] > -0.01
+        assert r["semantic"]["unsafe_reached_rate"] == 0.0
+        assert r["geometric"]["semantic_violating_steps"] > 0 and r["geometric"]["min_normalized_h"] < 0.0
+        assert r["none"]["semantic_violating_steps"] > 0
+    assert sum(t["results"]["semantic"]["success_rate"] for t in doc["tasks"]) >= 4
+    assert (tmp_path / "kitchen.png").stat().st_size > 0

@@ -27,7 +27,9 @@ the place, within ``REACHED`` m, over the rollouts to the safe place: a filter t
 the task does not succeed), how often the unsafe place was reached, and the normalised
 semantic barrier h_norm(t) = min_i h_i(t) / h_i(0) over the semantic filter's semantic rows
 (1 at the start, 0 on the boundary, below 0 inside a forbidden region), computed for every
-mode's states; its traces are the figure (``kitchen.png``).
+mode's states; its traces are the figure (``kitchen.png``). These h are the filter's own, on
+envelopes grown by the sphere radius and the discrete-time margin, so a dip of 1e-4 below 0
+lies in that margin; the ground truth's violating steps are the verdict.
 """
 
 from __future__ import annotations

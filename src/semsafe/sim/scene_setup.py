@@ -79,13 +79,16 @@ class SceneSetup:
 
     def _task_start(self) -> np.ndarray:
         """The home configuration, or with a task and no ``start_q`` the configuration holding the
-        object at the task's pick position with the home TCP orientation."""
+        object at the task's pick position with the home TCP orientation turned by its yaw."""
         home = self.robot.q_home.copy()
-        if self.scene.task is None:
+        task = self.scene.task
+        if task is None:
             return home
+        c, s = np.cos(task.yaw), np.sin(task.yaw)
+        turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         try:
-            R_home = self.kinematics.compute(home).R_tcp
-            return reach_pose(self.kinematics, self.scene.task.pick, R_home, home)
+            R_pick = turn @ self.kinematics.compute(home).R_tcp
+            return reach_pose(self.kinematics, task.pick, R_pick, home)
         except InvalidInputError as exc:
             raise SceneError(self.scene.path, "task.pick", str(exc)) from exc
 

@@ -22,7 +22,8 @@ Fields (``?`` marks optional ones)::
     task?:                                  # a transport task (the kitchen experiment)
       pick: [x, y, z]                       # the held object's centre when picked up; the
                                             # episode starts there (start_q, if not given, is
-                                            # solved for it with the home orientation)
+                                            # solved for it with the home orientation turned
+      yaw?: 0.0                             # by yaw [rad] about the vertical)
       places:                               # where it may be set down: its centre [m], and
         - {name: counter, position: [x, y, z], approach?: [dx, dy, dz]}   # the last leg's
                                             # offset [m] (default 0.12 m above: from the top)
@@ -105,10 +106,12 @@ class Place:
 
 @dataclass(frozen=True)
 class TransportTask:
-    """Carry the held object from ``pick`` [m] (3,) (its centre) to one of ``places``."""
+    """Carry the held object from ``pick`` [m] (3,) (its centre), gripped with the home TCP
+    orientation turned by ``yaw`` [rad] about the vertical, to one of ``places``."""
 
     pick: np.ndarray
     places: tuple[Place, ...]
+    yaw: float = 0.0
 
     def place(self, name: str) -> Place:
         """The place called ``name``."""
@@ -307,8 +310,9 @@ class _Reader:
     def task(self, value: Any) -> TransportTask | None:
         if value is None:
             return None
-        d = self.mapping(value, "task", {"pick", "places"}, {"pick", "places"})
+        d = self.mapping(value, "task", {"pick", "yaw", "places"}, {"pick", "places"})
         pick = self.numbers(d["pick"], "task.pick", 3)
+        yaw = float(self.numbers([d.get("yaw", 0.0)], "task.yaw", 1)[0])
         if not isinstance(d["places"], list) or not d["places"]:
             raise self.fail("task.places", "must be a non-empty list of places")
         places: list[Place] = []
@@ -321,7 +325,7 @@ class _Reader:
             position = self.numbers(pd["position"], f"{where}.position", 3)
             approach = self.numbers(pd.get("approach", list(DEFAULT_APPROACH)), f"{where}.approach", 3)
             places.append(Place(name, position, approach))
-        return TransportTask(pick, tuple(places))
+        return TransportTask(pick, tuple(places), yaw)
 
 
 def parse_scene(text: str, path: str = "<scene>") -> Scene:

@@ -15,6 +15,7 @@ semantic:
   rotation: constrained
 task:
   pick: [0.36, 0.12, 0.095]
+  yaw: -0.3                # the hand turned to keep clear of the forearm on the way
   places:
     - {name: counter, position: [0.52, 0.28, 0.095]}
     - {name: power strip, position: [0.50, -0.08, 0.125]}

@@ -15,6 +15,7 @@ semantic:
   rotation: constrained
 task:
   pick: [0.36, 0.10, 0.09]
+  yaw: -0.5                # the hand turned to keep clear of the forearm on the way
   places:
     - {name: counter, position: [0.45, 0.28, 0.09]}
     - {name: paper towels, position: [0.40, -0.22, 0.09]}

@@ -18,6 +18,7 @@ semantic:
   rotation: free
 task:
   pick: [0.36, 0.18, 0.125]
+  yaw: -0.4                # the hand turned to keep clear of the forearm on the way
   places:
     - {name: counter, position: [0.52, 0.32, 0.125]}
-    - {name: shelf, position: [0.57, -0.24, 0.37]}
+    - {name: shelf, position: [0.57, -0.24, 0.385]}

@@ -20,6 +20,7 @@ semantic:
   rotation: free
 task:
   pick: [0.35, -0.02, 0.085]
+  yaw: -0.5                # the hand turned to keep clear of the forearm on the way
   places:
-    - {name: cutting board, position: [0.55, -0.30, 0.10]}
+    - {name: cutting board, position: [0.55, -0.30, 0.12]}
     - {name: microwave, position: [0.60, 0.30, 0.10], approach: [-0.25, 0.0, 0.04]}

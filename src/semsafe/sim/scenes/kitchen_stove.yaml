@@ -17,6 +17,7 @@ semantic:
   rotation: free
 task:
   pick: [0.36, 0.16, 0.09]
+  yaw: -0.3                # the hand turned to keep clear of the forearm on the way
   places:
     - {name: counter, position: [0.50, 0.32, 0.09]}
-    - {name: stove, position: [0.50, -0.18, 0.16]}
+    - {name: stove, position: [0.50, -0.18, 0.175]}
