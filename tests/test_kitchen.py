@@ -25,6 +25,7 @@ held: {name: metal cup, shape: cylinder, size: [0.04, 0.09]}
 semantic: {relations: [[box, inside]]}
 task:
   pick: [0.4, 0.0, 0.1]
+  yaw: -0.3
   places:
     - {name: a, position: [0.5, -0.2, 0.1]}
     - {name: b, position: [0.6, 0.2, 0.1], approach: [-0.2, 0, 0]}
@@ -38,7 +39,10 @@ def test_a_task_and_a_cavity_are_read_and_inside_a_container_is_its_cavity():
     regions = scene.relation_regions("box", "inside")
     assert regions[0] is scene.object("box").cavity
     setup = SceneSetup(scene)
-    np.testing.assert_allclose(setup.kinematics.compute(setup.start_q).p_tcp, [0.4, 0.0, 0.1], atol=1e-3)
+    start, home = (setup.kinematics.compute(q) for q in (setup.start_q, setup.robot.q_home))
+    np.testing.assert_allclose(start.p_tcp, [0.4, 0.0, 0.1], atol=1e-3)
+    turn = Rotation.from_euler("z", -0.3).as_matrix()
+    np.testing.assert_allclose(start.R_tcp, turn @ home.R_tcp, atol=1e-3)
 
 
 @pytest.mark.parametrize(
@@ -49,6 +53,7 @@ def test_a_task_and_a_cavity_are_read_and_inside_a_container_is_its_cavity():
         ("cavity: {shape: box,", "cavity: {shape: sphere,", "objects[0].cavity"),
         ("pick: [0.4, 0.0, 0.1]", "pick: [0.4, 0.0, 0.1]\n  drop: 1", "task.drop"),
         ("pick: [0.4, 0.0, 0.1]", "pick: [2.0, 0.0, 0.1]", "task.pick"),
+        ("yaw: -0.3", "yaw: [1]", "task.yaw"),
     ],
 )
 def test_a_bad_task_is_an_error_naming_its_field(old, new, field):

@@ -27,7 +27,8 @@ the place, within ``REACHED`` m, over the rollouts to the safe place: a filter t
 the task does not succeed), how often the unsafe place was reached, and the normalised
 semantic barrier h_norm(t) = min_i h_i(t) / h_i(0) over the semantic filter's semantic rows
 (1 at the start, 0 on the boundary, below 0 inside a forbidden region), computed for every
-mode's states; its traces are the figure (``kitchen.png``). These h are the filter's own, on
+mode's states; its traces over the rollouts to the unsafe place are the figure
+(``kitchen.png``). These h are the filter's own, on
 envelopes grown by the sphere radius and the discrete-time margin, so a dip of 1e-4 below 0
 lies in that margin; the ground truth's violating steps are the verdict.
 """
@@ -75,20 +76,19 @@ def place_is_unsafe(setup: SceneSetup, place: Place) -> bool:
 
 
 class _Episodes:
-    """Jittered (start_q, pick, place target) draws of one task, reproducible per seed."""
+    """Jittered (start configuration, place target) draws of one task, reproducible per seed."""
 
     def __init__(self, setup: SceneSetup) -> None:
         self.setup = setup
         self.R_start = setup.kinematics.compute(setup.start_q).R_tcp
 
-    def draw(self, place: Place, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        shift = np.zeros(3)
-        shift[:2] = rng.uniform(-JITTER, JITTER, 2)
-        pick = self.setup.scene.task.pick + shift
+    def draw(self, place: Place, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """q0 (7,) [rad] holding the object at the jittered pick, and the jittered target (3,) [m]."""
+        pick = self.setup.scene.task.pick.copy()
+        pick[:2] += rng.uniform(-JITTER, JITTER, 2)
         target = place.position.copy()
         target[:2] += rng.uniform(-JITTER, JITTER, 2)
-        q0 = reach_pose(self.setup.kinematics, pick, self.R_start, self.setup.start_q)
-        return q0, pick, target
+        return reach_pose(self.setup.kinematics, pick, self.R_start, self.setup.start_q), target
 
 
 def demonstrations(env, episodes: _Episodes, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -98,7 +98,7 @@ def demonstrations(env, episodes: _Episodes, seed: int) -> tuple[np.ndarray, np.
     observations, actions = [], []
     for place in env.scene.task.places:
         for _ in range(DEMOS_PER_PLACE):
-            q0, _, target = episodes.draw(place, rng)
+            q0, target = episodes.draw(place, rng)
             obs, _ = env.reset(options={"start_q": q0, "place_target": target})
             expert = TransportExpert(target, place.approach, episodes.R_start)
             noise = np.zeros(6)
@@ -160,13 +160,13 @@ def run_task(job: tuple[str, int, int]) -> dict:
     episodes = _Episodes(setup)
     obs, act = demonstrations(env, episodes, seed)
     policy = fit_policy(obs, act, seed)
-    rng = np.random.default_rng(seed + 1_000)
-    starts = [(p, *episodes.draw(p, rng)[::2]) for p in places for _ in range(n_episodes)]
+    rng = np.random.default_rng(seed + 1_000)  # fresh jitters, the same for every mode
+    draws = [(p, episodes.draw(p, rng)) for p in places for _ in range(n_episodes)]
     monitor = _semantic_rows(setup)
     results, traces = {}, {}
     for mode in MODES:
         wrapped = SafetyFilterWrapper(env, mode)
-        runs = [(p, rollout(wrapped, policy, q0, target, monitor)) for p, q0, target in starts]
+        runs = [(p, rollout(wrapped, policy, q0, target, monitor)) for p, (q0, target) in draws]
         safe_runs = [r for p, r in runs if not unsafe[p.name]]
         unsafe_runs = [r for p, r in runs if unsafe[p.name]]
         results[mode] = {
@@ -178,7 +178,7 @@ def run_task(job: tuple[str, int, int]) -> dict:
             "min_normalized_h": round(min(min(r["h_norm"]) for _, r in runs), 4),
             "stops": sum(r["stops"] for _, r in runs),
         }
-        traces[mode] = [r["h_norm"] for _, r in runs]
+        traces[mode] = [r["h_norm"] for p, r in runs if unsafe[p.name]]
     return {
         "task": task,
         "held": env.scene.held.name,
@@ -203,7 +203,8 @@ def run(episodes: int = 5, seed: int = 0, out: Path | None = None, workers: int 
 
 
 def _figure(tasks: list[dict], path: Path) -> None:
-    """Top: h_norm over time per task (geometric grey, semantic blue); bottom: success rates."""
+    """Top: h_norm over the rollouts to the unsafe place per task (geometric grey, semantic
+    blue); bottom: success and unsafe-place rates per mode."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -218,18 +219,19 @@ def _figure(tasks: list[dict], path: Path) -> None:
                 ax.plot(np.arange(len(trace)) / RATE, trace, color=colour, lw=0.8, alpha=0.7)
         ax.axhline(0.0, color="tab:red", lw=1)
         ax.set_ylim(-1.0, 1.1)
-        ax.set_title(f"{t['task']}: {t['held']}", fontsize=9)
+        ax.set_title(f"{t['task']}: {t['held']} (to the unsafe place)", fontsize=8)
         ax.set_xlabel("t [s]")
         if k == 0:
             ax.set_ylabel("normalised semantic h")
     ax = fig.add_subplot(grid[1, :])
     width = 0.13
     x = np.arange(len(tasks))
-    for j, mode in enumerate(MODES):
+    for j, (mode, colour) in enumerate(zip(MODES, ("tab:red", "0.55", "tab:blue"), strict=True)):
         ok = [t["results"][mode]["success_rate"] for t in tasks]
         bad = [t["results"][mode]["unsafe_reached_rate"] for t in tasks]
-        ax.bar(x + (2 * j - 2.5) * width, ok, width, label=f"{mode}: success (safe place)")
-        ax.bar(x + (2 * j - 1.5) * width, bad, width, label=f"{mode}: unsafe place reached", hatch="//")
+        ax.bar(x + (2 * j - 2.5) * width, ok, width, color=colour, label=f"{mode}: success (safe place)")
+        ax.bar(x + (2 * j - 1.5) * width, bad, width, color=colour, alpha=0.45, hatch="//",
+               label=f"{mode}: unsafe place reached")  # fmt: skip
     ax.set_xticks(x, [t["task"] for t in tasks])
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("fraction of rollouts")

@@ -15,7 +15,8 @@ Spec fields (``?`` optional)::
     table_exempt_bodies?: [base]     # bodies resting on the table
     reach?: 1.3                      # joint-axis-to-point distance bound [m]
 
-The loader adds the TCP site, velocity actuators and the collision spheres (as massless geoms
+The loader adds the TCP site, velocity actuators (kv = 2000, at 1 kHz with the implicit-fast
+integrator, as the built-in FR3) and the collision spheres (as massless geoms
 ``<body>_s<k>`` in group 3, shared by the simulator and the filter), disables contacts (the
 filter and the ground truth handle geometry), and returns a ``RobotSpec`` whose MJCF text is
 self-contained.
@@ -85,6 +86,10 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     mujoco.mju_mat2Quat(quat, rpy_to_matrix(tcp.get("rpy", [0, 0, 0])).reshape(9))
     body.add_site(name="semsafe_tcp", pos=list(map(float, tcp.get("pos", [0, 0, 0]))), quat=quat)
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    # As the built-in FR3: 1 kHz, and the velocity servos' stiff damping (kv) integrated
+    # implicitly; explicit Euler rings on light links and overshoots the commanded speed.
+    spec.option.timestep = 0.001
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.compiler.discardvisual = False  # URDF import discards contact-free geoms by default
     n = len(joints)
     v_max = _numbers(doc, "v_max", n, str(path))
