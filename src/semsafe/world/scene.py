@@ -20,10 +20,11 @@ Fields (``?`` marks optional ones)::
     start_q?: [7 joint angles]              # default: the robot's home configuration
     workspace?: {z_top?: 1.2, z_bottom?: 0.0}   # bounds of the relation regions
     task?:                                  # a transport task (the kitchen experiment)
-      pick: [x, y, z]                       # the held object's centre when picked up; the
-                                            # episode starts there (start_q, if not given, is
-                                            # solved for it with the home orientation turned
-      yaw?: 0.0                             # by yaw [rad] about the vertical)
+      pick: [x, y, z]                       # the held object's centre when picked up: the
+                                            # episode starts there
+      yaw?: 0.0                             # the grip's turn [rad] about the vertical from the
+                                            # home orientation (start_q, unless given, is
+                                            # solved for pick and yaw)
       places:                               # where it may be set down: its centre [m], and
         - {name: counter, position: [x, y, z], approach?: [dx, dy, dz]}   # the last leg's
                                             # offset [m] (default 0.12 m above: from the top)
