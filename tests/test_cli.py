@@ -124,3 +124,13 @@ def test_eval_on_fitted_geometry(capsys):
     assert main([*args, "--json", "--workers", "1"]) == 0
     result = json.loads(capsys.readouterr().out)["scenes"][0]["results"]["semantic"]
     assert result["violating_steps"] == 0 and result["tcp_speed_mean"] > 0.01
+
+
+def test_bench_on_a_generated_tabletop_reports_max_and_daqps_own_solve(capsys):
+    assert main(["bench", "--objects", "8", "--seed", "3", "--steps", "40", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["objects"] == 8 and doc["scene"] == "tabletop_8_3"
+    assert doc["step_us"]["max"] >= doc["step_us"]["p99"] >= doc["step_us"]["median"] > 0
+    assert doc["daqp_solve_us"] == doc["solvers"]["daqp"]["solve_us"]
+    ratio = doc["step_us"]["median"] / doc["daqp_solve_us"]["median"]
+    assert doc["step_over_daqp_solve"] == pytest.approx(ratio, rel=0.01)

@@ -1,4 +1,8 @@
-"""``semsafe bench``: filter-step timings on the cluttered 17-object scene.
+"""``semsafe bench [--scene FILE | --objects N [--seed S]]``: filter-step timings on a scene.
+
+The scene is the cluttered 17-object desk, a scene file, or a seeded random tabletop of N
+objects with a cup of water held and ``above`` + caution on every object
+(``sim.random_scenes.tabletop_scene``).
 
 States come from closed-loop careless-operator episodes under the semantic filter, so the
 active sets are realistic. The whole step is timed over the recorded states in order, as a
@@ -41,7 +45,16 @@ def record_states(sim: Simulation, rate_hz: float, steps: int) -> list[tuple[np.
 
 def _stats(samples_s: list[float]) -> dict[str, float]:
     us = np.asarray(samples_s) * 1e6
-    return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99))}
+    return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99)), "max": float(us.max())}
+
+
+def bench_scene(args: argparse.Namespace):
+    """The scene ``args`` name (module doc)."""
+    if args.objects is not None:
+        from semsafe.sim.random_scenes import tabletop_scene
+
+        return tabletop_scene(args.objects, args.seed)
+    return load_scene(args.scene or BENCH_SCENE)
 
 
 def _timed(fn, states: list[tuple[np.ndarray, np.ndarray]]) -> list[float]:
@@ -53,9 +66,14 @@ def _timed(fn, states: list[tuple[np.ndarray, np.ndarray]]) -> list[float]:
     return times
 
 
+def doc_ratio(step_s: list[float], solve_median_us: float) -> float:
+    """Step median over daqp's own solve median on the same problems."""
+    return round(float(np.median(step_s)) * 1e6 / max(solve_median_us, 1e-9), 2)
+
+
 def run_bench(args: argparse.Namespace) -> int:
     """Time the filter on recorded states; print a table or JSON."""
-    setup = SceneSetup(load_scene(BENCH_SCENE))
+    setup = SceneSetup(bench_scene(args))
     states = record_states(Simulation(setup), args.rate, args.steps)
     filt = setup.make_filter("semantic", args.rate)
     assert filt is not None
@@ -112,6 +130,8 @@ def run_bench(args: argparse.Namespace) -> int:
         "kinematics_us": _stats(t_kin),
         "barriers_us": _stats(t_bar),
         "qp_us": _stats(t_qp),
+        "daqp_solve_us": solvers["daqp"]["solve_us"],
+        "step_over_daqp_solve": doc_ratio(t_step, solvers["daqp"]["solve_us"]["median"]),
         "solvers": solvers,
     }
     if args.json:
@@ -121,14 +141,17 @@ def run_bench(args: argparse.Namespace) -> int:
         f"scene {doc['scene']} ({doc['objects']} objects), {doc['rows']} barrier rows, "
         f"median {doc['qp_rows_median']:.0f} rows in the QP after reduction, {len(states)} states"
     )
-    print(f"{'phase':24s} {'median [us]':>12s} {'p99 [us]':>10s}")
+    print(f"{'phase':24s} {'median [us]':>12s} {'p99 [us]':>10s} {'max [us]':>10s}")
     for key, label in (
         ("kinematics_us", "kinematics"),
         ("barriers_us", "barrier rows"),
         ("qp_us", "QP (reduce + solve)"),
+        ("daqp_solve_us", "daqp's own solve"),
         ("step_us", "whole filter step"),
     ):
-        print(f"{label:24s} {doc[key]['median']:12.1f} {doc[key]['p99']:10.1f}")
+        s = doc[key]
+        print(f"{label:24s} {s['median']:12.1f} {s['p99']:10.1f} {s['max']:10.1f}")
+    print(f"step median / daqp solve median: {doc['step_over_daqp_solve']:.1f}")
     header = ("QP backend", "median [us]", "p99 [us]", "max |x - x_daqp|", "failures")
     print("\n{:12s} {:>12s} {:>10s} {:>18s} {:>9s}".format(*header))
     for name, s in solvers.items():

@@ -118,6 +118,13 @@ def _add_fit(p: argparse.ArgumentParser) -> None:
 
 
 def _add_bench(p: argparse.ArgumentParser) -> None:
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--scene", default=None, help="time this scene file (default: the 17-object desk)")
+    which.add_argument(
+        "--objects", type=positive_int, default=None,
+        help="time a seeded random tabletop of N objects, a cup held, above + caution on each",
+    )  # fmt: skip
+    p.add_argument("--seed", type=int, default=0, help="seed of the --objects scene")
     p.add_argument("--steps", type=positive_int, default=2000, help="filter steps to time")
     p.add_argument("--rate", type=rate, default=45.0, help="filter rate [Hz]")
     p.add_argument("--json", action="store_true", help="print one JSON document")
@@ -156,7 +163,7 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], str, s
              "semsafe.cli.eval_command", "run_eval"),
     "fit": ("superquadric envelopes of a point cloud (.ply .pcd .xyz .txt .npy) or of a map's objects",
             _add_fit, "semsafe.cli.fit_command", "run_fit"),
-    "bench": ("filter step timings on a cluttered 17-object scene", _add_bench,
+    "bench": ("filter step timings on a scene (the 17-object desk by default)", _add_bench,
               "semsafe.cli.bench", "run_bench"),
     "reason": ("unsafe relations, caution and rotation for a held object", _add_reason,
                "semsafe.cli.reason_command", "run_reason"),

@@ -98,3 +98,47 @@ def _start_is_safe(scene: Scene) -> bool:
     kin = setup.kinematics
     p = kin.compute(setup.start_q).p_spheres[None]
     return not setup.ground_truth().check(p, setup.start_q[None], np.zeros((1, kin.dof))).any()
+
+
+def tabletop_scene(count: int, seed: int = 0) -> Scene:
+    """A benchmark scene of ``count`` small objects on a jittered grid in the FR3's reach, a cup
+    of water held, ``above`` and caution on every object (``semsafe bench --objects``).
+
+    The grid covers x 0.30 ... 0.80 m, y -0.50 ... 0.50 m, less a 0.18 m disc under the home
+    TCP (so the start is not above anything); each object (a box or a cylinder, 3 to 12 cm
+    tall) fits inside its cell with a 1 cm gap. The same (count, seed) gives the same scene.
+    """
+    if count < 1:
+        raise ValueError(f"count must be at least 1, got {count}")
+    rng = np.random.default_rng(seed)
+    home_xy = np.array([0.34, 0.0])
+    cell = 0.08
+    while True:
+        xs = np.arange(0.30 + cell / 2, 0.80, cell)
+        ys = np.arange(-0.50 + cell / 2, 0.50, cell)
+        centres = np.array([(x, y) for x in xs for y in ys])
+        centres = centres[np.linalg.norm(centres - home_xy, axis=1) > 0.18 + cell / 2]
+        if len(centres) >= count:
+            break
+        cell *= 0.9
+    chosen = centres[rng.choice(len(centres), size=count, replace=False)]
+    objects = []
+    for k, (x, y) in enumerate(chosen):
+        half = float(rng.uniform(0.3, 0.45)) * (cell - 0.01)
+        height = float(rng.uniform(0.03, 0.12))
+        if rng.random() < 0.5:
+            part = Primitive("box", (2 * half, 2 * half, height), np.array([x, y, height / 2]),
+                             rpy_to_matrix([0.0, 0.0, float(rng.uniform(-np.pi, np.pi))]))  # fmt: skip
+        else:
+            part = Primitive("cylinder", (half, height), np.array([x, y, height / 2]), np.eye(3))
+        objects.append(SceneObject(f"object {k}", (part,)))
+    names = tuple(o.name for o in objects)
+    return Scene(
+        name=f"tabletop_{count}_{seed}",
+        objects=tuple(objects),
+        held=HELD[0],
+        semantic=SemanticSpec(tuple((n, "above") for n in names), names, "constrained"),
+        description="benchmark tabletop",
+        workspace=RelationParameters(),
+        path=f"tabletop:{count}:{seed}",
+    )
