@@ -208,6 +208,11 @@ class SafetyFilter:
     def _checked(self, x: np.ndarray, name: str) -> np.ndarray:
         """``x`` as a float array (n,); anything but finite real numbers is refused: complex,
         boolean, string, datetime or object values, masked arrays, integers beyond float."""
+        n = self.kinematics.dof
+        if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,):  # the loop's case
+            if not np.isfinite(x).all():
+                raise InvalidInputError(f"{name} must be finite, got {x.tolist()}")
+            return x.copy()
         if isinstance(x, np.ma.MaskedArray):
             raise InvalidInputError(f"{name} must be a plain array of numbers, got a masked array")
         try:
@@ -217,7 +222,6 @@ class SafetyFilter:
         if raw.dtype.kind not in "iuf":
             raise InvalidInputError(f"{name} must hold real numbers, got dtype {raw.dtype}")
         arr = raw.astype(float)
-        n = self.kinematics.dof
         if arr.shape != (n,):
             raise InvalidInputError(f"{name} must have shape ({n},), got {arr.shape}")
         if not np.all(np.isfinite(arr)):
