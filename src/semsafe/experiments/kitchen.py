@@ -134,7 +134,7 @@ def rollout(wrapped, policy, start_q, target, monitor) -> dict:
         counts = info["violations"]
         violating += any(counts.values())
         semantic += counts["semantic"] > 0
-        stops += info["filter_status"] == "stop"
+        stops += info["filter_status"].startswith("stop")
         if success or truncated:
             break
     return {
