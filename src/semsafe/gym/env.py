@@ -113,8 +113,9 @@ class SemsafeEnv(gym.Env):
             else self._default_target()
         )
         q0 = np.asarray(options.get("start_q", self.setup.start_q), float)
-        if q0.shape != (7,) or not np.all(np.isfinite(q0)):
-            raise InvalidInputError(f"start_q must be 7 finite joint angles, got {q0!r}")
+        n = self.kinematics.dof
+        if q0.shape != (n,) or not np.all(np.isfinite(q0)):
+            raise InvalidInputError(f"start_q must be {n} finite joint angles, got {q0!r}")
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[self._qadr] = q0
         mujoco.mj_forward(self.model, self.data)
