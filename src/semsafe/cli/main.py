@@ -181,7 +181,7 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], str, s
     "teleop": ("drive the simulated or a real FR3, certified, live in the browser",
                _adder("semsafe.cli.teleop_command", "add_teleop_args", False),
                "semsafe.cli.teleop_command", "run_teleop"),
-    "experiments": ("the paper's other experiments: caution, rotation, clutter, data collection",
+    "experiments": ("the paper's other experiments: caution, rotation, clutter, kitchen, data collection",
                     _adder("semsafe.cli.experiments_command", "add_experiments_args"),
                     "semsafe.cli.experiments_command", "run_experiments"),
     "view": ("watch a certified careless-operator run in the browser",

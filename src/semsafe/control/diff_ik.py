@@ -79,11 +79,12 @@ def reach_pose(
     spec = kinematics.spec
     step = DifferentialIK(damping=0.01)
     q = np.asarray(q_seed, dtype=float).copy()
+    p_target, R_target_t = np.asarray(p_target, float), np.asarray(R_target, float).T
     error = np.inf
     for _ in range(iterations):
         state = kinematics.compute(q)
-        e_rot = 0.5 * np.cross(state.R_tcp.T, np.asarray(R_target).T).sum(axis=0)
-        e = np.concatenate([np.asarray(p_target, float) - state.p_tcp, e_rot])
+        e_rot = 0.5 * np.cross(state.R_tcp.T, R_target_t).sum(axis=0)
+        e = np.concatenate([p_target - state.p_tcp, e_rot])
         error = float(np.linalg.norm(e))
         if error < tol:
             return q

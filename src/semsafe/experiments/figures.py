@@ -1,4 +1,4 @@
-"""Figures of the experiments: two panels side by side, saved as a PNG (matplotlib, no display)."""
+"""Figures of the experiments, saved as PNGs (matplotlib without a display)."""
 
 from __future__ import annotations
 
@@ -6,15 +6,13 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from semsafe.viz.plots import pyplot
+
 
 @contextmanager
 def two_panels(path: Path, size: tuple[float, float], title: str = "") -> Iterator[tuple]:
     """Yield (left axes, right axes); on exit lay them out and write ``path``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=size)
     try:
         yield left, right

@@ -47,6 +47,7 @@ from semsafe.experiments.transport_expert import TransportExpert
 from semsafe.gym.env import HELD, QUAT
 from semsafe.sim.scene_setup import MODES, SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
+from semsafe.viz.plots import pyplot
 from semsafe.world.scene import Place
 
 TASKS = ("microwave", "stove", "fragile", "fire", "electrical")
@@ -205,11 +206,7 @@ def run(episodes: int = 5, seed: int = 0, out: Path | None = None, workers: int 
 def _figure(tasks: list[dict], path: Path) -> None:
     """Top: h_norm over the rollouts to the unsafe place per task (geometric grey, semantic
     blue); bottom: success and unsafe-place rates per mode."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig = plt.figure(figsize=(15, 6.5))
     grid = fig.add_gridspec(2, len(tasks), height_ratios=[1.3, 1])
     for k, t in enumerate(tasks):

@@ -115,10 +115,9 @@ class ObjectMap:
 
     def save_top_view(self, path: str | Path) -> None:
         """A PNG of every object's points seen from above, each named at its centroid."""
-        import matplotlib
+        from semsafe.viz.plots import pyplot
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         fig, ax = plt.subplots(figsize=(6, 6))
         for o in self.objects:

@@ -15,6 +15,7 @@ from semsafe.control.diff_ik import reach_pose
 from semsafe.control.map_filter import MODES, FilterSettings, filter_from_map
 from semsafe.control.safety_filter import SafetyFilter
 from semsafe.exceptions import InvalidInputError, SceneError, SemsafeError, UnknownNameError
+from semsafe.geometry.primitives import rpy_to_matrix
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import kinematics_holding
 from semsafe.robots.loader import load_robot
@@ -84,10 +85,8 @@ class SceneSetup:
         task = self.scene.task
         if task is None:
             return home
-        c, s = np.cos(task.yaw), np.sin(task.yaw)
-        turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         try:
-            R_pick = turn @ self.kinematics.compute(home).R_tcp
+            R_pick = rpy_to_matrix([0.0, 0.0, task.yaw]) @ self.kinematics.compute(home).R_tcp
             return reach_pose(self.kinematics, task.pick, R_pick, home)
         except InvalidInputError as exc:
             raise SceneError(self.scene.path, "task.pick", str(exc)) from exc

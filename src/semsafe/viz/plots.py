@@ -7,12 +7,19 @@ from pathlib import Path
 import numpy as np
 
 
-def plot_violations(results: list[dict], path: str | Path) -> None:
-    """Grouped bars: mean ± std violation rate [%] per (scene, held object) and mode."""
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (no display needed), imported on first use."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_violations(results: list[dict], path: str | Path) -> None:
+    """Grouped bars: mean ± std violation rate [%] per (scene, held object) and mode."""
+    plt = pyplot()
 
     modes = list(results[0]["results"])
     labels = ["{" + ", ".join(r["objects"]) + "}\n" + r["held"] for r in results]

@@ -24,10 +24,9 @@ def _surface(parts, rng: np.random.Generator) -> np.ndarray:
 def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
     """Write a PNG: top view (x forward up the page, y to the robot's left; each region's
     outline from above) and a 3-D view (points on every envelope and region surface)."""
-    import matplotlib
+    from semsafe.viz.plots import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     rng = np.random.default_rng(0)
     fig = plt.figure(figsize=(12, 5.5))
