@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import shutil
 import socket
-import subprocess
 import threading
 import time
 
 import numpy as np
 import pytest
-from PIL import Image
 
+from headless_chromium import screenshot
 from semsafe.control.certified_loop import CertifiedLoop, LoopStep
 from semsafe.control.map_filter import FilterSettings
 from semsafe.control.session_log import SessionLog
@@ -23,7 +21,6 @@ from semsafe.viz.live_view import LiveView
 from semsafe.world.scene import load_scene
 
 RATE = 45.0
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
 def free_port() -> int:
@@ -57,8 +54,20 @@ def dominant(image: np.ndarray, channel: int, over: tuple[int, int]) -> int:
     return int((lead[0] & lead[1]).sum())
 
 
-def test_chromium_draws_the_robot_and_the_regions(setup, tmp_path):
-    assert CHROMIUM is not None, "needs Debian's chromium (.ci/run installs it)"
+def robot_pixels(image: np.ndarray) -> int:
+    return dominant(image, 2, (20, 15))
+
+
+def safe_region_pixels(image: np.ndarray) -> int:
+    return dominant(image, 1, (20, 10))
+
+
+def drawn(image: np.ndarray) -> bool:
+    """The scene has faded in: both colours are there (the test's thresholds)."""
+    return robot_pixels(image) > 1000 and safe_region_pixels(image) > 1000
+
+
+def test_chromium_draws_the_robot_and_the_regions(setup):
     filters = {"semantic": setup.make_filter("semantic", RATE)}
     view = view_of(setup, filters)
     try:
@@ -68,30 +77,12 @@ def test_chromium_draws_the_robot_and_the_regions(setup, tmp_path):
         view.on_step(
             LoopStep(0.0, reading, state, np.zeros(7), filters["semantic"].step(q, np.zeros(7)), np.zeros(7))
         )
-        time.sleep(0.3)
-        shot = tmp_path / "view.png"
-        subprocess.run(
-            [
-                CHROMIUM,
-                "--headless=new",
-                "--no-sandbox",
-                "--use-angle=swiftshader",
-                "--enable-unsafe-swiftshader",
-                "--virtual-time-budget=15000",
-                "--window-size=1200,800",
-                f"--screenshot={shot}",
-                view.url,
-            ],
-            check=True,
-            capture_output=True,
-            timeout=120,
-        )
+        image = screenshot(view.url, drawn)
     finally:
         view.close()
-    image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
     assert image.std() > 10  # not a blank canvas
-    assert dominant(image, 2, (20, 15)) > 1000  # the robot's blue spheres
-    assert dominant(image, 1, (20, 10)) > 1000  # the green (safe) region over the books
+    assert robot_pixels(image) > 1000  # the robot's blue spheres
+    assert safe_region_pixels(image) > 1000  # the green (safe) region over the books
     assert view.frames > 0
 
 
