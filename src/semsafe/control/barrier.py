@@ -46,5 +46,8 @@ class BarrierGroup(ABC):
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
         """Values (m,) and joint-space gradients (m, n)."""
 
+    def warm_up(self) -> None:  # noqa: B027 (an optional hook, not abstract)
+        """Compile the kernels ``compute`` may call only in some states (default: none)."""
+
     def __len__(self) -> int:
         return len(self.barriers)

@@ -36,6 +36,11 @@ class ConstraintSet:
     def __len__(self) -> int:
         return len(self.barriers)
 
+    def warm_up(self) -> None:
+        """Compile every group's state-dependent kernels (``BarrierGroup.warm_up``)."""
+        for g in self.groups:
+            g.warm_up()
+
     def evaluate(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
         """h (m,) and dh/dq (m, n) of every row."""
         parts = [g.compute(state) for g in self.groups if len(g)]

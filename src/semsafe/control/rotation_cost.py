@@ -6,7 +6,8 @@ where ``e`` [rad] is the rotation (world frame) that takes the current TCP orien
 latched one, and ``psi`` the rotation predicted over the horizon ``T`` [s]. The paper takes
 ``T`` as the control period; semsafe states weights per unit of angular velocity,
 ``w_rot = (k_err, k_rate) / T^2``, and keeps ``T`` a fixed horizon (default 0.1 s), so the
-behaviour does not change with the filter rate. The cost adds to the QP (1/2 u^T H u + f^T u):
+behaviour does not change with the filter rate. The cost adds to the QP (1/2 u^T H u + f^T u)
+(``qp_setup.cost_and_bounds``):
 
     H += 2 (w_1 + w_2) T^2 J_r^T J_r,        f += -2 w_1 T J_r^T e.
 """
@@ -68,18 +69,3 @@ class RotationCost:
     def w_rot(self) -> np.ndarray:
         """The paper's weight vector (w_1, w_2) [1/s^2 per rad^2 ... scaled by T^-2]."""
         return np.array([self.k_err, self.k_rate]) / self.horizon**2
-
-    def quadratic(
-        self, R_des: np.ndarray, R_cur: np.ndarray, J_rot: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(H_add (n, n), f_add (n,), e (3,)) of the cost at the current state."""
-        w1, w2 = self.w_rot
-        return _quadratic(R_des, R_cur, np.ascontiguousarray(J_rot), w1, w2, self.horizon)
-
-
-@njit(cache=True)
-def _quadratic(R_des, R_cur, J_rot, w1, w2, t):
-    e = rotation_log(R_des @ R_cur.T)
-    h_add = 2.0 * (w1 + w2) * t * t * (J_rot.T @ J_rot)
-    f_add = -2.0 * w1 * t * (J_rot.T @ e)
-    return h_add, f_add, e

@@ -36,21 +36,64 @@ def optimum_ellipsoid(H, f):
     return c, L_inv, r
 
 
+@njit(cache=True, inline="always")
+def alpha_of(h, gain, exponent, inv_dt):
+    """alpha(h) = gain sign(h) |h|^exponent, capped at h / dt for h >= 0 (increasing in h)."""
+    if exponent == 1.0:
+        a = gain * h
+    else:
+        x = abs(h)
+        a = gain * np.sign(h) * (math.exp(exponent * math.log(x)) if x > 0.0 else 0.0)
+    if h >= 0.0:
+        a = min(a, h * inv_dt)
+    return a
+
+
 @njit(cache=True)
 def rhs_of(h, gain, exponent, dt):
-    """b_i = -alpha_i(h_i), alpha_i = gain sign(h) |h|^exponent, capped at h / dt for h >= 0."""
+    """b_i = -alpha_i(h_i) (``alpha_of``) for every row."""
     b = np.empty(h.size)
     inv_dt = 1.0 / dt
     for i in range(h.size):
-        if exponent[i] == 1.0:
-            a = gain[i] * h[i]
-        else:
-            x = abs(h[i])
-            a = gain[i] * np.sign(h[i]) * (math.exp(exponent[i] * math.log(x)) if x > 0.0 else 0.0)
-        if h[i] >= 0.0:
-            a = min(a, h[i] * inv_dt)
-        b[i] = -a
+        b[i] = -alpha_of(h[i], gain[i], exponent[i], inv_dt)
     return b
+
+
+@njit(cache=True, inline="always")
+def reduce_row(g, b, lb, ub, c, L_inv, r, use_ellipsoid, w, rows, rhs, k):
+    """Row g (n,) >= b against the box and the ellipsoid (module doc): 0 dropped, 1 written to
+    ``rows[k]`` and ``rhs[k]`` scaled to unit norm, -1 infeasible (non-finite or no gradient).
+    ``w`` (n,) is scratch space."""
+    n = g.size
+    worst = 0.0
+    norm2 = 0.0
+    at_c = 0.0
+    for j in range(n):
+        worst += min(g[j] * lb[j], g[j] * ub[j])
+        norm2 += g[j] * g[j]
+        at_c += g[j] * c[j]
+    if not (np.isfinite(worst) and np.isfinite(b)):
+        return -1
+    if worst >= b:
+        return 0
+    if use_ellipsoid:
+        wn = 0.0
+        for j in range(n):
+            acc = 0.0
+            for q in range(j + 1):
+                acc += L_inv[j, q] * g[q]
+            w[j] = acc
+            wn += acc * acc
+        if at_c - r * np.sqrt(wn) >= b:
+            return 0
+    norm = np.sqrt(norm2)
+    if norm < MIN_ROW_NORM:
+        return -1
+    inv = 1.0 / norm
+    for j in range(n):
+        rows[k, j] = g[j] * inv
+    rhs[k] = b * inv
+    return 1
 
 
 @njit(cache=True)
@@ -67,39 +110,10 @@ def reduce_rows(G, b, lb, ub, c, L_inv, r, use_ellipsoid):
     k = 0
     infeasible = -1
     for i in range(m):
-        worst = 0.0
-        norm2 = 0.0
-        at_c = 0.0
-        for j in range(n):
-            g = G[i, j]
-            worst += min(g * lb[j], g * ub[j])
-            norm2 += g * g
-            at_c += g * c[j]
-        if not (np.isfinite(worst) and np.isfinite(b[i])):
-            if infeasible < 0:
-                infeasible = i
-            continue
-        if worst >= b[i]:
-            continue
-        if use_ellipsoid:
-            wn = 0.0
-            for j in range(n):
-                acc = 0.0
-                for q in range(j + 1):
-                    acc += L_inv[j, q] * G[i, q]
-                w[j] = acc
-                wn += acc * acc
-            if at_c - r * np.sqrt(wn) >= b[i]:
-                continue
-        norm = np.sqrt(norm2)
-        if norm < MIN_ROW_NORM:
-            if infeasible < 0:
-                infeasible = i
-            continue
-        inv = 1.0 / norm
-        for j in range(n):
-            rows[k, j] = G[i, j] * inv
-        rhs[k] = b[i] * inv
-        keep[k] = i
-        k += 1
+        verdict = reduce_row(G[i], b[i], lb, ub, c, L_inv, r, use_ellipsoid, w, rows, rhs, k)
+        if verdict < 0 and infeasible < 0:
+            infeasible = i
+        elif verdict > 0:
+            keep[k] = i
+            k += 1
     return keep[:k], rows[:k], rhs[:k], infeasible

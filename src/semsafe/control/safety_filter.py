@@ -28,16 +28,20 @@ the first step of a stop is logged as a warning.
 
 from __future__ import annotations
 
+import functools
 import logging
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
 
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.discrete_margin import DiscreteMargin
+from semsafe.control.fused_rows import FusedRows
 from semsafe.control.qp_problem import QPProblem
+from semsafe.control.qp_setup import cost_and_bounds
 from semsafe.control.qp_solvers import check_solver, solve_qp
 from semsafe.control.recovery import Recovery, soft_problem
 from semsafe.control.rotation_cost import RotationCost
@@ -90,23 +94,34 @@ class FilterResult:
         u_cert: Certified joint velocity (n,) [rad/s], always finite.
         status: Outcome, see ``FilterStatus``.
         active: Names of the constraints active at the solution.
-        h: Value of every barrier row (m,), aligned with ``SafetyFilter.barrier_names``.
+        h_values: Barrier values as the step computed them (m,), NaN for rows the broad phase
+            skipped (``fused_rows``); read ``h`` for every value.
         rows: Number of rows passed to the QP after dropping redundant ones.
         scaled: Whether u was scaled down by the discrete-time speed cap.
         solve_time: QP backend time [s].
         step_time: Whole step time (kinematics, barriers, QP) [s].
         detail: Backend status text or the reason of a stop.
+        fill_h: Computes every row's value at the step's state (set when ``h_values`` has
+            gaps; run on the first read of ``h``, outside the step's time).
     """
 
     u_cert: np.ndarray
     status: FilterStatus
     active: tuple[str, ...]
-    h: np.ndarray
+    h_values: np.ndarray
     rows: int
     scaled: bool
     solve_time: float
     step_time: float
     detail: str = ""
+    fill_h: Callable[[], np.ndarray] | None = field(default=None, repr=False)
+
+    @property
+    def h(self) -> np.ndarray:
+        """Value of every barrier row (m,), aligned with ``SafetyFilter.barrier_names``."""
+        if self.fill_h is not None:
+            self.h_values, self.fill_h = self.fill_h(), None
+        return self.h_values
 
 
 class SafetyFilter:
@@ -173,6 +188,11 @@ class SafetyFilter:
         self._was_recovering = False
         self._was_stopped = False
         self._zero = np.zeros(kinematics.dof)
+        self._no_rows = np.zeros((0, kinematics.dof))
+        self._v_max, self._eye3 = float(self.v_limit.max()), np.eye(3)
+        self._fused = FusedRows.of(constraints, kinematics.dof)
+        """The compiled pass of steps that violate nothing (``fused_rows``), if it knows every group."""
+        self.warm_up()
 
     # ------------------------------------------------------------------ orientation latch
     def latch_orientation(self, q: np.ndarray) -> None:
@@ -196,12 +216,24 @@ class SafetyFilter:
         except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
             return self._stop(FilterStatus.STOP_SOLVER_FAILED, np.zeros(0), t0, repr(exc))
 
-    def warm_up(self, q: np.ndarray) -> None:
-        """Run every compiled kernel once (a step at ``q`` with u = 0, the recovery's route),
-        so that the first real step is not slowed by compiling; forgets the step."""
-        self.step(q, self._zero)
+    def warm_up(self, q: np.ndarray | None = None) -> None:
+        """Compile (or load from numba's disk cache) every kernel of the step now, so no step
+        compiles: the fused pass and the general path at ``q`` (default: mid-range), the
+        sideways rows and the recovery's route. Forgets what it ran (R_des included); the
+        constructor calls it."""
+        spec = self.kinematics.spec
+        q = 0.5 * (spec.q_min + spec.q_max) if q is None else self._checked(q, "q")
+        R_des = self.R_des
+        state = self.kinematics.compute(q)
+        H, f, lb, ub = self._cost_and_bounds(state, self._zero)
+        if self._fused is not None:
+            c, L_inv, r = optimum_ellipsoid(H, f)
+            self._fused.reduce(state.p_spheres, state.J_spheres, lb, ub, c, L_inv, r, self.dt)
+        self._general_rows(state, H, f, lb, ub, 0.0)
+        self.constraints.warm_up()
         self.recovery.route.warm_up()
         self.recovery.reset()
+        self.R_des = R_des
         self._was_recovering = self._was_stopped = False
 
     # ------------------------------------------------------------------ internals
@@ -228,7 +260,7 @@ class SafetyFilter:
             raise InvalidInputError(f"{name} must be finite, got {arr.tolist()}")
         return arr
 
-    def _stop(self, status: FilterStatus, h: np.ndarray, t0: float, detail: str) -> FilterResult:
+    def _stop(self, status: FilterStatus, h: np.ndarray, t0: float, detail: str, fill_h=None) -> FilterResult:
         """u = 0 and the status; the first stop after a moving step is logged (not every step
         of a stop, which at 1 kHz would flood the log)."""
         if not self._was_stopped:
@@ -244,6 +276,7 @@ class SafetyFilter:
             0.0,
             time.perf_counter() - t0,
             detail,
+            fill_h,
         )
 
     def build_problem(
@@ -260,32 +293,63 @@ class SafetyFilter:
         self, state: KinematicsState, u_cmd: np.ndarray
     ) -> tuple[QPProblem, np.ndarray, tuple[np.ndarray, np.ndarray, float] | None]:
         """``build_problem`` at a computed kinematic state."""
-        H = self._H0.copy()
-        largest, cap = float(np.abs(u_cmd).max(initial=0.0)), COMMAND_SCALE_CAP * float(self.v_limit.max())
-        f = -2.0 * (u_cmd * (cap / largest) if largest > cap else u_cmd)
-        if self.rotation is not None:
-            if self.R_des is None:
-                self.R_des = state.R_tcp.copy()
-            h_add, f_add, _ = self.rotation.quadratic(self.R_des, state.R_tcp, state.J_tcp[3:])
-            H += h_add
-            f += f_add
-        # Joint position barriers, clipped to the speed limit: outside a limit the joint heads
-        # back at most at v_limit (never faster than the cap, whatever the gain asks).
-        g, v = self.joint_gain, self.v_limit
-        ub = np.clip(g * (self.q_hi - state.q), -v, v)
-        lb = np.minimum(np.clip(g * (self.q_lo - state.q), -v, v), ub)
+        H, f, lb, ub = self._cost_and_bounds(state, u_cmd)
+        return self._full_problem(state, H, f, lb, ub)
+
+    def _full_problem(self, state: KinematicsState, H: np.ndarray, f: np.ndarray, lb, ub):
+        """(QP with every row, h (m,), the ellipsoid or None) for the cost and bounds."""
         cons = self.constraints
         h, dh_dq = cons.evaluate(state)
         ellipsoid = None
-        if (h.size == 0 or h.min() >= 0.0) and np.all(lb <= 0.0) and np.all(ub >= 0.0):
+        if (h.size == 0 or h.min() >= 0.0) and lb.max() <= 0.0 <= ub.min():
             ellipsoid = optimum_ellipsoid(H, f)
         b = rhs_of(h, cons.gains, cons.exponents, self.dt)
         return QPProblem(H, f, dh_dq, b, lb, ub), h, ellipsoid
 
-    def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
-        t0 = time.perf_counter()
-        state = self.kinematics.compute(q)
-        problem, h, ellipsoid = self._problem_at(state, u_cmd)
+    def _cost_and_bounds(self, state: KinematicsState, u_cmd: np.ndarray):
+        """(H, f, lb, ub) of the QP at ``state`` (``qp_setup``); latches R_des if unset."""
+        rot = self.rotation
+        if rot is not None and self.R_des is None:
+            self.R_des = state.R_tcp.copy()
+        w1, w2 = rot.w_rot if rot is not None else (0.0, 0.0)
+        return cost_and_bounds(
+            state.q,
+            u_cmd,
+            COMMAND_SCALE_CAP * self._v_max,
+            self.v_limit,
+            self.q_lo,
+            self.q_hi,
+            self.joint_gain,
+            rot is not None,
+            self.R_des if rot is not None else self._eye3,
+            state.R_tcp,
+            state.J_tcp[3:],
+            w1,
+            w2,
+            rot.horizon if rot is not None else 1.0,
+        )
+
+    def _fused_pass(self, state: KinematicsState, H: np.ndarray, f: np.ndarray, lb, ub):
+        """(keep, rows, rhs, h with NaN where skipped) from the compiled pass, or None when the
+        step needs the general path (something violated, a joint outside its limits)."""
+        fused = self._fused
+        if fused is None or not lb.max() <= 0.0 <= ub.min():
+            return None
+        c, L_inv, r = optimum_ellipsoid(H, f)
+        k = fused.reduce(state.p_spheres, state.J_spheres, lb, ub, c, L_inv, r, self.dt)
+        if k < 0:
+            return None
+        return fused.keep[:k].copy(), fused.rows[:k].copy(), fused.rhs[:k].copy(), fused.h.copy()
+
+    def _values(self, state: KinematicsState) -> np.ndarray:
+        """Every row's value h (m,) at ``state``."""
+        return self.constraints.evaluate(state)[0]
+
+    def _general_rows(self, state: KinematicsState, H: np.ndarray, f: np.ndarray, lb, ub, t0: float):
+        """(problem, h, keep, rows, rhs, soft rows, recovering rows) from every row, with the
+        recovery and band rules (module doc); or the stop ``FilterResult`` when a row is
+        infeasible."""
+        problem, h, ellipsoid = self._full_problem(state, H, f, lb, ub)
         c, L_inv, r = ellipsoid if ellipsoid is not None else (self._zero, self._H0, 0.0)
         keep, rows, rhs, infeasible = reduce_rows(
             problem.G, problem.b, problem.lb, problem.ub, c, L_inv, r, ellipsoid is not None
@@ -301,7 +365,7 @@ class SafetyFilter:
                 )
             return self._stop(FilterStatus.STOP_INFEASIBLE, h, t0, f"row {name} has no gradient")
         recovering = keep[self._semantic[keep] & (h[keep] < 0.0)]
-        soft = np.zeros((0, self.kinematics.dof))
+        soft = self._no_rows
         if recovering.size:
             keep, rows, rhs, soft = self.recovery.rows(state, keep, rows, rhs, h, recovering)
         else:
@@ -311,16 +375,35 @@ class SafetyFilter:
             rhs = np.where(band, np.minimum(rhs, 0.0), rhs)
             soft = np.vstack([soft, rows[band]])
             recovering = np.concatenate([recovering, keep[band]])
+        return problem, h, keep, rows, rhs, soft, recovering
+
+    def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
+        t0 = time.perf_counter()
+        state = self.kinematics.compute(q)
+        H, f, lb, ub = self._cost_and_bounds(state, u_cmd)
+        fill_h = None
+        fused = self._fused_pass(state, H, f, lb, ub)
+        if fused is not None:  # the common step: nothing violated (``fused_rows``)
+            keep, rows, rhs, h = fused
+            self.recovery.reset()
+            problem, soft, recovering = QPProblem(H, f, rows, rhs, lb, ub), self._no_rows, keep[:0]
+            if np.isnan(h).any():
+                fill_h = functools.partial(self._values, state)
+        else:
+            general = self._general_rows(state, H, f, lb, ub, t0)
+            if isinstance(general, FilterResult):
+                return general
+            problem, h, keep, rows, rhs, soft, recovering = general
         sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
-            return self._stop(status, h, t0, sol.status)
+            return self._stop(status, h, t0, sol.status, fill_h)
         u = sol.x[: self.kinematics.dof]
         slack = rows @ u - rhs
         lo_gap, hi_gap = u - problem.lb, problem.ub - u
         worst = min(slack.min(initial=0.0), lo_gap.min(), hi_gap.min())
         if not (np.isfinite(u).all() and worst > -FEASIBILITY_TOL):
-            return self._stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows")
+            return self._stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows", fill_h)
         joints = self.kinematics.spec.joints
         active = [self.barrier_names[i] for i in keep[slack < ACTIVE_TOL]]
         active += [f"limit/{joints[j]}/lower" for j in np.flatnonzero(lo_gap < ACTIVE_TOL)]
@@ -351,4 +434,5 @@ class SafetyFilter:
             sol.solve_time,
             time.perf_counter() - t0,
             detail,
+            fill_h,
         )

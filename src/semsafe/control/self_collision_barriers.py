@@ -50,11 +50,14 @@ class SelfCollisionBarriers(BarrierGroup):
         class_k: ClassK,
     ) -> None:
         pairs_arr = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        self.pairs = pairs_arr
+        """Sphere index pairs (m, 2)."""
         self._i, self._j = pairs_arr[:, 0].copy(), pairs_arr[:, 1].copy()
         radii = np.asarray(radii, float)
-        self._offset = radii[self._i] + radii[self._j] + margin
+        self.offset = radii[self._i] + radii[self._j] + margin
+        """r_i + r_j + margin of every pair (m,) [m]: h = distance - offset."""
         self.barriers = tuple(Barrier("self", f"self/{names[i]}/{names[j]}") for i, j in pairs_arr)
         self.class_k = (class_k,) * len(self.barriers)
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
-        return _rows(state.p_spheres, state.J_spheres, self._i, self._j, self._offset)
+        return _rows(state.p_spheres, state.J_spheres, self._i, self._j, self.offset)

@@ -53,6 +53,11 @@ class SuperquadricBarriers(BarrierGroup):
             np.array([e.epsilon for e in envelopes], float).reshape(-1, 2),
         )
 
+    def warm_up(self) -> None:
+        """Compile the sideways rows' kernel (called only inside a region)."""
+        if len(self):
+            gauge_point(0.0, 0.0, 1.0, self.packed, 0)
+
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
         h, G = gauge_jacobian_rows(state.p_spheres, state.J_spheres, self.sphere_indices, self.packed)
         for r in np.flatnonzero(self._sideways & (h < 0.0)):  # module doc: escape sideways

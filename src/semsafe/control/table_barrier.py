@@ -21,10 +21,13 @@ class TableBarrier(BarrierGroup):
         class_k: ClassK,
         z_table: float = 0.0,
     ) -> None:
-        self._idx = np.asarray(sphere_indices, dtype=int)
-        self._offset = np.asarray(radii, float)[self._idx] + margin + z_table
+        self.sphere_indices = np.asarray(sphere_indices, dtype=np.int64)
+        """The sphere of every row (m,)."""
+        self.offset = np.asarray(radii, float)[self.sphere_indices] + margin + z_table
+        """radius + margin + z_table of every row (m,) [m]: h = z - offset."""
         self.barriers = tuple(Barrier("table", f"table/{n}", obj="table") for n in names)
         self.class_k = (class_k,) * len(self.barriers)
 
     def compute(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
-        return state.p_spheres[self._idx, 2] - self._offset, state.J_spheres[self._idx, 2, :]
+        idx = self.sphere_indices
+        return state.p_spheres[idx, 2] - self.offset, state.J_spheres[idx, 2, :]

@@ -1,0 +1,50 @@
+"""Record the semantic filter's certified commands on closed-loop states of every shipped scene.
+
+Writes ``filter_steps.npz`` beside this file: per scene, the (q, u_cmd) pairs of careless-
+operator episodes at 45 Hz (``cli.bench.record_states``) and what a fresh filter, its
+orientation latched at the start, certifies on them in order (u_cert, status). The file is the
+reference of ``tests/test_fused_rows.py``: regenerate it only for an intended change of outputs.
+
+Run: python tests/data/record_filter_steps.py [--steps N]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from semsafe.cli.bench import record_states
+from semsafe.sim.rollout import Simulation
+from semsafe.sim.scene_setup import SceneSetup
+from semsafe.sim.scenes import SCENE_DIR
+from semsafe.world.scene import load_scene
+
+RATE = 45.0
+OUT = Path(__file__).with_name("filter_steps.npz")
+
+
+def replay(setup: SceneSetup, states: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, list[str]]:
+    """(u_cert (T, n), statuses) of a fresh semantic filter stepping through ``states``."""
+    filt = setup.make_filter("semantic", RATE)
+    filt.latch_orientation(setup.start_q)
+    results = [filt.step(q, u) for q, u in states]
+    return np.array([r.u_cert for r in results]), [r.status.value for r in results]
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=120)
+    args = parser.parse_args()
+    arrays = {}
+    for path in sorted(SCENE_DIR.glob("*.yaml")):
+        setup = SceneSetup(load_scene(path))
+        states = record_states(Simulation(setup), RATE, args.steps)
+        u_cert, statuses = replay(setup, states)
+        arrays[f"{path.stem}/q"] = np.array([q for q, _ in states])
+        arrays[f"{path.stem}/u_cmd"] = np.array([u for _, u in states])
+        arrays[f"{path.stem}/u_cert"] = u_cert
+        arrays[f"{path.stem}/status"] = np.array(statuses)
+        print(path.stem, len(states), "states,", sorted(set(statuses)))
+    np.savez_compressed(OUT, **arrays)
