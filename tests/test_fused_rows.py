@@ -13,7 +13,6 @@ import pytest
 from semsafe.control.fused_rows import NEEDS_GENERAL_PATH
 from semsafe.control.qp_problem import QPProblem
 from semsafe.control.qp_solvers import solve_qp
-from semsafe.control.row_reduction import optimum_ellipsoid
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
 from semsafe.world.scene import load_scene
@@ -84,13 +83,11 @@ def test_the_broad_phase_never_skips_a_row_that_binds(desk):
     filt.latch_orientation(desk.start_q)
     checked = 0
     for state, u_cmd in random_states(desk, 300, seed=3):
-        H, f, lb, ub = filt._cost_and_bounds(state, u_cmd)
-        reduced = filt._fused_pass(state, H, f, lb, ub)
-        if reduced is None:
+        setup = filt._setup(state, u_cmd)
+        if filt._fused_pass(state, setup) < 0:
             continue
-        h_fused = reduced[3]
-        skipped = np.flatnonzero(np.isnan(h_fused))
-        full, h, ellipsoid = filt._full_problem(state, H, f, lb, ub)
+        skipped = np.flatnonzero(np.isnan(filt._fused.h))
+        full, h, ellipsoid = filt._full_problem(state, setup)
         assert ellipsoid is not None and skipped.size
         c, L_inv, r = ellipsoid
         on_e = full.G[skipped] @ c - r * np.linalg.norm(full.G[skipped] @ L_inv.T, axis=1)
@@ -113,13 +110,9 @@ def test_a_violated_row_takes_the_general_path(desk):
     p_spheres = state.p_spheres.copy()
     p_spheres[filt._fused.sphere_a[region]] = filt._fused.packed[region, :3]
     inside = dataclasses.replace(state, p_spheres=p_spheres)
-    H, f, lb, ub = filt._cost_and_bounds(inside, np.zeros(7))
-    c, L_inv, r = optimum_ellipsoid(H, f)
-    assert (
-        filt._fused.reduce(inside.p_spheres, inside.J_spheres, lb, ub, c, L_inv, r, filt.dt)
-        == NEEDS_GENERAL_PATH
-    )
-    assert filt._fused_pass(inside, H, f, lb, ub) is None
+    setup = filt._setup(inside, np.zeros(7))
+    assert filt._fused.reduce(inside.p_spheres, inside.J_spheres, setup, filt.dt) == NEEDS_GENERAL_PATH
+    assert filt._fused_pass(inside, setup) == NEEDS_GENERAL_PATH
 
 
 def compiled_signatures() -> int:
@@ -149,11 +142,11 @@ def test_a_qp_built_from_the_pass_is_the_reduced_full_problem(desk):
     filt = desk.make_filter("semantic", RATE)
     filt.latch_orientation(desk.start_q)
     for state, u_cmd in random_states(desk, 40, seed=5):
-        H, f, lb, ub = filt._cost_and_bounds(state, u_cmd)
-        reduced = filt._fused_pass(state, H, f, lb, ub)
-        if reduced is None:
+        setup = filt._setup(state, u_cmd)
+        k = filt._fused_pass(state, setup)
+        if k < 0:
             continue
-        _, rows, rhs, _ = reduced
-        small = solve_qp(QPProblem(H, f, rows, rhs, lb, ub), "daqp")
-        full = solve_qp(filt._full_problem(state, H, f, lb, ub)[0], "daqp")
+        rows, rhs = filt._fused.rows[:k], filt._fused.rhs[:k]
+        small = solve_qp(QPProblem(setup.H, setup.f, rows, rhs, setup.lb, setup.ub), "daqp")
+        full = solve_qp(filt._full_problem(state, setup)[0], "daqp")
         np.testing.assert_allclose(small.x, full.x, rtol=0.0, atol=1e-7)

@@ -6,17 +6,18 @@ walks every row of the supported groups (superquadric envelopes, the table, self
 pairs) and writes the reduced rows into buffers allocated once.
 
 Broad phase. When u = 0 is feasible, the optimum lies in the ellipsoid
-E = {c + L^-T z : ||z|| <= r} (``row_reduction``), so every point of the arm moves at most
+E = {c + L^-T z : ||z|| <= r} (``row_reduction``). On E, sphere s (Jacobian J_s (3, n)) moves
+at most ||J_s c|| + r ||J_s L^-T||_2, and ||J_s L^-T||_2 <= ||J_s||_F ||L^-1||_2 with
+||L^-1||_2 <= 1 / sqrt(2) as H >= 2 I (``qp_setup``), so at most
 
-    w_s = ||J_s c|| + r ||J_s L^-T||_F            [m/s]   (sphere s, J_s its (3, n) Jacobian)
+    w_s = ||J_s c|| + r ||J_s||_F / sqrt(2)       [m/s].
 
-for any u in E. A row whose barrier changes at most |dh/dt| <= Lip * w_s, and whose value is
-at least h_lb > 0, holds on all of E when Lip * w_s <= alpha(h_lb) (alpha increasing): the
-exact ellipsoid test of ``reduce_row`` would drop it too, so skipping it before computing it
-changes nothing. For an envelope with scales a and exponents eps <= 2:
+A row whose barrier changes at most |dh/dt| <= Lip w_s and whose value is at least h_lb > 0
+holds on all of E when Lip w_s <= alpha(h_lb) (alpha is increasing): the exact ellipsoid test
+of ``reduce_row`` would drop it too, so skipping it before computing it changes nothing. For
+an envelope with scales a and exponents eps <= 2, at the local point x = R^T (p - c) / a:
 
-* h_lb = ||p - c|| / ||a|| - 1 (the envelope lies in its box, of circumradius ||a||; the gauge
-  is homogeneous of degree one);
+* h_lb = max_i |x_i| - 1, as the gauge F >= max_i |x_i| (the envelope lies in its box);
 * Lip = 1 / r_in, the inradius r_in = min(a) when both eps <= 1 (the envelope contains its
   ellipsoid), else 1 / ||1 / a|| (it contains the octahedron sum |x_i| / a_i <= 1).
 
@@ -27,10 +28,13 @@ as NaN: ``SafetyFilter`` fills it on demand (``FilterResult.h``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
 from semsafe.control.constraint_set import ConstraintSet
+from semsafe.control.qp_setup import H_MIN_EIGENVALUE, QPSetup
 from semsafe.control.row_reduction import alpha_of, reduce_row
 from semsafe.control.self_collision_barriers import SelfCollisionBarriers
 from semsafe.control.superquadric_barriers import SuperquadricBarriers
@@ -81,8 +85,6 @@ class FusedRows:
         self.packed[self.kind == ENVELOPE] = envelopes
         inv_scale = self.packed[:, 12:15]
         scale = np.divide(1.0, inv_scale, out=np.zeros_like(inv_scale), where=inv_scale > 0)
-        self.circumradius = np.linalg.norm(scale, axis=1)
-        """||a|| of every envelope row [m] (0 for other rows)."""
         both_round = (self.packed[:, 15] >= 1.0) & (self.packed[:, 16] >= 1.0)  # 2 / eps - 1 >= 1
         self.lipschitz = np.where(both_round, 1.0 / np.maximum(scale.min(axis=1), 1e-300), 0.0)
         self.lipschitz = np.where(both_round, self.lipschitz, np.linalg.norm(inv_scale, axis=1))
@@ -93,6 +95,8 @@ class FusedRows:
         self.keep = np.empty(m, np.int64)
         self.rows = np.empty((m, n))
         self.rhs = np.empty(m)
+        self.skipped = 0
+        """Rows the broad phase skipped at the last pass (their h is NaN)."""
 
     @classmethod
     def of(cls, constraints: ConstraintSet, n: int) -> FusedRows | None:
@@ -101,13 +105,13 @@ class FusedRows:
             return None
         return cls(constraints, n)
 
-    def reduce(self, p_spheres, J_spheres, lb, ub, c, L_inv, r, dt) -> int:
+    def reduce(self, p_spheres: np.ndarray, J_spheres: np.ndarray, setup: QPSetup, dt: float) -> int:
         """Rows kept (k: ``keep[:k]``, ``rows[:k]``, ``rhs[:k]``), or ``NEEDS_GENERAL_PATH``.
 
-        p_spheres (S, 3) [m], J_spheres (S, 3, n), bounds lb, ub (n,) [rad/s] with
-        lb <= 0 <= ub, the ellipsoid (c, L_inv, r) and the period dt [s].
+        p_spheres (S, 3) [m], J_spheres (S, 3, n), the QP's bounds (lb <= 0 <= ub) and optimum
+        ellipsoid (``setup``), the period dt [s].
         """
-        return _fused_pass(
+        k, self.skipped = _fused_pass(
             p_spheres,
             J_spheres,
             self.kind,
@@ -117,19 +121,20 @@ class FusedRows:
             self.gain,
             self.exponent,
             self.packed,
-            self.circumradius,
             self.lipschitz,
-            lb,
-            ub,
-            c,
-            L_inv,
-            r,
+            setup.lb,
+            setup.ub,
+            setup.c,
+            setup.L_inv,
+            setup.r,
+            1.0 / math.sqrt(H_MIN_EIGENVALUE),
             1.0 / dt,
             self.h,
             self.keep,
             self.rows,
             self.rhs,
         )
+        return k
 
 
 @njit(cache=True, inline="always")
@@ -143,9 +148,9 @@ def box_gauge(px, py, pz, packed, s):
     return max(abs(x0), abs(x1), abs(x2))
 
 
-@njit(cache=True)
-def sphere_speed_bounds(J, c, L_inv, r):
-    """w_s = ||J_s c|| + r ||J_s L^-T||_F (S,) [m/s]: sphere s's speed bound on E (module doc)."""
+@njit(cache=True, inline="always")
+def sphere_speed_bounds(J, c, r, l_inv_norm):
+    """w_s = ||J_s c|| + r ||J_s||_F ||L^-1|| (S,) [m/s]: sphere s's speed bound on E (module doc)."""
     S, _, n = J.shape
     w = np.empty(S)
     for s in range(S):
@@ -155,31 +160,30 @@ def sphere_speed_bounds(J, c, L_inv, r):
             v = 0.0
             for j in range(n):
                 v += J[s, i, j] * c[j]
-                t = 0.0
-                for q in range(j + 1):  # (J_s L^-T)[i, j] = sum_q J_s[i, q] L_inv[j, q]
-                    t += J[s, i, q] * L_inv[j, q]
-                fro += t * t
+                fro += J[s, i, j] * J[s, i, j]
             at_c += v * v
-        w[s] = np.sqrt(at_c) + r * np.sqrt(fro)
+        w[s] = np.sqrt(at_c) + r * l_inv_norm * np.sqrt(fro)
     return w
 
 
 @njit(cache=True)
 def _fused_pass(
-    p, J, kind, sa, sb, offset, gain, exponent, packed, circumradius, lipschitz,
-    lb, ub, c, L_inv, r, inv_dt, h_out, keep, rows, rhs,
+    p, J, kind, sa, sb, offset, gain, exponent, packed, lipschitz,
+    lb, ub, c, L_inv, r, l_inv_norm, inv_dt, h_out, keep, rows, rhs,
 ):  # fmt: skip
     n = J.shape[2]
-    w = sphere_speed_bounds(J, c, L_inv, r)
+    w = sphere_speed_bounds(J, c, r, l_inv_norm)
     g = np.empty(n)
     scratch = np.empty(n)
     k = 0
+    skipped = 0
     for i in range(kind.size):
         a = sa[i]
         if kind[i] == ENVELOPE:
             h_lb = box_gauge(p[a, 0], p[a, 1], p[a, 2], packed, i) - 1.0
             if h_lb > 0.0 and lipschitz[i] * w[a] <= alpha_of(h_lb, gain[i], exponent[i], inv_dt):
                 h_out[i] = np.nan
+                skipped += 1
                 continue
             f, gx, gy, gz = gauge_point(p[a, 0], p[a, 1], p[a, 2], packed, i)
             h = f - 1.0
@@ -210,12 +214,12 @@ def _fused_pass(
                 )
         h_out[i] = h
         if not h >= 0.0:  # violated or NaN: recovery, a stop or the band rule decide
-            return NEEDS_GENERAL_PATH
+            return NEEDS_GENERAL_PATH, skipped
         b_i = -alpha_of(h, gain[i], exponent[i], inv_dt)
         verdict = reduce_row(g, b_i, lb, ub, c, L_inv, r, True, scratch, rows, rhs, k)
         if verdict < 0:
-            return NEEDS_GENERAL_PATH
+            return NEEDS_GENERAL_PATH, skipped
         if verdict > 0:
             keep[k] = i
             k += 1
-    return k
+    return k, skipped

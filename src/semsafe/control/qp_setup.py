@@ -4,21 +4,49 @@ Cost  1/2 u^T H u + f^T u  with  H = 2 I + H_rot,  f = -2 u_cmd' + f_rot,  where
 command scaled down, its direction kept, when max |u_cmd_j| > cap (``COMMAND_SCALE_CAP`` times
 the largest speed limit) and (H_rot, f_rot) the rotation cost (``rotation_cost``) when it is on.
 
+H >= 2 I (``H_MIN_EIGENVALUE``): the rotation cost adds a positive semi-definite term.
+
 Bounds  max(-v, g (q_lo - q)) <= u <= min(v, g (q_hi - q)),  each clipped to [-v, v] and
 lb <= ub kept (outside a limit the joint heads back at most at v, whatever the gain asks).
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from semsafe.control.rotation_cost import rotation_log
+from semsafe.control.row_reduction import optimum_ellipsoid
+
+H_MIN_EIGENVALUE = 2.0
+"""A lower bound on the smallest eigenvalue of H (its tracking term 2 I)."""
+
+
+class QPSetup(NamedTuple):
+    """What ``cost_and_bounds`` returns: the cost (H (n, n), f (n,)), the bounds (lb, ub (n,))
+    [rad/s] and the cost's optimum ellipsoid (c (n,), L_inv (n, n), r)."""
+
+    H: np.ndarray
+    f: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    c: np.ndarray
+    L_inv: np.ndarray
+    r: float
+
+    @property
+    def zero_in_bounds(self) -> bool:
+        """Whether u = 0 satisfies the bounds (the ellipsoid then holds the optimum if every
+        row has h >= 0)."""
+        return self.lb.max() <= 0.0 <= self.ub.min()
 
 
 @njit(cache=True)
 def cost_and_bounds(q, u_cmd, cap, v, q_lo, q_hi, gain, rotation_on, R_des, R_tcp, J_rot, w1, w2, horizon):
-    """(H (n, n), f (n,), lb (n,), ub (n,)) at q (n,) [rad] for u_cmd (n,) [rad/s] (module doc).
+    """(H (n, n), f (n,), lb (n,), ub (n,), c, L_inv, r) at q (n,) [rad] for u_cmd (n,) [rad/s]
+    (module doc), with the optimum ellipsoid (c, L_inv, r) of the cost (``row_reduction``).
 
     ``rotation_on`` adds the rotation cost of weights (w1, w2) [1/s^2] over ``horizon`` [s]
     between R_des and R_tcp (3, 3), with the TCP's rotational Jacobian J_rot (3, n).
@@ -47,4 +75,5 @@ def cost_and_bounds(q, u_cmd, cap, v, q_lo, q_hi, gain, rotation_on, R_des, R_tc
                 jtj = J_rot[0, a] * J_rot[0, b] + J_rot[1, a] * J_rot[1, b] + J_rot[2, a] * J_rot[2, b]
                 H[a, b] += k_h * jtj
             f[a] += k_f * (J_rot[0, a] * e[0] + J_rot[1, a] * e[1] + J_rot[2, a] * e[2])
-    return H, f, lb, ub
+    c, L_inv, r = optimum_ellipsoid(H, f)
+    return H, f, lb, ub, c, L_inv, r

@@ -60,10 +60,14 @@ def _solve_daqp(p: QPProblem) -> QPSolution:
         blower,
         sense,
     )
-    dt = time.perf_counter() - t0
+    return _daqp_solution(x, exitflag, info, p.n, time.perf_counter() - t0)
+
+
+def _daqp_solution(x, exitflag: int, info: dict, n: int, dt: float) -> QPSolution:
+    """A ``QPSolution`` from daqp's outputs (n variables, the call's wall time dt [s])."""
     if exitflag == 1:
         lam = np.asarray(info["lam"])
-        return QPSolution(np.asarray(x), True, "optimal", -lam[p.n :], dt)
+        return QPSolution(np.asarray(x), True, "optimal", -lam[n:], dt)
     status = {
         -1: "infeasible",
         -2: "cycling",
@@ -73,6 +77,39 @@ def _solve_daqp(p: QPProblem) -> QPSolution:
         -6: "initial point infeasible",
     }.get(exitflag, f"exitflag {exitflag}")
     return QPSolution(None, False, status, None, dt, infeasible=exitflag == -1)
+
+
+class DaqpCall:
+    """daqp with its bound and sense arrays allocated once, for up to ``m_max`` rows over ``n``
+    variables: the filter's lowest-overhead solve (same answers as ``solve_qp(p, "daqp")``).
+
+    ``solve(H, f, G, b, lb, ub)`` takes C-contiguous float arrays (the compiled pass's buffers)
+    and, like ``solve_qp``, never raises: a backend exception is a failed solution.
+    """
+
+    def __init__(self, n: int, m_max: int) -> None:
+        import daqp
+
+        self._solve = daqp.solve
+        self._n = n
+        self._upper = np.full(n + m_max, _BIG)
+        self._lower = np.zeros(n + m_max)
+        self._sense = np.zeros(n + m_max, dtype=np.int32)
+
+    def solve(self, H, f, G, b, lb, ub) -> QPSolution:
+        n, end = self._n, self._n + b.size
+        self._upper[:n] = ub
+        self._lower[:n] = lb
+        self._lower[n:end] = b
+        t0 = time.perf_counter()
+        try:
+            x, _, exitflag, info = self._solve(
+                H, f, G, self._upper[:end], self._lower[:end], self._sense[:end]
+            )
+        except Exception as exc:
+            log.warning("QP backend daqp failed: %s: %s", type(exc).__name__, exc)
+            return QPSolution(None, False, f"error: {type(exc).__name__}: {exc}", None, 0.0)
+        return _daqp_solution(x, exitflag, info, n, time.perf_counter() - t0)
 
 
 def _solve_quadprog(p: QPProblem) -> QPSolution:

@@ -39,17 +39,17 @@ import numpy as np
 
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.discrete_margin import DiscreteMargin
-from semsafe.control.fused_rows import FusedRows
+from semsafe.control.fused_rows import NEEDS_GENERAL_PATH, FusedRows
 from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_setup import cost_and_bounds
-from semsafe.control.qp_solvers import check_solver, solve_qp
+from semsafe.control.qp_setup import QPSetup, cost_and_bounds
+from semsafe.control.qp_solvers import DaqpCall, check_solver, solve_qp
 from semsafe.control.recovery import Recovery, soft_problem
 from semsafe.control.rotation_cost import RotationCost
 from semsafe.control.row_reduction import (
-    optimum_ellipsoid,
     reduce_rows,
     rhs_of,
 )
+from semsafe.control.solution_check import check_solution
 from semsafe.exceptions import InvalidInputError
 from semsafe.robots.kinematics import Kinematics, KinematicsState
 
@@ -190,8 +190,10 @@ class SafetyFilter:
         self._zero = np.zeros(kinematics.dof)
         self._no_rows = np.zeros((0, kinematics.dof))
         self._v_max, self._eye3 = float(self.v_limit.max()), np.eye(3)
+        self._limit_names = tuple([f"limit/{j}/{side}" for j in spec.joints] for side in ("lower", "upper"))
         self._fused = FusedRows.of(constraints, kinematics.dof)
         """The compiled pass of steps that violate nothing (``fused_rows``), if it knows every group."""
+        self._daqp = DaqpCall(kinematics.dof, len(constraints)) if solver == "daqp" else None
         self.warm_up()
 
     # ------------------------------------------------------------------ orientation latch
@@ -225,11 +227,11 @@ class SafetyFilter:
         q = 0.5 * (spec.q_min + spec.q_max) if q is None else self._checked(q, "q")
         R_des = self.R_des
         state = self.kinematics.compute(q)
-        H, f, lb, ub = self._cost_and_bounds(state, self._zero)
+        setup = self._setup(state, self._zero)
         if self._fused is not None:
-            c, L_inv, r = optimum_ellipsoid(H, f)
-            self._fused.reduce(state.p_spheres, state.J_spheres, lb, ub, c, L_inv, r, self.dt)
-        self._general_rows(state, H, f, lb, ub, 0.0)
+            self._fused.reduce(state.p_spheres, state.J_spheres, setup, self.dt)
+        self._general_rows(state, setup, 0.0)
+        check_solution(self._zero, self._no_rows, np.zeros(0), setup.lb, setup.ub, np.zeros(0, np.int64), 0.0)
         self.constraints.warm_up()
         self.recovery.route.warm_up()
         self.recovery.reset()
@@ -293,63 +295,60 @@ class SafetyFilter:
         self, state: KinematicsState, u_cmd: np.ndarray
     ) -> tuple[QPProblem, np.ndarray, tuple[np.ndarray, np.ndarray, float] | None]:
         """``build_problem`` at a computed kinematic state."""
-        H, f, lb, ub = self._cost_and_bounds(state, u_cmd)
-        return self._full_problem(state, H, f, lb, ub)
+        return self._full_problem(state, self._setup(state, u_cmd))
 
-    def _full_problem(self, state: KinematicsState, H: np.ndarray, f: np.ndarray, lb, ub):
+    def _full_problem(self, state: KinematicsState, setup: QPSetup):
         """(QP with every row, h (m,), the ellipsoid or None) for the cost and bounds."""
         cons = self.constraints
         h, dh_dq = cons.evaluate(state)
         ellipsoid = None
-        if (h.size == 0 or h.min() >= 0.0) and lb.max() <= 0.0 <= ub.min():
-            ellipsoid = optimum_ellipsoid(H, f)
+        if (h.size == 0 or h.min() >= 0.0) and setup.zero_in_bounds:
+            ellipsoid = (setup.c, setup.L_inv, setup.r)
         b = rhs_of(h, cons.gains, cons.exponents, self.dt)
-        return QPProblem(H, f, dh_dq, b, lb, ub), h, ellipsoid
+        return QPProblem(setup.H, setup.f, dh_dq, b, setup.lb, setup.ub), h, ellipsoid
 
-    def _cost_and_bounds(self, state: KinematicsState, u_cmd: np.ndarray):
-        """(H, f, lb, ub) of the QP at ``state`` (``qp_setup``); latches R_des if unset."""
+    def _setup(self, state: KinematicsState, u_cmd: np.ndarray) -> QPSetup:
+        """The QP's cost, bounds and optimum ellipsoid at ``state`` (``qp_setup``); latches
+        R_des if unset."""
         rot = self.rotation
         if rot is not None and self.R_des is None:
             self.R_des = state.R_tcp.copy()
-        w1, w2 = rot.w_rot if rot is not None else (0.0, 0.0)
-        return cost_and_bounds(
-            state.q,
-            u_cmd,
-            COMMAND_SCALE_CAP * self._v_max,
-            self.v_limit,
-            self.q_lo,
-            self.q_hi,
-            self.joint_gain,
-            rot is not None,
-            self.R_des if rot is not None else self._eye3,
-            state.R_tcp,
-            state.J_tcp[3:],
-            w1,
-            w2,
-            rot.horizon if rot is not None else 1.0,
+        w1, w2 = (rot.k_err / rot.horizon**2, rot.k_rate / rot.horizon**2) if rot is not None else (0.0, 0.0)
+        return QPSetup(
+            *cost_and_bounds(
+                state.q,
+                u_cmd,
+                COMMAND_SCALE_CAP * self._v_max,
+                self.v_limit,
+                self.q_lo,
+                self.q_hi,
+                self.joint_gain,
+                rot is not None,
+                self.R_des if rot is not None else self._eye3,
+                state.R_tcp,
+                state.J_tcp[3:],
+                w1,
+                w2,
+                rot.horizon if rot is not None else 1.0,
+            )
         )
 
-    def _fused_pass(self, state: KinematicsState, H: np.ndarray, f: np.ndarray, lb, ub):
-        """(keep, rows, rhs, h with NaN where skipped) from the compiled pass, or None when the
+    def _fused_pass(self, state: KinematicsState, setup: QPSetup) -> int:
+        """Rows kept by the compiled pass (in its buffers), or ``NEEDS_GENERAL_PATH`` when the
         step needs the general path (something violated, a joint outside its limits)."""
-        fused = self._fused
-        if fused is None or not lb.max() <= 0.0 <= ub.min():
-            return None
-        c, L_inv, r = optimum_ellipsoid(H, f)
-        k = fused.reduce(state.p_spheres, state.J_spheres, lb, ub, c, L_inv, r, self.dt)
-        if k < 0:
-            return None
-        return fused.keep[:k].copy(), fused.rows[:k].copy(), fused.rhs[:k].copy(), fused.h.copy()
+        if self._fused is None or not setup.zero_in_bounds:
+            return NEEDS_GENERAL_PATH
+        return self._fused.reduce(state.p_spheres, state.J_spheres, setup, self.dt)
 
     def _values(self, state: KinematicsState) -> np.ndarray:
         """Every row's value h (m,) at ``state``."""
         return self.constraints.evaluate(state)[0]
 
-    def _general_rows(self, state: KinematicsState, H: np.ndarray, f: np.ndarray, lb, ub, t0: float):
+    def _general_rows(self, state: KinematicsState, setup: QPSetup, t0: float):
         """(problem, h, keep, rows, rhs, soft rows, recovering rows) from every row, with the
         recovery and band rules (module doc); or the stop ``FilterResult`` when a row is
         infeasible."""
-        problem, h, ellipsoid = self._full_problem(state, H, f, lb, ub)
+        problem, h, ellipsoid = self._full_problem(state, setup)
         c, L_inv, r = ellipsoid if ellipsoid is not None else (self._zero, self._H0, 0.0)
         keep, rows, rhs, infeasible = reduce_rows(
             problem.G, problem.b, problem.lb, problem.ub, c, L_inv, r, ellipsoid is not None
@@ -380,35 +379,37 @@ class SafetyFilter:
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
         state = self.kinematics.compute(q)
-        H, f, lb, ub = self._cost_and_bounds(state, u_cmd)
-        fill_h = None
-        fused = self._fused_pass(state, H, f, lb, ub)
-        if fused is not None:  # the common step: nothing violated (``fused_rows``)
-            keep, rows, rhs, h = fused
+        setup = self._setup(state, u_cmd)
+        k = self._fused_pass(state, setup)
+        if k >= 0:  # the common step: nothing violated (``fused_rows``)
+            fused = self._fused
+            keep, rows, rhs, h = fused.keep[:k], fused.rows[:k], fused.rhs[:k], fused.h.copy()
             self.recovery.reset()
-            problem, soft, recovering = QPProblem(H, f, rows, rhs, lb, ub), self._no_rows, keep[:0]
-            if np.isnan(h).any():
-                fill_h = functools.partial(self._values, state)
+            recovering = keep[:0]
+            fill_h = functools.partial(self._values, state) if fused.skipped else None
+            if self.solver == "daqp":
+                sol = self._daqp.solve(setup.H, setup.f, rows, rhs, setup.lb, setup.ub)
+            else:
+                sol = solve_qp(QPProblem(setup.H, setup.f, rows, rhs, setup.lb, setup.ub), self.solver)
         else:
-            general = self._general_rows(state, H, f, lb, ub, t0)
+            general = self._general_rows(state, setup, t0)
             if isinstance(general, FilterResult):
                 return general
             problem, h, keep, rows, rhs, soft, recovering = general
-        sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
+            fill_h = None
+            sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
             return self._stop(status, h, t0, sol.status, fill_h)
         u = sol.x[: self.kinematics.dof]
-        slack = rows @ u - rhs
-        lo_gap, hi_gap = u - problem.lb, problem.ub - u
-        worst = min(slack.min(initial=0.0), lo_gap.min(), hi_gap.min())
-        if not (np.isfinite(u).all() and worst > -FEASIBILITY_TOL):
+        worst, finite, on_rows, on_lower, on_upper, l1 = check_solution(
+            u, rows, rhs, setup.lb, setup.ub, keep, ACTIVE_TOL
+        )
+        if not (finite and worst > -FEASIBILITY_TOL):
             return self._stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows", fill_h)
-        joints = self.kinematics.spec.joints
-        active = [self.barrier_names[i] for i in keep[slack < ACTIVE_TOL]]
-        active += [f"limit/{joints[j]}/lower" for j in np.flatnonzero(lo_gap < ACTIVE_TOL)]
-        active += [f"limit/{joints[j]}/upper" for j in np.flatnonzero(hi_gap < ACTIVE_TOL)]
-        l1 = float(np.abs(u).sum())
+        names, (lower, upper) = self.barrier_names, self._limit_names
+        active = [names[i] for i in on_rows.tolist()]
+        active += [lower[j] for j in on_lower.tolist()] + [upper[j] for j in on_upper.tolist()]
         scaled = l1 > self.speed_cap
         if scaled:
             u = u * (self.speed_cap / l1)

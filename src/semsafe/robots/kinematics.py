@@ -67,6 +67,9 @@ class Kinematics:
             jids.append(jid)
         self._jids = np.array(jids, dtype=np.int64)
         self._qadr = m.jnt_qposadr[self._jids]
+        first = int(self._qadr[0]) if self._qadr.size else 0
+        if np.array_equal(self._qadr, np.arange(first, first + self._qadr.size)):
+            self._qadr = slice(first, first + self._qadr.size)  # the usual case: a faster copy
         self._is_hinge = (m.jnt_type[self._jids] == int(mujoco.mjtJoint.mjJNT_HINGE)).astype(float)
         self._tcp = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, spec.tcp_site)
         if self._tcp < 0:
@@ -132,8 +135,9 @@ class Kinematics:
 
     def compute(self, q: np.ndarray) -> KinematicsState:
         """All positions and Jacobians at ``q`` (n,) [rad]."""
-        q = np.asarray(q, dtype=float)
-        if q.shape != (self.dof,) or not np.all(np.isfinite(q)):
+        if not (type(q) is np.ndarray and q.dtype == np.float64):
+            q = np.asarray(q, dtype=float)
+        if q.shape != (self.dof,) or not np.isfinite(q).all():
             raise InvalidInputError(f"q must be {self.dof} finite values, got shape {q.shape}")
         d = self.data
         d.qpos[self._qadr] = q
