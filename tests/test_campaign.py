@@ -46,6 +46,18 @@ def _eval(capsys, *extra):
     return json.loads(capsys.readouterr().out)
 
 
+TIMINGS = ("episode_wall_s", "episode_filter_s")
+
+
+def without_timings(doc):
+    """The eval document less its wall times (they differ from run to run)."""
+    if isinstance(doc, dict):
+        return {k: without_timings(v) for k, v in doc.items() if k not in TIMINGS}
+    if isinstance(doc, list):
+        return [without_timings(v) for v in doc]
+    return doc
+
+
 def test_results_stream_to_a_file_and_a_campaign_resumes(tmp_path, capsys):
     results = tmp_path / "campaign.jsonl"
     full = _eval(capsys, "--results", str(results))
@@ -54,17 +66,19 @@ def test_results_stream_to_a_file_and_a_campaign_resumes(tmp_path, capsys):
     assert {json.loads(line)["task"][0] for line in lines} == {"random:7", "random:8", "random:9"}
     results.write_text("\n".join(lines[:7]) + "\n" + lines[7][:40])  # stopped mid-write
     resumed = _eval(capsys, "--results", str(results), "--resume")
-    assert resumed == full
+    assert without_timings(resumed) == without_timings(full)
     again = results.read_text().splitlines()  # the cut line dropped, its task run again
     assert len(again) == len(lines) and all(json.loads(line)["result"] for line in again)
     for scene in full["scenes"]:
-        assert scene["results"]["semantic"]["violating_steps"] == 0
+        semantic = scene["results"]["semantic"]
+        assert semantic["violating_steps"] == 0
+        assert semantic["episode_wall_s"] > semantic["episode_filter_s"] > 0.0
 
 
 def test_the_ray_backend_runs_the_same_episodes(capsys):
     local = _eval(capsys, "--workers", "1")
     on_ray = _eval(capsys, "--backend", "ray")
-    assert on_ray == local
+    assert without_timings(on_ray) == without_timings(local)
 
 
 def test_tabletop_benchmark_scenes_are_seeded_and_start_safe():

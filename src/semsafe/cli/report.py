@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from semsafe.sim.scene_setup import MODES
 
 MODE_TITLES = {"none": "No filter", "geometric": "Geometric filter", "semantic": "Semantic filter"}
@@ -31,7 +33,9 @@ def format_table(results: list[dict], group_key: str = "objects") -> str:
         lines.append(
             f"{MODE_TITLES[m]}: {sum(x['violating_steps'] for x in d)} violating steps of "
             f"{sum(x['steps'] for x in d)}, {sum(x['stops'] for x in d)} stops of "
-            f"{sum(x['filter_steps'] for x in d)} filter steps"
+            f"{sum(x['filter_steps'] for x in d)} filter steps; an episode takes "
+            f"{np.mean([x['episode_wall_s'] for x in d]):.2f} s of wall time, "
+            f"{np.mean([x['episode_filter_s'] for x in d]):.2f} s of it in the filter"
         )
     return "\n".join(lines)
 

@@ -35,7 +35,7 @@ from numba import njit
 
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.qp_setup import H_MIN_EIGENVALUE, QPSetup
-from semsafe.control.row_reduction import alpha_of, reduce_row
+from semsafe.control.row_reduction import alpha_of, box_then_write
 from semsafe.control.self_collision_barriers import SelfCollisionBarriers
 from semsafe.control.superquadric_barriers import SuperquadricBarriers
 from semsafe.control.table_barrier import TableBarrier
@@ -148,22 +148,27 @@ def box_gauge(px, py, pz, packed, s):
     return max(abs(x0), abs(x1), abs(x2))
 
 
-@njit(cache=True, inline="always")
-def sphere_speed_bounds(J, c, r, l_inv_norm):
-    """w_s = ||J_s c|| + r ||J_s||_F ||L^-1|| (S,) [m/s]: sphere s's speed bound on E (module doc)."""
+@njit(cache=True)
+def sphere_terms(J, c, L_inv, r, l_inv_norm):
+    """Per sphere s: J_s c (S, 3) [m/s], M_s = L^-1 J_s^T (S, n, 3) and the speed bound w_s (S,)
+    [m/s] on E (module doc). A row d^T (J_a - J_o) u then has G c = d^T (J_a c - J_o c) and
+    L^-1 G^T = (M_a - M_o) d."""
     S, _, n = J.shape
+    Jc = np.zeros((S, 3))
+    M = np.zeros((S, n, 3))
     w = np.empty(S)
     for s in range(S):
-        at_c = 0.0
         fro = 0.0
         for i in range(3):
-            v = 0.0
             for j in range(n):
-                v += J[s, i, j] * c[j]
+                Jc[s, i] += J[s, i, j] * c[j]
                 fro += J[s, i, j] * J[s, i, j]
-            at_c += v * v
-        w[s] = np.sqrt(at_c) + r * l_inv_norm * np.sqrt(fro)
-    return w
+                acc = 0.0
+                for q in range(j + 1):
+                    acc += L_inv[j, q] * J[s, i, q]
+                M[s, j, i] = acc
+        w[s] = np.sqrt(Jc[s, 0] ** 2 + Jc[s, 1] ** 2 + Jc[s, 2] ** 2) + r * l_inv_norm * np.sqrt(fro)
+    return Jc, M, w
 
 
 @njit(cache=True)
@@ -172,51 +177,52 @@ def _fused_pass(
     lb, ub, c, L_inv, r, l_inv_norm, inv_dt, h_out, keep, rows, rhs,
 ):  # fmt: skip
     n = J.shape[2]
-    w = sphere_speed_bounds(J, c, r, l_inv_norm)
+    Jc, M, w = sphere_terms(J, c, L_inv, r, l_inv_norm)
     g = np.empty(n)
-    scratch = np.empty(n)
     k = 0
     skipped = 0
     for i in range(kind.size):
-        a = sa[i]
+        a, o = sa[i], sb[i]  # the row is d^T (J_a - J_o) u (no J_o when o < 0)
         if kind[i] == ENVELOPE:
             h_lb = box_gauge(p[a, 0], p[a, 1], p[a, 2], packed, i) - 1.0
             if h_lb > 0.0 and lipschitz[i] * w[a] <= alpha_of(h_lb, gain[i], exponent[i], inv_dt):
                 h_out[i] = np.nan
                 skipped += 1
                 continue
-            f, gx, gy, gz = gauge_point(p[a, 0], p[a, 1], p[a, 2], packed, i)
+            f, d0, d1, d2 = gauge_point(p[a, 0], p[a, 1], p[a, 2], packed, i)
             h = f - 1.0
-            for j in range(n):
-                g[j] = gx * J[a, 0, j] + gy * J[a, 1, j] + gz * J[a, 2, j]
         elif kind[i] == TABLE:
             h = p[a, 2] - offset[i]
-            h_out[i] = h
-            if h > 0.0 and w[a] <= alpha_of(h, gain[i], exponent[i], inv_dt):
-                continue
-            for j in range(n):
-                g[j] = J[a, 2, j]
+            d0, d1, d2 = 0.0, 0.0, 1.0
         else:
-            b = sb[i]
-            dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
+            dx, dy, dz = p[a, 0] - p[o, 0], p[a, 1] - p[o, 1], p[a, 2] - p[o, 2]
             dist = np.sqrt(dx * dx + dy * dy + dz * dz)
             h = dist - offset[i]
-            h_out[i] = h
-            if h > 0.0 and w[a] + w[b] <= alpha_of(h, gain[i], exponent[i], inv_dt):
-                continue
             inv = 1.0 / max(dist, 1e-12)
-            nx, ny, nz = dx * inv, dy * inv, dz * inv
-            for j in range(n):
-                g[j] = (
-                    nx * (J[a, 0, j] - J[b, 0, j])
-                    + ny * (J[a, 1, j] - J[b, 1, j])
-                    + nz * (J[a, 2, j] - J[b, 2, j])
-                )
+            d0, d1, d2 = dx * inv, dy * inv, dz * inv
         h_out[i] = h
-        if not h >= 0.0:  # violated or NaN: recovery, a stop or the band rule decide
+        if not (0.0 <= h < np.inf):  # violated, NaN or infinite: recovery, a stop or the band rule
             return NEEDS_GENERAL_PATH, skipped
-        b_i = -alpha_of(h, gain[i], exponent[i], inv_dt)
-        verdict = reduce_row(g, b_i, lb, ub, c, L_inv, r, True, scratch, rows, rhs, k)
+        alpha = alpha_of(h, gain[i], exponent[i], inv_dt)
+        speed = w[a] + (w[o] if o >= 0 else 0.0)
+        if kind[i] != ENVELOPE and speed <= alpha:  # a distance: Lip = 1 (module doc)
+            continue
+        at_c = d0 * Jc[a, 0] + d1 * Jc[a, 1] + d2 * Jc[a, 2]
+        if o >= 0:
+            at_c -= d0 * Jc[o, 0] + d1 * Jc[o, 1] + d2 * Jc[o, 2]
+        wn = 0.0
+        for j in range(n):
+            x = M[a, j, 0] * d0 + M[a, j, 1] * d1 + M[a, j, 2] * d2
+            if o >= 0:
+                x -= M[o, j, 0] * d0 + M[o, j, 1] * d1 + M[o, j, 2] * d2
+            wn += x * x
+        if at_c - r * np.sqrt(wn) >= -alpha:  # holds on the ellipsoid (``row_reduction``)
+            continue
+        for j in range(n):
+            g[j] = d0 * J[a, 0, j] + d1 * J[a, 1, j] + d2 * J[a, 2, j]
+            if o >= 0:
+                g[j] -= d0 * J[o, 0, j] + d1 * J[o, 1, j] + d2 * J[o, 2, j]
+        verdict = box_then_write(g, -alpha, lb, ub, rows, rhs, k)
         if verdict < 0:
             return NEEDS_GENERAL_PATH, skipped
         if verdict > 0:

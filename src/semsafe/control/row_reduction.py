@@ -60,32 +60,20 @@ def rhs_of(h, gain, exponent, dt):
 
 
 @njit(cache=True, inline="always")
-def reduce_row(g, b, lb, ub, c, L_inv, r, use_ellipsoid, w, rows, rhs, k):
-    """Row g (n,) >= b against the box and the ellipsoid (module doc): 0 dropped, 1 written to
-    ``rows[k]`` and ``rhs[k]`` scaled to unit norm, -1 infeasible (non-finite or no gradient).
-    ``w`` (n,) is scratch space."""
+def box_then_write(g, b, lb, ub, rows, rhs, k):
+    """Row g (n,) >= b, after the ellipsoid test: 0 dropped (it holds on the whole box), 1
+    written to ``rows[k]`` and ``rhs[k]`` scaled to unit norm, -1 infeasible (non-finite, or no
+    gradient)."""
     n = g.size
     worst = 0.0
     norm2 = 0.0
-    at_c = 0.0
     for j in range(n):
         worst += min(g[j] * lb[j], g[j] * ub[j])
         norm2 += g[j] * g[j]
-        at_c += g[j] * c[j]
     if not (np.isfinite(worst) and np.isfinite(b)):
         return -1
     if worst >= b:
         return 0
-    if use_ellipsoid:
-        wn = 0.0
-        for j in range(n):
-            acc = 0.0
-            for q in range(j + 1):
-                acc += L_inv[j, q] * g[q]
-            w[j] = acc
-            wn += acc * acc
-        if at_c - r * np.sqrt(wn) >= b:
-            return 0
     norm = np.sqrt(norm2)
     if norm < MIN_ROW_NORM:
         return -1
@@ -94,6 +82,24 @@ def reduce_row(g, b, lb, ub, c, L_inv, r, use_ellipsoid, w, rows, rhs, k):
         rows[k, j] = g[j] * inv
     rhs[k] = b * inv
     return 1
+
+
+@njit(cache=True, inline="always")
+def reduce_row(g, b, lb, ub, c, L_inv, r, use_ellipsoid, rows, rhs, k):
+    """Row g (n,) >= b against the ellipsoid, then the box (module doc): 0 dropped, 1 written
+    (``box_then_write``), -1 infeasible."""
+    if use_ellipsoid and np.isfinite(b):
+        at_c = 0.0
+        wn = 0.0
+        for j in range(g.size):
+            at_c += g[j] * c[j]
+            acc = 0.0
+            for q in range(j + 1):
+                acc += L_inv[j, q] * g[q]
+            wn += acc * acc
+        if at_c - r * np.sqrt(wn) >= b:
+            return 0
+    return box_then_write(g, b, lb, ub, rows, rhs, k)
 
 
 @njit(cache=True)
@@ -106,11 +112,10 @@ def reduce_rows(G, b, lb, ub, c, L_inv, r, use_ellipsoid):
     keep = np.empty(m, dtype=np.int64)
     rows = np.empty((m, n))
     rhs = np.empty(m)
-    w = np.empty(n)
     k = 0
     infeasible = -1
     for i in range(m):
-        verdict = reduce_row(G[i], b[i], lb, ub, c, L_inv, r, use_ellipsoid, w, rows, rhs, k)
+        verdict = reduce_row(G[i], b[i], lb, ub, c, L_inv, r, use_ellipsoid, rows, rhs, k)
         if verdict < 0 and infeasible < 0:
             infeasible = i
         elif verdict > 0:

@@ -59,6 +59,10 @@ class ModeSummary:
     start_unsafe: int = 0
     recovery_s: list[float | None] | None = None
     recovering_steps: int = 0
+    episode_wall_s: float = 0.0
+    """Mean wall time of an episode [s]."""
+    episode_filter_s: float = 0.0
+    """Mean time of an episode spent in filter steps [s]."""
 
     def as_json(self) -> dict:
         """The JSON fields of ``semsafe eval --json`` (plus diagnostics)."""
@@ -75,6 +79,8 @@ class ModeSummary:
             "recovering_steps": self.recovering_steps,
             "start_unsafe": self.start_unsafe,
             "recovery_s": _recovery_summary(self.recovery_s or []),
+            "episode_wall_s": self.episode_wall_s,
+            "episode_filter_s": self.episode_filter_s,
         }
 
 
@@ -138,6 +144,8 @@ def summarise(results: list[EpisodeResult]) -> ModeSummary:
         start_unsafe=sum(r.start_unsafe for r in results),
         recovering_steps=sum(r.recovering_steps for r in results),
         recovery_s=[r.recovery_s for r in results if r.start_unsafe],
+        episode_wall_s=float(np.mean([r.wall_s for r in results])),
+        episode_filter_s=float(np.mean([sum(r.step_times) for r in results])),
     )
 
 

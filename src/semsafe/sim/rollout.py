@@ -7,6 +7,7 @@ at *every physics step*, so violations between filter samples count.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -40,6 +41,7 @@ class EpisodeResult:
         start_unsafe: Whether the start configuration already violated a constraint.
         recovery_s: For an unsafe start, the time [s] to the first physics step with no
             violation (None: the start was safe, or no such step came).
+        wall_s: Wall time of the episode [s] (physics, operator, filter and scoring).
     """
 
     steps: int
@@ -53,6 +55,7 @@ class EpisodeResult:
     start_unsafe: bool = False
     recovery_s: float | None = None
     recovering_steps: int = 0
+    wall_s: float = 0.0
 
     @property
     def violation_rate(self) -> float:
@@ -90,6 +93,7 @@ class Simulation:
         ``max_period`` [s] the loop jitters: each command is held for a number of physics steps
         drawn uniformly (``seed``) from the nominal period's up to ``max_period``'s.
         """
+        started = time.perf_counter()
         m, d, kin = self.model, self.data, self.setup.kinematics
         mujoco.mj_resetData(m, d)
         d.qpos[self.qadr] = self.setup.start_q
@@ -163,4 +167,5 @@ class Simulation:
             start_unsafe=start_unsafe,
             recovery_s=recovery_s,
             recovering_steps=recovering,
+            wall_s=time.perf_counter() - started,
         )
