@@ -6,21 +6,23 @@ objects with a cup of water held and ``above`` + caution on every object
 
 States come from closed-loop careless-operator episodes under the semantic filter, so the
 active sets are realistic. The whole step is timed over the recorded states in order, as a
-control loop runs it; then each phase alone over the same states (kinematics, barrier rows,
-QP = row reduction + solve); then every installed QP backend on the same reduced problems,
-compared with daqp's solution.
+control loop runs it (cycled to ``--timed-steps`` for a long run's max); then each phase alone
+over the same states (kinematics, the QP's cost and bounds, the rows: broad phase, rows and
+reduction in the fused pass, and daqp's call); then every installed QP backend on the same
+reduced problems, compared with daqp's solution.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import time
 
 import numpy as np
 
 from semsafe.cli.report import print_json
 from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import installed_solvers, solve_qp
+from semsafe.control.qp_solvers import DaqpCall, installed_solvers, solve_qp
 from semsafe.control.row_reduction import reduce_rows
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import Simulation
@@ -71,6 +73,40 @@ def doc_ratio(step_s: list[float], solve_median_us: float) -> float:
     return round(float(np.median(step_s)) * 1e6 / max(solve_median_us, 1e-9), 2)
 
 
+def _phases(filt, states) -> tuple[dict[str, list[float]], list[QPProblem], int, list[int]]:
+    """Each phase of the step timed alone on every state: kinematics, the QP's cost and bounds,
+    the rows (the fused pass; the general path's evaluation and reduction where the pass hands
+    over) and daqp's call on the reduced problem. Also the reduced problems, the number of
+    states the general path took, and the rows the broad phase skipped per fused step."""
+    kin, times = filt.kinematics, {"kinematics": [], "setup": [], "rows": [], "solve": []}
+    problems, general, skipped = [], 0, []
+    daqp = DaqpCall(kin.dof, len(filt.constraints))
+    for q, u_cmd in states:
+        t0 = time.perf_counter()
+        state = kin.compute(q)
+        t1 = time.perf_counter()
+        setup = filt._setup(state, u_cmd)
+        t2 = time.perf_counter()
+        k = filt._fused_pass(state, setup)
+        if k >= 0:
+            rows, rhs = filt._fused.rows[:k], filt._fused.rhs[:k]
+            skipped.append(filt._fused.skipped)
+        else:
+            problem, _, ell = filt._full_problem(state, setup)
+            c, L_inv, r = ell if ell is not None else (np.zeros(kin.dof), np.eye(kin.dof), 0.0)
+            _, rows, rhs, _ = reduce_rows(
+                problem.G, problem.b, setup.lb, setup.ub, c, L_inv, r, ell is not None
+            )
+            general += 1
+        t3 = time.perf_counter()
+        daqp.solve(setup.H, setup.f, rows, rhs, setup.lb, setup.ub)
+        t4 = time.perf_counter()
+        for key, dt in zip(times, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+            times[key].append(dt)
+        problems.append(QPProblem(setup.H, setup.f, rows.copy(), rhs.copy(), setup.lb, setup.ub))
+    return times, problems, general, skipped
+
+
 def run_bench(args: argparse.Namespace) -> int:
     """Time the filter on recorded states; print a table or JSON."""
     setup = SceneSetup(bench_scene(args))
@@ -78,30 +114,18 @@ def run_bench(args: argparse.Namespace) -> int:
     filt = setup.make_filter("semantic", args.rate)
     assert filt is not None
     filt.latch_orientation(setup.start_q)
-    kin, cons = filt.kinematics, filt.constraints
-    _timed(filt.step, states)  # warm up
-    results = []
-    t_step = _timed(lambda q, u: results.append(filt.step(q, u)), states)
-    t_kin = _timed(lambda q, u: kin.compute(q), states)
-    kin_states = [kin.compute(q) for q, _ in states]
-    t_bar = []
-    for st in kin_states:
-        t0 = time.perf_counter()
-        cons.evaluate(st)
-        t_bar.append(time.perf_counter() - t0)
-    t_qp = []
-    reduced_problems = []
-    for q, u_cmd in states:
-        problem, _, ell = filt.build_problem(q, u_cmd)
-        c, L_inv, r = ell if ell is not None else (np.zeros(kin.dof), np.eye(kin.dof), 0.0)
-        t0 = time.perf_counter()
-        _, rows, rhs, _ = reduce_rows(
-            problem.G, problem.b, problem.lb, problem.ub, c, L_inv, r, ell is not None
-        )
-        reduced = QPProblem(problem.H, problem.f, rows, rhs, problem.lb, problem.ub)
-        solve_qp(reduced, filt.solver)
-        t_qp.append(time.perf_counter() - t0)
-        reduced_problems.append(reduced)
+    timed = [states[k % len(states)] for k in range(args.timed_steps or len(states))]
+    kept, stops = [], 0  # only counts: a loop keeps no results, and holding them costs memory
+
+    def step(q: np.ndarray, u: np.ndarray) -> None:
+        nonlocal stops
+        result = filt.step(q, u)
+        kept.append(result.rows)
+        stops += result.status.stopped
+
+    gc.collect()
+    t_step = _timed(step, timed)
+    phases, reduced_problems, general, skipped = _phases(filt, states)
     solvers = {}
     for name in installed_solvers():
         times, errors, failures = [], [], 0
@@ -123,13 +147,14 @@ def run_bench(args: argparse.Namespace) -> int:
         "objects": len(setup.scene.objects),
         "rate_hz": args.rate,
         "samples": len(states),
-        "rows": len(cons),
-        "qp_rows_median": float(np.median([r.rows for r in results])),
-        "stops": sum(r.status.stopped for r in results),
+        "timed_steps": len(timed),
+        "rows": len(filt.constraints),
+        "qp_rows_median": float(np.median(kept)),
+        "general_path_steps": general,
+        "broad_phase_skipped_median": float(np.median(skipped)) if skipped else 0.0,
+        "stops": stops,
         "step_us": _stats(t_step),
-        "kinematics_us": _stats(t_kin),
-        "barriers_us": _stats(t_bar),
-        "qp_us": _stats(t_qp),
+        **{f"{key}_us": _stats(v) for key, v in phases.items()},
         "daqp_solve_us": solvers["daqp"]["solve_us"],
         "step_over_daqp_solve": doc_ratio(t_step, solvers["daqp"]["solve_us"]["median"]),
         "solvers": solvers,
@@ -138,14 +163,17 @@ def run_bench(args: argparse.Namespace) -> int:
         print_json(doc)
         return 0
     print(
-        f"scene {doc['scene']} ({doc['objects']} objects), {doc['rows']} barrier rows, "
-        f"median {doc['qp_rows_median']:.0f} rows in the QP after reduction, {len(states)} states"
+        f"scene {doc['scene']} ({doc['objects']} objects), {doc['rows']} barrier rows "
+        f"(median {doc['broad_phase_skipped_median']:.0f} skipped by the broad phase, "
+        f"{doc['qp_rows_median']:.0f} in the QP), {len(states)} states ({general} on the general "
+        f"path), {len(timed)} steps timed"
     )
     print(f"{'phase':24s} {'median [us]':>12s} {'p99 [us]':>10s} {'max [us]':>10s}")
     for key, label in (
         ("kinematics_us", "kinematics"),
-        ("barriers_us", "barrier rows"),
-        ("qp_us", "QP (reduce + solve)"),
+        ("setup_us", "QP cost and bounds"),
+        ("rows_us", "rows (fused pass)"),
+        ("solve_us", "daqp call"),
         ("daqp_solve_us", "daqp's own solve"),
         ("step_us", "whole filter step"),
     ):

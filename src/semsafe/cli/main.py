@@ -125,7 +125,11 @@ def _add_bench(p: argparse.ArgumentParser) -> None:
         help="time a seeded random tabletop of N objects, a cup held, above + caution on each",
     )  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the --objects scene")
-    p.add_argument("--steps", type=positive_int, default=2000, help="filter steps to time")
+    p.add_argument("--steps", type=positive_int, default=2000, help="closed-loop states to record and time")
+    p.add_argument(
+        "--timed-steps", type=positive_int, default=None,
+        help="time the whole step this many times, cycling over the states (e.g. 100000 for a max)",
+    )  # fmt: skip
     p.add_argument("--rate", type=rate, default=45.0, help="filter rate [Hz]")
     p.add_argument("--json", action="store_true", help="print one JSON document")
 

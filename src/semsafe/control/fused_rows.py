@@ -105,13 +105,28 @@ class FusedRows:
             return None
         return cls(constraints, n)
 
+    def row_args(self, dt: float) -> tuple:
+        """The tables and constants ``compiled_step.prepared_step`` passes to ``fused_pass``."""
+        return (
+            self.kind,
+            self.sphere_a,
+            self.sphere_b,
+            self.offset,
+            self.gain,
+            self.exponent,
+            self.packed,
+            self.lipschitz,
+            1.0 / math.sqrt(H_MIN_EIGENVALUE),
+            1.0 / dt,
+        )
+
     def reduce(self, p_spheres: np.ndarray, J_spheres: np.ndarray, setup: QPSetup, dt: float) -> int:
         """Rows kept (k: ``keep[:k]``, ``rows[:k]``, ``rhs[:k]``), or ``NEEDS_GENERAL_PATH``.
 
         p_spheres (S, 3) [m], J_spheres (S, 3, n), the QP's bounds (lb <= 0 <= ub) and optimum
         ellipsoid (``setup``), the period dt [s].
         """
-        k, self.skipped = _fused_pass(
+        k, self.skipped = fused_pass(
             p_spheres,
             J_spheres,
             self.kind,
@@ -172,10 +187,14 @@ def sphere_terms(J, c, L_inv, r, l_inv_norm):
 
 
 @njit(cache=True)
-def _fused_pass(
+def fused_pass(
     p, J, kind, sa, sb, offset, gain, exponent, packed, lipschitz,
     lb, ub, c, L_inv, r, l_inv_norm, inv_dt, h_out, keep, rows, rhs,
 ):  # fmt: skip
+    """(rows kept k or NEEDS_GENERAL_PATH, rows skipped): the module doc's pass over every row,
+    at sphere positions p (S, 3) [m] and Jacobians J (S, 3, n), with the tables of
+    ``FusedRows``, the QP's bounds, its ellipsoid (c, L_inv, r), ||L^-1|| <= l_inv_norm and
+    1 / dt [1/s]; writes h_out (m,) and the kept rows into keep, rows, rhs."""
     n = J.shape[2]
     Jc, M, w = sphere_terms(J, c, L_inv, r, l_inv_norm)
     g = np.empty(n)

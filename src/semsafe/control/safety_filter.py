@@ -37,6 +37,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from semsafe.control.compiled_step import prepared_step
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.discrete_margin import DiscreteMargin
 from semsafe.control.fused_rows import NEEDS_GENERAL_PATH, FusedRows
@@ -194,6 +195,7 @@ class SafetyFilter:
         self._fused = FusedRows.of(constraints, kinematics.dof)
         """The compiled pass of steps that violate nothing (``fused_rows``), if it knows every group."""
         self._daqp = DaqpCall(kinematics.dof, len(constraints)) if solver == "daqp" else None
+        self._row_args = self._fused.row_args(self.dt) if self._fused is not None else ()
         self.warm_up()
 
     # ------------------------------------------------------------------ orientation latch
@@ -227,6 +229,9 @@ class SafetyFilter:
         q = 0.5 * (spec.q_min + spec.q_max) if q is None else self._checked(q, "q")
         R_des = self.R_des
         state = self.kinematics.compute(q)
+        self.R_des = state.R_tcp.copy()
+        self._compiled(q, self._zero)
+        self.R_des = R_des
         setup = self._setup(state, self._zero)
         if self._fused is not None:
             self._fused.reduce(state.p_spheres, state.J_spheres, setup, self.dt)
@@ -376,34 +381,73 @@ class SafetyFilter:
             recovering = np.concatenate([recovering, keep[band]])
         return problem, h, keep, rows, rhs, soft, recovering
 
+    def _compiled(self, q: np.ndarray, u_cmd: np.ndarray):
+        """(k, H, f, lb, ub, kinematics outputs) of one ``compiled_step.prepared_step`` call; k is
+        ``NEEDS_GENERAL_PATH`` (and the rest None) when the call cannot run: no fused pass, or a
+        rotation cost whose R_des is not latched yet."""
+        fused, rot = self._fused, self.rotation
+        if fused is None or (rot is not None and self.R_des is None):
+            return NEEDS_GENERAL_PATH, None, None, None, None, None
+        kin = self.kinematics
+        kin.place(q)
+        w1, w2 = (rot.k_err / rot.horizon**2, rot.k_rate / rot.horizon**2) if rot is not None else (0.0, 0.0)
+        cost_args = (
+            COMMAND_SCALE_CAP * self._v_max,
+            self.v_limit,
+            self.q_lo,
+            self.q_hi,
+            self.joint_gain,
+            rot is not None,
+            w1,
+            w2,
+            rot.horizon if rot is not None else 1.0,
+        )
+        k, _, H, f, lb, ub, *outputs = prepared_step(
+            kin.point_kinematics_args,
+            q,
+            u_cmd,
+            cost_args,
+            self.R_des if rot is not None else self._eye3,
+            self._row_args,
+            fused.h,
+            fused.keep,
+            fused.rows,
+            fused.rhs,
+        )
+        return k, H, f, lb, ub, (q, *outputs)
+
+    def _values_from(self, outputs: tuple) -> np.ndarray:
+        """Every row's value h (m,) from ``prepared_step``'s kinematics outputs."""
+        return self._values(self.kinematics.state_from(*outputs))
+
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
-        state = self.kinematics.compute(q)
-        setup = self._setup(state, u_cmd)
-        k = self._fused_pass(state, setup)
-        if k >= 0:  # the common step: nothing violated (``fused_rows``)
+        k, H, f, lb, ub, outputs = self._compiled(q, u_cmd)
+        if k >= 0:  # the common step: nothing violated (``compiled_step``)
             fused = self._fused
             keep, rows, rhs, h = fused.keep[:k], fused.rows[:k], fused.rhs[:k], fused.h.copy()
             self.recovery.reset()
             recovering = keep[:0]
-            fill_h = functools.partial(self._values, state) if fused.skipped else None
-            if self.solver == "daqp":
-                sol = self._daqp.solve(setup.H, setup.f, rows, rhs, setup.lb, setup.ub)
+            fill_h = functools.partial(self._values_from, outputs) if fused.skipped else None
+            if self._daqp is not None:
+                sol = self._daqp.solve(H, f, rows, rhs, lb, ub)
             else:
-                sol = solve_qp(QPProblem(setup.H, setup.f, rows, rhs, setup.lb, setup.ub), self.solver)
+                sol = solve_qp(QPProblem(H, f, rows, rhs, lb, ub), self.solver)
         else:
+            state = self.kinematics.compute(q) if outputs is None else self.kinematics.state_from(*outputs)
+            setup = self._setup(state, u_cmd)
             general = self._general_rows(state, setup, t0)
             if isinstance(general, FilterResult):
                 return general
             problem, h, keep, rows, rhs, soft, recovering = general
-            fill_h = None
+            lb, ub, fill_h = setup.lb, setup.ub, None
             sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
             return self._stop(status, h, t0, sol.status, fill_h)
         u = sol.x[: self.kinematics.dof]
         worst, finite, on_rows, on_lower, on_upper, l1 = check_solution(
-            u, rows, rhs, setup.lb, setup.ub, keep, ACTIVE_TOL
+            u, rows, rhs, lb, ub, keep, ACTIVE_TOL
         )
         if not (finite and worst > -FEASIBILITY_TOL):
             return self._stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows", fill_h)

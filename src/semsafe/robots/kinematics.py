@@ -139,10 +139,21 @@ class Kinematics:
             q = np.asarray(q, dtype=float)
         if q.shape != (self.dof,) or not np.isfinite(q).all():
             raise InvalidInputError(f"q must be {self.dof} finite values, got shape {q.shape}")
+        self.place(q)
+        return self.state_from(q, *point_kinematics(*self.point_kinematics_args))
+
+    def place(self, q: np.ndarray) -> None:
+        """Put the model at ``q`` (n,) [rad], finite and checked: MuJoCo's body poses, which
+        ``point_kinematics_args`` read."""
+        self.data.qpos[self._qadr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+
+    @property
+    def point_kinematics_args(self) -> tuple:
+        """The arguments of the compiled ``point_kinematics`` (MuJoCo's body poses are views
+        into its data, valid after ``place``)."""
         d = self.data
-        d.qpos[self._qadr] = q
-        mujoco.mj_kinematics(self.model, d)
-        p_all, J_all, R_tcp, J_tcp = _point_kinematics(
+        return (
             d.xpos,
             d.xmat,
             self._point_bodies,
@@ -154,13 +165,16 @@ class Kinematics:
             self._point_mask,
             self._R_site,
         )
+
+    def state_from(self, q, p_all, J_all, R_tcp, J_tcp) -> KinematicsState:
+        """The ``KinematicsState`` of ``point_kinematics``'s outputs at ``q`` (after ``place``)."""
         return KinematicsState(
-            q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp, d.xanchor[self._jids].copy()
+            q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp, self.data.xanchor[self._jids].copy()
         )
 
 
 @njit(cache=True)
-def _point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hinge, mask, R_site):
+def point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hinge, mask, R_site):
     """Points p (P, 3) at ``offsets`` in ``bodies``, their Jacobians (P, 3, n), and, for the
     last point (the TCP), its rotation (3, 3) = R_body R_site and full Jacobian (6, n).
 

@@ -1,0 +1,42 @@
+"""The numeric part of a filter step that violates nothing, in one compiled call.
+
+After MuJoCo has placed the arm (``Kinematics.place``), one call computes the sphere and TCP
+kinematics (``robots.kinematics.point_kinematics``), the QP's cost, bounds and optimum
+ellipsoid (``qp_setup.cost_and_bounds``) and the reduced barrier rows (``fused_rows``); only
+the QP solve and the result are left to Python. The call hands the step over to the general
+path (returns ``NEEDS_GENERAL_PATH``) when u = 0 is outside the joint bounds or a computed row
+is violated.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from semsafe.control.fused_rows import NEEDS_GENERAL_PATH, fused_pass
+from semsafe.control.qp_setup import cost_and_bounds
+from semsafe.robots.kinematics import point_kinematics
+
+
+@njit(cache=True)
+def prepared_step(kinematics_args, q, u_cmd, cost_args, R_des, row_args, h_out, keep, rows, rhs):
+    """(k rows kept or NEEDS_GENERAL_PATH, rows skipped, H, f, lb, ub, p_all, J_all, R_tcp,
+    J_tcp): see the module doc.
+
+    ``kinematics_args`` are ``Kinematics.point_kinematics_args``; ``cost_args`` the
+    (cap, v, q_lo, q_hi, gain, rotation_on, w1, w2, horizon) of ``cost_and_bounds``; ``row_args``
+    the tables of ``FusedRows`` and (l_inv_norm, inv_dt); ``h_out``, ``keep``, ``rows``, ``rhs``
+    its buffers.
+    """
+    p_all, J_all, R_tcp, J_tcp = point_kinematics(*kinematics_args)
+    cap, v, q_lo, q_hi, gain, rotation_on, w1, w2, horizon = cost_args
+    H, f, lb, ub, c, L_inv, r = cost_and_bounds(
+        q, u_cmd, cap, v, q_lo, q_hi, gain, rotation_on, R_des, R_tcp, J_tcp[3:], w1, w2, horizon
+    )
+    k, skipped = NEEDS_GENERAL_PATH, 0
+    if lb.max() <= 0.0 <= ub.min():
+        kind, sa, sb, offset, gains, exponents, packed, lipschitz, l_inv_norm, inv_dt = row_args
+        k, skipped = fused_pass(
+            p_all[:-1], J_all[:-1], kind, sa, sb, offset, gains, exponents, packed, lipschitz,
+            lb, ub, c, L_inv, r, l_inv_norm, inv_dt, h_out, keep, rows, rhs,
+        )  # fmt: skip
+    return k, skipped, H, f, lb, ub, p_all, J_all, R_tcp, J_tcp
