@@ -96,7 +96,7 @@ def test_bench_json(capsys):
     doc = json.loads(capsys.readouterr().out)
     assert doc["objects"] == 17 and doc["rows"] > 500
     assert doc["step_us"]["median"] > 0 and doc["step_us"]["p99"] >= doc["step_us"]["median"]
-    assert set(doc["solvers"]) == {"daqp", "quadprog", "proxsuite"}
+    assert set(doc["solvers"]) == {"active-set", "daqp", "quadprog", "proxsuite"}
     assert doc["solvers"]["quadprog"]["max_abs_diff_to_daqp"] < 1e-4
 
 

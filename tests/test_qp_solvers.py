@@ -23,7 +23,7 @@ def random_problem(rng: np.random.Generator, m: int) -> QPProblem:
 
 
 def test_all_backends_are_installed_for_the_tests():
-    assert set(SOLVERS) == {"daqp", "quadprog", "proxsuite"}
+    assert set(SOLVERS) == {"active-set", "daqp", "quadprog", "proxsuite"}
 
 
 @pytest.mark.parametrize("solver", SOLVERS)

@@ -2,25 +2,28 @@
 
 After MuJoCo has placed the arm (``Kinematics.place``), one call computes the sphere and TCP
 kinematics (``robots.kinematics.point_kinematics``), the QP's cost, bounds and optimum
-ellipsoid (``qp_setup.cost_and_bounds``) and the reduced barrier rows (``fused_rows``); only
-the QP solve and the result are left to Python. The call hands the step over to the general
-path (returns ``NEEDS_GENERAL_PATH``) when u = 0 is outside the joint bounds or a computed row
-is violated.
+ellipsoid (``qp_setup.cost_and_bounds``) and the reduced barrier rows (``fused_rows``). It
+hands the step over to the general path (returns ``NEEDS_GENERAL_PATH``) when u = 0 is outside
+the joint bounds or a computed row is violated. A second call, ``solved_step``, solves the
+reduced QP with the compiled active-set solver and checks the solution (timed apart: the QP's
+time); only the result is left to Python.
 """
 
 from __future__ import annotations
 
 from numba import njit
 
+from semsafe.control.active_set_qp import solve_dense_qp
 from semsafe.control.fused_rows import NEEDS_GENERAL_PATH, fused_pass
 from semsafe.control.qp_setup import cost_and_bounds
+from semsafe.control.solution_check import check_solution
 from semsafe.robots.kinematics import point_kinematics
 
 
 @njit(cache=True)
 def prepared_step(kinematics_args, q, u_cmd, cost_args, R_des, row_args, h_out, keep, rows, rhs):
-    """(k rows kept or NEEDS_GENERAL_PATH, rows skipped, H, f, lb, ub, p_all, J_all, R_tcp,
-    J_tcp): see the module doc.
+    """(k rows kept or NEEDS_GENERAL_PATH, rows skipped, H, f, lb, ub, c, L_inv, p_all, J_all,
+    R_tcp, J_tcp): see the module doc.
 
     ``kinematics_args`` are ``Kinematics.point_kinematics_args``; ``cost_args`` the
     (cap, v, q_lo, q_hi, gain, rotation_on, w1, w2, horizon) of ``cost_and_bounds``; ``row_args``
@@ -39,4 +42,12 @@ def prepared_step(kinematics_args, q, u_cmd, cost_args, R_des, row_args, h_out, 
             p_all[:-1], J_all[:-1], kind, sa, sb, offset, gains, exponents, packed, lipschitz,
             lb, ub, c, L_inv, r, l_inv_norm, inv_dt, h_out, keep, rows, rhs,
         )  # fmt: skip
-    return k, skipped, H, f, lb, ub, p_all, J_all, R_tcp, J_tcp
+    return k, skipped, H, f, lb, ub, c, L_inv, p_all, J_all, R_tcp, J_tcp
+
+
+@njit(cache=True)
+def solved_step(L_inv, c, rows, rhs, lb, ub, keep, tol, max_iter, active_tol):
+    """The reduced QP solved by ``active_set_qp`` and its solution checked (``solution_check``):
+    (x, solver status, worst slack, x finite, active rows, active lower and upper limits, ||x||_1)."""
+    x, status = solve_dense_qp(L_inv, c, rows, rhs, lb, ub, tol, max_iter)
+    return (x, status, *check_solution(x, rows, rhs, lb, ub, keep, active_tol))

@@ -37,7 +37,7 @@ class FilterSettings:
     margin: DiscreteMargin = field(default_factory=DiscreteMargin)
     rotation: RotationCost = field(default_factory=RotationCost)
     max_joint_speed: float | None = 1.5
-    solver: str = "daqp"
+    solver: str = "active-set"
     max_period: float | None = None
     """[s] Longest period the loop may take (``SafetyFilter``); None: exactly 1 / rate."""
 

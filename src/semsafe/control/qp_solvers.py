@@ -1,7 +1,8 @@
 """QP backends behind one signature, in a registry: ``solve_qp(problem, solver)``.
 
-Backends: ``daqp`` (default; dual active set, exact, fastest here), ``quadprog`` (Goldfarb-
-Idnani, exact) and ``proxsuite`` (proximal, iterative, tolerance-bound). Imports are guarded;
+Backends: ``active-set`` (the filter's default: semsafe's compiled dual active set,
+``active_set_qp``, exact, no call overhead), ``daqp`` (dual active set, exact), ``quadprog``
+(Goldfarb-Idnani, exact) and ``proxsuite`` (proximal, iterative, tolerance-bound). Imports are guarded;
 backend exceptions are wrapped into a failed ``QPSolution``, never leaked into the loop.
 """
 
@@ -15,10 +16,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from semsafe.control.active_set_qp import INFEASIBLE, OPTIMAL, solve_dense_qp
 from semsafe.control.qp_problem import QPProblem
+from semsafe.control.row_reduction import optimum_ellipsoid
 from semsafe.exceptions import SolverNotInstalledError, UnknownNameError
 
 _BIG = 1e20
+QP_TOL = 1e-10
+"""Slack below which ``active-set`` counts a (unit-norm) row as violated."""
+QP_MAX_ITER = 1000
+"""Iterations after which ``active-set`` gives up (the filter then asks daqp)."""
 log = logging.getLogger(__name__)
 
 
@@ -112,6 +119,23 @@ class DaqpCall:
         return _daqp_solution(x, exitflag, info, n, time.perf_counter() - t0)
 
 
+def _solve_active_set(p: QPProblem) -> QPSolution:
+    t0 = time.perf_counter()
+    c, L_inv, _ = optimum_ellipsoid(np.ascontiguousarray(p.H, float), np.ascontiguousarray(p.f, float))
+    x, status = solve_dense_qp(
+        L_inv, c, np.ascontiguousarray(p.G, float), p.b, p.lb, p.ub, QP_TOL, QP_MAX_ITER
+    )
+    return active_set_solution(x, status, time.perf_counter() - t0)
+
+
+def active_set_solution(x: np.ndarray, status: int, dt: float) -> QPSolution:
+    """A ``QPSolution`` from ``solve_dense_qp``'s outputs (the call's wall time dt [s])."""
+    if status == OPTIMAL:
+        return QPSolution(x, True, "optimal", None, dt)
+    text = "infeasible" if status == INFEASIBLE else "iteration limit"
+    return QPSolution(None, False, text, None, dt, infeasible=status == INFEASIBLE)
+
+
 def _solve_quadprog(p: QPProblem) -> QPSolution:
     import quadprog
 
@@ -149,6 +173,7 @@ def _solve_proxsuite(p: QPProblem) -> QPSolution:
 
 
 SOLVERS: dict[str, tuple[str, Callable[[QPProblem], QPSolution]]] = {
+    "active-set": ("semsafe", _solve_active_set),
     "daqp": ("daqp", _solve_daqp),
     "quadprog": ("quadprog", _solve_quadprog),
     "proxsuite": ("proxsuite", _solve_proxsuite),

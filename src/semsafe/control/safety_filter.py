@@ -37,13 +37,20 @@ from enum import StrEnum
 
 import numpy as np
 
-from semsafe.control.compiled_step import prepared_step
+from semsafe.control.compiled_step import prepared_step, solved_step
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.discrete_margin import DiscreteMargin
 from semsafe.control.fused_rows import NEEDS_GENERAL_PATH, FusedRows
 from semsafe.control.qp_problem import QPProblem
 from semsafe.control.qp_setup import QPSetup, cost_and_bounds
-from semsafe.control.qp_solvers import DaqpCall, check_solver, solve_qp
+from semsafe.control.qp_solvers import (
+    QP_MAX_ITER,
+    QP_TOL,
+    DaqpCall,
+    active_set_solution,
+    check_solver,
+    solve_qp,
+)
 from semsafe.control.recovery import Recovery, soft_problem
 from semsafe.control.rotation_cost import RotationCost
 from semsafe.control.row_reduction import (
@@ -136,7 +143,8 @@ class SafetyFilter:
         rotation: Soft rotation cost, or None for free rotation.
         max_joint_speed: Optional cap [rad/s] tighter than the robot's velocity limits.
         joint_limit_gain: Gain g [1/s] of the joint position barriers (capped at 1/dt).
-        solver: QP backend name (``daqp``, ``quadprog``, ``proxsuite``).
+        solver: QP backend name (``active-set``, ``daqp``, ``quadprog``, ``proxsuite``); with
+            ``active-set`` the step falls back to daqp when the active set hits its iteration limit.
         max_period: The longest time [s] a certified command may be held, when the loop can
             overrun its period (default 1 / rate_hz). The discrete-time conditions (alpha
             capped at h / dt, the joint-limit gain, the speed cap) are taken for dt =
@@ -152,7 +160,7 @@ class SafetyFilter:
         rotation: RotationCost | None = None,
         max_joint_speed: float | None = None,
         joint_limit_gain: float = 4.0,
-        solver: str = "daqp",
+        solver: str = "active-set",
         max_period: float | None = None,
     ) -> None:
         if not (np.isfinite(rate_hz) and 1.0 <= rate_hz <= 10_000.0):
@@ -194,7 +202,7 @@ class SafetyFilter:
         self._limit_names = tuple([f"limit/{j}/{side}" for j in spec.joints] for side in ("lower", "upper"))
         self._fused = FusedRows.of(constraints, kinematics.dof)
         """The compiled pass of steps that violate nothing (``fused_rows``), if it knows every group."""
-        self._daqp = DaqpCall(kinematics.dof, len(constraints)) if solver == "daqp" else None
+        self._daqp = DaqpCall(kinematics.dof, len(constraints)) if solver in ("daqp", "active-set") else None
         self._row_args = self._fused.row_args(self.dt) if self._fused is not None else ()
         self.warm_up()
 
@@ -236,7 +244,9 @@ class SafetyFilter:
         if self._fused is not None:
             self._fused.reduce(state.p_spheres, state.J_spheres, setup, self.dt)
         self._general_rows(state, setup, 0.0)
-        check_solution(self._zero, self._no_rows, np.zeros(0), setup.lb, setup.ub, np.zeros(0, np.int64), 0.0)
+        nothing = (self._no_rows, np.zeros(0), setup.lb, setup.ub, np.zeros(0, np.int64))
+        check_solution(self._zero, *nothing, ACTIVE_TOL)
+        solved_step(setup.L_inv, setup.c, *nothing, QP_TOL, QP_MAX_ITER, ACTIVE_TOL)
         self.constraints.warm_up()
         self.recovery.route.warm_up()
         self.recovery.reset()
@@ -382,12 +392,12 @@ class SafetyFilter:
         return problem, h, keep, rows, rhs, soft, recovering
 
     def _compiled(self, q: np.ndarray, u_cmd: np.ndarray):
-        """(k, H, f, lb, ub, kinematics outputs) of one ``compiled_step.prepared_step`` call; k is
+        """(k, H, f, lb, ub, c, L_inv, kinematics outputs) of ``compiled_step.prepared_step``; k is
         ``NEEDS_GENERAL_PATH`` (and the rest None) when the call cannot run: no fused pass, or a
         rotation cost whose R_des is not latched yet."""
         fused, rot = self._fused, self.rotation
         if fused is None or (rot is not None and self.R_des is None):
-            return NEEDS_GENERAL_PATH, None, None, None, None, None
+            return NEEDS_GENERAL_PATH, None, None, None, None, None, None, None
         kin = self.kinematics
         kin.place(q)
         w1, w2 = (rot.k_err / rot.horizon**2, rot.k_rate / rot.horizon**2) if rot is not None else (0.0, 0.0)
@@ -402,7 +412,7 @@ class SafetyFilter:
             w2,
             rot.horizon if rot is not None else 1.0,
         )
-        k, _, H, f, lb, ub, *outputs = prepared_step(
+        k, _, H, f, lb, ub, c, L_inv, *outputs = prepared_step(
             kin.point_kinematics_args,
             q,
             u_cmd,
@@ -414,7 +424,7 @@ class SafetyFilter:
             fused.rows,
             fused.rhs,
         )
-        return k, H, f, lb, ub, (q, *outputs)
+        return k, H, f, lb, ub, c, L_inv, (q, *outputs)
 
     def _values_from(self, outputs: tuple) -> np.ndarray:
         """Every row's value h (m,) from ``prepared_step``'s kinematics outputs."""
@@ -422,14 +432,23 @@ class SafetyFilter:
 
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
-        k, H, f, lb, ub, outputs = self._compiled(q, u_cmd)
+        k, H, f, lb, ub, c, L_inv, outputs = self._compiled(q, u_cmd)
+        check = None
         if k >= 0:  # the common step: nothing violated (``compiled_step``)
             fused = self._fused
             keep, rows, rhs, h = fused.keep[:k], fused.rows[:k], fused.rhs[:k], fused.h.copy()
             self.recovery.reset()
             recovering = keep[:0]
             fill_h = functools.partial(self._values_from, outputs) if fused.skipped else None
-            if self._daqp is not None:
+            if self.solver == "active-set":
+                t_qp = time.perf_counter()
+                x, qp_status, *check = solved_step(
+                    L_inv, c, rows, rhs, lb, ub, keep, QP_TOL, QP_MAX_ITER, ACTIVE_TOL
+                )
+                sol = active_set_solution(x, qp_status, time.perf_counter() - t_qp)
+                if not (sol.success or sol.infeasible):  # the iteration limit: daqp decides
+                    sol, check = self._daqp.solve(H, f, rows, rhs, lb, ub), None
+            elif self.solver == "daqp":
                 sol = self._daqp.solve(H, f, rows, rhs, lb, ub)
             else:
                 sol = solve_qp(QPProblem(H, f, rows, rhs, lb, ub), self.solver)
@@ -446,9 +465,9 @@ class SafetyFilter:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
             return self._stop(status, h, t0, sol.status, fill_h)
         u = sol.x[: self.kinematics.dof]
-        worst, finite, on_rows, on_lower, on_upper, l1 = check_solution(
-            u, rows, rhs, lb, ub, keep, ACTIVE_TOL
-        )
+        if check is None:
+            check = check_solution(u, rows, rhs, lb, ub, keep, ACTIVE_TOL)
+        worst, finite, on_rows, on_lower, on_upper, l1 = check
         if not (finite and worst > -FEASIBILITY_TOL):
             return self._stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows", fill_h)
         names, (lower, upper) = self.barrier_names, self._limit_names
