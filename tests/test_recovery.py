@@ -11,7 +11,7 @@ import pytest
 
 from semsafe.cli.main import main
 from semsafe.control.safety_filter import FilterStatus
-from semsafe.geometry.superquadric import shifted_gauges
+from semsafe.geometry.superquadric_barrier_rows import shifted_gauges
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR

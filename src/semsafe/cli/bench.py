@@ -124,7 +124,9 @@ def run_bench(args: argparse.Namespace) -> int:
         stops += result.status.stopped
 
     gc.collect()
+    gc.freeze()  # as ``CertifiedLoop.run`` does
     t_step = _timed(step, timed)
+    gc.unfreeze()
     phases, reduced_problems, general, skipped = _phases(filt, states)
     solvers = {}
     for name in installed_solvers():

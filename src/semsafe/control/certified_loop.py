@@ -19,6 +19,7 @@ with ``FilterSettings(max_period=timeout)`` (``semsafe teleop`` does).
 
 from __future__ import annotations
 
+import gc
 import logging
 import threading
 import time
@@ -149,10 +150,16 @@ class CertifiedLoop:
         self._t0 = 0.0
 
     def run(self, duration: float, should_stop: Callable[[], bool] | None = None) -> LoopReport:
-        """Run for ``duration`` [s] (or until ``should_stop()``); the arm is left at zero velocity."""
+        """Run for ``duration`` [s] (or until ``should_stop()``); the arm is left at zero velocity.
+
+        Everything alive when the loop starts is frozen out of Python's garbage collector
+        (``gc.freeze``), so a full collection during the run walks only what the run allocated.
+        """
         if not (np.isfinite(duration) and duration > 0):
             raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
         self._warm_up()
+        gc.collect()
+        gc.freeze()
         self._report = report = LoopReport()
         self._t0 = start = time.monotonic()
         self._last_send, self._zeroed, self._running = start, False, True
@@ -174,6 +181,7 @@ class CertifiedLoop:
             watchdog.join(timeout=1.0)
             self.robot.stop()
             report.duration = time.monotonic() - start
+            gc.unfreeze()
         return report
 
     def _warm_up(self) -> None:

@@ -34,7 +34,8 @@ from numba import njit
 
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.superquadric_barriers import SuperquadricBarriers
-from semsafe.geometry.superquadric import PACKED_WIDTH, shifted_gauges
+from semsafe.geometry.superquadric import PACKED_WIDTH
+from semsafe.geometry.superquadric_barrier_rows import shifted_gauges
 from semsafe.robots.kinematics import Kinematics, KinematicsState
 
 STEP = 0.015

@@ -22,7 +22,8 @@ import numpy as np
 
 from semsafe.control.barrier import Barrier, BarrierGroup
 from semsafe.control.class_k import ClassK
-from semsafe.geometry.superquadric import Superquadric, gauge_jacobian_rows, gauge_point, pack
+from semsafe.geometry.superquadric import Superquadric, gauge_point, pack
+from semsafe.geometry.superquadric_barrier_rows import gauge_jacobian_rows
 from semsafe.robots.kinematics import KinematicsState
 
 

@@ -37,7 +37,7 @@ import math
 import numpy as np
 from numba import njit
 
-from semsafe.geometry.superquadric import fill_rotation_columns, packed_from_parameters
+from semsafe.geometry.superquadric_residuals import fill_rotation_columns, packed_from_parameters
 
 PLATE_EPS1 = 0.1
 """eps1 of the superquadric that stores a fitted plate: flat faces (2/eps1 = 20), square rim

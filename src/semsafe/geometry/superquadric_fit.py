@@ -64,13 +64,7 @@ import numpy as np
 
 from semsafe.exceptions import InvalidInputError, PointCloudError
 from semsafe.geometry.plate_distance import PLATE_EPS1, plate_normals
-from semsafe.geometry.superquadric import (
-    EPSILON_MAX,
-    EPSILON_MIN,
-    Superquadric,
-    gauge_rows,
-    packed_from_parameters,
-)
+from semsafe.geometry.superquadric import EPSILON_MAX, EPSILON_MIN, Superquadric, gauge_rows
 from semsafe.geometry.superquadric_least_squares import (
     N_PARAMS,
     distances,
@@ -78,6 +72,7 @@ from semsafe.geometry.superquadric_least_squares import (
     soft_l1_cost,
     solve,
 )
+from semsafe.geometry.superquadric_residuals import packed_from_parameters
 
 EPS_BOUNDS = (0.05, 1.9)
 SCREEN_ITERATIONS = 5
