@@ -37,7 +37,7 @@ split of a union) and every non-isolated point is an inlier.
 
 Envelope (the documented inflation rule). The envelope must hold the object, that is the
 surface the points measure, not every sample of the sensor noise around it (holding the 3
-sigma tail costs 3 sigma on every side: +36 % volume on a 20 x 12 x 8 cm box at 2 mm noise).
+sigma tail costs 3 sigma on every side).
 Each inlier is therefore replaced by its surface estimate, moved along the fit's normal to
 the residual ``offset + MARGIN_SIGMAS * sigma`` (its neighbourhood's median residual, which
 averages the noise, plus a margin for the fit's own error on unseen sides), and every scale of
@@ -47,9 +47,8 @@ become EPSILON_MIN), grows by the smallest delta >= 0 that puts all those estima
 inliers of the noise tail may stay outside by up to (BAND_SIGMAS - MARGIN_SIGMAS) sigma;
 ``coverage`` reports the fraction inside. A constructed cloud (``measured=False``: a
 relation's extrusion) has no noise: every one of its points is inside. The volume overhead is
-V(envelope) / V(fit) - 1. Measured on ``benchmarks/superquadric_fit.py`` (held-out seeds too):
-the true surface of every single shape inside its envelope at 1, 2 and 5 mm noise, whole
-and partial views.
+V(envelope) / V(fit) - 1; ``benchmarks/superquadric_fit.py`` measures both against the true
+surface (its figures: ``docs/benchmarks/superquadric_fit.md``).
 
 Degenerate clouds: fewer than 11 points, non-finite values or collinear points raise
 ``PointCloudError``; a coplanar cloud (a sheet of paper) gets a documented thin box: the

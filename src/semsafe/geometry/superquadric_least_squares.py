@@ -16,16 +16,14 @@ Marquardt damping:
 over the variables not held at a bound by the descent direction, the trial point clipped to
 the bounds, accepted when C decreases (lambda / 3), else rejected (lambda * 4). The loop is
 compiled: ``scipy.optimize.least_squares`` solves the same problem, but for 11 parameters and
-a few hundred points its per-iteration machinery costs more than the residuals and Jacobian
-(whole fits of 2,000 points took 20-35 ms with it, against a budget of 20 ms).
+a few hundred points its per-iteration machinery costs more than the residuals and Jacobian.
 
 Jacobians: ``exact=True`` uses the analytic ``taubin_jacobian``; ``exact=False`` uses
 ``taubin_jacobian_fixed_norm`` for screening starts, with the Taubin distances left uncapped
 inside as that Jacobian assumes (its stationary point is biased by O(sigma^2), so final fits
-use the exact one). It is only 1.0-1.5 times cheaper than the analytic one, but screening with
-the exact Jacobian and capped distances gave mixed figures on the benchmark (the worst Chamfer
-of the partial random superquadric at 1 mm rose from 1.01 to 3.13 mm). Plates use forward
-differences (``plate_jacobian``).
+use the exact one; screening with the exact Jacobian and capped distances did worse on the
+benchmark, ``docs/benchmarks/superquadric_fit.md``). Plates use forward differences
+(``plate_jacobian``).
 """
 
 from __future__ import annotations

@@ -13,19 +13,16 @@ round of nearest-surface reassignment (``_reassigned``) and refitted. Among the 
 whose two envelopes together take at least ``min_gain`` less volume than the parent's, the
 smallest pooled RMS residual wins, or, among those within that RMS's own relative standard
 error 1 / sqrt(2 n) of it (n points: a difference the noise can make), the smallest summed
-envelope volume (``_best_split``; on ``benchmarks/superquadric_fit.py`` the worst L bracket
-Chamfer at 2 mm fell from 4.05 to 3.10 mm, at 5 mm from 16.0 to 12.7 mm). It is kept when its
+envelope volume (``_best_split``). It is kept when its
 misfit, sqrt(rms^2 - noise^2), is below ``split_ratio`` times the parent's (the parent did not
-follow the points: a fit that follows them is not improved by a split beyond the noise;
-compared on raw RMS, a 5 mm cloud of a laptop fitted whole at 6.8 mm and split at 4.9 mm
-failed the test); otherwise the part is
+follow the points: a fit that follows them is not improved by a split beyond the noise);
+otherwise the part is
 final. The number of parts is thereby chosen by the data, bounded by ``max_parts``.
 
 Two final rounds of reassignment let the parts run on to their true ends where they meet.
 A part refitted after reassignment, or with the shared points below, is refined from its
-previous fit (``fit_superquadric``'s ``start``) instead of searched from scratch: 14 of the 23
-fits of a split union can be such refits (L bracket unions 0.5 -> 0.35 s, figures unchanged or
-better on ``benchmarks/superquadric_fit.py``).
+previous fit (``fit_superquadric``'s ``start``) instead of searched from scratch. (The figures
+behind these choices: ``docs/benchmarks/superquadric_fit.md``.)
 Last, every part of a split cloud is refitted on its points plus the other parts' points that
 lie on its surface run on (``_shared``: the arms of an L bracket through its corner, a
 laptop's screen down to its base), on a subsample of FINAL_FIT_POINTS instead of 300: a
@@ -181,9 +178,8 @@ def load_kernels() -> None:
 def surface_noise(points: np.ndarray, k: int = 16) -> float:
     """The sensor noise [m] as the cloud shows it, whatever shape it lies on: the median over
     the points (N, 3) of sqrt(lambda_min), the smallest eigenvalue of the covariance of each
-    point and its k - 1 nearest neighbours (the spread across a local plane). Measured on
-    ``benchmarks/superquadric_fit.py`` at 1, 2, 5 mm: 0.9-1.1, 1.7-2.0, 3.1-3.9 mm on single
-    shapes (curvature adds little; at 5 mm the patches are only a few noise widths across). A
+    point and its k - 1 nearest neighbours (the spread across a local plane; curvature adds
+    little, and at 5 mm noise the patches are only a few noise widths across). A
     plate that the neighbourhoods span (a 1 cm screen seen from both sides) reads as its half
     thickness."""
     if len(points) < k:
@@ -279,8 +275,8 @@ def _best_split(
 @njit(cache=True)
 def _box_volume(cloud: np.ndarray) -> float:
     """Volume of the principal-axes box holding 1 ... 99 % of the points (N, 3) along each axis
-    (a few stray points do not count): the cheap proxy that ranks candidate cuts. Compiled:
-    ranking about 100 cuts by their halves took 60 ms in NumPy, a sixth of a union fit."""
+    (a few stray points do not count): the cheap proxy that ranks candidate cuts (compiled:
+    it runs on both halves of about 100 cuts per split)."""
     centred = cloud - np.sum(cloud, axis=0) / cloud.shape[0]
     axes = np.linalg.eigh(centred.T @ centred)[1]
     local = centred @ axes
