@@ -74,11 +74,17 @@ def solve_dense_qp(L_inv, c, G, b, lb, ub, tol, max_iter):
     iterations = 0
     while True:
         p, worst = -1, -tol
-        for ci in range(m):
-            if not is_active[ci]:
-                s = _slack(ci, x, G, b, lb, ub, k, n)
-                if s < worst:
-                    p, worst = ci, s
+        for ci in range(k):  # the rows, then the bounds
+            s = -b[ci]
+            for j in range(n):
+                s += G[ci, j] * x[j]
+            if s < worst and not is_active[ci]:
+                p, worst = ci, s
+        for j in range(n):
+            if x[j] - lb[j] < worst and not is_active[k + j]:
+                p, worst = k + j, x[j] - lb[j]
+            if ub[j] - x[j] < worst and not is_active[k + n + j]:
+                p, worst = k + n + j, ub[j] - x[j]
         if p < 0:
             return x, OPTIMAL
         _normal(p, G, k, n, a_p)

@@ -64,6 +64,10 @@ from semsafe.robots.kinematics import Kinematics, KinematicsState
 log = logging.getLogger(__name__)
 FEASIBILITY_TOL = 1e-6
 ACTIVE_TOL = 1e-7
+ACTIVE_SET_MAX_ROWS = 400
+"""With the ``active-set`` backend, a reduced QP of more rows goes to daqp: the compiled solver
+scans every row at each of its iterations and is slower there (measured: 8 against 21 us at 80
+rows, 114 against 59 us at 850 rows; ``semsafe bench --objects N``)."""
 COMMAND_SCALE_CAP = 100.0
 """A command larger than this many times the speed limit (max |u_j| > cap * max v_j) is scaled
 down to it, its direction kept, before the QP: no joint can follow it anyway, and the QP's
@@ -144,7 +148,8 @@ class SafetyFilter:
         max_joint_speed: Optional cap [rad/s] tighter than the robot's velocity limits.
         joint_limit_gain: Gain g [1/s] of the joint position barriers (capped at 1/dt).
         solver: QP backend name (``active-set``, ``daqp``, ``quadprog``, ``proxsuite``); with
-            ``active-set`` the step falls back to daqp when the active set hits its iteration limit.
+            ``active-set`` the step asks daqp for problems over ``ACTIVE_SET_MAX_ROWS`` rows and
+            when the active set hits its iteration limit.
         max_period: The longest time [s] a certified command may be held, when the loop can
             overrun its period (default 1 / rate_hz). The discrete-time conditions (alpha
             capped at h / dt, the joint-limit gain, the speed cap) are taken for dt =
@@ -440,7 +445,7 @@ class SafetyFilter:
             self.recovery.reset()
             recovering = keep[:0]
             fill_h = functools.partial(self._values_from, outputs) if fused.skipped else None
-            if self.solver == "active-set":
+            if self.solver == "active-set" and k <= ACTIVE_SET_MAX_ROWS:
                 t_qp = time.perf_counter()
                 x, qp_status, *check = solved_step(
                     L_inv, c, rows, rhs, lb, ub, keep, QP_TOL, QP_MAX_ITER, ACTIVE_TOL
@@ -448,7 +453,7 @@ class SafetyFilter:
                 sol = active_set_solution(x, qp_status, time.perf_counter() - t_qp)
                 if not (sol.success or sol.infeasible):  # the iteration limit: daqp decides
                     sol, check = self._daqp.solve(H, f, rows, rhs, lb, ub), None
-            elif self.solver == "daqp":
+            elif self.solver in ("daqp", "active-set"):
                 sol = self._daqp.solve(H, f, rows, rhs, lb, ub)
             else:
                 sol = solve_qp(QPProblem(H, f, rows, rhs, lb, ub), self.solver)
