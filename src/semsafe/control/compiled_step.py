@@ -25,16 +25,13 @@ def prepared_step(kinematics_args, q, u_cmd, cost_args, R_des, row_args, h_out, 
     """(k rows kept or NEEDS_GENERAL_PATH, rows skipped, H, f, lb, ub, c, L_inv, p_all, J_all,
     R_tcp, J_tcp): see the module doc.
 
-    ``kinematics_args`` are ``Kinematics.point_kinematics_args``; ``cost_args`` the
-    (cap, v, q_lo, q_hi, gain, rotation_on, w1, w2, horizon) of ``cost_and_bounds``; ``row_args``
+    ``kinematics_args`` are ``Kinematics.point_kinematics_args``; ``cost_args`` the settings of
+    ``cost_and_bounds``; ``row_args``
     the tables of ``FusedRows`` and (l_inv_norm, inv_dt); ``h_out``, ``keep``, ``rows``, ``rhs``
     its buffers.
     """
     p_all, J_all, R_tcp, J_tcp = point_kinematics(*kinematics_args)
-    cap, v, q_lo, q_hi, gain, rotation_on, w1, w2, horizon = cost_args
-    H, f, lb, ub, c, L_inv, r = cost_and_bounds(
-        q, u_cmd, cap, v, q_lo, q_hi, gain, rotation_on, R_des, R_tcp, J_tcp[3:], w1, w2, horizon
-    )
+    H, f, lb, ub, c, L_inv, r = cost_and_bounds(q, u_cmd, R_des, R_tcp, J_tcp[3:], cost_args)
     k, skipped = NEEDS_GENERAL_PATH, 0
     if lb.max() <= 0.0 <= ub.min():
         kind, sa, sb, offset, gains, exponents, packed, lipschitz, l_inv_norm, inv_dt = row_args

@@ -43,6 +43,8 @@ from semsafe.geometry.superquadric import PACKED_WIDTH, gauge_point
 
 ENVELOPE, TABLE, PAIR = 0, 1, 2
 """Row kinds of the compiled pass."""
+L_INV_NORM = 1.0 / math.sqrt(H_MIN_EIGENVALUE)
+"""A bound on ||L^-1||_2 (H = L L^T >= H_MIN_EIGENVALUE I)."""
 NEEDS_GENERAL_PATH = -1
 """Returned when a computed row is violated (h < 0), non-finite or has no gradient."""
 
@@ -105,8 +107,9 @@ class FusedRows:
             return None
         return cls(constraints, n)
 
-    def row_args(self, dt: float) -> tuple:
-        """The tables and constants ``compiled_step.prepared_step`` passes to ``fused_pass``."""
+    @property
+    def tables(self) -> tuple:
+        """The per-row tables, in ``fused_pass``'s order."""
         return (
             self.kind,
             self.sphere_a,
@@ -116,9 +119,11 @@ class FusedRows:
             self.exponent,
             self.packed,
             self.lipschitz,
-            1.0 / math.sqrt(H_MIN_EIGENVALUE),
-            1.0 / dt,
         )
+
+    def row_args(self, dt: float) -> tuple:
+        """The tables and constants ``compiled_step.prepared_step`` passes to ``fused_pass``."""
+        return (*self.tables, L_INV_NORM, 1.0 / dt)
 
     def reduce(self, p_spheres: np.ndarray, J_spheres: np.ndarray, setup: QPSetup, dt: float) -> int:
         """Rows kept (k: ``keep[:k]``, ``rows[:k]``, ``rhs[:k]``), or ``NEEDS_GENERAL_PATH``.
@@ -126,29 +131,9 @@ class FusedRows:
         p_spheres (S, 3) [m], J_spheres (S, 3, n), the QP's bounds (lb <= 0 <= ub) and optimum
         ellipsoid (``setup``), the period dt [s].
         """
-        k, self.skipped = fused_pass(
-            p_spheres,
-            J_spheres,
-            self.kind,
-            self.sphere_a,
-            self.sphere_b,
-            self.offset,
-            self.gain,
-            self.exponent,
-            self.packed,
-            self.lipschitz,
-            setup.lb,
-            setup.ub,
-            setup.c,
-            setup.L_inv,
-            setup.r,
-            1.0 / math.sqrt(H_MIN_EIGENVALUE),
-            1.0 / dt,
-            self.h,
-            self.keep,
-            self.rows,
-            self.rhs,
-        )
+        ellipsoid = (setup.lb, setup.ub, setup.c, setup.L_inv, setup.r, L_INV_NORM, 1.0 / dt)
+        buffers = (self.h, self.keep, self.rows, self.rhs)
+        k, self.skipped = fused_pass(p_spheres, J_spheres, *self.tables, *ellipsoid, *buffers)
         return k
 
 

@@ -44,13 +44,16 @@ class QPSetup(NamedTuple):
 
 
 @njit(cache=True)
-def cost_and_bounds(q, u_cmd, cap, v, q_lo, q_hi, gain, rotation_on, R_des, R_tcp, J_rot, w1, w2, horizon):
+def cost_and_bounds(q, u_cmd, R_des, R_tcp, J_rot, settings):
     """(H (n, n), f (n,), lb (n,), ub (n,), c, L_inv, r) at q (n,) [rad] for u_cmd (n,) [rad/s]
     (module doc), with the optimum ellipsoid (c, L_inv, r) of the cost (``row_reduction``).
 
-    ``rotation_on`` adds the rotation cost of weights (w1, w2) [1/s^2] over ``horizon`` [s]
-    between R_des and R_tcp (3, 3), with the TCP's rotational Jacobian J_rot (3, n).
+    ``settings`` = (cap [rad/s], v (n,) [rad/s], q_lo, q_hi (n,) [rad], gain [1/s],
+    rotation_on, w1, w2 [1/s^2], horizon [s]): ``rotation_on`` adds the rotation cost of
+    weights (w1, w2) over ``horizon`` between R_des and R_tcp (3, 3), with the TCP's rotational
+    Jacobian J_rot (3, n).
     """
+    cap, v, q_lo, q_hi, gain, rotation_on, w1, w2, horizon = settings
     n = q.size
     largest = 0.0
     for j in range(n):

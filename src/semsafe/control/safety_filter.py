@@ -330,28 +330,27 @@ class SafetyFilter:
     def _setup(self, state: KinematicsState, u_cmd: np.ndarray) -> QPSetup:
         """The QP's cost, bounds and optimum ellipsoid at ``state`` (``qp_setup``); latches
         R_des if unset."""
-        rot = self.rotation
-        if rot is not None and self.R_des is None:
+        if self.rotation is not None and self.R_des is None:
             self.R_des = state.R_tcp.copy()
+        R_des, settings = self._cost_settings()
+        return QPSetup(*cost_and_bounds(state.q, u_cmd, R_des, state.R_tcp, state.J_tcp[3:], settings))
+
+    def _cost_settings(self) -> tuple[np.ndarray, tuple]:
+        """(R_des, the settings of ``qp_setup.cost_and_bounds``) of this filter."""
+        rot = self.rotation
         w1, w2 = (rot.k_err / rot.horizon**2, rot.k_rate / rot.horizon**2) if rot is not None else (0.0, 0.0)
-        return QPSetup(
-            *cost_and_bounds(
-                state.q,
-                u_cmd,
-                COMMAND_SCALE_CAP * self._v_max,
-                self.v_limit,
-                self.q_lo,
-                self.q_hi,
-                self.joint_gain,
-                rot is not None,
-                self.R_des if rot is not None else self._eye3,
-                state.R_tcp,
-                state.J_tcp[3:],
-                w1,
-                w2,
-                rot.horizon if rot is not None else 1.0,
-            )
+        settings = (
+            COMMAND_SCALE_CAP * self._v_max,
+            self.v_limit,
+            self.q_lo,
+            self.q_hi,
+            self.joint_gain,
+            rot is not None,
+            w1,
+            w2,
+            rot.horizon if rot is not None else 1.0,
         )
+        return (self.R_des if rot is not None else self._eye3), settings
 
     def _fused_pass(self, state: KinematicsState, setup: QPSetup) -> int:
         """Rows kept by the compiled pass (in its buffers), or ``NEEDS_GENERAL_PATH`` when the
@@ -405,24 +404,13 @@ class SafetyFilter:
             return NEEDS_GENERAL_PATH, None, None, None, None, None, None, None
         kin = self.kinematics
         kin.place(q)
-        w1, w2 = (rot.k_err / rot.horizon**2, rot.k_rate / rot.horizon**2) if rot is not None else (0.0, 0.0)
-        cost_args = (
-            COMMAND_SCALE_CAP * self._v_max,
-            self.v_limit,
-            self.q_lo,
-            self.q_hi,
-            self.joint_gain,
-            rot is not None,
-            w1,
-            w2,
-            rot.horizon if rot is not None else 1.0,
-        )
+        R_des, settings = self._cost_settings()
         k, _, H, f, lb, ub, c, L_inv, *outputs = prepared_step(
             kin.point_kinematics_args,
             q,
             u_cmd,
-            cost_args,
-            self.R_des if rot is not None else self._eye3,
+            settings,
+            R_des,
             self._row_args,
             fused.h,
             fused.keep,
