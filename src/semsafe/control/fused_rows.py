@@ -86,10 +86,8 @@ class FusedRows:
         self.packed = np.zeros((m, PACKED_WIDTH))  # row i's envelope at row i (zeros elsewhere)
         self.packed[self.kind == ENVELOPE] = envelopes
         inv_scale = self.packed[:, 12:15]
-        scale = np.divide(1.0, inv_scale, out=np.zeros_like(inv_scale), where=inv_scale > 0)
         both_round = (self.packed[:, 15] >= 1.0) & (self.packed[:, 16] >= 1.0)  # 2 / eps - 1 >= 1
-        self.lipschitz = np.where(both_round, 1.0 / np.maximum(scale.min(axis=1), 1e-300), 0.0)
-        self.lipschitz = np.where(both_round, self.lipschitz, np.linalg.norm(inv_scale, axis=1))
+        self.lipschitz = np.where(both_round, inv_scale.max(axis=1), np.linalg.norm(inv_scale, axis=1))
         self.lipschitz[self.kind != ENVELOPE] = 1.0
         """Bound on ||dh/dp|| of every row [1/m] (module doc)."""
         self.h = np.empty(m)
