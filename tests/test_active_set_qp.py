@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from semsafe.control.active_set_qp import INFEASIBLE, OPTIMAL, solve_dense_qp
 from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import solve_qp
+from semsafe.control.qp_solvers import QP_MAX_ITER, QP_TOL, solve_qp
+from semsafe.control.recovery import RECOVERY_PENALTY
 from semsafe.control.row_reduction import optimum_ellipsoid
 
-TOL, MAX_ITER = 1e-10, 1000
+TOL, MAX_ITER = QP_TOL, QP_MAX_ITER
 
 
 def solve_both(H, f, G, b, lb, ub):
@@ -73,3 +76,30 @@ def test_without_rows_the_answer_is_the_clipped_minimiser():
     x, status, _ = solve_both(H, f, np.zeros((0, n)), np.zeros(0), -np.ones(n), np.ones(n))
     assert status == OPTIMAL
     np.testing.assert_allclose(x, np.clip(np.linspace(-3.0, 3.0, n), -1.0, 1.0), atol=1e-12)
+
+
+def test_bounds_hold_exactly_on_ill_conditioned_problems():
+    """Recovery QPs carry slacks penalised RECOVERY_PENALTY times more than u: the optimum stays inside the
+    bounds with no tolerance at all (the filter's speed limits)."""
+    rng = np.random.default_rng(8)
+    for _ in range(300):
+        H, f, G, b, lb, ub = random_problem(rng, 9, 60)
+        H[7:, 7:] += 2.0 * RECOVERY_PENALTY * np.eye(2)
+        f[:7] = rng.normal(size=7) * 50.0  # far outside the box: several bounds active
+        x, status, ref = solve_both(H, f, G, b, lb, ub)
+        assert status == OPTIMAL and ref.success
+        assert np.all(x >= lb) and np.all(x <= ub)
+        np.testing.assert_allclose(x, ref.x, rtol=0.0, atol=1e-7)
+
+
+def test_a_recovery_qp_with_huge_multipliers_is_solved():
+    """A recovery QP the fuzz benchmark met (36 variables, 483 rows, multipliers up to 1e10;
+    tests/data/recovery_qp.npz): solved, as quadprog solves it (daqp reports cycling)."""
+    data = np.load(Path(__file__).parent / "data" / "recovery_qp.npz")
+    H, f, G, b, lb, ub = (data[k] for k in ("H", "f", "G", "b", "lb", "ub"))
+    x, status, _ = solve_both(H, f, G, b, lb, ub)
+    assert status == OPTIMAL
+    problem = QPProblem(H, f, G, b, lb, ub)
+    assert problem.violation(x) < 1e-8
+    reference = solve_qp(problem, "quadprog")
+    np.testing.assert_allclose(x, reference.x, rtol=0.0, atol=1e-4)

@@ -16,7 +16,9 @@ step is taken; when neither step exists the problem is infeasible. The optimum i
 is positive definite), so this answers what daqp answers (``tests/test_active_set_qp.py``).
 
 Returns (x, status): status 1 optimal, -1 infeasible, -2 iteration limit (callers then ask
-daqp).
+daqp). An optimal x is clipped into the bounds: an active bound can drift by rounding on
+ill-conditioned problems (7.8e-9 rad/s past a speed limit was seen on a recovery QP with its
+penalised slacks), and the bounds are the joint limits, held exactly.
 """
 
 from __future__ import annotations
@@ -86,6 +88,8 @@ def solve_dense_qp(L_inv, c, G, b, lb, ub, tol, max_iter):
             if ub[j] - x[j] < worst and not is_active[k + n + j]:
                 p, worst = k + n + j, ub[j] - x[j]
         if p < 0:
+            for j in range(n):  # bounds held exactly (an active one can drift by rounding)
+                x[j] = min(max(x[j], lb[j]), ub[j])
             return x, OPTIMAL
         _normal(p, G, k, n, a_p)
         vv = 0.0

@@ -1,9 +1,11 @@
 """QP backends behind one signature, in a registry: ``solve_qp(problem, solver)``.
 
 Backends: ``active-set`` (the filter's default: semsafe's compiled dual active set,
-``active_set_qp``, exact, no call overhead), ``daqp`` (dual active set, exact), ``quadprog``
-(Goldfarb-Idnani, exact) and ``proxsuite`` (proximal, iterative, tolerance-bound). Imports are guarded;
-backend exceptions are wrapped into a failed ``QPSolution``, never leaked into the loop.
+``active_set_qp``, exact, no call overhead; what it does not solve, an infeasible verdict or
+its iteration limit, goes to daqp, so a stop rests on daqp's word), ``daqp`` (dual active
+set, exact), ``quadprog`` (Goldfarb-Idnani, exact) and ``proxsuite`` (proximal, iterative,
+tolerance-bound). Imports are guarded; backend exceptions are wrapped into a failed
+``QPSolution``, never leaked into the loop.
 """
 
 from __future__ import annotations
@@ -22,10 +24,12 @@ from semsafe.control.row_reduction import optimum_ellipsoid
 from semsafe.exceptions import SolverNotInstalledError, UnknownNameError
 
 _BIG = 1e20
-QP_TOL = 1e-10
-"""Slack below which ``active-set`` counts a (unit-norm) row as violated."""
+QP_TOL = 1e-8
+"""Slack below which ``active-set`` counts a (unit-norm) row as violated (daqp's default
+primal tolerance is 1e-6; at 1e-10 a recovery QP whose multipliers reach 1e10 was declared
+infeasible over a 4.8e-9 violation it could not remove within rounding)."""
 QP_MAX_ITER = 1000
-"""Iterations after which ``active-set`` gives up (the filter then asks daqp)."""
+"""Iterations after which ``active-set`` gives up (daqp is then asked)."""
 log = logging.getLogger(__name__)
 
 
@@ -122,10 +126,10 @@ class DaqpCall:
 def _solve_active_set(p: QPProblem) -> QPSolution:
     t0 = time.perf_counter()
     c, L_inv, _ = optimum_ellipsoid(np.ascontiguousarray(p.H, float), np.ascontiguousarray(p.f, float))
-    x, status = solve_dense_qp(
-        L_inv, c, np.ascontiguousarray(p.G, float), p.b, p.lb, p.ub, QP_TOL, QP_MAX_ITER
-    )
-    return active_set_solution(x, status, time.perf_counter() - t0)
+    G = np.ascontiguousarray(p.G, float)
+    x, status = solve_dense_qp(L_inv, c, G, p.b, p.lb, p.ub, QP_TOL, QP_MAX_ITER)
+    solution = active_set_solution(x, status, time.perf_counter() - t0)
+    return solution if solution.success else _solve_daqp(p)
 
 
 def active_set_solution(x: np.ndarray, status: int, dt: float) -> QPSolution:

@@ -149,7 +149,7 @@ class SafetyFilter:
         joint_limit_gain: Gain g [1/s] of the joint position barriers (capped at 1/dt).
         solver: QP backend name (``active-set``, ``daqp``, ``quadprog``, ``proxsuite``); with
             ``active-set`` the step asks daqp for problems over ``ACTIVE_SET_MAX_ROWS`` rows and
-            when the active set hits its iteration limit.
+            whenever the compiled solver finds no optimum (a stop rests on daqp's verdict).
         max_period: The longest time [s] a certified command may be held, when the loop can
             overrun its period (default 1 / rate_hz). The discrete-time conditions (alpha
             capped at h / dt, the joint-limit gain, the speed cap) are taken for dt =
@@ -443,7 +443,7 @@ class SafetyFilter:
                     L_inv, c, rows, rhs, lb, ub, keep, QP_TOL, QP_MAX_ITER, ACTIVE_TOL
                 )
                 sol = active_set_solution(x, qp_status, time.perf_counter() - t_qp)
-                if not (sol.success or sol.infeasible):  # the iteration limit: daqp decides
+                if not sol.success:  # infeasible or the iteration limit: daqp decides
                     sol, check = self._daqp.solve(H, f, rows, rhs, lb, ub), None
             elif self.solver in ("daqp", "active-set"):
                 sol = self._daqp.solve(H, f, rows, rhs, lb, ub)
