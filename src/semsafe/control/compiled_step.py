@@ -1,4 +1,4 @@
-"""The numeric part of a filter step that violates nothing, in one compiled call.
+"""The numeric part of a filter step that violates nothing, in two compiled calls.
 
 After MuJoCo has placed the arm (``Kinematics.place``), one call computes the sphere and TCP
 kinematics (``robots.kinematics.point_kinematics``), the QP's cost, bounds and optimum
@@ -26,9 +26,8 @@ def prepared_step(kinematics_args, q, u_cmd, cost_args, R_des, row_args, h_out, 
     R_tcp, J_tcp): see the module doc.
 
     ``kinematics_args`` are ``Kinematics.point_kinematics_args``; ``cost_args`` the settings of
-    ``cost_and_bounds``; ``row_args``
-    the tables of ``FusedRows`` and (l_inv_norm, inv_dt); ``h_out``, ``keep``, ``rows``, ``rhs``
-    its buffers.
+    ``cost_and_bounds``; ``row_args`` the tables of ``FusedRows`` and (l_inv_norm, inv_dt);
+    ``h_out``, ``keep``, ``rows``, ``rhs`` its buffers.
     """
     p_all, J_all, R_tcp, J_tcp = point_kinematics(*kinematics_args)
     H, f, lb, ub, c, L_inv, r = cost_and_bounds(q, u_cmd, R_des, R_tcp, J_tcp[3:], cost_args)
