@@ -150,3 +150,15 @@ def test_a_qp_built_from_the_pass_is_the_reduced_full_problem(desk):
         small = solve_qp(QPProblem(setup.H, setup.f, rows, rhs, setup.lb, setup.ub), "daqp")
         full = solve_qp(filt._full_problem(state, setup)[0], "daqp")
         np.testing.assert_allclose(small.x, full.x, rtol=0.0, atol=1e-7)
+
+
+def test_h_is_complete_whatever_the_last_pass_before_the_step_skipped(desk):
+    """``FilterResult.h`` fills the rows the step's own pass skipped, whatever an earlier pass
+    (the warm-up's, a benchmark's) left behind."""
+    filt = desk.make_filter("semantic", RATE)
+    filt.latch_orientation(desk.start_q)
+    filt._fused.skipped = 0  # as if the warm-up's pass had skipped nothing
+    q, u = recorded("cluttered_desk")[0]
+    result = filt.step(q, u)
+    assert np.isnan(result.h_values).any()  # the broad phase skipped rows
+    assert np.isfinite(result.h).all()

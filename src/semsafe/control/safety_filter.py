@@ -396,16 +396,16 @@ class SafetyFilter:
         return problem, h, keep, rows, rhs, soft, recovering
 
     def _compiled(self, q: np.ndarray, u_cmd: np.ndarray):
-        """(k, H, f, lb, ub, c, L_inv, kinematics outputs) of ``compiled_step.prepared_step``; k is
+        """(k, skipped, H, f, lb, ub, c, L_inv, kinematics outputs) of ``prepared_step``; k is
         ``NEEDS_GENERAL_PATH`` (and the rest None) when the call cannot run: no fused pass, or a
         rotation cost whose R_des is not latched yet."""
         fused, rot = self._fused, self.rotation
         if fused is None or (rot is not None and self.R_des is None):
-            return NEEDS_GENERAL_PATH, None, None, None, None, None, None, None
+            return NEEDS_GENERAL_PATH, 0, None, None, None, None, None, None, None
         kin = self.kinematics
         kin.place(q)
         R_des, settings = self._cost_settings()
-        k, _, H, f, lb, ub, c, L_inv, *outputs = prepared_step(
+        k, skipped, H, f, lb, ub, c, L_inv, *outputs = prepared_step(
             kin.point_kinematics_args,
             q,
             u_cmd,
@@ -417,7 +417,7 @@ class SafetyFilter:
             fused.rows,
             fused.rhs,
         )
-        return k, H, f, lb, ub, c, L_inv, (q, *outputs)
+        return k, skipped, H, f, lb, ub, c, L_inv, (q, *outputs)
 
     def _values_from(self, outputs: tuple) -> np.ndarray:
         """Every row's value h (m,) from ``prepared_step``'s kinematics outputs (q, points,
@@ -429,14 +429,14 @@ class SafetyFilter:
 
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
-        k, H, f, lb, ub, c, L_inv, outputs = self._compiled(q, u_cmd)
+        k, skipped, H, f, lb, ub, c, L_inv, outputs = self._compiled(q, u_cmd)
         check = None
         if k >= 0:  # the common step: nothing violated (``compiled_step``)
             fused = self._fused
             keep, rows, rhs, h = fused.keep[:k], fused.rows[:k], fused.rhs[:k], fused.h.copy()
             self.recovery.reset()
             recovering = keep[:0]
-            fill_h = functools.partial(self._values_from, outputs) if fused.skipped else None
+            fill_h = functools.partial(self._values_from, outputs) if skipped else None
             if self.solver == "active-set" and k <= ACTIVE_SET_MAX_ROWS:
                 t_qp = time.perf_counter()
                 x, qp_status, *check = solved_step(
