@@ -420,12 +420,8 @@ class SafetyFilter:
         return k, skipped, H, f, lb, ub, c, L_inv, (q, *outputs)
 
     def _values_from(self, outputs: tuple) -> np.ndarray:
-        """Every row's value h (m,) from ``prepared_step``'s kinematics outputs (q, points,
-        their Jacobians, R_tcp, J_tcp), read after the step (MuJoCo's data may be elsewhere by
-        then, so the joint anchors, which no row reads, are left NaN)."""
-        q, p_all, J_all, R_tcp, J_tcp = outputs
-        anchors = np.full((q.size, 3), np.nan)
-        return self._values(KinematicsState(q, p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp, anchors))
+        """Every row's value h (m,) from ``prepared_step``'s kinematics outputs."""
+        return self._values(self.kinematics.state_from(*outputs))
 
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()

@@ -166,17 +166,17 @@ class Kinematics:
             self._R_site,
         )
 
-    def state_from(self, q, p_all, J_all, R_tcp, J_tcp) -> KinematicsState:
-        """The ``KinematicsState`` of ``point_kinematics``'s outputs at ``q`` (after ``place``)."""
-        return KinematicsState(
-            q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp, self.data.xanchor[self._jids].copy()
-        )
+    @staticmethod
+    def state_from(q, p_all, J_all, R_tcp, J_tcp, anchors) -> KinematicsState:
+        """The ``KinematicsState`` of ``point_kinematics``'s outputs at ``q``."""
+        return KinematicsState(q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp, anchors)
 
 
 @njit(cache=True)
 def point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hinge, mask, R_site):
-    """Points p (P, 3) at ``offsets`` in ``bodies``, their Jacobians (P, 3, n), and, for the
-    last point (the TCP), its rotation (3, 3) = R_body R_site and full Jacobian (6, n).
+    """Points p (P, 3) at ``offsets`` in ``bodies``, their Jacobians (P, 3, n), for the last
+    point (the TCP) its rotation (3, 3) = R_body R_site and full Jacobian (6, n), and the joint
+    anchors (n, 3) [m] (a copy: the outputs stay valid once MuJoCo's data moves on).
 
     Column j is z_j x (p - o_j) for a hinge and z_j for a slide, zero where joint j is not
     upstream of the point (``mask``); the TCP's rotational column is z_j for an upstream hinge.
@@ -223,7 +223,11 @@ def point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hinge
             J_tcp[i, j] = J[t, i, j]
             if is_hinge[j] == 1.0 and mask[t, j] != 0.0:
                 J_tcp[3 + i, j] = xaxis[jids[j], i]
-    return p, J, R, J_tcp
+    anchors = np.empty((n, 3))
+    for j in range(n):
+        for i in range(3):
+            anchors[j, i] = xanchor[jids[j], i]
+    return p, J, R, J_tcp, anchors
 
 
 def kinematics_holding(
