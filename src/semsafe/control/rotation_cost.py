@@ -66,6 +66,6 @@ class RotationCost:
             raise InvalidInputError(f"rotation horizon must be positive, got {self.horizon}")
 
     @property
-    def w_rot(self) -> np.ndarray:
+    def w_rot(self) -> tuple[float, float]:
         """The paper's weight vector (w_1, w_2) [1/s^2 per rad^2 ... scaled by T^-2]."""
-        return np.array([self.k_err, self.k_rate]) / self.horizon**2
+        return self.k_err / self.horizon**2, self.k_rate / self.horizon**2

@@ -338,7 +338,7 @@ class SafetyFilter:
     def _cost_settings(self) -> tuple[np.ndarray, tuple]:
         """(R_des, the settings of ``qp_setup.cost_and_bounds``) of this filter."""
         rot = self.rotation
-        w1, w2 = (rot.k_err / rot.horizon**2, rot.k_rate / rot.horizon**2) if rot is not None else (0.0, 0.0)
+        w1, w2 = rot.w_rot if rot is not None else (0.0, 0.0)
         settings = (
             COMMAND_SCALE_CAP * self._v_max,
             self.v_limit,
