@@ -127,6 +127,7 @@ def run_bench(args: argparse.Namespace) -> int:
     gc.freeze()  # as ``CertifiedLoop.run`` does
     t_step = _timed(step, timed)
     gc.unfreeze()
+    _phases(filt, states[:1])  # loads the kernels the loop itself does not call from Python
     phases, reduced_problems, general, skipped = _phases(filt, states)
     solvers = {}
     for name in installed_solvers():

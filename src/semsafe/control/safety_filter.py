@@ -246,8 +246,6 @@ class SafetyFilter:
         self._compiled(q, self._zero)
         self.R_des = R_des
         setup = self._setup(state, self._zero)
-        if self._fused is not None:
-            self._fused.reduce(state.p_spheres, state.J_spheres, setup, self.dt)
         self._general_rows(state, setup, 0.0)
         nothing = (self._no_rows, np.zeros(0), setup.lb, setup.ub, np.zeros(0, np.int64))
         check_solution(self._zero, *nothing, ACTIVE_TOL)
