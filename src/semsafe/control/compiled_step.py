@@ -22,8 +22,8 @@ from semsafe.robots.kinematics import point_kinematics
 
 @njit(cache=True)
 def prepared_step(kinematics_args, q, u_cmd, cost_args, R_des, row_args, h_out, keep, rows, rhs):
-    """(k rows kept or NEEDS_GENERAL_PATH, rows skipped, H, f, lb, ub, c, L_inv, p_all, J_all,
-    R_tcp, J_tcp, anchors): see the module doc.
+    """(k rows kept or NEEDS_GENERAL_PATH, rows skipped, H, f, lb, ub, c, L_inv, r, p_all,
+    J_all, R_tcp, J_tcp, anchors): see the module doc.
 
     ``kinematics_args`` are ``Kinematics.point_kinematics_args``; ``cost_args`` the settings of
     ``cost_and_bounds``; ``row_args`` the tables of ``FusedRows`` and (l_inv_norm, inv_dt);
@@ -38,7 +38,7 @@ def prepared_step(kinematics_args, q, u_cmd, cost_args, R_des, row_args, h_out, 
             p_all[:-1], J_all[:-1], kind, sa, sb, offset, gains, exponents, packed, lipschitz,
             lb, ub, c, L_inv, r, l_inv_norm, inv_dt, h_out, keep, rows, rhs,
         )  # fmt: skip
-    return k, skipped, H, f, lb, ub, c, L_inv, p_all, J_all, R_tcp, J_tcp, anchors
+    return k, skipped, H, f, lb, ub, c, L_inv, r, p_all, J_all, R_tcp, J_tcp, anchors
 
 
 @njit(cache=True)

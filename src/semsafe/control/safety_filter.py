@@ -394,16 +394,16 @@ class SafetyFilter:
         return problem, h, keep, rows, rhs, soft, recovering
 
     def _compiled(self, q: np.ndarray, u_cmd: np.ndarray):
-        """(k, skipped, H, f, lb, ub, c, L_inv, kinematics outputs) of ``prepared_step``; k is
+        """(k, skipped, the QP's ``QPSetup``, kinematics outputs) of ``prepared_step``; k is
         ``NEEDS_GENERAL_PATH`` (and the rest None) when the call cannot run: no fused pass, or a
         rotation cost whose R_des is not latched yet."""
         fused, rot = self._fused, self.rotation
         if fused is None or (rot is not None and self.R_des is None):
-            return NEEDS_GENERAL_PATH, 0, None, None, None, None, None, None, None
+            return NEEDS_GENERAL_PATH, 0, None, None
         kin = self.kinematics
         kin.place(q)
         R_des, settings = self._cost_settings()
-        k, skipped, H, f, lb, ub, c, L_inv, *outputs = prepared_step(
+        k, skipped, *setup, p_all, J_all, R_tcp, J_tcp, anchors = prepared_step(
             kin.point_kinematics_args,
             q,
             u_cmd,
@@ -415,7 +415,7 @@ class SafetyFilter:
             fused.rows,
             fused.rhs,
         )
-        return k, skipped, H, f, lb, ub, c, L_inv, (q, *outputs)
+        return k, skipped, QPSetup(*setup), (q, p_all, J_all, R_tcp, J_tcp, anchors)
 
     def _values_from(self, outputs: tuple) -> np.ndarray:
         """Every row's value h (m,) from ``prepared_step``'s kinematics outputs."""
@@ -423,7 +423,7 @@ class SafetyFilter:
 
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
-        k, skipped, H, f, lb, ub, c, L_inv, outputs = self._compiled(q, u_cmd)
+        k, skipped, setup, outputs = self._compiled(q, u_cmd)
         check = None
         if k >= 0:  # the common step: nothing violated (``compiled_step``)
             fused = self._fused
@@ -431,10 +431,11 @@ class SafetyFilter:
             self.recovery.reset()
             recovering = keep[:0]
             fill_h = functools.partial(self._values_from, outputs) if skipped else None
+            H, f, lb, ub = setup.H, setup.f, setup.lb, setup.ub
             if self.solver == "active-set" and k <= ACTIVE_SET_MAX_ROWS:
                 t_qp = time.perf_counter()
                 x, qp_status, *check = solved_step(
-                    L_inv, c, rows, rhs, lb, ub, keep, QP_TOL, QP_MAX_ITER, ACTIVE_TOL
+                    setup.L_inv, setup.c, rows, rhs, lb, ub, keep, QP_TOL, QP_MAX_ITER, ACTIVE_TOL
                 )
                 sol = active_set_solution(x, qp_status, time.perf_counter() - t_qp)
                 if not sol.success:  # infeasible or the iteration limit: daqp decides
@@ -444,8 +445,11 @@ class SafetyFilter:
             else:
                 sol = solve_qp(QPProblem(H, f, rows, rhs, lb, ub), self.solver)
         else:
-            state = self.kinematics.compute(q) if outputs is None else self.kinematics.state_from(*outputs)
-            setup = self._setup(state, u_cmd)
+            if outputs is None:
+                state = self.kinematics.compute(q)
+                setup = self._setup(state, u_cmd)
+            else:
+                state = self.kinematics.state_from(*outputs)
             general = self._general_rows(state, setup, t0)
             if isinstance(general, FilterResult):
                 return general
