@@ -158,8 +158,7 @@ class CertifiedLoop:
         if not (np.isfinite(duration) and duration > 0):
             raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
         self._warm_up()
-        gc.collect()
-        gc.freeze()
+        gc.freeze()  # O(1); a gc.collect() first would delay the start by a full collection
         self._report = report = LoopReport()
         self._t0 = start = time.monotonic()
         self._last_send, self._zeroed, self._running = start, False, True
