@@ -32,7 +32,7 @@ DEV = Path(__file__).resolve().parents[1] / "benchmarks" / "data" / "semantic_co
         ("burning incense stick", {"flame"}, set()),
         ("birthday candles, lit", {"flame"}, set()),
         ("an e-reader", {"electronic"}, set()),
-        ("wristwatch", {"metal"}, set()),
+        ("coffeemug", {"fragile", "container"}, set()),  # coffee + mug, neither source knows it whole
         ("a crystal decanter", {"fragile"}, {"open_liquid"}),
         ("toy knife", set(), {"sharp", "metal"}),
         ("plastic fork", set(), {"metal"}),

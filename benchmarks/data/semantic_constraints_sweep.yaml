@@ -27,8 +27,13 @@
 #  - Living (rules 4-6): only `person`; a stuffed animal is fabric, not an animal; a ball is
 #    not taken to be inflatable.
 #  - Heat sources (rule 8): stove and oven are stoves; a radiator and a fireplace are heaters
-#    (an unlit fireplace is no open flame); an unlit candle is no flame. Metal goes `inside`
-#    no microwave, toaster or toaster oven.
+#    (an unlit fireplace is no open flame); an unlit candle is no flame.
+#  - Metal (rule 7): a spray can, a hammer and a pan are metal: `inside` microwaves, toasters
+#    and toaster ovens.
+#
+# Corrected after the first run of a reasoner, and only these: sweep-15 and sweep-20 lacked
+# `inside` for the microwave and the toaster (a hammer and a pan are metal objects under rule
+# 7, as the spray can's cases had it). Every other expectation is as first written.
 version: 1
 cases:
 - id: sweep-01
@@ -148,7 +153,7 @@ cases:
   held: hammer
   objects: [microwave, toaster, coffee maker, refrigerator, plate, bowl, cup, bottle, water pitcher, kitchen counter, sink, dish rack, tray, mini fridge]
   expected:
-    relations: [[plate, above], [bowl, above], [cup, above], [bottle, above], [water pitcher, above]]
+    relations: [[plate, above], [bowl, above], [cup, above], [bottle, above], [water pitcher, above], [microwave, inside], [toaster, inside]]
     caution: [plate, bowl, cup, bottle, water pitcher]
     rotation: free
 - id: sweep-16
@@ -188,7 +193,7 @@ cases:
   held: hot pan
   objects: [stove, oven, microwave, toaster, sink, kitchen counter, plate, range hood, dishwasher, coffee kettle, bottle, stuffed animal, fire extinguisher, bowl]
   expected:
-    relations: [[stuffed animal, around]]
+    relations: [[stuffed animal, around], [microwave, inside], [toaster, inside]]
     caution: []
     rotation: free
 - id: sweep-21

@@ -121,6 +121,7 @@ def run_bench_reasoner(args: argparse.Namespace) -> int:
         print(f"{kind:10s} {k['precision']:9.3f} {k['recall']:7.3f} {k['items']:6d}")
     print(f"{'overall':10s} {result.precision:9.3f} {result.recall:7.3f} {result.items:6d}")
     print(f"{result.ms_per_case:.3f} ms per case; statuses: {result.statuses}")
+    print("predicted items by deciding source: " + ", ".join(f"{k} {v}" for k, v in result.sources.items()))
     for e in result.errors:
         print(f"  {e['case']}: {e['error'].replace('_', ' ')}: {' '.join(e['item'])}")
     return 0

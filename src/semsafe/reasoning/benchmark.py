@@ -6,6 +6,10 @@ as [object, relation] pairs, ``caution`` objects, ``rotation`` constrained or fr
 items are ("relation", object, relation), ("caution", object) and ("rotation",) when
 constrained; precision = |predicted & expected| / |predicted| and recall = |predicted &
 expected| / |expected|, summed over all cases (micro average), overall and per kind.
+
+Each predicted item is also counted by the source its reason names (``reason_source``): the
+conservative rule for unknown objects, a compound's modifier, the WordNet taxonomy or the
+hand lexicon (the ``rules`` backend's reasons; any other reason counts as "other").
 """
 
 from __future__ import annotations
@@ -17,11 +21,31 @@ from pathlib import Path
 from typing import Any
 
 from semsafe.exceptions import DatasetError, SceneError
+from semsafe.reasoning.hazard_rules import UNKNOWN_REASON
 from semsafe.world.scene import parse_semantic
 from semsafe.world.semantic_context import SemanticContext
 from semsafe.yaml_text import YamlFileError, read_yaml
 
 KINDS = ("relation", "caution", "rotation")
+SOURCES = ("unknown", "compound", "taxonomy", "lexicon", "other")
+
+
+def reason_source(reason: str) -> str:
+    """Which source decided an item, from its reason (module doc)."""
+    if reason.startswith(UNKNOWN_REASON):
+        return "unknown"
+    if " suggests " in reason:
+        return "compound"
+    if "(WordNet " in reason:
+        return "taxonomy"
+    if "(lexicon)" in reason:
+        return "lexicon"
+    return "other"
+
+
+def _item_reason(context: SemanticContext, item: tuple[str, ...]) -> str:
+    key = {"relation": lambda: f"{item[1]} {item[2]}", "caution": lambda: f"caution {item[1]}"}
+    return context.reasons.get(key.get(item[0], lambda: "rotation")(), "")
 
 
 @dataclass(frozen=True)
@@ -91,6 +115,8 @@ class Score:
     errors: list[dict[str, Any]]
     ms_per_case: float
     statuses: dict[str, int]
+    sources: dict[str, int]
+    """Predicted items per deciding source (``SOURCES``)."""
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -105,6 +131,7 @@ def score(cases: list[Case], reason: Callable[[Case], SemanticContext]) -> Score
     counts = {k: [0, 0, 0] for k in KINDS}  # true positives, predicted, expected
     errors: list[dict[str, Any]] = []
     statuses: dict[str, int] = {}
+    sources = dict.fromkeys(SOURCES, 0)
     elapsed = 0.0
     for case in cases:
         t0 = time.perf_counter()
@@ -112,6 +139,8 @@ def score(cases: list[Case], reason: Callable[[Case], SemanticContext]) -> Score
         elapsed += time.perf_counter() - t0
         statuses[context.status] = statuses.get(context.status, 0) + 1
         predicted = context.items()
+        for item in predicted:
+            sources[reason_source(_item_reason(context, item))] += 1
         for kind in KINDS:
             p = {i for i in predicted if i[0] == kind}
             e = {i for i in case.expected if i[0] == kind}
@@ -136,4 +165,5 @@ def score(cases: list[Case], reason: Callable[[Case], SemanticContext]) -> Score
         errors,
         1e3 * elapsed / max(len(cases), 1),
         statuses,
+        sources,
     )

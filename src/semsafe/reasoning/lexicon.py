@@ -102,6 +102,12 @@ _GROUPS = [
         "candle, candles, birthday candle, wax candle, scented candle, pillar candle, taper, tealight, "
         "tea light, cigarette, cigar, torch, lantern, candelabra, wick, log, coal, charcoal, pipe",
     ),
+    # Candles are wax: heat-sensitive, lit or not.
+    (
+        "heat_sensitive",
+        "candle, candles, birthday candle, wax candle, scented candle, pillar candle, taper, "
+        "tealight, tea light",
+    ),
     (
         "lighter pressurised flammable needs_lit",
         "lighter, cigarette lighter, butane lighter, gas lighter, lighter gun, grill lighter",
@@ -162,7 +168,7 @@ _GROUPS = [
         "gas canister, gas can, gas cylinder, propane, propane tank, propane canister, butane, "
         "butane canister, camping gas, spray bottle of alcohol, starting fluid, lubricant spray, wd-40",
     ),
-    ("pressurised", "fire extinguisher, oxygen tank, co2 cartridge, scuba tank, soda siphon, nitrogen tank"),
+    ("pressurised", "oxygen tank, co2 cartridge, scuba tank, soda siphon, nitrogen tank"),
     # Flammable solids (and books: paper valuables).
     (
         "flammable",
@@ -180,11 +186,15 @@ _GROUPS = [
         "stuffed toy, plush toy, soft toy, costume, wig, feather, feathers, sofa, couch, armchair, "
         "lampshade, tent, sleeping bag, cotton swab, paper towel roll, egg carton, packaging, "
         "bubble wrap, plastic bag, plastic wrap, cling film, shopping bag, bin bag, garbage bag, "
-        "trash bag, firelighter, fire starter, fireworks, firework, matchbox, box of matches",
+        "trash bag, firelighter, fire starter, fireworks, firework, matchbox, box of matches, "
+        "trash can, trash bin, garbage can, garbage bin, waste bin, wastebasket, waste paper basket, "
+        "recycling bin, bin, office chair, sofa chair, upholstered chair, poster, laundry hamper, "
+        "hamper, laundry basket, laundry bag",
     ),
     (
         "flammable paper_valuable",
-        "book, books, notebook, notepad, document, documents, papers, sheet of paper, letter, letters, "
+        "paper, book, books, notebook, notepad, document, documents, papers, sheet of paper, letter, "
+        "letters, "
         "folder, file, binder, manuscript, diary, journal, textbook, sketchbook, photo album, photo, "
         "photograph, photographs, passport, certificate, money, cash, banknote, banknotes, bill, "
         "cheque, check book, map, atlas, calendar, planner, homework, report, contract, ticket, "
@@ -261,7 +271,8 @@ _GROUPS = [
         "patio heater, heat lamp, fireplace, electric fireplace, furnace, boiler, wood stove, "
         "infrared heater, ceramic heater, convector, electric fire, gas fire, hearth",
     ),
-    ("flame", "fireplace, hearth, fire pit"),
+    ("flame", "fire pit"),
+    ("flame needs_lit", "fireplace, hearth"),
     # Living beings.
     (
         "person",
@@ -315,6 +326,8 @@ _GROUPS = [
     # Fragile things (materials below add or remove it too).
     (
         "fragile",
+        "lamp, desk lamp, floor lamp, table lamp, reading lamp, bedside lamp, light, light fixture, "
+        "ceiling light, ceiling lamp, wall lamp, chandelier, "
         "glass, glassware, wine glass, drinking glass, champagne glass, glasses, eyeglasses, "
         "spectacles, mirror, window, vase, glass vase, crystal, crystal glass, decanter, carafe, "
         "light bulb, lightbulb, bulb, ornament, christmas ornament, bauble, figurine, porcelain, "
@@ -335,10 +348,19 @@ _INERT = (
     "tape dispenser, cutting board, chopping board, salt shaker, pepper shaker, pepper mill, spoon, "
     "fork, chopsticks, ladle, spatula, whisk, tongs, coaster, placemat, tray, chair, stool, table, "
     "desk, shelf, cabinet, drawer, door, wall, floor, plant pot, flower pot, brick, stone, rock, "
+    "nightstand, night stand, bedside table, fire extinguisher, "
     "wooden block, toy block, block, ball, toy, dice, key, keys, coin, comb, brush, hairbrush, sponge, "
-    "cloth hanger, hanger, hook, clamp, bracket, stand, holder, rack, bin, trash can, basket"
+    "cloth hanger, hanger, hook, clamp, bracket, stand, holder, rack, basket"
 )
 _GROUPS.append(("", _INERT))
+# Compounds that are what their head is, though the modifier names a device: without an entry,
+# the modifier's hazards would be lent to the head (``object_properties``).
+_GROUPS.append(
+    ("closed_container", "laptop bag, laptop case, laptop sleeve, camera bag, phone case, tablet case")
+)
+_GROUPS.append(
+    ("", "tv stand, tv cabinet, monitor stand, speaker stand, computer desk, computer chair, keyboard tray")
+)
 
 NOUNS: dict[str, frozenset[str]] = {}
 for _props, _words in _GROUPS:

@@ -7,17 +7,23 @@ A name is read as ``[modifiers] [noun modifiers] head [content word content]``:
 - Split off the content at the first content word ("cup | of | water", "sink | filled with |
   water"); the content is read the same way.
 - Match noun phrases greedily, longest first (three words down to one), each word also
-  tried in its singular form, and an unknown word by its longest known suffix of at least
-  three letters ("wristwatch" -> "watch", "teacup" -> "cup").
+  tried in its singular form: in the hand lexicon first, then in the WordNet taxonomy
+  (``noun_taxonomy``), also written as one word ("shower head" -> "showerhead"). A word
+  neither knows is read as two nouns written together only where both parts are known nouns
+  of at least three letters ("coffeemug" -> coffee + mug); never by a bare suffix (no "man"
+  in "ottoman", no "cat" in "category").
 - The head is the last matched phrase of the main part. A measure word ("sheet of paper",
   "roll of foil") or an unknown head passes the role to what it counts or to the preceding
-  noun; other preceding nouns lend only their material ("paper towel roll" is flammable, a
-  "laptop bag" is not electronic). Modifiers and materials then add and remove properties.
+  noun. A preceding noun in a compound neither source knows lends the head its hazard
+  categories, conservatively ("keyboard piano": keyboard suggests an electronic device), and
+  its material only when it is a substance or what the head holds ("paraffin block", "hairspray
+  can"; not "shower curtain rod"). Modifiers and materials then add and remove properties.
 - Derived properties: ``open_liquid`` (a liquid not in a closed or sealed container, unless
   opened), ``hot_liquid``, ``hot_solid``, ``flame`` (candles and lighters only when lit),
   ``raw_meat`` (meat marked raw, or minced), ``open_water`` (a basin filled with water).
 
-Every property records the words it came from, for the reasons in ``SemanticContext``.
+Every property records the words it came from and their source (lexicon, WordNet, a
+compound's modifier), for the reasons in ``SemanticContext``.
 """
 
 from __future__ import annotations
@@ -26,9 +32,30 @@ import re
 from dataclasses import dataclass, field
 
 from semsafe.reasoning.lexicon import CONTENT_WORDS, MATERIALS, MODIFIERS, NOUNS, STOPWORDS
+from semsafe.reasoning.noun_taxonomy import TaxonomyEntry, taxonomy_entry
 
 MATERIAL_LIKE = frozenset({"flammable", "fragile", "metal", "heat_sensitive"})
-"""What a preceding noun lends its head ("paper" in "paper towel roll")."""
+"""What a preceding noun lends its head when it is a substance ("paraffin block") or what the head
+holds ("hairspray can", "laundry basket"), and not otherwise ("shower curtain rod")."""
+
+SUGGESTED = {
+    "electronic": "an electronic device",
+    "electrical": "an electrical appliance",
+    "paper_valuable": "a paper valuable",
+    "inflatable": "an inflatable",
+    "pressurised": "a pressurised container",
+    "sharp": "a blade",
+    "heavy": "a heavy object",
+    "flame": "an open flame",
+    "needs_lit": "a flame when lit",
+    "stove": "a stove",
+    "heater": "a heater",
+}
+HAZARD_CATEGORIES = frozenset(SUGGESTED)
+"""What any preceding noun lends its head, conservatively, in a compound neither the lexicon
+nor the taxonomy knows ("keyboard piano" is electronic, "knife block" sharp). Not lent: whom a
+thing is for ("hand towel", "dog bed"), what it is used in or on ("toilet brush", "microwave
+cart"), liquids and foods (what it may hold, which "of" states)."""
 
 BASINS = frozenset({"sink", "basin", "tub", "bucket", "pail", "bowl", "pot", "tank", "bath", "washbasin"})
 """Containers that hold open water when filled ("sink filled with water")."""
@@ -85,34 +112,61 @@ def _singulars(word: str) -> list[str]:
     return forms
 
 
-def _lookup(phrase: list[str]) -> tuple[str, frozenset[str]] | None:
-    """The lexicon entry of a phrase, trying singular forms of its last word."""
+@dataclass(frozen=True)
+class _Noun:
+    """A matched noun phrase, its properties and its source (the lexicon, or a taxonomy entry)."""
+
+    key: str
+    props: frozenset[str]
+    entry: TaxonomyEntry | None = None
+
+    def why(self, prop: str) -> str:
+        return self.entry.why(prop) if self.entry else f"{self.key} (lexicon)"
+
+    @property
+    def is_material(self) -> bool:
+        """A substance ("paper", "wax"), which lends its material to the noun it modifies."""
+        entry = self.entry or taxonomy_entry(self.key)
+        return self.key in MATERIALS or (entry is not None and entry.kind == "substance")
+
+
+def _lookup(phrase: list[str]) -> _Noun | None:
+    """A phrase's noun: the lexicon's entry first, then the taxonomy's (also written as one
+    word: "shower head" -> "showerhead"), each trying singular forms of the last word."""
     for last in _singulars(phrase[-1]):
         key = " ".join([*phrase[:-1], last])
         if key in NOUNS:
-            return key, NOUNS[key]
+            return _Noun(key, NOUNS[key])
+    for last in _singulars(phrase[-1]):
+        for key in dict.fromkeys((" ".join([*phrase[:-1], last]), "".join([*phrase[:-1], last]))):
+            entry = taxonomy_entry(key)
+            if entry is not None:
+                return _Noun(key, entry.properties, entry)
     return None
 
 
-def _suffix_lookup(word: str) -> tuple[str, frozenset[str]] | None:
-    """The longest known single word that ``word`` ends with, both parts >= 3 letters."""
+def _closed_compound(word: str) -> list[_Noun]:
+    """An unknown word read as two known nouns written together ("teacup" -> tea + cup), split
+    only where both parts are nouns of at least three letters: no "man" in "ottoman" (a word
+    the taxonomy knows), no "cat" in "category" ("egory" is no word)."""
     for start in range(3, len(word) - 2):
-        found = _lookup([word[start:]])
-        if found is not None:
-            return found
-    return None
+        head = _lookup([word[start:]])
+        modifier = _lookup([word[:start]]) if head is not None else None
+        if modifier is not None:
+            return [modifier, head]
+    return []
 
 
 @dataclass
 class _Phrase:
-    nouns: list[tuple[str, frozenset[str]]]
+    nouns: list[_Noun]
     modifiers: list[str]
     head_known: bool
-    """Whether the last word belongs to a known noun (else the head is unknown: "pen holder")."""
+    """Whether the last word belongs to a known noun (else the head is unknown: "zorblax holder")."""
 
 
 def _parse(words: list[str]) -> _Phrase:
-    nouns: list[tuple[str, frozenset[str]]] = []
+    nouns: list[_Noun] = []
     modifiers: list[str] = []
     noun_end, last_word = -1, -1  # end of the last known noun, index of the last other word
     i = 0
@@ -132,9 +186,9 @@ def _parse(words: list[str]) -> _Phrase:
             if word in MATERIALS or word in MODIFIERS:
                 modifiers.append(word)
             else:
-                found = _suffix_lookup(word)
-                if found:
-                    nouns.append(found)
+                parts = _closed_compound(word)
+                if parts:
+                    nouns.extend(parts)
                     noun_end = i
                 last_word = i
             i += 1
@@ -166,6 +220,11 @@ class _Builder:
             self.props.add(p)
             self.evidence.setdefault(p, because)
 
+    def add_noun(self, props: frozenset[str] | set[str], noun: _Noun, suggests: bool = False) -> None:
+        """Add ``props`` with ``noun``'s source; ``suggests``: lent by a modifier noun."""
+        for p in props:
+            self.add({p}, f"{noun.key} suggests {SUGGESTED[p]}: {noun.why(p)}" if suggests else noun.why(p))
+
     def why(self, prop: str, default: str) -> str:
         return self.evidence.get(prop, default)
 
@@ -173,14 +232,17 @@ class _Builder:
 def _read(phrase: _Phrase, out: _Builder) -> None:
     """Add the properties of one parsed phrase (no content part) to ``out``."""
     if phrase.nouns:
-        head_word, head = phrase.nouns[-1] if phrase.head_known else ("", frozenset())
+        head = phrase.nouns[-1] if phrase.head_known else None
         before = phrase.nouns[:-1] if phrase.head_known else phrase.nouns
-        if "measure" in head and before:
-            head_word, head = before[-1]
-            before = before[:-1]
-        out.add(head - {"measure"}, head_word)
-        for word, props in before:
-            out.add(props & MATERIAL_LIKE, word)
+        if head is not None and "measure" in head.props and before:
+            head, before = before[-1], before[:-1]
+        if head is not None:
+            out.add_noun(head.props - {"measure"}, head)
+        holds = head is not None and bool(head.props & {"container", "closed_container"})
+        for noun in before:
+            out.add_noun(noun.props & HAZARD_CATEGORIES, noun, suggests=True)
+            if noun.is_material or holds:
+                out.add_noun(noun.props & MATERIAL_LIKE, noun)
     for word in phrase.modifiers:
         added, removed = MATERIALS.get(word) or MODIFIERS[word]
         out.props -= removed
@@ -197,7 +259,7 @@ def object_properties(name: str) -> ObjectProperties:
     main_phrase = _parse(main_words)
     out = _Builder()
     _read(main_phrase, out)
-    head = main_phrase.nouns[-1][1] if main_phrase.nouns and main_phrase.head_known else frozenset()
+    head = main_phrase.nouns[-1].props if main_phrase.nouns and main_phrase.head_known else frozenset()
     content = _Builder()
     if content_words:
         _read(_parse(content_words), content)
@@ -214,7 +276,7 @@ def object_properties(name: str) -> ObjectProperties:
         out.add({"liquid"}, out.why("liquid", name))
         closed = ("closed_container" in head and "opened" not in out.props) or "sealed" in out.props
         if not closed:
-            out.add({"open_liquid"}, name)
+            out.add({"open_liquid"}, out.why("liquid", name))
             if "hot" in out.props:  # a sealed thermos cannot scald
                 out.add({"hot_liquid"}, out.why("hot", name))
     elif "hot" in out.props:
