@@ -18,6 +18,8 @@ A name is read as ``[modifiers] [noun modifiers] head [content word content]``:
   categories, conservatively ("keyboard piano": keyboard suggests an electronic device), and
   its material only when it is a substance or what the head holds ("paraffin block", "hairspray
   can"; not "shower curtain rod"). Modifiers and materials then add and remove properties.
+- A closed container (box, bag, bottle) of no stated material is taken to be plastic or
+  cardboard: ``heat_sensitive`` (a "glass bottle" or a "tin" is not).
 - Derived properties: ``open_liquid`` (a liquid not in a closed or sealed container, unless
   opened), ``hot_liquid``, ``hot_solid``, ``flame`` (candles and lighters only when lit),
   ``raw_meat`` (meat marked raw, or minced), ``open_water`` (a basin filled with water).
@@ -246,7 +248,7 @@ def _read(phrase: _Phrase, out: _Builder) -> None:
     for word in phrase.modifiers:
         added, removed = MATERIALS.get(word) or MODIFIERS[word]
         out.props -= removed
-        out.add(added, word)
+        out.add(added, f"{word} (lexicon)")
 
 
 def object_properties(name: str) -> ObjectProperties:
@@ -268,6 +270,10 @@ def object_properties(name: str) -> ObjectProperties:
         for prop in content.props - {"container", "closed_container", "measure"}:
             out.add({prop}, content.why(prop, " ".join(content_words)))
     is_container = bool(head & {"container", "closed_container"})
+    if "closed_container" in out.props and not out.props & MATERIAL_LIKE:
+        # A box, a bag or a bottle of no stated material may be cardboard or plastic.
+        stated = main_phrase.nouns[-1].why("closed_container") if main_phrase.head_known else name
+        out.add({"heat_sensitive"}, f"{stated}: no material stated, so possibly plastic")
     liquid = (
         "liquid" in content.props or ("liquid" in head and not is_container)
     ) and "empty" not in out.props
