@@ -22,8 +22,8 @@ For the held object H and every scene object O (properties from ``object_propert
 Rules combine (a kettle of boiling water is an open and a hot liquid). Everything else gives
 no constraint and a free rotation. Deterministic, offline, microseconds per object.
 
-Unknown objects are never safe by default. A scene object none of whose words the lexicon
-knows (an unnamed ``object_3``, a word never seen) is taken to be everything a hazard can
+Unknown objects are never safe by default. A scene object none of whose words the lexicon or
+the WordNet taxonomy knows (an unnamed ``object_3``, a word never seen) is taken to be everything a hazard can
 harm (``UNKNOWN_OBJECT``: electronic, fragile, a paper valuable, flammable, heat-sensitive,
 inflatable and alive), so every relation a hazardous held object has with any such object is
 constrained; an unknown held object is taken to be every hazard (``UNKNOWN_HELD``: an open
@@ -111,7 +111,7 @@ def _conservative(props: ObjectProperties, assumed: frozenset[str]) -> ObjectPro
     """``props`` of an unknown object with the ``assumed`` properties (module doc)."""
     if props.known:
         return props
-    because = "not in the lexicon"
+    because = "known to neither the lexicon nor the WordNet taxonomy"
     return ObjectProperties(props.name, props.properties | assumed, dict.fromkeys(assumed, because), False)
 
 
