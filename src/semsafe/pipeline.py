@@ -19,10 +19,10 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from semsafe.exceptions import SemsafeError, UnknownNameError
+from semsafe.geometry.cloud_envelope import fit_cloud
 from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.relation_envelopes import relation_envelopes
-from semsafe.geometry.superquadric_union import fit_union, load_kernels
-from semsafe.perception.cloud_ops import grounded
+from semsafe.geometry.superquadric_union import load_kernels
 from semsafe.perception.detection_labels import OracleLabelled, Unlabelled
 from semsafe.perception.fusion import FusionParameters, build_map
 from semsafe.perception.object_map import ObjectMap
@@ -55,7 +55,7 @@ class PipelineOptions:
         max_parts: Largest number of superquadrics per object and per region.
         robot_margin: [m] How far beyond its spheres a point is the robot's (``robot_mask``).
         table_z: [m] Height of the support surface in the robot base frame; an object whose
-            cloud ends just above it gets its unseen foot filled in (``cloud_ops.grounded``).
+            cloud ends just above it gets its unseen foot filled in (``cloud_envelope.grounded``).
     """
 
     segmenter: str = "tabletop"
@@ -150,28 +150,23 @@ def fit_objects(
     label_source: str,
     progress: Progress = _quiet,
 ) -> PerceivedObjects:
-    """Envelopes (a union of superquadrics) of every map object, fitted to at most
-    ``fit_points`` of its points with its foot on the table filled in (``grounded``), told
-    the cameras' positions ``viewpoints`` (V, 3) [m]."""
+    """Envelopes (a union of superquadrics) of every map object (``fit_cloud``): fitted to at
+    most ``fit_points`` of its points with its foot on the table filled in, told the cameras'
+    positions ``viewpoints`` (V, 3) [m], and grown to hold the whole cloud and the foot. The
+    provenance has every object's fit time and coverage."""
     t0 = time.perf_counter()
     load_kernels()
-    rng = np.random.default_rng(options.seed)
-    objects = []
+    objects, fits = [], {}
     for o in object_map.objects:
-        pts = o.points
-        sample = (
-            pts
-            if len(pts) <= options.fit_points
-            else pts[rng.choice(len(pts), options.fit_points, replace=False)]
+        cloud = fit_cloud(
+            o.points, options.max_parts, options.seed, viewpoints, options.fit_points, options.table_z
         )
-        union = fit_union(
-            grounded(sample, options.table_z), options.max_parts, options.seed, viewpoints=viewpoints
-        )
+        fits[o.name] = cloud.summary()
         votes = sum(o.label_votes.values())
         confidence = o.label_votes.get(o.label, 0) / votes if votes else 0.0
         source = label_source if o.label != UNNAMED else "none"
-        parts = tuple(FittedPart(e) for e in union.envelopes)
-        objects.append(GuardedObject(o.name, o.label, source, confidence, parts, pts, len(pts)))
+        parts = tuple(FittedPart(e) for e in cloud.envelopes)
+        objects.append(GuardedObject(o.name, o.label, source, confidence, parts, o.points, len(o.points)))
     seconds = time.perf_counter() - t0
     n_parts = sum(len(o.parts) for o in objects)
     progress("fit", f"{n_parts} superquadrics for {len(objects)} objects in {seconds:.1f} s")
@@ -179,7 +174,12 @@ def fit_objects(
         tuple(objects),
         {
             "seconds": {"fit": round(seconds, 3)},
-            "fit": {"points": options.fit_points, "max_parts": options.max_parts, "seed": options.seed},
+            "fit": {
+                "points": options.fit_points,
+                "max_parts": options.max_parts,
+                "seed": options.seed,
+                "objects": fits,
+            },
         },
     )
 

@@ -126,25 +126,3 @@ def ransac_plane(
     normal = np.linalg.svd(points[best] - centre, full_matrices=False)[2][2]
     d = -float(normal @ centre)
     return normal, d, np.abs(points @ normal + d) < tolerance
-
-
-def grounded(
-    points: np.ndarray, z_support: float = 0.0, max_gap: float = 0.03, layer: float = 0.01, copies: int = 4
-) -> np.ndarray:
-    """``points`` (N, 3) [m] of an object standing on a support at height ``z_support``, with its
-    unseen foot filled in: a segmenter cuts the points just above the support (the table's
-    own noise), so when the lowest point is at most ``max_gap`` above it, the bottom ``layer``
-    of points is copied down to the support in ``copies`` steps. An object that floats higher
-    (or reaches below the support) is left as it is."""
-    pts = np.asarray(points, dtype=float)
-    z0 = float(pts[:, 2].min())
-    gap = z0 - z_support
-    if not (0.0 < gap <= max_gap):
-        return pts
-    foot = pts[pts[:, 2] < z0 + layer]
-    fills = []
-    for t in np.arange(copies) / copies:
-        f = foot.copy()
-        f[:, 2] = z_support + t * gap
-        fills.append(f)
-    return np.vstack([pts, *fills])

@@ -1,0 +1,141 @@
+"""Envelopes of a measured object cloud of any size: fit a subsample, then hold the whole cloud.
+
+A fused map cloud has 5,000-20,000 points per object; the union fit (``fit_union``) needs
+about 2,000 to find the parts and costs more than linearly in the points. So the fit sees a
+seeded random subsample of at most ``fit_points`` (with, for an object resting on a support,
+its unseen foot filled in down to the support, ``grounded``), and afterwards every envelope is
+grown (``grown_to_contain``, every scale by the same delta) until the union holds
+
+* every dense point of the full cloud (not isolated by ``sparse_outliers`` over the full
+  cloud): a point the subsample missed, or one of the noise tail the fit's inflation rule
+  leaves out, gets to the part whose fitted surface passes nearest;
+* for a grounded object, its filled-in foot down to the support: the bottom is never seen,
+  and without this the envelope could stop a noise margin short of the table top.
+
+The result reports the fit's time and the coverage of the full cloud's dense points (1.0,
+unless an envelope could not grow: then the figure says so).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.superquadric_fit import grown_to_contain, sparse_outliers
+from semsafe.geometry.superquadric_union import UnionFit, fit_union
+
+FIT_POINTS = 2000
+
+
+@dataclass(frozen=True)
+class CloudEnvelope:
+    """The envelopes of one object cloud and how they were made.
+
+    Attributes:
+        envelopes: The union's parts, each holding its share of the full cloud (module doc).
+        union: The fit on the subsample (its parts' ``envelope`` before the growth).
+        points: Points of the full cloud.
+        fitted_points: Points the union was fitted to (the subsample and any filled-in foot).
+        coverage: Fraction of the full cloud's dense points inside the envelopes.
+        fit_s: Wall time of the whole fit [s].
+        grounded: Whether a foot was filled in down to the support.
+    """
+
+    envelopes: tuple[Superquadric, ...]
+    union: UnionFit
+    points: int
+    fitted_points: int
+    coverage: float
+    fit_s: float
+    grounded: bool
+
+    def summary(self) -> dict:
+        """The provenance entry: parts, points, coverage and time."""
+        return {
+            "parts": len(self.envelopes),
+            "points": self.points,
+            "fitted_points": self.fitted_points,
+            "coverage": round(self.coverage, 6),
+            "fit_ms": round(1e3 * self.fit_s, 1),
+            "grounded": self.grounded,
+        }
+
+
+def fit_cloud(
+    points: np.ndarray,
+    max_parts: int = 4,
+    seed: int = 0,
+    viewpoints: np.ndarray | None = None,
+    fit_points: int = FIT_POINTS,
+    support_z: float | None = None,
+) -> CloudEnvelope:
+    """Envelopes of the object cloud ``points`` (N, 3) [m] (module doc); ``support_z`` [m] is the
+    height of the surface it may rest on (None: none), ``viewpoints`` (V, 3) [m] the cameras'
+    positions, as in ``fit_superquadric``."""
+    t0 = time.perf_counter()
+    pts = np.asarray(points, dtype=float)
+    rng = np.random.default_rng(seed)
+    sample = pts if len(pts) <= fit_points else pts[rng.choice(len(pts), fit_points, replace=False)]
+    fitted = sample if support_z is None else grounded(sample, support_z)
+    foot = fitted[len(sample) :]
+    union = fit_union(fitted, max_parts, seed, viewpoints=viewpoints)
+    dense = pts[~sparse_outliers(pts)]
+    envelopes = _holding(union, np.vstack([dense, foot]))
+    inside = _inside(envelopes, dense)
+    return CloudEnvelope(
+        tuple(envelopes),
+        union,
+        len(pts),
+        len(fitted),
+        float(inside.mean()) if len(dense) else 1.0,
+        time.perf_counter() - t0,
+        len(foot) > 0,
+    )
+
+
+def _inside(envelopes: list[Superquadric], points: np.ndarray) -> np.ndarray:
+    inside = np.zeros(len(points), dtype=bool)
+    for env in envelopes:
+        inside |= env.gauge(points)[0] <= 1.0
+    return inside
+
+
+def _holding(union: UnionFit, points: np.ndarray) -> list[Superquadric]:
+    """The union's envelopes, each grown to hold the ``points`` (M, 3) outside all of them whose
+    nearest fitted surface is its part's."""
+    envelopes = list(union.envelopes)
+    outside = points[~_inside(envelopes, points)]
+    if len(outside) == 0:
+        return envelopes
+    distances = np.stack([np.abs(part.distances(outside)) for part in union.parts], axis=1)
+    nearest = np.argmin(distances, axis=1)
+    for k, env in enumerate(envelopes):
+        mine = outside[nearest == k]
+        if len(mine):
+            envelopes[k] = grown_to_contain(env, mine, np.maximum(distances[nearest == k, k], 1e-4))
+    return envelopes
+
+
+def grounded(
+    points: np.ndarray, z_support: float = 0.0, max_gap: float = 0.03, layer: float = 0.01, copies: int = 4
+) -> np.ndarray:
+    """``points`` (N, 3) [m] of an object standing on a support at height ``z_support``, with its
+    unseen foot filled in: a segmenter cuts the points just above the support (the table's
+    own noise), so when the lowest point is at most ``max_gap`` above it, the bottom ``layer``
+    of points is copied down to the support in ``copies`` steps. An object that floats higher
+    (or reaches below the support) is left as it is."""
+    pts = np.asarray(points, dtype=float)
+    z0 = float(pts[:, 2].min())
+    gap = z0 - z_support
+    if not (0.0 < gap <= max_gap):
+        return pts
+    foot = pts[pts[:, 2] < z0 + layer]
+    fills = []
+    for t in np.arange(copies) / copies:
+        f = foot.copy()
+        f[:, 2] = z_support + t * gap
+        fills.append(f)
+    return np.vstack([pts, *fills])
