@@ -1,7 +1,8 @@
-"""``semsafe fit POINTS|MAP_DIR [--relation R] [--max-parts K] [--viewpoint X Y Z ...] [--json]``.
+"""``semsafe fit POINTS|MAP_DIR [--relation R] [--max-parts K] [--fit-points N] [--support-z Z]
+[--viewpoint X Y Z ...] [--json]``.
 
 A folder (a safety map with its clouds, or an object map of ``semsafe map``) fits every object's
-cloud in turn, each reported under its name."""
+cloud in turn, each reported under its name with its fit time and coverage, and the total."""
 
 from __future__ import annotations
 
@@ -14,9 +15,10 @@ import numpy as np
 from semsafe.cli.progress import Progress
 from semsafe.cli.report import print_json
 from semsafe.exceptions import PointCloudError
+from semsafe.geometry.cloud_envelope import fit_cloud
 from semsafe.geometry.pointcloud_io import load_points
 from semsafe.geometry.relation_clouds import fit_relation
-from semsafe.geometry.superquadric_union import fit_union, load_kernels
+from semsafe.geometry.superquadric_union import load_kernels
 
 
 def _clouds(source: str) -> list[tuple[str, np.ndarray]]:
@@ -38,24 +40,28 @@ def _clouds(source: str) -> list[tuple[str, np.ndarray]]:
 
 
 def _fit_one(points: np.ndarray, args: argparse.Namespace) -> dict:
-    """Fit the cloud (or its relation region); ``fit_ms`` is the fit alone."""
-    t0 = time.perf_counter()
+    """Fit the cloud (``fit_cloud``: a subsample, then grown to hold the whole cloud) or its
+    relation region; ``fit_ms`` is the fit alone, ``coverage`` the fraction of the cloud's
+    dense points (of a relation, of its region's cloud) inside the envelopes."""
     if args.relation is None:
-        union = fit_union(points, args.max_parts, args.seed, viewpoints=args.viewpoint)
+        cloud = fit_cloud(points, args.max_parts, args.seed, args.viewpoint, args.fit_points, args.support_z)
+        envelopes, fitted, fit_ms = cloud.envelopes, [p.fitted for p in cloud.union.parts], 1e3 * cloud.fit_s
+        extra = {"coverage": cloud.coverage, "fitted_points": cloud.fitted_points, "grounded": cloud.grounded}
     else:
+        t0 = time.perf_counter()
         union = fit_relation(points, args.relation, max_parts=args.max_parts, seed=args.seed)
-    fit_ms = (time.perf_counter() - t0) * 1e3
-    if union is None:
-        return {
-            "superquadrics": [],
-            "coverage": 1.0,
-            "volume_overhead": 0.0,
-            "fit_ms": fit_ms,
-            "points": len(points),
-            "note": f"the {args.relation} region of this cloud is empty",
-        }
-    # Inliers of the fitted cloud (the input, or for a relation its extruded region cloud)
-    # inside the union; each part's fit reports the same for its own points.
+        fit_ms = (time.perf_counter() - t0) * 1e3
+        if union is None:
+            return {
+                "superquadrics": [],
+                "coverage": 1.0,
+                "volume_overhead": 0.0,
+                "fit_ms": fit_ms,
+                "points": len(points),
+                "note": f"the {args.relation} region of this cloud is empty",
+            }
+        envelopes, fitted = union.envelopes, [p.fitted for p in union.parts]
+        extra = {"coverage": min(p.coverage for p in union.parts)}
     return {
         "superquadrics": [
             {
@@ -64,10 +70,10 @@ def _fit_one(points: np.ndarray, args: argparse.Namespace) -> dict:
                 "scale": e.scale.tolist(),
                 "epsilon": e.epsilon.tolist(),
             }
-            for e in union.envelopes
+            for e in envelopes
         ],
-        "coverage": min(p.coverage for p in union.parts),
-        "volume_overhead": union.volume_overhead,
+        **extra,
+        "volume_overhead": sum(e.volume() for e in envelopes) / sum(f.volume() for f in fitted) - 1.0,
         "fit_ms": fit_ms,
         "points": len(points),
     }
@@ -95,10 +101,14 @@ def run_fit(args: argparse.Namespace) -> int:
         fits[name] = _fit_one(points, args)
         progress(len(fits))
     if args.json:
-        print_json(next(iter(fits.values())) if single else {"objects": fits})
+        total_ms = sum(doc["fit_ms"] for doc in fits.values())
+        print_json(next(iter(fits.values())) if single else {"objects": fits, "fit_ms": total_ms})
         return 0
     for name, doc in fits.items():
         if not single:
             print(f"{name}:")
         _print(doc)
+    if not single:
+        total = sum(doc["fit_ms"] for doc in fits.values())
+        print(f"{len(fits)} objects fitted in {total / 1e3:.2f} s")
     return 0

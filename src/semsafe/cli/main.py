@@ -105,7 +105,21 @@ def _add_fit(p: argparse.ArgumentParser) -> None:
     p.add_argument("points", help="point-cloud file [m], or a safety map or object map folder (every object)")
     p.add_argument("--relation", choices=RELATIONS, default=None, help="fit this relation's region instead")
     p.add_argument("--max-parts", type=positive_int, default=4, help="largest number of superquadrics")
-    p.add_argument("--seed", type=int, default=0, help="seed of the fit's random starts")
+    p.add_argument("--seed", type=int, default=0, help="seed of the fit's random starts and subsample")
+    p.add_argument(
+        "--fit-points",
+        type=positive_int,
+        default=2000,
+        help="points of each cloud the union is fitted to (a seeded subsample; the envelopes then "
+        "hold every dense point of the whole cloud)",
+    )
+    p.add_argument(
+        "--support-z",
+        type=float,
+        default=None,
+        help="height [m] of the surface the objects rest on: a cloud ending just above it gets its "
+        "unseen foot filled in, and its envelope reaches it (default: no support)",
+    )
     p.add_argument(
         "--viewpoint",
         type=float,

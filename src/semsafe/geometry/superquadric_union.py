@@ -44,6 +44,7 @@ from scipy.spatial import cKDTree
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_fit import (
+    TIE_TOLERANCE,
     SuperquadricFit,
     fit_superquadric,
     principal_frame,
@@ -263,12 +264,23 @@ def _best_split(
     the smallest pooled RMS, or of the smallest envelope volume among those within the RMS's
     own relative standard error, 1 / sqrt(2 n), of it (a difference the noise can make: then
     the smallest union consistent with the points wins, as the size prior settles a single
-    fit); (inf, None) without candidates."""
+    fit); (inf, None) without candidates. A split into plates only (a laptop's base and
+    screen) within TIE_TOLERANCE of that RMS, the single fit's own tolerance for a near-tie,
+    wins over one with a solid part: seen from one side at 5 mm noise, a screen fitted as a
+    blob follows the noise a little better (RMS 3-7 % lower) with an envelope four times as
+    large, and the plate fits the data as well as the fit can tell."""
     if not splits:
         return np.inf, None
     pooled = [_pooled_rms(f) for f in splits]
     near = [k for k, r in enumerate(pooled) if r <= (1.0 + 1.0 / np.sqrt(2.0 * n_points)) * min(pooled)]
     best = min(near, key=lambda k: _volume(splits[k]))
+    plates = [
+        k
+        for k, r in enumerate(pooled)
+        if all(f.plate for _, f in splits[k]) and r <= (1.0 + TIE_TOLERANCE) * min(pooled)
+    ]
+    if plates and not all(f.plate for _, f in splits[best]):
+        best = min(plates, key=lambda k: _volume(splits[k]))
     return pooled[best], splits[best]
 
 

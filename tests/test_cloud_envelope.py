@@ -1,0 +1,92 @@
+"""Envelopes of whole object clouds (issue 20): subsampled fits, resting objects, the laptop split."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
+
+from semsafe.geometry.cloud_envelope import fit_cloud, grounded
+from semsafe.geometry.primitives import Primitive, rpy_to_matrix
+from semsafe.geometry.superquadric_fit import sparse_outliers
+from semsafe.geometry.superquadric_union import fit_union
+from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_surface, sample_union
+
+
+def _inside_any(envelopes, points: np.ndarray) -> np.ndarray:
+    inside = np.zeros(len(points), dtype=bool)
+    for env in envelopes:
+        inside |= env.gauge(points)[0] <= 1.0
+    return inside
+
+
+def _resting_box(n: int, noise: float, seed: int) -> np.ndarray:
+    """A 16 x 10 x 6 cm box on the table (z = 0), its bottom unseen and the segmenter's cut
+    taking the lowest 3 mm of its sides with the table."""
+    rng = np.random.default_rng(seed)
+    box = Primitive("box", (0.16, 0.10, 0.06), np.array([0.5, 0.1, 0.03]), rpy_to_matrix([0, 0, 0.4]))
+    pts, normals = sample_surface(box, 3 * n, rng)
+    pts = pts[normals[:, 2] > -0.5]  # no bottom face
+    pts = corrupt(pts[rng.choice(len(pts), n, replace=False)], noise, 0.02, rng)
+    return pts[pts[:, 2] > 0.003]
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_subsampled_fit_holds_every_dense_point_of_the_full_cloud(seed):
+    cloud = _resting_box(12_000, 0.002, seed)
+    fit = fit_cloud(cloud, max_parts=2, seed=seed, fit_points=2000)
+    dense = cloud[~sparse_outliers(cloud)]
+    assert fit.points == len(cloud) and fit.fitted_points == 2000
+    assert _inside_any(fit.envelopes, dense).all()
+    assert fit.coverage == 1.0
+    # The union fitted to the subsample alone leaves some of them out (the noise tail, the
+    # points the subsample missed): the growth is what holds them.
+    assert not _inside_any(fit.union.envelopes, dense).all()
+    grown = sum(e.volume() for e in fit.envelopes) / sum(e.volume() for e in fit.union.envelopes)
+    assert grown < 1.25
+    summary = fit.summary()
+    assert summary["points"] == len(cloud) and summary["coverage"] == 1.0 and summary["fit_ms"] > 0
+
+
+def test_a_resting_objects_envelope_reaches_the_table_top():
+    cloud = _resting_box(3000, 0.002, 2)
+    assert cloud[:, 2].min() > 0.002  # the cut left a gap above the table
+    fit = fit_cloud(cloud, max_parts=1, seed=0, support_z=0.0)
+    assert fit.grounded
+    centre = np.array([0.5, 0.1, 0.0])
+    under = centre + np.array([[0.0, 0.0, 0.0], [0.05, 0.0, 0.0], [0.0, -0.03, 0.0]])
+    assert _inside_any(fit.envelopes, under).all(), "the envelope stops above the table top"
+    assert not _inside_any(fit.envelopes, [centre - [0.0, 0.0, 0.03]]).all()  # and does not sink into it
+    floating = fit_cloud(cloud + np.array([0.0, 0.0, 0.05]), max_parts=1, seed=0, support_z=0.0)
+    assert not floating.grounded  # 5 cm above the table: not resting on it, nothing filled in
+
+
+def test_grounded_fills_the_foot_down_to_the_support_only_for_a_small_gap():
+    pts = np.random.default_rng(0).uniform([0, 0, 0.01], [0.1, 0.1, 0.05], (500, 3))
+    filled = grounded(pts, 0.0)
+    assert len(filled) > len(pts) and filled[:, 2].min() == 0.0
+    assert len(grounded(pts + np.array([0.0, 0.0, 0.1]), 0.0)) == len(pts)
+
+
+@pytest.mark.parametrize("seed", [101, 105])
+def test_a_partial_laptop_at_5mm_splits_into_its_two_thin_parts(seed):
+    """The benchmark's held-out laptops that used to split into a plate and a blob (Chamfer
+    24-26 mm): the split into two plates fits as well as the fit can tell, and wins."""
+    rng = np.random.default_rng(seed)
+    # The draws the benchmark makes for its single shapes first, so the cloud is its own.
+    Rotation.random(random_state=rng)
+    rng.uniform(0.04, 0.12, 3), rng.uniform(0.2, 1.6, 2)
+    cameras = np.array([[0.0, -0.6, 0.8], [0.6, -0.6, 0.6], [-0.6, -0.4, 0.7]])
+    laptop = [
+        Primitive("box", (0.32, 0.22, 0.02), np.array([0.0, 0.0, 0.01]), np.eye(3)),
+        Primitive("box", (0.32, 0.01, 0.21), np.array([0.0, 0.11, 0.105]), rpy_to_matrix([-0.2, 0, 0])),
+    ]
+    surface, normals = sample_union(laptop, 20_000, rng)
+    seen = surface[camera_facing(surface, normals, cameras)]
+    cloud = corrupt(seen[rng.choice(len(seen), 2000, replace=False)], 0.005, 0.07, rng)
+    union = fit_union(cloud, max_parts=4, seed=seed, viewpoints=cameras)
+    assert len(union.parts) == 2 and all(p.plate for p in union.parts)
+    fitted = sample_union([p.fitted for p in union.parts], 20_000, rng)[0]
+    chamfer = 0.5 * (cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean())
+    assert chamfer < 0.01, chamfer
