@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from semsafe.geometry.cloud_envelope import fit_cloud, grounded
+from semsafe.geometry.cloud_envelope import fit_cloud, fit_clouds, grounded
 from semsafe.geometry.primitives import Primitive, rpy_to_matrix
 from semsafe.geometry.superquadric_fit import sparse_outliers
 from semsafe.geometry.superquadric_union import fit_union
@@ -90,3 +90,14 @@ def test_a_partial_laptop_at_5mm_splits_into_its_two_thin_parts(seed):
     fitted = sample_union([p.fitted for p in union.parts], 20_000, rng)[0]
     chamfer = 0.5 * (cKDTree(surface).query(fitted)[0].mean() + cKDTree(fitted).query(surface)[0].mean())
     assert chamfer < 0.01, chamfer
+
+
+def test_a_map_fitted_in_two_processes_is_the_map_fitted_in_one():
+    clouds = [_resting_box(2500, 0.002, seed) + np.array([0.3 * seed, 0.0, 0.0]) for seed in range(3)]
+    one = fit_clouds(clouds, max_parts=1, seed=0, support_z=0.0)
+    two = fit_clouds(clouds, max_parts=1, seed=0, support_z=0.0, workers=2)
+    for a, b in zip(one, two, strict=True):
+        assert a.points == b.points and a.coverage == b.coverage == 1.0
+        for ea, eb in zip(a.envelopes, b.envelopes, strict=True):
+            np.testing.assert_array_equal(ea.scale, eb.scale)
+            np.testing.assert_array_equal(ea.center, eb.center)

@@ -1,8 +1,9 @@
 """``semsafe fit POINTS|MAP_DIR [--relation R] [--max-parts K] [--fit-points N] [--support-z Z]
-[--viewpoint X Y Z ...] [--json]``.
+[--workers W] [--viewpoint X Y Z ...] [--json]``.
 
 A folder (a safety map with its clouds, or an object map of ``semsafe map``) fits every object's
-cloud in turn, each reported under its name with its fit time and coverage, and the total."""
+cloud (in ``--workers`` processes), each reported under its name with its fit time and coverage,
+and the wall time of the whole map."""
 
 from __future__ import annotations
 
@@ -12,10 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from semsafe.cli.progress import Progress
 from semsafe.cli.report import print_json
 from semsafe.exceptions import PointCloudError
-from semsafe.geometry.cloud_envelope import fit_cloud
+from semsafe.geometry.cloud_envelope import CloudEnvelope, fit_clouds
 from semsafe.geometry.pointcloud_io import load_points
 from semsafe.geometry.relation_clouds import fit_relation
 from semsafe.geometry.superquadric_union import load_kernels
@@ -39,41 +39,52 @@ def _clouds(source: str) -> list[tuple[str, np.ndarray]]:
     return [(o.name, o.points) for o in load_map(path).objects]
 
 
-def _fit_one(points: np.ndarray, args: argparse.Namespace) -> dict:
-    """Fit the cloud (``fit_cloud``: a subsample, then grown to hold the whole cloud) or its
-    relation region; ``fit_ms`` is the fit alone, ``coverage`` the fraction of the cloud's
-    dense points (of a relation, of its region's cloud) inside the envelopes."""
-    if args.relation is None:
-        cloud = fit_cloud(points, args.max_parts, args.seed, args.viewpoint, args.fit_points, args.support_z)
-        envelopes, fitted, fit_ms = cloud.envelopes, [p.fitted for p in cloud.union.parts], 1e3 * cloud.fit_s
-        extra = {"coverage": cloud.coverage, "fitted_points": cloud.fitted_points, "grounded": cloud.grounded}
-    else:
-        t0 = time.perf_counter()
-        union = fit_relation(points, args.relation, max_parts=args.max_parts, seed=args.seed)
-        fit_ms = (time.perf_counter() - t0) * 1e3
-        if union is None:
-            return {
-                "superquadrics": [],
-                "coverage": 1.0,
-                "volume_overhead": 0.0,
-                "fit_ms": fit_ms,
-                "points": len(points),
-                "note": f"the {args.relation} region of this cloud is empty",
-            }
-        envelopes, fitted = union.envelopes, [p.fitted for p in union.parts]
-        extra = {"coverage": min(p.coverage for p in union.parts)}
+def _superquadrics(envelopes) -> list[dict]:
+    return [
+        {
+            "center": e.center.tolist(),
+            "rotation": e.rotation.tolist(),
+            "scale": e.scale.tolist(),
+            "epsilon": e.epsilon.tolist(),
+        }
+        for e in envelopes
+    ]
+
+
+def _cloud_doc(cloud: CloudEnvelope) -> dict:
+    """An object cloud's envelopes (``fit_cloud``: a subsample, then grown to hold the whole
+    cloud); ``coverage`` is the fraction of the cloud's dense points inside them."""
+    fitted = [p.fitted for p in cloud.union.parts]
     return {
-        "superquadrics": [
-            {
-                "center": e.center.tolist(),
-                "rotation": e.rotation.tolist(),
-                "scale": e.scale.tolist(),
-                "epsilon": e.epsilon.tolist(),
-            }
-            for e in envelopes
-        ],
-        **extra,
-        "volume_overhead": sum(e.volume() for e in envelopes) / sum(f.volume() for f in fitted) - 1.0,
+        "superquadrics": _superquadrics(cloud.envelopes),
+        "coverage": cloud.coverage,
+        "volume_overhead": sum(e.volume() for e in cloud.envelopes) / sum(f.volume() for f in fitted) - 1.0,
+        "fit_ms": 1e3 * cloud.fit_s,
+        "points": cloud.points,
+        "fitted_points": cloud.fitted_points,
+        "grounded": cloud.grounded,
+    }
+
+
+def _relation_doc(points: np.ndarray, args: argparse.Namespace) -> dict:
+    """The envelopes of a relation's region of the cloud; ``coverage`` is that of the region's
+    own cloud, ``fit_ms`` the fit alone."""
+    t0 = time.perf_counter()
+    union = fit_relation(points, args.relation, max_parts=args.max_parts, seed=args.seed)
+    fit_ms = (time.perf_counter() - t0) * 1e3
+    if union is None:
+        return {
+            "superquadrics": [],
+            "coverage": 1.0,
+            "volume_overhead": 0.0,
+            "fit_ms": fit_ms,
+            "points": len(points),
+            "note": f"the {args.relation} region of this cloud is empty",
+        }
+    return {
+        "superquadrics": _superquadrics(union.envelopes),
+        "coverage": min(p.coverage for p in union.parts),
+        "volume_overhead": union.volume_overhead,
         "fit_ms": fit_ms,
         "points": len(points),
     }
@@ -95,20 +106,28 @@ def run_fit(args: argparse.Namespace) -> int:
     clouds = _clouds(args.points)
     load_kernels()
     single = not Path(args.points).is_dir()
-    progress = Progress(len(clouds), "objects fitted", enabled=not (args.json or single))
-    fits = {}
-    for name, points in clouds:
-        fits[name] = _fit_one(points, args)
-        progress(len(fits))
+    t0 = time.perf_counter()
+    if args.relation is None:
+        envelopes = fit_clouds(
+            [pts for _, pts in clouds],
+            args.max_parts,
+            args.seed,
+            args.viewpoint,
+            args.fit_points,
+            args.support_z,
+            args.workers,
+        )
+        fits = {name: _cloud_doc(cloud) for (name, _), cloud in zip(clouds, envelopes, strict=True)}
+    else:
+        fits = {name: _relation_doc(pts, args) for name, pts in clouds}
+    wall_ms = (time.perf_counter() - t0) * 1e3
     if args.json:
-        total_ms = sum(doc["fit_ms"] for doc in fits.values())
-        print_json(next(iter(fits.values())) if single else {"objects": fits, "fit_ms": total_ms})
+        print_json(next(iter(fits.values())) if single else {"objects": fits, "wall_ms": wall_ms})
         return 0
     for name, doc in fits.items():
         if not single:
             print(f"{name}:")
         _print(doc)
     if not single:
-        total = sum(doc["fit_ms"] for doc in fits.values())
-        print(f"{len(fits)} objects fitted in {total / 1e3:.2f} s")
+        print(f"{len(fits)} objects fitted in {wall_ms / 1e3:.2f} s ({args.workers} worker(s))")
     return 0

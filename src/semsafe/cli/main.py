@@ -114,6 +114,12 @@ def _add_fit(p: argparse.ArgumentParser) -> None:
         "hold every dense point of the whole cloud)",
     )
     p.add_argument(
+        "--workers",
+        type=positive_int,
+        default=os.cpu_count() or 1,
+        help="processes that fit a map's objects (default: one per core)",
+    )
+    p.add_argument(
         "--support-z",
         type=float,
         default=None,

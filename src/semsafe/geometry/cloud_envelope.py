@@ -13,12 +13,15 @@ grown (``grown_to_contain``, every scale by the same delta) until the union hold
   and without this the envelope could stop a noise margin short of the table top.
 
 The result reports the fit's time and the coverage of the full cloud's dense points (1.0,
-unless an envelope could not grow: then the figure says so).
+unless an envelope could not grow: then the figure says so). ``fit_clouds`` fits a whole map,
+in parallel processes if asked.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -94,6 +97,28 @@ def fit_cloud(
         time.perf_counter() - t0,
         len(foot) > 0,
     )
+
+
+def fit_clouds(
+    clouds: list[np.ndarray],
+    max_parts: int = 4,
+    seed: int = 0,
+    viewpoints: np.ndarray | None = None,
+    fit_points: int = FIT_POINTS,
+    support_z: float | None = None,
+    workers: int = 1,
+) -> list[CloudEnvelope]:
+    """``fit_cloud`` of every cloud of a map, in order; with ``workers`` > 1, in that many
+    forked processes (they inherit the compiled kernels, so a worker starts in milliseconds),
+    largest clouds first. Where the platform cannot fork, one after the other."""
+    args = (max_parts, seed, viewpoints, fit_points, support_z)
+    workers = min(workers, len(clouds))
+    if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        return [fit_cloud(c, *args) for c in clouds]
+    order = sorted(range(len(clouds)), key=lambda k: -len(clouds[k]))
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+        futures = {k: pool.submit(fit_cloud, clouds[k], *args) for k in order}
+        return [futures[k].result() for k in range(len(clouds))]
 
 
 def _inside(envelopes: list[Superquadric], points: np.ndarray) -> np.ndarray:

@@ -347,14 +347,16 @@ def _split_plane(
     cloud = points[idx]
     rng = np.random.default_rng(seed)
     tol = 0.01 * float(np.linalg.norm(cloud.max(axis=0) - cloud.min(axis=0)))
-    best = np.zeros(len(idx), dtype=bool)
-    for _ in range(trials):
-        a, b, c = cloud[rng.choice(len(cloud), 3, replace=False)]
-        n = np.cross(b - a, c - a)
-        norm = np.linalg.norm(n)
-        if norm < 1e-12:
-            continue
-        inliers = np.abs((cloud - a) @ (n / norm)) < tol
-        if inliers.sum() > best.sum():
-            best = inliers
+    a, b, c = np.moveaxis(
+        cloud[np.array([rng.choice(len(cloud), 3, replace=False) for _ in range(trials)])], 1, 0
+    )
+    normals = np.cross(b - a, c - a)
+    norms = np.linalg.norm(normals, axis=1)
+    ok = norms >= 1e-12
+    if not ok.any():
+        return None
+    normals, a = normals[ok] / norms[ok, None], a[ok]
+    counts = (np.abs(cloud @ normals.T - np.sum(normals * a, axis=1)) < tol).sum(axis=0)
+    k = int(np.argmax(counts))  # the first plane with the most inliers, as a loop keeping ">" would
+    best = np.abs((cloud - a[k]) @ normals[k]) < tol
     return _usable(points, [idx[best], idx[~best]], min_points)
