@@ -13,7 +13,8 @@ round of nearest-surface reassignment (``_reassigned``) and refitted. Among the 
 whose two envelopes together take at least ``min_gain`` less volume than the parent's, the
 smallest pooled RMS residual wins, or, among those within that RMS's own relative standard
 error 1 / sqrt(2 n) of it (n points: a difference the noise can make), the smallest summed
-envelope volume (``_best_split``). It is kept when its
+envelope volume; a split into plates only wins over one with a solid part when its RMS is
+within the single fit's TIE_TOLERANCE (``_best_split``). It is kept when its
 misfit, sqrt(rms^2 - noise^2), is below ``split_ratio`` times the parent's (the parent did not
 follow the points: a fit that follows them is not improved by a split beyond the noise);
 otherwise the part is
