@@ -43,6 +43,7 @@ from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
 
 from semsafe.exceptions import InvalidInputError
+from semsafe.geometry.plane_hypotheses import best_supported_plane
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_fit import (
     TIE_TOLERANCE,
@@ -351,13 +352,9 @@ def _split_plane(
     a, b, c = np.moveaxis(
         cloud[np.array([rng.choice(len(cloud), 3, replace=False) for _ in range(trials)])], 1, 0
     )
-    normals = np.cross(b - a, c - a)
-    norms = np.linalg.norm(normals, axis=1)
-    ok = norms >= 1e-12
-    if not ok.any():
+    plane = best_supported_plane(cloud, a, b, c, tol)
+    if plane is None:
         return None
-    normals, a = normals[ok] / norms[ok, None], a[ok]
-    counts = (np.abs(cloud @ normals.T - np.sum(normals * a, axis=1)) < tol).sum(axis=0)
-    k = int(np.argmax(counts))  # the first plane with the most inliers, as a loop keeping ">" would
-    best = np.abs((cloud - a[k]) @ normals[k]) < tol
+    normal, anchor, _ = plane
+    best = np.abs((cloud - anchor) @ normal) < tol  # the inliers as this split always measured them
     return _usable(points, [idx[best], idx[~best]], min_points)

@@ -9,8 +9,8 @@ machine lacks and bring a web stack (dash, flask) with them; these few are short
   changes by little between neighbours (as PCL's colour-based region growing).
 - ``dense_clusters``: DBSCAN on cells of side eps / 2 (core cells, their components,
   border cells); the clusters that are not small next to the largest (denoising).
-- ``ransac_plane``: the plane with most inliers within ``tolerance`` among random triples,
-  refined by least squares on its inliers.
+- ``ransac_plane``: the plane with most inliers within ``tolerance`` among random triples
+  (``geometry.plane_hypotheses``), refined by least squares on its inliers.
 """
 
 from __future__ import annotations
@@ -19,6 +19,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
+
+from semsafe.geometry.plane_hypotheses import best_supported_plane
 
 
 def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
@@ -114,14 +116,10 @@ def ransac_plane(
     if n_pts < 3:
         raise ValueError("a plane needs at least three points")
     a, b, c = (points[rng.integers(0, n_pts, iterations)] for _ in range(3))
-    normals = np.cross(b - a, c - a)
-    norms = np.linalg.norm(normals, axis=1)
-    ok = norms > 1e-12
-    if not ok.any():
+    plane = best_supported_plane(points, a, b, c, tolerance)
+    if plane is None:
         raise ValueError("the points are collinear: no plane")
-    normals, a = normals[ok] / norms[ok, None], a[ok]
-    inliers = np.abs(points @ normals.T - np.sum(normals * a, axis=1)) < tolerance
-    best = inliers[:, int(np.argmax(inliers.sum(axis=0)))]
+    best = plane[2]
     centre = points[best].mean(axis=0)
     normal = np.linalg.svd(points[best] - centre, full_matrices=False)[2][2]
     d = -float(normal @ centre)
