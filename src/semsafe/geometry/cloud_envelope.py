@@ -28,7 +28,7 @@ import numpy as np
 
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_fit import grown_to_contain, sparse_outliers
-from semsafe.geometry.superquadric_union import UnionFit, fit_union
+from semsafe.geometry.superquadric_union import UnionFit, fit_union, inside_union
 
 FIT_POINTS = 2000
 
@@ -87,7 +87,7 @@ def fit_cloud(
     union = fit_union(fitted, max_parts, seed, viewpoints=viewpoints)
     dense = pts[~sparse_outliers(pts)]
     envelopes = _holding(union, np.vstack([dense, foot]))
-    inside = _inside(envelopes, dense)
+    inside = inside_union(envelopes, dense)
     return CloudEnvelope(
         tuple(envelopes),
         union,
@@ -121,18 +121,11 @@ def fit_clouds(
         return [futures[k].result() for k in range(len(clouds))]
 
 
-def _inside(envelopes: list[Superquadric], points: np.ndarray) -> np.ndarray:
-    inside = np.zeros(len(points), dtype=bool)
-    for env in envelopes:
-        inside |= env.gauge(points)[0] <= 1.0
-    return inside
-
-
 def _holding(union: UnionFit, points: np.ndarray) -> list[Superquadric]:
     """The union's envelopes, each grown to hold the ``points`` (M, 3) outside all of them whose
     nearest fitted surface is its part's."""
     envelopes = list(union.envelopes)
-    outside = points[~_inside(envelopes, points)]
+    outside = points[~inside_union(envelopes, points)]
     if len(outside) == 0:
         return envelopes
     distances = np.stack([np.abs(part.distances(outside)) for part in union.parts], axis=1)

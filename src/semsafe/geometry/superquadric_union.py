@@ -34,7 +34,7 @@ envelope). Each part keeps the conservative envelope of ``fit_superquadric``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -81,15 +81,21 @@ class UnionFit:
 
     def coverage(self, points: np.ndarray) -> float:
         """Fraction of ``points`` (N, 3) inside at least one envelope."""
-        inside = np.zeros(len(points), dtype=bool)
-        for env in self.envelopes:
-            inside |= env.gauge(points)[0] <= 1.0 + 1e-12
-        return float(inside.mean()) if len(points) else 1.0
+        return float(inside_union(self.envelopes, points, 1e-12).mean()) if len(points) else 1.0
 
     @property
     def volume_overhead(self) -> float:
         """Sum of envelope volumes / sum of fitted volumes - 1."""
         return sum(p.envelope.volume() for p in self.parts) / sum(p.fitted.volume() for p in self.parts) - 1.0
+
+
+def inside_union(envelopes: Sequence[Superquadric], points: np.ndarray, tolerance: float = 0.0) -> np.ndarray:
+    """Mask (N,) of the ``points`` (N, 3) inside at least one of ``envelopes``: gauge <= 1 +
+    ``tolerance``."""
+    inside = np.zeros(len(points), dtype=bool)
+    for env in envelopes:
+        inside |= env.gauge(points)[0] <= 1.0 + tolerance
+    return inside
 
 
 def fit_union(

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from semsafe.geometry.superquadric_union import inside_union
 from semsafe.geometry.surface_sampling import sample_surface
 from semsafe.world.safety_map import SafetyMap
 from semsafe.world.scene import Scene
@@ -111,10 +112,7 @@ def score_safety_map(safety_map: SafetyMap, scene: Scene, seed: int = 0) -> Perc
     for ob in scene.objects:
         surface = np.vstack([sample_surface(p, SURFACE_SAMPLES, rng)[0] for p in ob.parts])
         surface = surface[surface[:, 2] > 0.003]  # faces resting on the table: no camera sees them
-        inside = np.zeros(len(surface), dtype=bool)
-        for k in hosts[ob.name]:
-            for part in objs[k].parts:
-                inside |= part.envelope(0.0).gauge(surface)[0] <= 1.0
+        inside = inside_union([part.envelope(0.0) for k in hosts[ob.name] for part in objs[k].parts], surface)
         coverage[ob.name] = float(inside.mean()) if len(surface) else 1.0
     return PerceptionScore(
         matched=len(matched),
