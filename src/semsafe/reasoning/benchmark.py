@@ -43,11 +43,6 @@ def reason_source(reason: str) -> str:
     return "other"
 
 
-def _item_reason(context: SemanticContext, item: tuple[str, ...]) -> str:
-    key = {"relation": lambda: f"{item[1]} {item[2]}", "caution": lambda: f"caution {item[1]}"}
-    return context.reasons.get(key.get(item[0], lambda: "rotation")(), "")
-
-
 @dataclass(frozen=True)
 class Case:
     """One benchmark case and its expected context."""
@@ -140,7 +135,7 @@ def score(cases: list[Case], reason: Callable[[Case], SemanticContext]) -> Score
         statuses[context.status] = statuses.get(context.status, 0) + 1
         predicted = context.items()
         for item in predicted:
-            sources[reason_source(_item_reason(context, item))] += 1
+            sources[reason_source(context.reason_for(item))] += 1
         for kind in KINDS:
             p = {i for i in predicted if i[0] == kind}
             e = {i for i in case.expected if i[0] == kind}

@@ -73,6 +73,12 @@ class SemanticContext:
             out.add(("rotation",))
         return out
 
+    def reason_for(self, item: tuple[str, ...]) -> str:
+        """The reason of one of ``items()`` ("" when it has none): the key "OBJECT RELATION",
+        "caution OBJECT" or "rotation"."""
+        keys = {"relation": " ".join(item[1:]), "caution": f"caution {' '.join(item[1:])}"}
+        return self.reasons.get(keys.get(item[0], item[0]), "")
+
     def semantic_spec(self) -> SemanticSpec:
         """The scene files' semantic block (what the filter consumes)."""
         return SemanticSpec(tuple(self.relations), tuple(self.caution), self.rotation)
