@@ -7,10 +7,11 @@ pairs) and writes the reduced rows into buffers allocated once.
 
 Broad phase. When u = 0 is feasible, the optimum lies in the ellipsoid
 E = {c + L^-T z : ||z|| <= r} (``row_reduction``). On E, sphere s (Jacobian J_s (3, n)) moves
-at most ||J_s c|| + r ||J_s L^-T||_2, and ||J_s L^-T||_2 <= ||J_s||_F ||L^-1||_2 with
-||L^-1||_2 <= 1 / sqrt(2) as H >= 2 I (``qp_setup``), so at most
+at most ||J_s c|| + r ||M_s||_2 with M_s = L^-1 J_s^T (n, 3), and ||M_s||_2^2 is the largest
+eigenvalue of K_s = M_s^T M_s = J_s H^-1 J_s^T (3, 3), at most its trace and its largest
+absolute row sum (Gershgorin), so at most
 
-    w_s = ||J_s c|| + r ||J_s||_F / sqrt(2)       [m/s].
+    w_s = ||J_s c|| + r sqrt(min(tr K_s, max_i sum_j |K_s,ij|))       [m/s].
 
 A row whose barrier changes at most |dh/dt| <= Lip w_s and whose value is at least h_lb > 0
 holds on all of E when Lip w_s <= alpha(h_lb) (alpha is increasing): the exact ellipsoid test
@@ -28,13 +29,11 @@ as NaN: ``SafetyFilter`` fills it on demand (``FilterResult.h``).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from semsafe.control.constraint_set import ConstraintSet
-from semsafe.control.qp_setup import H_MIN_EIGENVALUE, QPSetup
+from semsafe.control.qp_setup import QPSetup
 from semsafe.control.row_reduction import alpha_of, box_then_write
 from semsafe.control.self_collision_barriers import SelfCollisionBarriers
 from semsafe.control.superquadric_barriers import SuperquadricBarriers
@@ -43,8 +42,6 @@ from semsafe.geometry.superquadric import PACKED_WIDTH, gauge_point
 
 ENVELOPE, TABLE, PAIR = 0, 1, 2
 """Row kinds of the compiled pass."""
-L_INV_NORM = 1.0 / math.sqrt(H_MIN_EIGENVALUE)
-"""A bound on ||L^-1||_2 (H = L L^T >= H_MIN_EIGENVALUE I)."""
 NEEDS_GENERAL_PATH = -1
 """Returned when a computed row is violated (h < 0), non-finite or has no gradient."""
 
@@ -121,7 +118,7 @@ class FusedRows:
 
     def row_args(self, dt: float) -> tuple:
         """The tables and constants ``compiled_step.prepared_step`` passes to ``fused_pass``."""
-        return (*self.tables, L_INV_NORM, 1.0 / dt)
+        return (*self.tables, 1.0 / dt)
 
     def reduce(self, p_spheres: np.ndarray, J_spheres: np.ndarray, setup: QPSetup, dt: float) -> int:
         """Rows kept (k: ``keep[:k]``, ``rows[:k]``, ``rhs[:k]``), or ``NEEDS_GENERAL_PATH``.
@@ -129,7 +126,7 @@ class FusedRows:
         p_spheres (S, 3) [m], J_spheres (S, 3, n), the QP's bounds (lb <= 0 <= ub) and optimum
         ellipsoid (``setup``), the period dt [s].
         """
-        ellipsoid = (setup.lb, setup.ub, setup.c, setup.L_inv, setup.r, L_INV_NORM, 1.0 / dt)
+        ellipsoid = (setup.lb, setup.ub, setup.c, setup.L_inv, setup.r, 1.0 / dt)
         buffers = (self.h, self.keep, self.rows, self.rhs)
         k, self.skipped = fused_pass(p_spheres, J_spheres, *self.tables, *ellipsoid, *buffers)
         return k
@@ -147,39 +144,49 @@ def box_gauge(px, py, pz, packed, s):
 
 
 @njit(cache=True)
-def sphere_terms(J, c, L_inv, r, l_inv_norm):
-    """Per sphere s: J_s c (S, 3) [m/s], M_s = L^-1 J_s^T (S, n, 3) and the speed bound w_s (S,)
-    [m/s] on E (module doc). A row d^T (J_a - J_o) u then has G c = d^T (J_a c - J_o c) and
-    L^-1 G^T = (M_a - M_o) d."""
+def sphere_terms(J, c, L_inv, r):
+    """Per sphere s: J_s c (S, 3) [m/s], M_s = L^-1 J_s^T (S, n, 3), K_s = M_s^T M_s (S, 3, 3)
+    and the speed bound w_s (S,) [m/s] on E (module doc). A row d^T (J_a - J_o) u then has
+    G c = d^T (J_a c - J_o c) and L^-1 G^T = (M_a - M_o) d; with no J_o, ||L^-1 G^T||^2 =
+    d^T K_a d."""
     S, _, n = J.shape
     Jc = np.zeros((S, 3))
     M = np.zeros((S, n, 3))
+    K = np.zeros((S, 3, 3))
     w = np.empty(S)
     for s in range(S):
-        fro = 0.0
         for i in range(3):
             for j in range(n):
                 Jc[s, i] += J[s, i, j] * c[j]
-                fro += J[s, i, j] * J[s, i, j]
                 acc = 0.0
                 for q in range(j + 1):
                     acc += L_inv[j, q] * J[s, i, q]
                 M[s, j, i] = acc
-        w[s] = np.sqrt(Jc[s, 0] ** 2 + Jc[s, 1] ** 2 + Jc[s, 2] ** 2) + r * l_inv_norm * np.sqrt(fro)
-    return Jc, M, w
+        for i in range(3):
+            for k in range(3):
+                acc = 0.0
+                for j in range(n):
+                    acc += M[s, j, i] * M[s, j, k]
+                K[s, i, k] = acc
+        trace = K[s, 0, 0] + K[s, 1, 1] + K[s, 2, 2]
+        rows = 0.0
+        for i in range(3):
+            rows = max(rows, abs(K[s, i, 0]) + abs(K[s, i, 1]) + abs(K[s, i, 2]))
+        w[s] = np.sqrt(Jc[s, 0] ** 2 + Jc[s, 1] ** 2 + Jc[s, 2] ** 2) + r * np.sqrt(min(trace, rows))
+    return Jc, M, K, w
 
 
 @njit(cache=True)
 def fused_pass(
     p, J, kind, sa, sb, offset, gain, exponent, packed, lipschitz,
-    lb, ub, c, L_inv, r, l_inv_norm, inv_dt, h_out, keep, rows, rhs,
+    lb, ub, c, L_inv, r, inv_dt, h_out, keep, rows, rhs,
 ):  # fmt: skip
     """(rows kept k or NEEDS_GENERAL_PATH, rows skipped): the module doc's pass over every row,
     at sphere positions p (S, 3) [m] and Jacobians J (S, 3, n), with the tables of
-    ``FusedRows``, the QP's bounds, its ellipsoid (c, L_inv, r), ||L^-1|| <= l_inv_norm and
-    1 / dt [1/s]; writes h_out (m,) and the kept rows into keep, rows, rhs."""
+    ``FusedRows``, the QP's bounds, its ellipsoid (c, L_inv, r) and 1 / dt [1/s]; writes
+    h_out (m,) and the kept rows into keep, rows, rhs."""
     n = J.shape[2]
-    Jc, M, w = sphere_terms(J, c, L_inv, r, l_inv_norm)
+    Jc, M, K, w = sphere_terms(J, c, L_inv, r)
     g = np.empty(n)
     k = 0
     skipped = 0
@@ -212,12 +219,21 @@ def fused_pass(
         at_c = d0 * Jc[a, 0] + d1 * Jc[a, 1] + d2 * Jc[a, 2]
         if o >= 0:
             at_c -= d0 * Jc[o, 0] + d1 * Jc[o, 1] + d2 * Jc[o, 2]
-        wn = 0.0
-        for j in range(n):
-            x = M[a, j, 0] * d0 + M[a, j, 1] * d1 + M[a, j, 2] * d2
-            if o >= 0:
-                x -= M[o, j, 0] * d0 + M[o, j, 1] * d1 + M[o, j, 2] * d2
-            wn += x * x
+        if o < 0:  # d^T K_a d
+            wn = (
+                d0 * (K[a, 0, 0] * d0 + K[a, 0, 1] * d1 + K[a, 0, 2] * d2)
+                + d1 * (K[a, 1, 0] * d0 + K[a, 1, 1] * d1 + K[a, 1, 2] * d2)
+                + d2 * (K[a, 2, 0] * d0 + K[a, 2, 1] * d1 + K[a, 2, 2] * d2)
+            )
+        else:  # ||(M_a - M_o) d||^2
+            wn = 0.0
+            for j in range(n):
+                x = (
+                    (M[a, j, 0] - M[o, j, 0]) * d0
+                    + (M[a, j, 1] - M[o, j, 1]) * d1
+                    + (M[a, j, 2] - M[o, j, 2]) * d2
+                )
+                wn += x * x
         if at_c - r * np.sqrt(wn) >= -alpha:  # holds on the ellipsoid (``row_reduction``)
             continue
         for j in range(n):

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -37,6 +38,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from semsafe.control.active_set_qp import OPTIMAL
 from semsafe.control.compiled_step import prepared_step, solved_step
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.discrete_margin import DiscreteMargin
@@ -47,7 +49,6 @@ from semsafe.control.qp_solvers import (
     QP_MAX_ITER,
     QP_TOL,
     DaqpCall,
-    active_set_solution,
     check_solver,
     solve_qp,
 )
@@ -105,7 +106,7 @@ class FilterResult:
     Attributes:
         u_cert: Certified joint velocity (n,) [rad/s], always finite.
         status: Outcome, see ``FilterStatus``.
-        active: Names of the constraints active at the solution.
+        active_names: Names of the constraints active at the solution; read ``active``.
         h_values: Barrier values as the step computed them (m,), NaN for rows the broad phase
             skipped (``fused_rows``); read ``h`` for every value.
         rows: Number of rows passed to the QP after dropping redundant ones.
@@ -115,11 +116,13 @@ class FilterResult:
         detail: Backend status text or the reason of a stop.
         fill_h: Computes every row's value at the step's state (set when ``h_values`` has
             gaps; run on the first read of ``h``, outside the step's time).
+        fill_active: Names the active constraints (set by a step that left ``active_names``
+            empty; run on the first read of ``active``, outside the step's time).
     """
 
     u_cert: np.ndarray
     status: FilterStatus
-    active: tuple[str, ...]
+    active_names: tuple[str, ...]
     h_values: np.ndarray
     rows: int
     scaled: bool
@@ -127,6 +130,7 @@ class FilterResult:
     step_time: float
     detail: str = ""
     fill_h: Callable[[], np.ndarray] | None = field(default=None, repr=False)
+    fill_active: Callable[[], tuple[str, ...]] | None = field(default=None, repr=False)
 
     @property
     def h(self) -> np.ndarray:
@@ -134,6 +138,13 @@ class FilterResult:
         if self.fill_h is not None:
             self.h_values, self.fill_h = self.fill_h(), None
         return self.h_values
+
+    @property
+    def active(self) -> tuple[str, ...]:
+        """Names of the rows and joint limits active at the solution (named on first read)."""
+        if self.fill_active is not None:
+            self.active_names, self.fill_active = self.fill_active(), None
+        return self.active_names
 
 
 class SafetyFilter:
@@ -205,6 +216,14 @@ class SafetyFilter:
         self._no_rows = np.zeros((0, kinematics.dof))
         self._v_max, self._eye3 = float(self.v_limit.max()), np.eye(3)
         self._limit_names = tuple([f"limit/{j}/{side}" for j in spec.joints] for side in ("lower", "upper"))
+        rot = self.rotation
+        w1, w2 = rot.w_rot if rot is not None else (0.0, 0.0)
+        horizon = rot.horizon if rot is not None else 1.0
+        self._settings = (
+            COMMAND_SCALE_CAP * self._v_max, self.v_limit, self.q_lo, self.q_hi, self.joint_gain,
+            rot is not None, w1, w2, horizon,
+        )  # fmt: skip
+        """The settings of ``qp_setup.cost_and_bounds``, fixed at construction."""
         self._fused = FusedRows.of(constraints, kinematics.dof)
         """The compiled pass of steps that violate nothing (``fused_rows``), if it knows every group."""
         self._daqp = DaqpCall(kinematics.dof, len(constraints)) if solver in ("daqp", "active-set") else None
@@ -249,7 +268,8 @@ class SafetyFilter:
         self._general_rows(state, setup, 0.0)
         nothing = (self._no_rows, np.zeros(0), setup.lb, setup.ub, np.zeros(0, np.int64))
         check_solution(self._zero, *nothing, ACTIVE_TOL)
-        solved_step(setup.L_inv, setup.c, *nothing, QP_TOL, QP_MAX_ITER, ACTIVE_TOL)
+        rows, rhs, lb, ub, keep = nothing
+        solved_step(setup.L_inv, setup.c, rows, rhs, 0, lb, ub, keep, QP_TOL, QP_MAX_ITER, ACTIVE_TOL)
         self.constraints.warm_up()
         self.recovery.route.warm_up()
         self.recovery.reset()
@@ -262,8 +282,11 @@ class SafetyFilter:
         boolean, string, datetime or object values, masked arrays, integers beyond float."""
         n = self.kinematics.dof
         if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,):  # the loop's case
-            if not np.isfinite(x).all():
-                raise InvalidInputError(f"{name} must be finite, got {x.tolist()}")
+            values = x.tolist()
+            # A finite sum has finite terms (cheaper than np.isfinite on n values); a sum that
+            # overflowed or met a NaN or infinity is settled term by term.
+            if not math.isfinite(sum(values)) and not all(map(math.isfinite, values)):
+                raise InvalidInputError(f"{name} must be finite, got {values}")
             return x.copy()
         if isinstance(x, np.ma.MaskedArray):
             raise InvalidInputError(f"{name} must be a plain array of numbers, got a masked array")
@@ -286,18 +309,9 @@ class SafetyFilter:
         if not self._was_stopped:
             log.warning("%s: %s; sending u = 0", status.value, detail)
         self._was_stopped = True
-        return FilterResult(
-            np.zeros(self.kinematics.dof),
-            status,
-            (),
-            h,
-            0,
-            False,
-            0.0,
-            time.perf_counter() - t0,
-            detail,
-            fill_h,
-        )
+        elapsed = time.perf_counter() - t0
+        u = np.zeros(self.kinematics.dof)
+        return FilterResult(u, status, (), h, 0, False, 0.0, elapsed, detail, fill_h)
 
     def build_problem(
         self, q: np.ndarray, u_cmd: np.ndarray
@@ -335,20 +349,7 @@ class SafetyFilter:
 
     def _cost_settings(self) -> tuple[np.ndarray, tuple]:
         """(R_des, the settings of ``qp_setup.cost_and_bounds``) of this filter."""
-        rot = self.rotation
-        w1, w2 = rot.w_rot if rot is not None else (0.0, 0.0)
-        settings = (
-            COMMAND_SCALE_CAP * self._v_max,
-            self.v_limit,
-            self.q_lo,
-            self.q_hi,
-            self.joint_gain,
-            rot is not None,
-            w1,
-            w2,
-            rot.horizon if rot is not None else 1.0,
-        )
-        return (self.R_des if rot is not None else self._eye3), settings
+        return (self.R_des if self.rotation is not None else self._eye3), self._settings
 
     def _fused_pass(self, state: KinematicsState, setup: QPSetup) -> int:
         """Rows kept by the compiled pass (in its buffers), or ``NEEDS_GENERAL_PATH`` when the
@@ -424,55 +425,67 @@ class SafetyFilter:
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
         k, skipped, setup, outputs = self._compiled(q, u_cmd)
+        if k < 0:
+            return self._certify_general(q, u_cmd, t0, setup, outputs)
+        # The common step: nothing violated (``compiled_step``).
+        fused = self._fused
+        h = fused.h.copy()
+        self.recovery.reset()
+        fill_h = functools.partial(self._values_from, outputs) if skipped else None
         check = None
-        if k >= 0:  # the common step: nothing violated (``compiled_step``)
-            fused = self._fused
-            keep, rows, rhs, h = fused.keep[:k], fused.rows[:k], fused.rhs[:k], fused.h.copy()
-            self.recovery.reset()
-            recovering = keep[:0]
-            fill_h = functools.partial(self._values_from, outputs) if skipped else None
-            H, f, lb, ub = setup.H, setup.f, setup.lb, setup.ub
-            if self.solver == "active-set" and k <= ACTIVE_SET_MAX_ROWS:
-                t_qp = time.perf_counter()
-                x, qp_status, *check = solved_step(
-                    setup.L_inv, setup.c, rows, rhs, lb, ub, keep, QP_TOL, QP_MAX_ITER, ACTIVE_TOL
-                )
-                sol = active_set_solution(x, qp_status, time.perf_counter() - t_qp)
-                if not sol.success:  # infeasible or the iteration limit: daqp decides
-                    sol, check = self._daqp.solve(H, f, rows, rhs, lb, ub), None
-            elif self.solver in ("daqp", "active-set"):
-                sol = self._daqp.solve(H, f, rows, rhs, lb, ub)
+        if self.solver == "active-set" and k <= ACTIVE_SET_MAX_ROWS:
+            t_qp = time.perf_counter()
+            u, qp_status, *check = solved_step(
+                setup.L_inv, setup.c, fused.rows, fused.rhs, k, setup.lb, setup.ub, fused.keep,
+                QP_TOL, QP_MAX_ITER, ACTIVE_TOL,
+            )  # fmt: skip
+            solve_time, detail = time.perf_counter() - t_qp, "optimal"
+            if qp_status != OPTIMAL:  # infeasible or the iteration limit: daqp decides
+                check = None
+        if check is None:
+            keep, rows, rhs = fused.keep[:k], fused.rows[:k], fused.rhs[:k]
+            if self.solver in ("daqp", "active-set"):
+                sol = self._daqp.solve(setup.H, setup.f, rows, rhs, setup.lb, setup.ub)
             else:
-                sol = solve_qp(QPProblem(H, f, rows, rhs, lb, ub), self.solver)
+                sol = solve_qp(QPProblem(setup.H, setup.f, rows, rhs, setup.lb, setup.ub), self.solver)
+            if not sol.success or sol.x is None:
+                status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
+                return self._stop(status, h, t0, sol.status, fill_h)
+            u, solve_time, detail = sol.x[: self.kinematics.dof], sol.solve_time, sol.status
+            check = check_solution(u, rows, rhs, setup.lb, setup.ub, keep, ACTIVE_TOL)
+        return self._result(u, check, k, h, None, t0, solve_time, detail, fill_h)
+
+    def _certify_general(self, q, u_cmd, t0, setup, outputs) -> FilterResult:
+        """A step the compiled pass handed over (``_general_rows``): every row, recovery and the
+        band rule, the QP of the filter's backend."""
+        if outputs is None:
+            state = self.kinematics.compute(q)
+            setup = self._setup(state, u_cmd)
         else:
-            if outputs is None:
-                state = self.kinematics.compute(q)
-                setup = self._setup(state, u_cmd)
-            else:
-                state = self.kinematics.state_from(*outputs)
-            general = self._general_rows(state, setup, t0)
-            if isinstance(general, FilterResult):
-                return general
-            problem, h, keep, rows, rhs, soft, recovering = general
-            lb, ub, fill_h = setup.lb, setup.ub, None
-            sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
+            state = self.kinematics.state_from(*outputs)
+        general = self._general_rows(state, setup, t0)
+        if isinstance(general, FilterResult):
+            return general
+        problem, h, keep, rows, rhs, soft, recovering = general
+        sol = solve_qp(soft_problem(problem, rows, rhs, soft), self.solver)
         if not sol.success or sol.x is None:
             status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
-            return self._stop(status, h, t0, sol.status, fill_h)
+            return self._stop(status, h, t0, sol.status)
         u = sol.x[: self.kinematics.dof]
-        if check is None:
-            check = check_solution(u, rows, rhs, lb, ub, keep, ACTIVE_TOL)
+        check = check_solution(u, rows, rhs, setup.lb, setup.ub, keep, ACTIVE_TOL)
+        return self._result(u, check, keep.size, h, recovering, t0, sol.solve_time, sol.status, None)
+
+    def _result(self, u, check, n_rows, h, recovering, t0, solve_time, detail, fill_h) -> FilterResult:
+        """The ``FilterResult`` of a solved step: u (n,) checked against its rows (``check``:
+        ``check_solution``'s outputs), speed-scaled, with the recovering rows (indices) named."""
         worst, finite, on_rows, on_lower, on_upper, l1 = check
         if not (finite and worst > -FEASIBILITY_TOL):
             return self._stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows", fill_h)
-        names, (lower, upper) = self.barrier_names, self._limit_names
-        active = [names[i] for i in on_rows.tolist()]
-        active += [lower[j] for j in on_lower.tolist()] + [upper[j] for j in on_upper.tolist()]
         scaled = l1 > self.speed_cap
         if scaled:
             u = u * (self.speed_cap / l1)
-        status, detail = FilterStatus.OK, sol.status
-        if recovering.size:
+        status = FilterStatus.OK
+        if recovering is not None and recovering.size:
             status = FilterStatus.RECOVERING
             names = (self.barrier_names[i] for i in recovering)
             violated = sorted({n.rsplit("/", 2)[0] if n.startswith("semantic/") else n for n in names})
@@ -481,17 +494,24 @@ class SafetyFilter:
                 log.warning(
                     "unsafe state: %s; leaving by the fastest route the hard constraints allow", detail
                 )
-        self._was_recovering = bool(recovering.size)
+        self._was_recovering = status is FilterStatus.RECOVERING
         self._was_stopped = False
         return FilterResult(
             u,
             status,
-            tuple(active),
+            (),
             h,
-            int(keep.size),
+            int(n_rows),
             scaled,
-            sol.solve_time,
+            solve_time,
             time.perf_counter() - t0,
             detail,
             fill_h,
+            functools.partial(self._active_names, on_rows, on_lower, on_upper),
         )
+
+    def _active_names(self, on_rows, on_lower, on_upper) -> tuple[str, ...]:
+        """Names of the active barrier rows (indices) and joint limits (joint indices)."""
+        names, (lower, upper) = self.barrier_names, self._limit_names
+        active = [names[i] for i in on_rows.tolist()]
+        return tuple(active + [lower[j] for j in on_lower.tolist()] + [upper[j] for j in on_upper.tolist()])

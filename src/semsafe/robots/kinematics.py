@@ -11,6 +11,7 @@ which is cheaper than one ``mj_jacSite`` call per point.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import mujoco
@@ -148,10 +149,10 @@ class Kinematics:
         self.data.qpos[self._qadr] = q
         mujoco.mj_kinematics(self.model, self.data)
 
-    @property
+    @functools.cached_property
     def point_kinematics_args(self) -> tuple:
         """The arguments of the compiled ``point_kinematics`` (MuJoCo's body poses are views
-        into its data, valid after ``place``)."""
+        into its data, which ``place`` updates in place: built once)."""
         d = self.data
         return (
             d.xpos,
