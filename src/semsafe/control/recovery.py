@@ -62,10 +62,15 @@ class Recovery:
         part_names = [b.name.rsplit("/", 1)[0] for b in constraints.barriers]  # region part, less sphere
         self._part_of = np.unique(part_names, return_inverse=True)[1] if part_names else np.zeros(0, int)
         self._stall_steps = max(1, math.ceil(STALL_TIME / dt))
+        self._reset = False
+        """Whether nothing has been remembered since the last ``reset``."""
         self.reset()
 
     def reset(self) -> None:
         """Forget the recovery (called on every step that violates nothing)."""
+        if self._reset:
+            return
+        self._reset = True
         self.strategy = "route"
         self._route_rows: set[int] = set()
         self._lead = -1
@@ -86,6 +91,7 @@ class Recovery:
         ``keep`` are the row indices behind ``rows`` (r, n) and ``rhs`` (r,); ``h`` (m,) every
         row's value; ``recovering`` the violated semantic rows among ``keep``.
         """
+        self._reset = False
         violated = set(recovering.tolist())
         if self.strategy == "route" and (not self._route_rows or not violated <= self._route_rows):
             self.route.plan(state)

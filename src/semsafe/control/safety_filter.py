@@ -212,6 +212,7 @@ class SafetyFilter:
         """Leads out of violated regions (``recovery``)."""
         self._was_recovering = False
         self._was_stopped = False
+        self._n = kinematics.dof
         self._zero = np.zeros(kinematics.dof)
         self._no_rows = np.zeros((0, kinematics.dof))
         self._v_max, self._eye3 = float(self.v_limit.max()), np.eye(3)
@@ -280,7 +281,7 @@ class SafetyFilter:
     def _checked(self, x: np.ndarray, name: str) -> np.ndarray:
         """``x`` as a float array (n,); anything but finite real numbers is refused: complex,
         boolean, string, datetime or object values, masked arrays, integers beyond float."""
-        n = self.kinematics.dof
+        n = self._n
         if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,):  # the loop's case
             values = x.tolist()
             # A finite sum has finite terms (cheaper than np.isfinite on n values); a sum that
@@ -451,7 +452,7 @@ class SafetyFilter:
             if not sol.success or sol.x is None:
                 status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
                 return self._stop(status, h, t0, sol.status, fill_h)
-            u, solve_time, detail = sol.x[: self.kinematics.dof], sol.solve_time, sol.status
+            u, solve_time, detail = sol.x[: self._n], sol.solve_time, sol.status
             check = check_solution(u, rows, rhs, setup.lb, setup.ub, keep, ACTIVE_TOL)
         return self._result(u, check, k, h, None, t0, solve_time, detail, fill_h)
 
