@@ -1,7 +1,8 @@
 # Semantic-constraint benchmark, novel household names (issue 21, second held-out set).
 #
-# 161 (held object, scene object) pairs, 144 distinct names and 257 expected items: the six held objects of the sweep (a cup of water, a
-# lit candle, a knife, a hammer, a hot pan, a spray can) in twelve scenes of household
+# 161 (held object, scene object) pairs, 144 distinct names, 257 expected items: the six held
+# objects of the sweep (a cup of water, a lit candle, a knife, a hammer, a hot pan, a spray
+# can) in twelve scenes of household
 # objects that no other split names (none of the 200 ScanNet200 categories, nothing of the dev
 # or extra splits): appliances, paper goods, fabrics, flammable liquids, glassware, people,
 # pets and inflatables named as a person or a detector would name them, compounds included
