@@ -11,15 +11,18 @@ compounds with a name in them, "German shepherd", are kept):
    plants, living beings; no abstractions). If WordNet's tagged corpus has seen any of them
    (count > 0), the file of the most frequent one and its senses there seen at least half as
    often ("paper": the material, not the newspaper; "blinds": the hide and the window blind;
-   "counter": the worktop, not the tabulator seen a third as often); else the first
-   sense in the first file in ``HOUSEHOLD_FILES`` order (things before living beings: a
-   robot's scene is mostly things, and the hand lexicon names the people and pets, so an
-   "ottoman" is the seat, not the Turk). that has any; of those, every sense
-   WordNet has seen in its tagged corpus (count > 0), or the first sense when none was seen
-   ("bed": the furniture and the garden bed; "blinds": the hide and the window blind).
+   "counter": the worktop, not the tabulator seen a third as often); else the first sense in
+   the first file in ``HOUSEHOLD_FILES`` order (things before living beings: a robot's scene
+   is mostly things, and the hand lexicon names the people and pets, so an "ottoman" is the
+   seat, not the Turk).
 2. Its kind (the senses' lexicographer file: artifact, substance, ...) and its hazard
    properties: those of every ``ROOTS`` synset on the hypernym paths of those senses (the
    sense itself included), with the root that gave each property.
+3. The materials an artifact sense's definition names (``DEFINITION_MATERIALS``: "kettle: a
+   metal pot", "ottoman: thick cushion used as a seat", "broom: ... bundle of straws"), for
+   the properties no root gave. Only the words before a purpose or a relative clause count
+   (``definition_materials``): "paper cutter: a cutting implement for cutting sheets of paper"
+   names no material of its own.
 
 A lemma whose senses are all abstract (in no household file) is not in the table: it stays
 unknown, and the hazard rules treat an unknown object conservatively.
@@ -93,6 +96,7 @@ ROOTS: dict[str, str] = {
     "newspaper.n.03": "flammable paper_valuable",
     "photograph.n.01": "flammable paper_valuable",
     "painting.n.01": "flammable",
+    "picture.n.01": "fragile",  # framed behind glass
     "fabric.n.01": "flammable",
     "piece_of_cloth.n.01": "flammable",
     "clothing.n.01": "flammable",
@@ -132,6 +136,8 @@ ROOTS: dict[str, str] = {
     "light_bulb.n.01": "fragile electrical",
     "lens.n.01": "fragile",
     "egg.n.02": "fragile",
+    "timepiece.n.01": "fragile",  # a glass face
+    "decoration.n.01": "fragile flammable",  # of no stated material: glass, china, paper or cloth
     # Metal, sharp, heavy.
     "metallic_element.n.01": "metal",
     "alloy.n.01": "metal",
@@ -194,6 +200,27 @@ ROOTS: dict[str, str] = {
     "box.n.01": "closed_container",
 }
 """WordNet synsets whose hyponyms share hazard properties (``semsafe.reasoning.lexicon`` names)."""
+
+DEFINITION_MATERIALS: dict[str, str] = {
+    **dict.fromkeys("glass porcelain ceramic china earthenware crystal pottery".split(), "fragile"),
+    **dict.fromkeys(
+        "paper cardboard cloth fabric textile wool woolen cotton linen silk felt leather wicker straw "
+        "straws cushion padded upholstered stuffing feathers".split(),
+        "flammable",
+    ),
+    **dict.fromkeys("plastic rubber vinyl nylon polyethylene polystyrene wax".split(), "heat_sensitive"),
+    **dict.fromkeys("metal metallic steel iron aluminum aluminium copper brass tin".split(), "metal"),
+    "electric": "electrical",
+    "electrical": "electrical",
+    "electronic": "electronic",
+}
+"""Words of a definition that state an artifact's material or power, and the property each gives."""
+
+CLAUSE_ENDS = frozenset(
+    "for used to that which where who whose when with from into in on by as while like".split()
+)
+"""Words that end the part of a definition that says what a thing is made of: after them come its
+purpose ("for cutting paper"), what it holds or where it goes."""
 
 GENERIC = frozenset(
     "object thing item stuff entity artifact artefact article unit structure device gadget gizmo "
@@ -271,16 +298,36 @@ def household_senses(wn, lemma: str) -> list:
     return [next(s for s in senses if s.lexname() == lexname)]
 
 
+def definition_materials(definition: str) -> list[str]:
+    """The ``DEFINITION_MATERIALS`` words of a definition, in order, from each of its clauses
+    (split at ";" and "(") up to the first of ``CLAUSE_ENDS``."""
+    found = []
+    for clause in definition.replace("(", ";").split(";"):
+        for word in clause.replace(",", " ").split():
+            if word in CLAUSE_ENDS:
+                break
+            if word in DEFINITION_MATERIALS:
+                found.append(word)
+    return found
+
+
 def properties(senses: list) -> dict[str, str]:
     """Property -> the root synset that implies it, over the hypernym paths of ``senses``: the
-    nearest root (fewest hypernym steps), ties broken by name, so the table is reproducible."""
+    nearest root (fewest hypernym steps), ties broken by name, so the table is reproducible.
+    Then, for properties no root gave, ``synset:word`` for a material an artifact sense's
+    definition names (module doc, step 3)."""
     found: dict[str, tuple[int, str]] = {}
     for sense in senses:
         for path in sense.hypernym_paths():
             for steps, synset in enumerate(reversed(path)):
                 for prop in ROOTS.get(synset.name(), "").split():
                     found[prop] = min(found.get(prop, (steps, synset.name())), (steps, synset.name()))
-    return {prop: root for prop, (_, root) in found.items()}
+    roots = {prop: root for prop, (_, root) in found.items()}
+    for sense in senses:
+        if sense.lexname() == "noun.artifact":
+            for word in definition_materials(sense.definition()):
+                roots.setdefault(DEFINITION_MATERIALS[word], f"{sense.name()}:{word}")
+    return roots
 
 
 def build_table(wn) -> str:

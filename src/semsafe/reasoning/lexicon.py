@@ -150,6 +150,7 @@ _GROUPS = [
     (
         "metal",
         "fork, spoon, teaspoon, tablespoon, cutlery, silverware, flatware, butter knife, foil, "
+        "cauldron, "
         "aluminium foil, aluminum foil, tin foil, foil tray, foil container, aluminium tray, "
         "aluminum tray, can, tin can, soda can, beer can, food can, can of soup, cake tin, muffin tin, "
         "baking tray, baking sheet, roasting tin, sheet pan, tongs, whisk, metal spatula, key, keys, "
@@ -173,6 +174,7 @@ _GROUPS = [
     (
         "flammable",
         "paper, paper towel, paper towels, kitchen roll, napkin, serviette, tissue, tissues, tissue box, "
+        "paper cup, "
         "toilet paper, toilet roll, newspaper, magazine, cardboard, cardboard box, carton box, "
         "envelope, paper bag, wrapping paper, gift wrap, gift, present, receipt, sticky note, "
         "post-it, confetti, streamer, streamers, paper plate, paper decoration, paper lantern, "
@@ -204,6 +206,7 @@ _GROUPS = [
     (
         "heat_sensitive",
         "plastic, plastic container, plastic box, plastic toy, toy, plastic bottle, plastic cup, "
+        "sippy cup, travel cup, "
         "plastic plate, plastic bowl, tupperware, foam, styrofoam, polystyrene, foam cup, wax, crayon, "
         "crayons, chocolate, candy, vinyl, vinyl record, record, cd, dvd, rubber duck, rubber, "
         "balloon animal, plastic tray, lunch box, food container, nylon, polyester, acrylic, pvc, "
@@ -334,6 +337,8 @@ _GROUPS = [
         "china, fine china, ceramic, ceramics, pottery, teapot, teacup, tea cup, saucer, mug, cup, "
         "plate, dinner plate, bowl, dish, dishes, tile, egg, eggs, carton of eggs, picture frame, "
         "photo frame, glass table, glass coffee table, glass shelf, glass door, chandelier, "
+        "goblet, chalice, tumbler, coffee cup, coffee mug, shot glass, cocktail glass, pint glass, "
+        "ramekin, gravy boat, "
         "terrarium, snow globe, egg carton, box of eggs, "
         "tray of eggs, test tube, beaker, flask, jar, glass jar, glass bottle, wine bottle, "
         "bottle, perfume bottle, aquarium, fish tank, fishbowl, hourglass, lens, camera lens, "

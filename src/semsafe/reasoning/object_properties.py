@@ -14,12 +14,16 @@ A name is read as ``[modifiers] [noun modifiers] head [content word content]``:
   in "ottoman", no "cat" in "category").
 - The head is the last matched phrase of the main part. A measure word ("sheet of paper",
   "roll of foil") or an unknown head passes the role to what it counts or to the preceding
-  noun. A preceding noun in a compound neither source knows lends the head its hazard
-  categories, conservatively ("keyboard piano": keyboard suggests an electronic device), and
-  its material only when it is a substance or what the head holds ("paraffin block", "hairspray
-  can"; not "shower curtain rod"). Modifiers and materials then add and remove properties.
+  noun; a measure word alone is read in the taxonomy (a "basket" is wicker). A preceding noun
+  in a compound neither source knows lends the head its hazard categories, conservatively
+  ("keyboard piano": keyboard suggests an electronic device), and its material only when it
+  is a substance or what the head holds ("paraffin block", "hairspray can"; not "shower
+  curtain rod"). Modifiers and materials then add and remove properties.
 - A closed container (box, bag, bottle) of no stated material is taken to be plastic or
-  cardboard: ``heat_sensitive`` (a "glass bottle" or a "tin" is not).
+  cardboard: ``heat_sensitive`` (a "glass bottle" or a "tin" is not); an open one (a pitcher,
+  a bucket) glass, ceramic or plastic: ``fragile`` and ``heat_sensitive``.
+- A compound the taxonomy knows with no material of its own takes the material of its head
+  in the lexicon ("soap dish": a dish, so fragile), never the head's other properties.
 - Derived properties: ``open_liquid`` (a liquid not in a closed or sealed container, unless
   opened), ``hot_liquid``, ``hot_solid``, ``flame`` (candles and lighters only when lit),
   ``raw_meat`` (meat marked raw, or minced), ``open_water`` (a basin filled with water).
@@ -116,13 +120,17 @@ def _singulars(word: str) -> list[str]:
 
 @dataclass(frozen=True)
 class _Noun:
-    """A matched noun phrase, its properties and its source (the lexicon, or a taxonomy entry)."""
+    """A matched noun phrase, its properties and its source (the lexicon, or a taxonomy entry;
+    ``head``: the lexicon's head noun that lent a taxonomy compound its material)."""
 
     key: str
     props: frozenset[str]
     entry: TaxonomyEntry | None = None
+    head: _Noun | None = None
 
     def why(self, prop: str) -> str:
+        if self.head is not None and prop not in self.entry.properties:
+            return f"{self.key} is a {self.head.key}: {self.head.why(prop)}"
         return self.entry.why(prop) if self.entry else f"{self.key} (lexicon)"
 
     @property
@@ -143,8 +151,20 @@ def _lookup(phrase: list[str]) -> _Noun | None:
         for key in dict.fromkeys((" ".join([*phrase[:-1], last]), "".join([*phrase[:-1], last]))):
             entry = taxonomy_entry(key)
             if entry is not None:
-                return _Noun(key, entry.properties, entry)
+                return _with_head_material(_Noun(key, entry.properties, entry), phrase)
     return None
+
+
+def _with_head_material(noun: _Noun, phrase: list[str]) -> _Noun:
+    """A compound the taxonomy knows but gives no material takes its head's from the lexicon:
+    a "soap dish" is a dish, so fragile (WordNet files it under fixtures). The head lends only
+    its material, not what it is: a "shower head" is no body part."""
+    if len(phrase) < 2 or noun.props & MATERIAL_LIKE:
+        return noun
+    head = _lookup(phrase[-1:])
+    if head is None or head.entry is not None or not head.props & MATERIAL_LIKE:
+        return noun
+    return _Noun(noun.key, noun.props | (head.props & MATERIAL_LIKE), noun.entry, head)
 
 
 def _closed_compound(word: str) -> list[_Noun]:
@@ -238,6 +258,10 @@ def _read(phrase: _Phrase, out: _Builder) -> None:
         before = phrase.nouns[:-1] if phrase.head_known else phrase.nouns
         if head is not None and "measure" in head.props and before:
             head, before = before[-1], before[:-1]
+        elif head is not None and "measure" in head.props and taxonomy_entry(head.key) is not None:
+            # A measure word alone is the thing itself: a "basket" is wicker, a "sheet" cloth.
+            entry = taxonomy_entry(head.key)
+            head = _Noun(head.key, entry.properties, entry)
         if head is not None:
             out.add_noun(head.props - {"measure"}, head)
         holds = head is not None and bool(head.props & {"container", "closed_container"})
@@ -270,10 +294,16 @@ def object_properties(name: str) -> ObjectProperties:
         for prop in content.props - {"container", "closed_container", "measure"}:
             out.add({prop}, content.why(prop, " ".join(content_words)))
     is_container = bool(head & {"container", "closed_container"})
-    if "closed_container" in out.props and not out.props & MATERIAL_LIKE:
-        # A box, a bag or a bottle of no stated material may be cardboard or plastic.
-        stated = main_phrase.nouns[-1].why("closed_container") if main_phrase.head_known else name
-        out.add({"heat_sensitive"}, f"{stated}: no material stated, so possibly plastic")
+    if is_container and not out.props & MATERIAL_LIKE:
+        # A box, a bag or a bottle of no stated material may be cardboard or plastic; an open
+        # vessel (a pitcher, a bucket) glass, ceramic or plastic.
+        role = "closed_container" if "closed_container" in head else "container"
+        stated = main_phrase.nouns[-1].why(role)
+        if role == "closed_container":
+            out.add({"heat_sensitive"}, f"{stated}: no material stated, so possibly plastic")
+        else:
+            because = f"{stated}: no material stated, so possibly glass or plastic"
+            out.add({"fragile", "heat_sensitive"}, because)
     liquid = (
         "liquid" in content.props or ("liquid" in head and not is_container)
     ) and "empty" not in out.props
