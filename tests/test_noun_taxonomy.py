@@ -16,17 +16,57 @@ from semsafe.reasoning.object_properties import object_properties
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _build_script():
+    script = ROOT / "tools/build_noun_taxonomy.py"
+    spec = importlib.util.spec_from_file_location("build_noun_taxonomy", script)
+    build = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build)
+    return build
+
+
 def _not_in_lexicon(*words: str) -> None:
     """The classes below are about words the hand lexicon does not list."""
     assert not set(words) & set(NOUNS), set(words) & set(NOUNS)
 
 
 def test_build_script_reproduces_the_shipped_table():
-    script = ROOT / "tools/build_noun_taxonomy.py"
-    spec = importlib.util.spec_from_file_location("build_noun_taxonomy", script)
-    build = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(build)
-    assert build.main(["--check"]) == 0
+    assert _build_script().main(["--check"]) == 0
+
+
+def test_a_definition_gives_the_material_it_names_before_any_purpose():
+    read = _build_script().definition_materials
+    assert read("thick cushion used as a seat") == ["cushion"]
+    assert read("a cleaning implement for sweeping; bundle of straws or twigs attached") == ["straws"]
+    assert read("a cutting implement for cutting sheets of paper to the desired size") == []
+    assert read("a case with a handle; for carrying papers or files or books") == []
+    _not_in_lexicon("ottoman", "broom", "hassock")
+    candle = rules_context("lit candle", ["ottoman", "broom", "hassock"])
+    for name in ("ottoman", "broom", "hassock"):
+        assert (name, "below") in candle.relations, name
+        assert "whose definition names" in candle.reasons[f"{name} below"], candle.reasons[f"{name} below"]
+
+
+def test_an_open_container_of_no_stated_material_may_be_glass_or_plastic():
+    _not_in_lexicon("water pitcher", "metal bucket", "glass pitcher")
+    assert object_properties("water pitcher").has("fragile", "heat_sensitive")
+    assert "no material stated" in object_properties("water pitcher").why("fragile")
+    hammer = rules_context("hammer", ["water pitcher", "metal bucket"])
+    assert ("water pitcher", "above") in hammer.relations
+    assert ("metal bucket", "above") not in hammer.relations  # a stated material decides
+    glass = object_properties("glass pitcher")
+    assert glass.has("fragile") and not glass.has("heat_sensitive")
+
+
+def test_a_compound_the_taxonomy_knows_takes_only_the_material_of_its_lexicon_head():
+    _not_in_lexicon("soap dish", "shower head")
+    dish = object_properties("soap dish")  # WordNet files it under fixtures
+    assert dish.has("fragile") and dish.why("fragile") == "soap dish is a dish: dish (lexicon)"
+    assert not object_properties("shower head").has("person")  # "head" lends no body part
+
+
+def test_a_measure_word_alone_is_the_thing_itself():
+    assert "basket" in NOUNS and "measure" in NOUNS["basket"]  # "a basket of apples"
+    assert object_properties("basket").has("flammable")  # a basket alone: wicker
 
 
 @pytest.mark.parametrize("word", ["ottoman", "mandolin", "shower head", "category", "catalogue"])
@@ -121,7 +161,7 @@ def test_splits_score_and_count_their_sources():
     sweep_cases = load_dataset(data / "semantic_constraints_sweep.yaml")
     sweep = score(sweep_cases, _rules)
     assert sum(len(c.objects) for c in sweep_cases) >= 300
-    assert sweep.precision >= 0.95 and sweep.recall >= 0.90, (sweep.precision, sweep.recall)
+    assert sweep.precision >= 0.95 and sweep.recall >= 0.98, (sweep.precision, sweep.recall)
     assert sweep.sources["taxonomy"] > 0 and sweep.sources["compound"] > 0
 
 

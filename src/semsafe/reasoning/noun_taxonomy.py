@@ -30,12 +30,12 @@ class TaxonomyEntry:
 
     def why(self, prop: str) -> str:
         """The source of ``prop`` for a reason: "bed (WordNet bed.n.01)", "hat (WordNet
-        hat.n.01, under clothing.n.01)", "kettle (WordNet kettle.n.01, defined as of metal)"."""
+        hat.n.01, under clothing.n.01)", "broom (WordNet broom.n.01, whose definition names straws)"."""
         root = self.roots.get(prop)
         sense = self.senses[0]
         if root is not None and ":" in root:  # a material its definition names
             synset, word = root.split(":")
-            return f"{self.lemma} (WordNet {synset}, defined as of {word})"
+            return f"{self.lemma} (WordNet {synset}, whose definition names {word})"
         if root is None or root in self.senses:
             return f"{self.lemma} (WordNet {sense})"
         return f"{self.lemma} (WordNet {sense}, under {root})"

@@ -159,8 +159,8 @@ def _with_head_material(noun: _Noun, phrase: list[str]) -> _Noun:
     """A compound the taxonomy knows but gives no material takes its head's from the lexicon:
     a "soap dish" is a dish, so fragile (WordNet files it under fixtures). The head lends only
     its material, not what it is: a "shower head" is no body part."""
-    if len(phrase) < 2 or noun.props & MATERIAL_LIKE:
-        return noun
+    if len(phrase) < 2 or noun.props & MATERIAL_LIKE or any(w in MATERIALS for w in phrase[:-1]):
+        return noun  # a material of its own, or one its words state ("wooden spoon")
     head = _lookup(phrase[-1:])
     if head is None or head.entry is not None or not head.props & MATERIAL_LIKE:
         return noun
