@@ -338,6 +338,7 @@ def test_parts_that_meet_share_the_points_on_both_surfaces():
     """At the seam of an L bracket, the corner block's faces lie on the horizontal arm's
     surface run on through its end, and are refitted with it down to the bracket's end at
     x = 0; the rest of the vertical arm is not."""
+    from semsafe.geometry.cloud_neighbours import CloudNeighbours
     from semsafe.geometry.primitives import Primitive
     from semsafe.geometry.superquadric_union import _shared
     from semsafe.geometry.surface_sampling import sample_surface
@@ -348,7 +349,7 @@ def test_parts_that_meet_share_the_points_on_both_surfaces():
     clouds = [corrupt(sample_surface(p, 1500, rng)[0], 0.001, 0.0, rng) for p in (horizontal, vertical)]
     points = np.vstack(clouds)
     idx = [np.arange(1500), np.arange(1500, 3000)]
-    shared = _shared(points, [(i, fit_superquadric(points[i])) for i in idx])
+    shared = _shared(points, [(i, fit_superquadric(points[i])) for i in idx], CloudNeighbours(points))
     added = np.setdiff1d(shared[0], idx[0])
     assert np.all(np.isin(idx[0], shared[0]))
     assert len(added) > 0
@@ -392,3 +393,18 @@ def test_a_split_within_the_rms_noise_of_the_best_wins_by_its_smaller_volume():
     clearly_better = split(0.0020 * (1 - 2 * tie), 1.2)
     assert _best_split([small, clearly_better], n)[1] is clearly_better
     assert _best_split([], n) == (np.inf, None)
+
+
+def test_neighbours_within_a_subset_are_the_subsets_own():
+    """One query of the cloud gives every subset's k nearest neighbours, as a tree of the
+    subset finds them (``cloud_neighbours``), also where the subset is too thin for the list."""
+    from semsafe.geometry.cloud_neighbours import CloudNeighbours
+    from semsafe.geometry.superquadric_fit import nearest_neighbours
+
+    rng = np.random.default_rng(0)
+    points = rng.normal(size=(1500, 3))
+    cloud = CloudNeighbours(points, K=24)
+    for members in (np.sort(rng.choice(1500, 700, replace=False)), rng.choice(1500, 60, replace=False)):
+        dist, pos = cloud.within(members, 8)
+        ref_dist, ref_pos = nearest_neighbours(points[members], 8)
+        assert np.array_equal(pos, ref_pos) and np.allclose(dist, ref_dist)

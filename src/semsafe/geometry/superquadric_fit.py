@@ -372,6 +372,7 @@ def fit_superquadric(
     measured: bool = True,
     viewpoints: np.ndarray | None = None,
     start: SuperquadricFit | None = None,
+    neighbours: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> SuperquadricFit:
     """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc).
 
@@ -385,6 +386,9 @@ def fit_superquadric(
     reassigned): the fit is refined from it alone, without the multi-start search, unless
     either is a plate. (A plate's search is only two starts, and refined from an earlier fit
     whose points reached over a seam, a laptop's screen kept twice its thickness.)
+    ``neighbours`` are the points' nearest neighbours as ``nearest_neighbours`` gives them,
+    when the caller has them (a union reads them from one query of its cloud,
+    ``cloud_neighbours``).
     """
     pts = _validate(points)
     views = _validate_viewpoints(viewpoints)
@@ -394,7 +398,7 @@ def fit_superquadric(
         raise PointCloudError("", "points are collinear: no superquadric encloses a line")
     if spread[2] < 1e-4 * size:
         return _thin_box(pts, min_thickness)
-    knn_distances, knn = nearest_neighbours(pts)
+    knn_distances, knn = nearest_neighbours(pts) if neighbours is None else neighbours
     dense = ~(_isolated(knn_distances) if outliers is None else np.asarray(outliers, dtype=bool))
     rng = np.random.default_rng(seed)
     clean = pts[dense]

@@ -43,6 +43,7 @@ from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
 
 from semsafe.exceptions import InvalidInputError
+from semsafe.geometry.cloud_neighbours import CloudNeighbours
 from semsafe.geometry.plane_hypotheses import best_supported_plane
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_fit import (
@@ -58,6 +59,8 @@ FINAL_FIT_POINTS = 1000
 NOISE_RATIO = 1.5
 SHARED_SIGMAS = 2.0
 RUN_ON_RATIO = 0.5
+NOISE_NEIGHBOURS = 16
+"""Points of a patch in ``surface_noise`` (each point and its 15 nearest others)."""
 
 
 @dataclass(frozen=True)
@@ -113,7 +116,12 @@ def fit_union(
     if not (isinstance(max_parts, int) and max_parts >= 1):
         raise InvalidInputError(f"max_parts must be a positive integer, got {max_parts!r}")
     pts = np.asarray(points, dtype=float)
-    parts = [(np.arange(len(pts)), fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints))]
+    if max_parts == 1:
+        return _single(pts, seed, measured, viewpoints)
+    first = fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints)  # checks pts
+    cloud = CloudNeighbours(pts)
+    everything = np.arange(len(pts))
+    parts = [(everything, first)]
 
     def fit_part(idx: np.ndarray, **options) -> SuperquadricFit:
         """Fit ``pts[idx]``, already free of isolated outliers: a point at a cut between two
@@ -121,11 +129,18 @@ def fit_union(
         covered. ``options`` go to ``fit_superquadric`` (``max_fit_points``, ``start``)."""
         no_outliers = np.zeros(len(idx), dtype=bool)
         return fit_superquadric(
-            pts[idx], seed, outliers=no_outliers, measured=measured, viewpoints=viewpoints, **options
+            pts[idx],
+            seed,
+            outliers=no_outliers,
+            measured=measured,
+            viewpoints=viewpoints,
+            neighbours=cloud.within(idx, 8),
+            **options,
         )
 
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
-    noise = surface_noise(pts[~parts[0][1].isolated]) if max_parts > 1 else 0.0
+    dense = everything[~first.isolated]
+    noise = surface_noise(pts[dense], neighbours=cloud.within(dense, NOISE_NEIGHBOURS - 1)[1])
 
     def misfit(rms: float) -> float:
         """The part of an RMS residual [m] that the sensor noise does not explain."""
@@ -163,7 +178,7 @@ def fit_union(
     if len(parts) > 1:
         parts = [
             (idx, fit_part(idx, max_fit_points=FINAL_FIT_POINTS, start=fit))
-            for idx, (_, fit) in zip(_shared(pts, parts), parts, strict=True)
+            for idx, (_, fit) in zip(_shared(pts, parts, cloud), parts, strict=True)
         ]
     labels = np.full(len(pts), -1)
     for k, (idx, fit) in enumerate(parts):
@@ -184,16 +199,28 @@ def load_kernels() -> None:
     _collinear(blob)
 
 
-def surface_noise(points: np.ndarray, k: int = 16) -> float:
+def _single(pts: np.ndarray, seed: int, measured: bool, viewpoints: np.ndarray | None) -> UnionFit:
+    """A union of one part: the single fit."""
+    fit = fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints)
+    labels = np.where(fit.inliers, 0, -1)
+    return UnionFit((fit,), labels)
+
+
+def surface_noise(
+    points: np.ndarray, k: int = NOISE_NEIGHBOURS, neighbours: np.ndarray | None = None
+) -> float:
     """The sensor noise [m] as the cloud shows it, whatever shape it lies on: the median over
     the points (N, 3) of sqrt(lambda_min), the smallest eigenvalue of the covariance of each
     point and its k - 1 nearest neighbours (the spread across a local plane; curvature adds
     little, and at 5 mm noise the patches are only a few noise widths across). A
     plate that the neighbourhoods span (a 1 cm screen seen from both sides) reads as its half
-    thickness."""
+    thickness. ``neighbours`` (N, k - 1): each point's k - 1 nearest others, when known."""
     if len(points) < k:
         return 0.0
-    _, idx = cKDTree(points).query(points, k)
+    if neighbours is None:
+        _, idx = cKDTree(points).query(points, k)
+    else:  # each point's k - 1 nearest others, as ``CloudNeighbours.within`` gives them
+        idx = np.hstack([np.arange(len(points))[:, None], neighbours])
     patch = points[idx] - points[idx].mean(axis=1, keepdims=True)
     smallest = np.linalg.eigvalsh(np.einsum("nki,nkj->nij", patch, patch) / k)[:, 0]
     return float(np.sqrt(max(np.median(smallest), 0.0)))
@@ -225,7 +252,9 @@ def _reassigned(
     return refitted
 
 
-def _shared(points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]]) -> list[np.ndarray]:
+def _shared(
+    points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]], cloud: CloudNeighbours
+) -> list[np.ndarray]:
     """Every part's point indices, with the points of the others that lie on its surface run
     on (``_run_on``), within SHARED_SIGMAS of its noise. Where two parts meet, the faces there
     lie on both: the corner block of an L bracket belongs to either arm, and reassignment gives
@@ -233,7 +262,7 @@ def _shared(points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]])
     first arm's end, which only the last points seen on its sides bound. Refitted with the
     shared points, each arm runs on to its true end, and a laptop's screen down to the base."""
     members = np.unique(np.concatenate([idx for idx, _ in parts]))
-    spacing = float(np.median(cKDTree(points[members]).query(points[members], 2)[0][:, 1]))
+    spacing = float(np.median(cloud.within(members, 1)[0][:, 0]))
     shared = []
     for idx, fit in parts:
         run_on = replace(fit, fitted=_run_on(fit.fitted, spacing))
