@@ -183,7 +183,8 @@ _GROUPS = [
         "curtain, curtains, drape, drapes, cushion, sofa cushion, pillow, blanket, throw, towel, "
         "tea towel, dish towel, cloth, rag, dishcloth, washcloth, tablecloth, napkin ring cloth, "
         "clothes, clothing, shirt, t-shirt, sweater, jumper, jacket, coat, dress, scarf, sock, socks, "
-        "apron, oven mitt, pot holder, sheet of fabric, fabric, linen, bedsheet, bed sheet, duvet, "
+        "apron, oven mitt, oven glove, pot holder, sheet of fabric, fabric, linen, bedsheet, bed sheet, "
+        "duvet, "
         "quilt, comforter, mattress, upholstery, rug, carpet, doormat, teddy bear, stuffed animal, "
         "stuffed toy, plush toy, soft toy, costume, wig, feather, feathers, sofa, couch, armchair, "
         "lampshade, tent, sleeping bag, cotton swab, paper towel roll, egg carton, packaging, "
@@ -216,7 +217,8 @@ _GROUPS = [
         "inflatable pressurised heat_sensitive",
         "balloon, balloons, party balloon, helium balloon, water balloon, inflatable, beach ball, "
         "pool float, air mattress, inflatable mattress, bouncy castle, swim ring, inner tube, "
-        "exercise ball, yoga ball, gym ball, pool toy, inflatable toy, blow-up toy, bladder",
+        "exercise ball, yoga ball, gym ball, pool toy, inflatable toy, blow-up toy, bladder, "
+        "balloon animal",
     ),
     # Electronics and electrical appliances.
     (
@@ -240,7 +242,7 @@ _GROUPS = [
         "electrical",
         "toaster, microwave, microwave oven, electric kettle, blender, mixer, stand mixer, hand mixer, "
         "food processor, juicer, coffee maker, coffee machine, espresso machine, rice cooker, "
-        "slow cooker, air fryer, instant pot, electric pressure cooker, washing machine, "
+        "slow cooker, air fryer, instant pot, electric pressure cooker, washing machine, waffle iron, "
         "tumble dryer, clothes dryer, dryer, dishwasher, fridge, refrigerator, freezer, mini fridge, "
         "electric oven, toaster oven, oven, lamp, desk lamp, floor lamp, table lamp, reading lamp, "
         "bedside lamp, light, light fixture, fan, desk fan, ceiling fan, electric heater, hair dryer, "
@@ -338,7 +340,7 @@ _GROUPS = [
         "plate, dinner plate, bowl, dish, dishes, tile, egg, eggs, carton of eggs, picture frame, "
         "photo frame, glass table, glass coffee table, glass shelf, glass door, chandelier, "
         "goblet, chalice, tumbler, coffee cup, coffee mug, shot glass, cocktail glass, pint glass, "
-        "ramekin, gravy boat, "
+        "ramekin, gravy boat, fish bowl, goldfish bowl, "
         "terrarium, snow globe, egg carton, box of eggs, "
         "tray of eggs, test tube, beaker, flask, jar, glass jar, glass bottle, wine bottle, "
         "bottle, perfume bottle, aquarium, fish tank, fishbowl, hourglass, lens, camera lens, "
