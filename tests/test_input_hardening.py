@@ -59,9 +59,11 @@ def test_outputs_respect_the_speed_cap_outside_the_joint_limits(small_setup):
     assert over == 0
 
 
-@pytest.mark.parametrize("magnitude", [1e12, 1e15, 1e300])
+@pytest.mark.parametrize("magnitude", [1e12, 1e15, 1e300, 1.7e308])
 def test_huge_commands_are_certified_not_stopped(small_setup, magnitude):
-    """u = 0 is feasible, so a huge command must not end as infeasible (it did from 1e15)."""
+    """u = 0 is feasible, so a huge command must not end as infeasible (it did from 1e15); at
+    1.7e308 the sum of the command overflows, and the finiteness check falls back to checking
+    every value (finite: certified)."""
     filt = small_setup.make_filter("semantic", 45.0)
     result = filt.step(small_setup.start_q, np.full(7, magnitude))
     assert result.status == "ok"
