@@ -258,9 +258,8 @@ def _read(phrase: _Phrase, out: _Builder) -> None:
         before = phrase.nouns[:-1] if phrase.head_known else phrase.nouns
         if head is not None and "measure" in head.props and before:
             head, before = before[-1], before[:-1]
-        elif head is not None and "measure" in head.props and taxonomy_entry(head.key) is not None:
-            # A measure word alone is the thing itself: a "basket" is wicker, a "sheet" cloth.
-            entry = taxonomy_entry(head.key)
+        elif head is not None and "measure" in head.props and (entry := taxonomy_entry(head.key)):
+            # A measure word alone is the thing itself: a "basket" is wicker.
             head = _Noun(head.key, entry.properties, entry)
         if head is not None:
             out.add_noun(head.props - {"measure"}, head)
