@@ -83,6 +83,8 @@ MARGIN_SIGMAS = 1.0
 TIE_TOLERANCE = 0.1
 THIN_RATIO = 0.2
 SHARP_EPS = 0.1
+NEIGHBOURS = 8
+"""Nearest neighbours of a point for the outlier test and the inlier band's offset."""
 
 
 @dataclass(frozen=True)
@@ -192,7 +194,8 @@ def _switched_twins(x: np.ndarray) -> list[np.ndarray]:
     return twins
 
 
-def _validate(points: np.ndarray) -> np.ndarray:
+def checked_points(points: np.ndarray) -> np.ndarray:
+    """``points`` as a float array (N, 3) a fit can take, or the fit's ``PointCloudError``."""
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise PointCloudError("", f"points must have shape (N, 3), got {pts.shape}")
@@ -310,7 +313,7 @@ def _sharpened(sq: Superquadric, plate: bool) -> Superquadric:
     return Superquadric(sq.center, sq.rotation, sq.scale, eps)
 
 
-def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
+def nearest_neighbours(points: np.ndarray, k: int = NEIGHBOURS) -> tuple[np.ndarray, np.ndarray]:
     """Distances (N, k) [m] and indices (N, k) of every point's k nearest other points."""
     from scipy.spatial import cKDTree
 
@@ -319,7 +322,7 @@ def nearest_neighbours(points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.n
     return dist[:, 1:], idx[:, 1:]
 
 
-def sparse_outliers(points: np.ndarray, k: int = 8, n_sigma: float = 3.0) -> np.ndarray:
+def sparse_outliers(points: np.ndarray, k: int = NEIGHBOURS, n_sigma: float = 3.0) -> np.ndarray:
     """Mask of isolated points: mean distance to the k nearest neighbours above
     median + n_sigma * 1.4826 MAD of that distance (statistical outlier removal)."""
     if len(points) <= k:
@@ -390,7 +393,7 @@ def fit_superquadric(
     when the caller has them (a union reads them from one query of its cloud,
     ``cloud_neighbours``).
     """
-    pts = _validate(points)
+    pts = checked_points(points)
     views = _validate_viewpoints(viewpoints)
     _, _, spread = principal_frame(pts)
     size = max(spread[0], 1e-12)

@@ -47,8 +47,10 @@ from semsafe.geometry.cloud_neighbours import CloudNeighbours
 from semsafe.geometry.plane_hypotheses import best_supported_plane
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_fit import (
+    NEIGHBOURS,
     TIE_TOLERANCE,
     SuperquadricFit,
+    checked_points,
     fit_superquadric,
     principal_frame,
 )
@@ -115,12 +117,14 @@ def fit_union(
     ``measured`` and ``viewpoints`` as in ``fit_superquadric``."""
     if not (isinstance(max_parts, int) and max_parts >= 1):
         raise InvalidInputError(f"max_parts must be a positive integer, got {max_parts!r}")
-    pts = np.asarray(points, dtype=float)
+    pts = checked_points(points)
     if max_parts == 1:
         return _single(pts, seed, measured, viewpoints)
-    first = fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints)  # checks pts
     cloud = CloudNeighbours(pts)
     everything = np.arange(len(pts))
+    first = fit_superquadric(
+        pts, seed, measured=measured, viewpoints=viewpoints, neighbours=cloud.within(everything, NEIGHBOURS)
+    )
     parts = [(everything, first)]
 
     def fit_part(idx: np.ndarray, **options) -> SuperquadricFit:
@@ -134,7 +138,7 @@ def fit_union(
             outliers=no_outliers,
             measured=measured,
             viewpoints=viewpoints,
-            neighbours=cloud.within(idx, 8),
+            neighbours=cloud.within(idx, NEIGHBOURS),
             **options,
         )
 
