@@ -117,8 +117,13 @@ class FusedRows:
         )
 
     def row_args(self, dt: float) -> tuple:
-        """The tables and constants ``compiled_step.prepared_step`` passes to ``fused_pass``."""
+        """The tables and constants ``compiled_step.certified_step`` passes to ``fused_pass``."""
         return (*self.tables, 1.0 / dt)
+
+    @property
+    def buffers(self) -> tuple:
+        """(h, keep, rows, rhs): what ``fused_pass`` writes."""
+        return self.h, self.keep, self.rows, self.rhs
 
     def reduce(self, p_spheres: np.ndarray, J_spheres: np.ndarray, setup: QPSetup, dt: float) -> int:
         """Rows kept (k: ``keep[:k]``, ``rows[:k]``, ``rhs[:k]``), or ``NEEDS_GENERAL_PATH``.
@@ -127,8 +132,7 @@ class FusedRows:
         ellipsoid (``setup``), the period dt [s].
         """
         ellipsoid = (setup.lb, setup.ub, setup.c, setup.L_inv, setup.r, 1.0 / dt)
-        buffers = (self.h, self.keep, self.rows, self.rhs)
-        k, self.skipped = fused_pass(p_spheres, J_spheres, *self.tables, *ellipsoid, *buffers)
+        k, self.skipped = fused_pass(p_spheres, J_spheres, *self.tables, *ellipsoid, *self.buffers)
         return k
 
 
@@ -150,28 +154,40 @@ def sphere_terms(J, c, L_inv, r):
     G c = d^T (J_a c - J_o c) and L^-1 G^T = (M_a - M_o) d; with no J_o, ||L^-1 G^T||^2 =
     d^T K_a d."""
     S, _, n = J.shape
-    Jc = np.zeros((S, 3))
-    M = np.zeros((S, n, 3))
-    K = np.zeros((S, 3, 3))
+    Jc = np.empty((S, 3))
+    M = np.empty((S, n, 3))
+    K = np.empty((S, 3, 3))
     w = np.empty(S)
-    for s in range(S):
+    for s in range(S):  # scalar accumulators: three times faster than indexed ones
         for i in range(3):
+            acc = 0.0
             for j in range(n):
-                Jc[s, i] += J[s, i, j] * c[j]
-                acc = 0.0
-                for q in range(j + 1):
-                    acc += L_inv[j, q] * J[s, i, q]
-                M[s, j, i] = acc
-        for i in range(3):
-            for k in range(3):
-                acc = 0.0
-                for j in range(n):
-                    acc += M[s, j, i] * M[s, j, k]
-                K[s, i, k] = acc
-        trace = K[s, 0, 0] + K[s, 1, 1] + K[s, 2, 2]
-        rows = 0.0
-        for i in range(3):
-            rows = max(rows, abs(K[s, i, 0]) + abs(K[s, i, 1]) + abs(K[s, i, 2]))
+                acc += J[s, i, j] * c[j]
+            Jc[s, i] = acc
+        for j in range(n):  # L_inv is lower triangular
+            m0 = m1 = m2 = 0.0
+            for q in range(j + 1):
+                v = L_inv[j, q]
+                m0 += v * J[s, 0, q]
+                m1 += v * J[s, 1, q]
+                m2 += v * J[s, 2, q]
+            M[s, j, 0], M[s, j, 1], M[s, j, 2] = m0, m1, m2
+        k00 = k01 = k02 = k11 = k12 = k22 = 0.0
+        for j in range(n):
+            m0, m1, m2 = M[s, j, 0], M[s, j, 1], M[s, j, 2]
+            k00 += m0 * m0
+            k01 += m0 * m1
+            k02 += m0 * m2
+            k11 += m1 * m1
+            k12 += m1 * m2
+            k22 += m2 * m2
+        K[s, 0, 0], K[s, 0, 1], K[s, 0, 2] = k00, k01, k02
+        K[s, 1, 0], K[s, 1, 1], K[s, 1, 2] = k01, k11, k12
+        K[s, 2, 0], K[s, 2, 1], K[s, 2, 2] = k02, k12, k22
+        trace = k00 + k11 + k22
+        rows = max(
+            abs(k00) + abs(k01) + abs(k02), abs(k01) + abs(k11) + abs(k12), abs(k02) + abs(k12) + abs(k22)
+        )
         w[s] = np.sqrt(Jc[s, 0] ** 2 + Jc[s, 1] ** 2 + Jc[s, 2] ** 2) + r * np.sqrt(min(trace, rows))
     return Jc, M, K, w
 

@@ -39,7 +39,7 @@ from enum import StrEnum
 import numpy as np
 
 from semsafe.control.active_set_qp import OPTIMAL
-from semsafe.control.compiled_step import prepared_step, solved_step
+from semsafe.control.compiled_step import certified_step
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.discrete_margin import DiscreteMargin
 from semsafe.control.fused_rows import NEEDS_GENERAL_PATH, FusedRows
@@ -111,7 +111,8 @@ class FilterResult:
             skipped (``fused_rows``); read ``h`` for every value.
         rows: Number of rows passed to the QP after dropping redundant ones.
         scaled: Whether u was scaled down by the discrete-time speed cap.
-        solve_time: QP backend time [s].
+        solve_time: QP backend time [s]; NaN when the compiled step solved the QP inside its
+            one call (``compiled_step``), which is timed only as a whole (``step_time``).
         step_time: Whole step time (kinematics, barriers, QP) [s].
         detail: Backend status text or the reason of a stop.
         fill_h: Computes every row's value at the step's state (set when ``h_values`` has
@@ -229,6 +230,12 @@ class SafetyFilter:
         """The compiled pass of steps that violate nothing (``fused_rows``), if it knows every group."""
         self._daqp = DaqpCall(kinematics.dof, len(constraints)) if solver in ("daqp", "active-set") else None
         self._row_args = self._fused.row_args(self.dt) if self._fused is not None else ()
+        self._row_buffers = self._fused.buffers if self._fused is not None else ()
+        n = kinematics.dof
+        self._cost_buffers = (np.empty((n, n)), np.empty(n), np.empty(n), np.empty(n))
+        """H, f, lb, ub of the last compiled step, for a backend that takes its QP over."""
+        max_rows = ACTIVE_SET_MAX_ROWS if solver == "active-set" else -1  # -1: never solved there
+        self._qp_args = (QP_TOL, QP_MAX_ITER, ACTIVE_TOL, max_rows)
         self.warm_up()
 
     # ------------------------------------------------------------------ orientation latch
@@ -263,14 +270,13 @@ class SafetyFilter:
         R_des = self.R_des
         state = self.kinematics.compute(q)
         self.R_des = state.R_tcp.copy()
-        self._compiled(q, self._zero)
+        if self._fused is not None:
+            self._certified_step(q, self._zero)
         self.R_des = R_des
         setup = self._setup(state, self._zero)
         self._general_rows(state, setup, 0.0)
-        nothing = (self._no_rows, np.zeros(0), setup.lb, setup.ub, np.zeros(0, np.int64))
-        check_solution(self._zero, *nothing, ACTIVE_TOL)
-        rows, rhs, lb, ub, keep = nothing
-        solved_step(setup.L_inv, setup.c, rows, rhs, 0, lb, ub, keep, QP_TOL, QP_MAX_ITER, ACTIVE_TOL)
+        no_rows = (self._no_rows, np.zeros(0))
+        check_solution(self._zero, *no_rows, setup.lb, setup.ub, np.zeros(0, np.int64), ACTIVE_TOL)
         self.constraints.warm_up()
         self.recovery.route.warm_up()
         self.recovery.reset()
@@ -395,75 +401,52 @@ class SafetyFilter:
             recovering = np.concatenate([recovering, keep[band]])
         return problem, h, keep, rows, rhs, soft, recovering
 
-    def _compiled(self, q: np.ndarray, u_cmd: np.ndarray):
-        """(k, skipped, the QP's ``QPSetup``, kinematics outputs) of ``prepared_step``; k is
-        ``NEEDS_GENERAL_PATH`` (and the rest None) when the call cannot run: no fused pass, or a
-        rotation cost whose R_des is not latched yet."""
-        fused, rot = self._fused, self.rotation
-        if fused is None or (rot is not None and self.R_des is None):
-            return NEEDS_GENERAL_PATH, 0, None, None
+    def _certified_step(self, q: np.ndarray, u_cmd: np.ndarray) -> tuple:
+        """``compiled_step.certified_step`` at q (n,) [rad] for u_cmd (n,) [rad/s]."""
         kin = self.kinematics
         kin.place(q)
         R_des, settings = self._cost_settings()
-        k, skipped, *setup, p_all, J_all, R_tcp, J_tcp, anchors = prepared_step(
-            kin.point_kinematics_args,
-            q,
-            u_cmd,
-            settings,
-            R_des,
-            self._row_args,
-            fused.h,
-            fused.keep,
-            fused.rows,
-            fused.rhs,
-        )
-        return k, skipped, QPSetup(*setup), (q, p_all, J_all, R_tcp, J_tcp, anchors)
+        return certified_step(
+            kin.point_kinematics_args, q, u_cmd, settings, R_des, self._row_args,
+            self._row_buffers, self._cost_buffers, self._qp_args,
+        )  # fmt: skip
 
-    def _values_from(self, outputs: tuple) -> np.ndarray:
-        """Every row's value h (m,) from ``prepared_step``'s kinematics outputs."""
-        return self._values(self.kinematics.state_from(*outputs))
+    def _values_at(self, q: np.ndarray) -> np.ndarray:
+        """Every row's value h (m,) at q (n,) [rad] (``FilterResult.fill_h``)."""
+        return self._values(self.kinematics.compute(q))
 
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray) -> FilterResult:
         t0 = time.perf_counter()
-        k, skipped, setup, outputs = self._compiled(q, u_cmd)
+        fused, rot = self._fused, self.rotation
+        if fused is None or (rot is not None and self.R_des is None):
+            return self._certify_general(q, u_cmd, t0)
+        k, skipped, qp_status, u, *check = self._certified_step(q, u_cmd)
         if k < 0:
-            return self._certify_general(q, u_cmd, t0, setup, outputs)
+            return self._certify_general(q, u_cmd, t0)
         # The common step: nothing violated (``compiled_step``).
-        fused = self._fused
         h = fused.h.copy()
         self.recovery.reset()
-        fill_h = functools.partial(self._values_from, outputs) if skipped else None
-        check = None
-        if self.solver == "active-set" and k <= ACTIVE_SET_MAX_ROWS:
-            t_qp = time.perf_counter()
-            u, qp_status, *check = solved_step(
-                setup.L_inv, setup.c, fused.rows, fused.rhs, k, setup.lb, setup.ub, fused.keep,
-                QP_TOL, QP_MAX_ITER, ACTIVE_TOL,
-            )  # fmt: skip
-            solve_time, detail = time.perf_counter() - t_qp, "optimal"
-            if qp_status != OPTIMAL:  # infeasible or the iteration limit: daqp decides
-                check = None
-        if check is None:
+        fill_h = functools.partial(self._values_at, q) if skipped else None
+        solve_time, detail = math.nan, "optimal"
+        if qp_status != OPTIMAL:  # not solved, infeasible or the iteration limit: the backend decides
+            H, f, lb, ub = self._cost_buffers
             keep, rows, rhs = fused.keep[:k], fused.rows[:k], fused.rhs[:k]
             if self.solver in ("daqp", "active-set"):
-                sol = self._daqp.solve(setup.H, setup.f, rows, rhs, setup.lb, setup.ub)
+                sol = self._daqp.solve(H, f, rows, rhs, lb, ub)
             else:
-                sol = solve_qp(QPProblem(setup.H, setup.f, rows, rhs, setup.lb, setup.ub), self.solver)
+                sol = solve_qp(QPProblem(H, f, rows, rhs, lb, ub), self.solver)
             if not sol.success or sol.x is None:
                 status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
                 return self._stop(status, h, t0, sol.status, fill_h)
             u, solve_time, detail = sol.x[: self._n], sol.solve_time, sol.status
-            check = check_solution(u, rows, rhs, setup.lb, setup.ub, keep, ACTIVE_TOL)
+            check = check_solution(u, rows, rhs, lb, ub, keep, ACTIVE_TOL)
         return self._result(u, check, k, h, None, t0, solve_time, detail, fill_h)
 
-    def _certify_general(self, q, u_cmd, t0, setup, outputs) -> FilterResult:
-        """A step the compiled pass handed over (``_general_rows``): every row, recovery and the
+    def _certify_general(self, q: np.ndarray, u_cmd: np.ndarray, t0: float) -> FilterResult:
+        """A step the compiled call handed over (``_general_rows``): every row, recovery and the
         band rule, the QP of the filter's backend."""
-        if outputs is None:
-            state = self.kinematics.compute(q)
-            setup = self._setup(state, u_cmd)
-        else:
-            state = self.kinematics.state_from(*outputs)
+        state = self.kinematics.compute(q)
+        setup = self._setup(state, u_cmd)
         general = self._general_rows(state, setup, t0)
         if isinstance(general, FilterResult):
             return general
