@@ -21,20 +21,24 @@ The way found is the route, a path of the held object's centre in the world. Mov
 enters no new region, so it can be followed with every other row hard. Failing both, there is
 no route (``Recovery`` then falls back on the regions' own gradients).
 
-Cost: one compiled call over (cells x rows) gauges, skipping the rows whose envelope the held
-object cannot reach by the grid's translations, and one compiled search: about 2 ms
-(at most 10 ms) for a layer of 3,721 cells and 70 rows (``benchmarks/recovery.py`` prints
-it), once per recovery, not per step.
+Cost: one compiled search that classifies a cell when it first reaches it, and stops at the
+nearest free cell (a cell's gauges skip the rows whose envelope the held object cannot reach by
+the grid's translations, and stop at the first new envelope): about 0.4 ms (at most 1.2 ms)
+for a layer of 3,721 cells on the shipped scenes' unsafe starts (``benchmarks/recovery.py``
+prints it; 1.7 and 4.5 ms when every cell was classified first), once per recovery, not per
+step.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
 
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.superquadric_barriers import SuperquadricBarriers
-from semsafe.geometry.superquadric import PACKED_WIDTH
+from semsafe.geometry.superquadric import PACKED_WIDTH, gauge_point
 from semsafe.geometry.superquadric_barrier_rows import shifted_gauges
 from semsafe.robots.kinematics import Kinematics, KinematicsState
 
@@ -59,17 +63,54 @@ def _segment(dz: float) -> np.ndarray:
 
 
 @njit(cache=True)
-def _nearest_free(cells: np.ndarray, start: int, width: int) -> np.ndarray:
+def _cell_class(points, idx, packed, inside_now, shift, centre, shoulder, reach):
+    """Blocked, passable or free (module doc): the spheres ``points[idx]`` (P, 3) [m] and the
+    held object's ``centre`` (3,) moved by ``shift`` (3,) [m], against the K rows' envelopes
+    ``packed`` (K, PACKED_WIDTH), ``inside_now`` (K,) those the spheres are inside at t = 0;
+    blocked too beyond ``reach`` [m] of the ``shoulder`` (3,)."""
+    d2 = 0.0
+    for i in range(3):
+        d = centre[i] + shift[i] - shoulder[i]
+        d2 += d * d
+    if math.sqrt(d2) > reach:
+        return _BLOCKED
+    cls = _FREE
+    for r in range(idx.size):
+        s = idx[r]
+        x, y, z = points[s, 0] + shift[0], points[s, 1] + shift[1], points[s, 2] + shift[2]
+        if gauge_point(x, y, z, packed, r)[0] < 1.0:
+            if not inside_now[r]:
+                return _BLOCKED
+            cls = _PASSABLE
+    return cls
+
+
+@njit(cache=True)
+def _classes(points, idx, packed, inside_now, shifts, centre, shoulder, reach):
+    """``_cell_class`` (C,) of every translation in ``shifts`` (C, 3) [m]."""
+    out = np.empty(shifts.shape[0], np.int64)
+    for c in range(shifts.shape[0]):
+        out[c] = _cell_class(points, idx, packed, inside_now, shifts[c], centre, shoulder, reach)
+    return out
+
+
+@njit(cache=True)
+def _nearest_free(points, idx, packed, inside_now, grid, centre, shoulder, reach, start, width):
     """Cell indices of the shortest 8-connected path through passable cells from ``start`` to
-    the nearest free cell of the row-major grid ``cells`` (width x width), or an empty array."""
-    parent = np.full(cells.size, -1, np.int64)
-    queue = np.empty(cells.size, np.int64)
+    the nearest free cell of the row-major ``grid`` (width x width translations, (C, 3) [m]),
+    or an empty array. A cell is classified (``_cell_class``, same arguments) when the search
+    first reaches it: it stops at the nearest free cell, usually long before the last."""
+    cell = (points, idx, packed, inside_now)
+    classes = np.full(grid.shape[0], -1, np.int64)
+    classes[start] = _cell_class(*cell, grid[start], centre, shoulder, reach)
+    parent = np.full(grid.shape[0], -1, np.int64)
+    queue = np.empty(grid.shape[0], np.int64)
     parent[start], queue[0] = start, start
     head, tail = 0, 1
     while head < tail:
         c = queue[head]
         head += 1
-        if cells[c] == _FREE:
+        if classes[c] == _FREE:
             length = 1
             k = c
             while k != start:
@@ -87,7 +128,9 @@ def _nearest_free(cells: np.ndarray, start: int, width: int) -> np.ndarray:
                 r2, c2 = row + dr, col + dc
                 if (dr or dc) and 0 <= r2 < width and 0 <= c2 < width:
                     k = r2 * width + c2
-                    if parent[k] < 0 and cells[k] != _BLOCKED:
+                    if classes[k] < 0:  # first reached
+                        classes[k] = _cell_class(*cell, grid[k], centre, shoulder, reach)
+                    if parent[k] < 0 and classes[k] != _BLOCKED:
                         parent[k] = c
                         queue[tail] = k
                         tail += 1
@@ -134,8 +177,11 @@ class EscapeRoute:
 
     def warm_up(self) -> None:
         """Compile (or load) the route's kernels now, not at the first recovery (~1 s)."""
-        shifted_gauges(np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, PACKED_WIDTH)), np.zeros((1, 3)))
-        _nearest_free(np.full(1, _FREE, np.int64), 0, 1)
+        rows = (np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, PACKED_WIDTH)), np.zeros(1, np.bool_))
+        shifted_gauges(*rows[:3], np.zeros((1, 3)))
+        reach = (np.zeros(3), np.ones(3), 1.0)
+        _nearest_free(*rows, np.zeros((1, 3)), *reach, 0, 1)
+        _classes(*rows, np.zeros((1, 3)), *reach)
 
     def plan(self, state: KinematicsState) -> bool:
         """Plan a route from ``state`` (module doc); whether one was found."""
@@ -146,26 +192,29 @@ class EscapeRoute:
         inside_now = shifted_gauges(p, self._idx, self._packed, np.zeros((1, 3)))[0] < 1.0
         if not inside_now.any():
             return False
-        path = _nearest_free(self._cells(state, inside_now, self._grid), self._start, self._width)
+        reach = (
+            self.centre(state),
+            state.p_joints[1],
+            max(self.reach - REACH_MARGIN, self._from_shoulder(state)),
+        )
+        path = _nearest_free(
+            *self._rows(p, inside_now, self._grid), self._grid, *reach, self._start, self._width
+        )
         if path.size:
             return self._take(state, self._grid[path[1:]])
         up = _segment(REACH)  # straight up, to the top of a column that ends
-        cells = self._cells(state, inside_now, up)
+        cells = _classes(*self._rows(p, inside_now, up), up, *reach)
         stop = np.flatnonzero(cells != _PASSABLE)
         if stop.size and cells[stop[0]] == _FREE:
             return self._take(state, up[: stop[0] + 1])
         return False
 
-    def _cells(self, state: KinematicsState, inside_now: np.ndarray, shifts: np.ndarray) -> np.ndarray:
-        """Class (C,) of every translation in ``shifts`` (C, 3): blocked, passable or free."""
-        p = np.ascontiguousarray(state.p_spheres, float)
+    def _rows(self, p: np.ndarray, inside_now: np.ndarray, shifts: np.ndarray) -> tuple:
+        """(sphere positions p (S, 3), and of the rows the spheres may enter under ``shifts``
+        (``_may_enter``): their spheres, envelopes and ``inside_now``), as ``_cell_class``
+        takes them."""
         near = self._may_enter(p, shifts)
-        inside = shifted_gauges(p, self._idx[near], self._packed[near], shifts) < 1.0
-        cells = np.where((inside & ~inside_now[near]).any(axis=1), _BLOCKED, _PASSABLE)
-        cells[~inside.any(axis=1)] = _FREE
-        reach = max(self.reach - REACH_MARGIN, self._from_shoulder(state))
-        cells[np.linalg.norm(self.centre(state) + shifts - state.p_joints[1], axis=1) > reach] = _BLOCKED
-        return cells.astype(np.int64)
+        return p, self._idx[near], self._packed[near], inside_now[near]
 
     def _take(self, state: KinematicsState, shifts: np.ndarray) -> bool:
         """Keep the route through ``shifts`` (L, 3) of the held object's centre."""
