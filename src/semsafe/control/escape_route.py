@@ -23,10 +23,10 @@ no route (``Recovery`` then falls back on the regions' own gradients).
 
 Cost: one compiled search that classifies a cell when it first reaches it, and stops at the
 nearest free cell (a cell's gauges skip the rows whose envelope the held object cannot reach by
-the grid's translations, and stop at the first new envelope): about 0.4 ms (at most 1.2 ms)
-for a layer of 3,721 cells on the shipped scenes' unsafe starts (``benchmarks/recovery.py``
-prints it; 1.7 and 4.5 ms when every cell was classified first), once per recovery, not per
-step.
+the grid's translations, and stop at the first new envelope): a median of 0.5 ms (at most
+1.2 ms) for a layer of 3,721 cells on the 330 unsafe starts of ``benchmarks/recovery.py``,
+which prints it (1.7 and 4.5 ms on 110 of them when every cell was classified first), once per
+recovery, not per step.
 """
 
 from __future__ import annotations
