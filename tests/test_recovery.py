@@ -111,6 +111,42 @@ def test_the_escape_route_enters_no_new_envelope_and_ends_clear_of_all():
     assert 0.2 < np.linalg.norm(path[-1] - path[0]) < 0.35  # out through the columns, 25 cm
 
 
+def test_the_search_classifying_cells_as_it_goes_finds_a_shortest_route_of_the_whole_grid():
+    """Every cell classified first (``_classes``) and a plain breadth-first search over them:
+    the route that ``plan`` finds, classifying cells only as its search reaches them, passes
+    only passable cells, ends on a free one and is as short as the nearest free cell allows."""
+    from collections import deque
+
+    from semsafe.control.escape_route import _BLOCKED, _FREE, REACH_MARGIN, _classes
+
+    scene = load_scene(SCENE_DIR / "cluttered_desk.yaml")
+    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(WALLED_IN)))
+    route = setup.make_filter("semantic", 45.0).recovery.route
+    state = setup.kinematics.compute(setup.start_q)
+    assert route.plan(state)
+    p = np.ascontiguousarray(state.p_spheres)
+    inside_now = shifted_gauges(p, route._idx, route._packed, np.zeros((1, 3)))[0] < 1.0
+    reach = max(route.reach - REACH_MARGIN, route._from_shoulder(state))
+    grid, width = route._grid, route._width
+    classes = _classes(*route._rows(p, inside_now, grid), grid, route.centre(state), state.p_joints[1], reach)
+    steps = {route._start: 0}
+    queue = deque([route._start])
+    while queue:  # breadth-first over the 8-connected cells that are not blocked
+        c = queue.popleft()
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                r, col = c // width + dr, c % width + dc
+                k = r * width + col
+                inside_grid = (dr or dc) and 0 <= r < width and 0 <= col < width
+                if inside_grid and k not in steps and classes[k] != _BLOCKED:
+                    steps[k] = steps[c] + 1
+                    queue.append(k)
+    nearest = min(n for k, n in steps.items() if classes[k] == _FREE)
+    cells = [int(np.argmin(np.linalg.norm(grid - (x - route.centre(state)), axis=1))) for x in route.path]
+    assert cells[0] == route._start and classes[cells[-1]] == _FREE
+    assert all(classes[k] != _BLOCKED for k in cells) and len(cells) - 1 == nearest
+
+
 IN_A_MARGIN_BAND = [1.731, -0.353, -1.174, -2.219, -0.766, 2.829, 0.165]
 """laptop_books_cup_of_water: the cup above the laptop with the hand 1 cm inside link 5's
 self-collision margin (not touching): the violated hard rows made the QP infeasible and the
