@@ -210,7 +210,7 @@ _GROUPS = [
         "sippy cup, travel cup, "
         "plastic plate, plastic bowl, tupperware, foam, styrofoam, polystyrene, foam cup, wax, crayon, "
         "crayons, chocolate, candy, vinyl, vinyl record, record, cd, dvd, rubber duck, rubber, "
-        "balloon animal, plastic tray, lunch box, food container, nylon, polyester, acrylic, pvc, "
+        "plastic tray, lunch box, food container, nylon, polyester, acrylic, pvc, "
         "sunglasses, plastic cutlery, ice cream, butter, ice, frozen food, medicine, pill bottle",
     ),
     (
