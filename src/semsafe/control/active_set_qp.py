@@ -24,12 +24,13 @@ penalised slacks), and the bounds are the joint limits, held exactly.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from semsafe.compiled import kernel
 
 OPTIMAL, INFEASIBLE, ITERATION_LIMIT = 1, -1, -2
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _normal(ci, G, k, n, out):
     """The normal a of constraint ``ci`` into ``out`` (n,)."""
     if ci < k:
@@ -41,7 +42,7 @@ def _normal(ci, G, k, n, out):
         out[(ci - k) % n] = 1.0 if ci < k + n else -1.0
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _slack(ci, x, G, b, lb, ub, k, n):
     """a_ci x - b_ci."""
     if ci < k:
@@ -54,7 +55,7 @@ def _slack(ci, x, G, b, lb, ub, k, n):
     return ub[ci - k - n] - x[ci - k - n]
 
 
-@njit(cache=True)
+@kernel
 def solve_dense_qp(L_inv, c, G, b, lb, ub, tol, max_iter):
     """(x (n,), status) of the module doc's problem; L_inv (n, n) lower triangular."""
     n, k = c.size, b.size

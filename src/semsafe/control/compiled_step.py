@@ -16,8 +16,8 @@ outside the joint bounds or a computed row is violated, and leaves the QP unsolv
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.control.active_set_qp import OPTIMAL, solve_dense_qp
 from semsafe.control.fused_rows import NEEDS_GENERAL_PATH, fused_pass
 from semsafe.control.qp_setup import cost_and_bounds
@@ -28,7 +28,7 @@ NOT_SOLVED = 0
 """Solver status of a step whose QP the call did not solve (beside ``active_set_qp``'s)."""
 
 
-@njit(cache=True)
+@kernel
 def certified_step(kinematics_args, q, u_cmd, cost_args, R_des, row_args, row_buffers, cost_buffers, qp_args):
     """(k rows kept or NEEDS_GENERAL_PATH, rows skipped, solver status, x (n,) [rad/s], worst
     slack, x finite, active rows, active lower and upper limits, ||x||_1): see the module doc.

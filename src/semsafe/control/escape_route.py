@@ -34,8 +34,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.superquadric_barriers import SuperquadricBarriers
 from semsafe.geometry.superquadric import PACKED_WIDTH, gauge_point
@@ -62,7 +62,7 @@ def _segment(dz: float) -> np.ndarray:
     return np.column_stack([np.zeros(k), np.zeros(k), STEP * np.arange(1, k + 1)])
 
 
-@njit(cache=True)
+@kernel
 def _cell_class(points, idx, packed, inside_now, shift, centre, shoulder, reach):
     """Blocked, passable or free (module doc): the spheres ``points[idx]`` (P, 3) [m] and the
     held object's ``centre`` (3,) moved by ``shift`` (3,) [m], against the K rows' envelopes
@@ -85,7 +85,7 @@ def _cell_class(points, idx, packed, inside_now, shift, centre, shoulder, reach)
     return cls
 
 
-@njit(cache=True)
+@kernel
 def _classes(points, idx, packed, inside_now, shifts, centre, shoulder, reach):
     """``_cell_class`` (C,) of every translation in ``shifts`` (C, 3) [m]."""
     out = np.empty(shifts.shape[0], np.int64)
@@ -94,7 +94,7 @@ def _classes(points, idx, packed, inside_now, shifts, centre, shoulder, reach):
     return out
 
 
-@njit(cache=True)
+@kernel
 def _nearest_free(points, idx, packed, inside_now, grid, centre, shoulder, reach, start, width):
     """Cell indices of the shortest 8-connected path through passable cells from ``start`` to
     the nearest free cell of the row-major ``grid`` (width x width translations, (C, 3) [m]),

@@ -30,8 +30,8 @@ as NaN: ``SafetyFilter`` fills it on demand (``FilterResult.h``).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.control.constraint_set import ConstraintSet
 from semsafe.control.qp_setup import QPSetup
 from semsafe.control.row_reduction import alpha_of, box_then_write
@@ -136,7 +136,7 @@ class FusedRows:
         return k
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def box_gauge(px, py, pz, packed, s):
     """max_i |x_i| at the local point x = R^T (p - c) / a: a lower bound on the gauge F."""
     P = packed
@@ -147,7 +147,7 @@ def box_gauge(px, py, pz, packed, s):
     return max(abs(x0), abs(x1), abs(x2))
 
 
-@njit(cache=True)
+@kernel
 def sphere_terms(J, c, L_inv, r):
     """Per sphere s: J_s c (S, 3) [m/s], M_s = L^-1 J_s^T (S, n, 3), K_s = M_s^T M_s (S, 3, 3)
     and the speed bound w_s (S,) [m/s] on E (module doc). A row d^T (J_a - J_o) u then has
@@ -192,7 +192,7 @@ def sphere_terms(J, c, L_inv, r):
     return Jc, M, K, w
 
 
-@njit(cache=True)
+@kernel
 def fused_pass(
     p, J, kind, sa, sb, offset, gain, exponent, packed, lipschitz,
     lb, ub, c, L_inv, r, inv_dt, h_out, keep, rows, rhs,

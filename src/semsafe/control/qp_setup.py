@@ -15,8 +15,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.control.rotation_cost import rotation_log
 from semsafe.control.row_reduction import optimum_ellipsoid
 
@@ -43,7 +43,7 @@ class QPSetup(NamedTuple):
         return self.lb.max() <= 0.0 <= self.ub.min()
 
 
-@njit(cache=True)
+@kernel
 def cost_and_bounds(q, u_cmd, R_des, R_tcp, J_rot, settings):
     """(H (n, n), f (n,), lb (n,), ub (n,), c, L_inv, r) at q (n,) [rad] for u_cmd (n,) [rad/s]
     (module doc), with the optimum ellipsoid (c, L_inv, r) of the cost (``row_reduction``).

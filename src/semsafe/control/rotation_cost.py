@@ -17,12 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
 
 
-@njit(cache=True)
+@kernel
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """log(R)^v: the rotation vector (3,) [rad] of a rotation matrix, stable near 0 and pi."""
     cos = min(1.0, max(-1.0, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0))

@@ -21,12 +21,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from semsafe.compiled import kernel
 
 MIN_ROW_NORM = 1e-9
 
 
-@njit(cache=True)
+@kernel
 def optimum_ellipsoid(H, f):
     """(c (n,), L^-1 (n, n), r) of the ellipsoid E for the cost (H, f)."""
     L = np.linalg.cholesky(H)
@@ -36,7 +37,7 @@ def optimum_ellipsoid(H, f):
     return c, L_inv, r
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def alpha_of(h, gain, exponent, inv_dt):
     """alpha(h) = gain sign(h) |h|^exponent, capped at h / dt for h >= 0 (increasing in h)."""
     if exponent == 1.0:
@@ -49,7 +50,7 @@ def alpha_of(h, gain, exponent, inv_dt):
     return a
 
 
-@njit(cache=True)
+@kernel
 def rhs_of(h, gain, exponent, dt):
     """b_i = -alpha_i(h_i) (``alpha_of``) for every row."""
     b = np.empty(h.size)
@@ -59,7 +60,7 @@ def rhs_of(h, gain, exponent, dt):
     return b
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def box_then_write(g, b, lb, ub, rows, rhs, k):
     """Row g (n,) >= b, after the ellipsoid test: 0 dropped (it holds on the whole box), 1
     written to ``rows[k]`` and ``rhs[k]`` scaled to unit norm, -1 infeasible (non-finite, or no
@@ -84,7 +85,7 @@ def box_then_write(g, b, lb, ub, rows, rhs, k):
     return 1
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def reduce_row(g, b, lb, ub, c, L_inv, r, use_ellipsoid, rows, rhs, k):
     """Row g (n,) >= b against the ellipsoid, then the box (module doc): 0 dropped, 1 written
     (``box_then_write``), -1 infeasible."""
@@ -102,7 +103,7 @@ def reduce_row(g, b, lb, ub, c, L_inv, r, use_ellipsoid, rows, rhs, k):
     return box_then_write(g, b, lb, ub, rows, rhs, k)
 
 
-@njit(cache=True)
+@kernel
 def reduce_rows(G, b, lb, ub, c, L_inv, r, use_ellipsoid):
     """(kept row indices (k,), unit rows (k, n), bounds (k,), first infeasible row or -1).
 

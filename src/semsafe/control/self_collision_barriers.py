@@ -9,14 +9,14 @@ infeasible and the filter stops.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.control.barrier import Barrier, BarrierGroup
 from semsafe.control.class_k import ClassK
 from semsafe.robots.kinematics import KinematicsState
 
 
-@njit(cache=True)
+@kernel
 def _rows(p, J, ii, jj, offset):
     m = ii.size
     n = J.shape[2]

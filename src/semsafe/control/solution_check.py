@@ -8,10 +8,11 @@ active at u (slack below ``active_tol``); and ||u||_1 for the discrete-time spee
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from semsafe.compiled import kernel
 
 
-@njit(cache=True)
+@kernel
 def check_solution(u, G, b, lb, ub, keep, active_tol):
     """(worst slack, u finite, active barrier rows ``keep[i]``, active lower and upper joint
     limits (joint indices), ||u||_1 [rad/s])."""

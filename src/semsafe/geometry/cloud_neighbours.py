@@ -13,8 +13,9 @@ queried in a tree of the subset instead.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from scipy.spatial import cKDTree
+
+from semsafe.compiled import kernel
 
 
 class CloudNeighbours:
@@ -41,7 +42,7 @@ class CloudNeighbours:
         return dist, pos
 
 
-@njit(cache=True)
+@kernel
 def _first_members(distances, order, members, k):
     """Per member, the first k entries of its neighbour list that are members: (distances
     (m, k), positions in ``members`` (m, k), rows with fewer than k)."""

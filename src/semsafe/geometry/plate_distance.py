@@ -35,8 +35,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.geometry.superquadric_residuals import fill_rotation_columns, packed_from_parameters
 
 PLATE_EPS1 = 0.1
@@ -44,7 +44,7 @@ PLATE_EPS1 = 0.1
 edges rounded by under 4 % of the thickness."""
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _faces_a_viewpoint(origin, nx, ny, nz, offset, viewpoints):
     """Whether some viewpoint v (C, 3) [m] lies more than ``offset`` [m] in front of ``origin``
     along the normal (nx, ny, nz): (v - origin) . n > offset (n of unit length when
@@ -60,7 +60,7 @@ def _faces_a_viewpoint(origin, nx, ny, nz, offset, viewpoints):
     return False
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _rim(lx, ly, a, b, k):
     """First-order distance [m] to the outline F2 = 1 from the in-plane point (lx, ly) (local
     coordinates / scales), and grad F2 (world units, 1/m) there; k = 2 / eps2."""
@@ -75,7 +75,7 @@ def _rim(lx, ly, a, b, k):
     return (m * s ** (1.0 / k) - 1.0) / max(math.sqrt(gx * gx + gy * gy), 1e-9), gx, gy
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _seen_side(x, rotation, viewpoints):
     """+1 (-1): only the +z (-z) face is seen; 0: both are, or neither (seen edge-on), or the
     viewpoints are unknown (C = 0)."""
@@ -87,7 +87,7 @@ def _seen_side(x, rotation, viewpoints):
     return 1.0 if top and not bottom else (-1.0 if bottom and not top else 0.0)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _plate_point(point, x, rotation, seen, viewpoints):
     """Signed distance [m] of one point to the plate x (module doc) and the unit gradient of
     that distance in local coordinates (nx, ny, nz): the outward normal of the face, rim or
@@ -117,7 +117,7 @@ def _plate_point(point, x, rotation, seen, viewpoints):
     return c - z, 0.0, 0.0, -seen
 
 
-@njit(cache=True)
+@kernel
 def plate_distances(x, points, viewpoints):
     """Signed distances d (N,) [m] of ``points`` (N, 3) [m] to the plate x, or to its seen
     surface when ``viewpoints`` (C, 3) [m] leave one face unseen (module doc; C = 0: all seen)."""
@@ -129,7 +129,7 @@ def plate_distances(x, points, viewpoints):
     return out
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _rim_visible(point, rotation, gx, gy, viewpoints):
     """Whether the rim's outward normal R (gx, gy, 0) at ``point`` faces some viewpoint."""
     nx = rotation[0, 0] * gx + rotation[0, 1] * gy
@@ -138,7 +138,7 @@ def _rim_visible(point, rotation, gx, gy, viewpoints):
     return _faces_a_viewpoint(point, nx, ny, nz, 0.0, viewpoints)
 
 
-@njit(cache=True)
+@kernel
 def plate_jacobian(x, points, viewpoints, r0):
     """Jacobian (N, 11) of ``plate_distances`` (the eps1 column is zero); ``r0`` (N,) are the
     distances at x. Forward differences, but for the rotation (``fill_rotation_columns``: the
@@ -153,7 +153,7 @@ def plate_jacobian(x, points, viewpoints, r0):
     return J
 
 
-@njit(cache=True)
+@kernel
 def plate_normals(x, points, viewpoints):
     """Outward unit normals (N, 3) at ``points`` (N, 3) [m] of the face, rim or edge of the
     plate x that ``plate_distances`` (same ``viewpoints``) measures each point to: the

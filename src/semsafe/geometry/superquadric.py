@@ -31,8 +31,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
 
 EPSILON_MIN = 0.02
@@ -43,7 +43,7 @@ TINY = 1e-300
 """Floor of the gauge's intermediate sums (keeps powers and logs finite at the centre)."""
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _power(x: float, k: float) -> float:
     """x^k for x >= 0 (0^k = 0 for k > 0, 1 for k = 0); integral k in [0, 64] by repeated
     squaring (the common shapes: eps = 0.1 gives k = 19, eps = 1 gives k = 1), any other k as
@@ -87,7 +87,7 @@ def pack(centers: np.ndarray, rotations: np.ndarray, scales: np.ndarray, epsilon
     )
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def gauge_point(
     px: float, py: float, pz: float, packed: np.ndarray, s: int
 ) -> tuple[float, float, float, float]:
@@ -124,7 +124,7 @@ def gauge_point(
     return f_value, gx, gy, gz
 
 
-@njit(cache=True)
+@kernel
 def _gauge_kernel(points, packed, point_idx, sq_idx):
     k = point_idx.size
     f_out = np.empty(k)

@@ -1,26 +1,23 @@
 """Compiled barrier kernels on superquadrics, for (point, superquadric) pairs: the barrier
 h = F - 1 with its joint-space gradient by the chain rule, and the gauges of points moved by a
-set of shifts. The gauge F is ``superquadric.gauge_point`` (inlined here).
-
-numba's disk cache keys a kernel on its own file only: after a change to ``gauge_point``,
-delete the ``__pycache__`` folders so these kernels are compiled again.
+set of shifts. The gauge F is ``superquadric.gauge_point`` (inlined here; an edit of it
+recompiles these kernels: ``semsafe.compiled``).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.geometry.superquadric import gauge_point
 
 
-@njit(cache=True)
+@kernel
 def gauge_jacobian_rows(points, point_jacobians, point_idx, packed):
     """F - 1 (K,) and d(F - 1)/dq (K, n) for K (point, superquadric) pairs, by the chain rule.
 
     Row k pairs point ``point_idx[k]`` of ``points`` (P, 3) [m], whose Jacobian is
-    ``point_jacobians[point_idx[k]]`` (3, n), with packed superquadric k (``pack``). Kept in
-    this module so numba's cache is rebuilt whenever the gauge changes.
+    ``point_jacobians[point_idx[k]]`` (3, n), with packed superquadric k (``pack``).
     """
     m = point_idx.size
     n = point_jacobians.shape[2]
@@ -37,7 +34,7 @@ def gauge_jacobian_rows(points, point_jacobians, point_idx, packed):
     return h, G
 
 
-@njit(cache=True)
+@kernel
 def shifted_gauges(points, point_idx, packed, shifts):
     """Gauge F (C, K) of K (point, superquadric) pairs, every point moved by each of C shifts.
 

@@ -31,8 +31,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.geometry.plate_distance import plate_distances, plate_jacobian
 from semsafe.geometry.superquadric_residuals import (
     taubin_distances,
@@ -54,27 +54,27 @@ class LeastSquaresResult:
     iterations: int
 
 
-@njit(cache=True)
+@kernel
 def soft_l1_cost(r: np.ndarray, f_scale: float) -> float:
     """C = sum s^2 rho(r^2 / s^2) with rho(z) = 2 (sqrt(1 + z) - 1)."""
     return 2.0 * f_scale * f_scale * np.sum(np.sqrt(1.0 + (r / f_scale) ** 2) - 1.0)
 
 
-@njit(cache=True)
+@kernel
 def _prior_weight(n: int) -> float:
     """SIZE_PRIOR for PRIOR_POINTS points, growing as sqrt(n): the prior keeps its weight
     against the data on a small cloud (a screening subsample, a small part of a union)."""
     return SIZE_PRIOR * np.sqrt(n / PRIOR_POINTS)
 
 
-@njit(cache=True)
+@kernel
 def distances(x: np.ndarray, cloud: np.ndarray, plate: bool, viewpoints: np.ndarray) -> np.ndarray:
     """Residual distances (N,) [m] of ``cloud``: Taubin, or to a ``plate`` seen from
     ``viewpoints`` (C, 3) [m] (``plate_distance``)."""
     return plate_distances(x, cloud, viewpoints) if plate else taubin_distances(x, cloud)
 
 
-@njit(cache=True)
+@kernel
 def residuals(
     x: np.ndarray, cloud: np.ndarray, plate: bool, viewpoints: np.ndarray, exact: bool
 ) -> np.ndarray:
@@ -86,7 +86,7 @@ def residuals(
     return np.concatenate((taubin_distances(x, cloud, False), prior))
 
 
-@njit(cache=True)
+@kernel
 def jacobian(
     x: np.ndarray, cloud: np.ndarray, exact: bool, plate: bool, viewpoints: np.ndarray, r: np.ndarray
 ) -> np.ndarray:
@@ -134,7 +134,7 @@ def solve(
     return LeastSquaresResult(x, cost, iterations)
 
 
-@njit(cache=True)
+@kernel
 def _solve(x0, cloud, lower, upper, f_scale, max_iterations, exact, rtol, plate, viewpoints):
     x = np.minimum(np.maximum(x0, lower), upper)
     r = residuals(x, cloud, plate, viewpoints, exact)

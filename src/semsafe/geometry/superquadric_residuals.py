@@ -4,8 +4,8 @@ A fit's parameter vector is x = (centre (3) [m], rotation vector (3), log scales
 eps2). The residual of a point is its first-order (Taubin) distance (F - 1) / ||grad F|| [m]
 to the surface, capped inside by the distance along the nearest local axis; the Jacobians are
 analytic (``taubin_jacobian``) or, with the scale norm fixed, by differences
-(``taubin_jacobian_fixed_norm``). The gauge F is ``superquadric.gauge_point`` (inlined: after
-changing it, delete the ``__pycache__`` folders so numba compiles these kernels again).
+(``taubin_jacobian_fixed_norm``). The gauge F is ``superquadric.gauge_point`` (inlined; an edit of it
+recompiles these kernels: ``semsafe.compiled``).
 """
 
 from __future__ import annotations
@@ -13,12 +13,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.geometry.superquadric import PACKED_WIDTH, TINY, gauge_point
 
 
-@njit(cache=True)
+@kernel
 def packed_from_parameters(x):
     """Packed row (1, PACKED_WIDTH) from x = (centre, rotation vector, log scales, eps1, eps2)."""
     theta = math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])
@@ -39,7 +39,7 @@ def packed_from_parameters(x):
     return packed
 
 
-@njit(cache=True)
+@kernel
 def taubin_distances(x, points, capped=True):
     """First-order distances (F - 1) / ||grad F|| [m] (N,) of points (N, 3) to the
     superquadric with parameters x = (centre (3), rotation vector (3), log scales (3), eps1,
@@ -66,7 +66,7 @@ def taubin_distances(x, points, capped=True):
     return out
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _axis_depth(lx, ly, lz, a0, a1, a2, e1, e2):
     """Smallest distance [m] from an inside point, local |coordinates| / scales (lx, ly, lz),
     to the surface along a local axis: along z the surface is at (1 - h)^(eps1/2) a_z with
@@ -81,7 +81,7 @@ def _axis_depth(lx, ly, lz, a0, a1, a2, e1, e2):
     return max(depth, 0.0)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _log_power(u, k):
     """(log u, u^k) for u >= 0, k > 0 (log 0 stands as 0: every term it enters is multiplied by
     a power of u that vanishes)."""
@@ -91,7 +91,7 @@ def _log_power(u, k):
     return 0.0, 0.0
 
 
-@njit(cache=True)
+@kernel
 def _axis_depth_gradient(local, scale, e1, e2, grad):
     """``_axis_depth`` of the point with local coordinates ``local`` (3,) [m] (unscaled, signed)
     in a superquadric of scales ``scale`` (3,) [m], and its gradient ``grad`` (8,) over (local,
@@ -169,7 +169,7 @@ def _axis_depth_gradient(local, scale, e1, e2, grad):
     return best
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _gauge_derivatives(xs, e1, e2, G, H, dG, dF):
     """Gauge F of the local scaled point ``xs`` (3,); filled in place, its gradient G (3,) and
     Hessian H (3, 3) in xs, dG/d(eps1, eps2) (3, 2) and dF/d(eps1, eps2) (2,).
@@ -229,7 +229,7 @@ def _gauge_derivatives(xs, e1, e2, G, H, dG, dF):
     return m * Fu
 
 
-@njit(cache=True)
+@kernel
 def taubin_jacobian(x, points):
     """Jacobian (N, 11) of ``taubin_distances`` (capped) at x, analytic, in one compiled call.
 
@@ -291,7 +291,7 @@ def taubin_jacobian(x, points):
     return J
 
 
-@njit(cache=True)
+@kernel
 def fill_rotation_columns(J, x, points):
     """Columns 3-5 of a Jacobian J (N, 11) of distances that depend on the pose only through
     the local points l = R^T (p - c), from its centre columns 0-2: with v = p - c and the
@@ -309,7 +309,7 @@ def fill_rotation_columns(J, x, points):
             J[i, 3 + k] = c0 * left[0, k] + c1 * left[1, k] + c2 * left[2, k]
 
 
-@njit(cache=True)
+@kernel
 def _left_jacobian(x):
     """Left Jacobian (3, 3) of SO(3) at the rotation vector w = x[3:6]: R(w + dw) = exp(J_l dw) R(w)
     to first order."""
@@ -321,7 +321,7 @@ def _left_jacobian(x):
     return np.eye(3) + 0.5 * K
 
 
-@njit(cache=True)
+@kernel
 def taubin_jacobian_fixed_norm(x, points):
     """Approximate Jacobian (N, 11) of the uncapped ``taubin_distances`` d = (F - 1) / ||grad F||,
     1.0-1.5 times cheaper than ``taubin_jacobian``: for screening fit starts.

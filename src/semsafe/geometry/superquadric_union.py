@@ -38,10 +38,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numba import njit
 from scipy.cluster.vq import kmeans2
 from scipy.spatial import cKDTree
 
+from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.cloud_neighbours import CloudNeighbours
 from semsafe.geometry.plane_hypotheses import best_supported_plane
@@ -325,7 +325,7 @@ def _best_split(
     return pooled[best], splits[best]
 
 
-@njit(cache=True)
+@kernel
 def _box_volume(cloud: np.ndarray) -> float:
     """Volume of the principal-axes box holding 1 ... 99 % of the points (N, 3) along each axis
     (a few stray points do not count): the cheap proxy that ranks candidate cuts (compiled:
@@ -354,7 +354,7 @@ def _split_cuts(points: np.ndarray, idx: np.ndarray, min_points: int) -> list[li
     return cuts
 
 
-@njit(cache=True)
+@kernel
 def _collinear(cloud: np.ndarray) -> bool:
     """Whether the points (N, 3) lie on a line: the second singular value of the centred
     points, sqrt(lambda_2) of their scatter matrix, below 1e-6 m."""

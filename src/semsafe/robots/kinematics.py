@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from numba import njit
 
+from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError, RobotModelError
 from semsafe.robots.spec import CollisionSphere, RobotSpec, held_object_spheres
 
@@ -173,7 +173,7 @@ class Kinematics:
         return KinematicsState(q.copy(), p_all[:-1], J_all[:-1], p_all[-1], R_tcp, J_tcp, anchors)
 
 
-@njit(cache=True)
+@kernel
 def point_kinematics(xpos, xmat, bodies, offsets, xaxis, xanchor, jids, is_hinge, mask, R_site):
     """Points p (P, 3) at ``offsets`` in ``bodies``, their Jacobians (P, 3, n), for the last
     point (the TCP) its rotation (3, 3) = R_body R_site and full Jacobian (6, n), and the joint

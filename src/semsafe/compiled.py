@@ -1,0 +1,147 @@
+"""``kernel``: numba's ``njit`` with a disk cache that can never load stale machine code.
+
+numba compiles a jitted function together with every jitted function it calls, from any file,
+into one piece of machine code, but its disk cache checks only the caller's own file: after an
+edit to a callee in another file (``gauge_point``, say), ``njit(cache=True)`` loads the caller's
+old code, old callee included. For a safety filter that is a wrong certificate.
+
+A ``kernel``'s cache is keyed on its *source closure* instead: the SHA-256 of its own file and
+of every semsafe module that file imports, directly or through other semsafe modules (read from
+the import statements, wherever they stand in a file; package ``__init__`` files included). A
+kernel can reach only objects its module's imports bring in, so an edit to any source a kernel
+depends on changes its key, and numba compiles it anew; an edit elsewhere (the CLI, say) does
+not. numba itself keys on its own version and the machine.
+
+Where the cache lives is numba's usual choice: ``NUMBA_CACHE_DIR`` if set, else the
+``__pycache__`` beside the source if writable, else numba's user-wide cache folder.
+"""
+
+from __future__ import annotations
+
+import ast
+import functools
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+from numba.core import caching, config
+
+PACKAGE_ROOT = Path(__file__).resolve().parent
+"""The semsafe package folder: the modules whose sources key the caches."""
+
+
+def _module_file(name: str) -> Path | None:
+    """The file of semsafe module ``name`` (a package's ``__init__.py``), or None."""
+    parts = name.split(".")
+    if parts[0] != "semsafe":
+        return None
+    base = PACKAGE_ROOT.joinpath(*parts[1:])
+    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+@functools.cache
+def _imported_modules(path: Path) -> frozenset[str]:
+    """Names of the semsafe modules (and the packages on their way) that ``path`` imports."""
+    tree = ast.parse(path.read_bytes(), str(path))
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            found = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+        else:
+            continue
+        for name in found:
+            parts = name.split(".")
+            names.update(".".join(parts[: i + 1]) for i in range(len(parts)))
+    return frozenset(name for name in names if name.split(".")[0] == "semsafe")
+
+
+@functools.cache
+def source_closure(path: str) -> tuple[Path, ...]:
+    """The file ``path`` and every semsafe source it depends on through imports, sorted."""
+    start = Path(path).resolve()
+    seen, todo = {start}, [start]
+    while todo:
+        for name in _imported_modules(todo.pop()):
+            dependency = _module_file(name)
+            if dependency is not None and dependency not in seen:
+                seen.add(dependency)
+                todo.append(dependency)
+    return tuple(sorted(seen))
+
+
+@functools.cache
+def source_key(path: str) -> str:
+    """SHA-256 (hex) of the source closure of ``path``: relative paths and contents."""
+    digest = hashlib.sha256()
+    for file in source_closure(path):
+        name = file.relative_to(PACKAGE_ROOT) if file.is_relative_to(PACKAGE_ROOT) else file
+        digest.update(str(name).encode() + b"\0" + file.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+class _SourceClosureLocator(caching._CacheLocator):
+    """numba's cache locations, with the source closure's hash as the freshness stamp."""
+
+    def __init__(self, py_func, py_file: str) -> None:
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        subpath = self.get_suitable_cache_subpath(py_file)
+        if config.CACHE_DIR:
+            self._cache_path = os.path.join(config.CACHE_DIR, subpath)
+        else:
+            self._cache_path = os.path.join(os.path.dirname(py_file), "__pycache__")
+
+    def get_cache_path(self) -> str:
+        return self._cache_path
+
+    def get_source_stamp(self) -> str:
+        return source_key(self._py_file)
+
+    def get_disambiguator(self) -> str:
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file: str):
+        if not os.path.exists(py_file):
+            return None
+        locator = cls(py_func, py_file)
+        try:
+            locator.ensure_cache_path()
+        except OSError:  # not writable: numba's user-wide folder
+            from numba.misc.appdirs import AppDirs
+
+            user_dir = AppDirs(appname="numba", appauthor=False).user_cache_dir
+            locator._cache_path = os.path.join(user_dir, cls.get_suitable_cache_subpath(py_file))
+            try:
+                locator.ensure_cache_path()
+            except OSError:
+                return None
+        return locator
+
+
+class _SourceClosureCacheImpl(caching.CompileResultCacheImpl):
+    _locator_classes = [_SourceClosureLocator]  # noqa: RUF012 (numba's class attribute)
+
+
+class _SourceClosureCache(caching.FunctionCache):
+    _impl_class = _SourceClosureCacheImpl
+
+
+def kernel(func=None, **options):
+    """``numba.njit(**options)`` whose disk cache is keyed on the source closure (module doc).
+
+    Use as ``@kernel`` or ``@kernel(inline="always")``; ``cache`` is not an option (always on).
+    """
+    if func is None:
+        return functools.partial(kernel, **options)
+    if "cache" in options:
+        raise TypeError("kernel() always caches, keyed on its sources: do not pass cache=")
+    dispatcher = numba.njit(**options)(func)
+    dispatcher._cache = _SourceClosureCache(func)  # what ``njit(cache=True)`` sets, re-keyed
+    return dispatcher

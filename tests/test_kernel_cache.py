@@ -1,0 +1,88 @@
+"""No stale kernel can run (issue 29): an edit to a kernel's source, in any file, is compiled.
+
+Each check runs fresh Python processes on a temporary copy of the package, so the disk cache
+is the only thing that carries compiled code from one run to the next.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import semsafe
+from semsafe.compiled import source_closure
+
+PACKAGE = Path(semsafe.__file__).parent
+
+BARRIER_ROW = textwrap.dedent(
+    """
+    import json
+    import numpy as np
+    from semsafe.geometry.superquadric import pack
+    from semsafe.geometry.superquadric_barrier_rows import gauge_jacobian_rows as rows
+
+    packed = pack(np.zeros((1, 3)), np.eye(3)[None], np.ones((1, 3)), np.ones((1, 2)))
+    h, _ = rows(np.array([[2.0, 0.0, 0.0]]), np.zeros((1, 3, 7)), np.zeros(1, np.int64), packed)
+    stats = rows.stats
+    print(json.dumps({"h": h[0], "hits": sum(stats.cache_hits.values()),
+                      "misses": sum(stats.cache_misses.values())}))
+    """
+)
+
+
+def run(script: str, path: Path) -> dict:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    env["PYTHONPATH"] = str(path)
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def edit(file: Path, old: str, new: str) -> None:
+    text = file.read_text()
+    assert text.count(old) == 1
+    file.write_text(text.replace(old, new))
+
+
+def test_plain_numba_caching_runs_a_stale_callee_from_another_file(tmp_path):
+    """The hazard the design removes: ``njit(cache=True)`` keys on the caller's file only."""
+    probe = tmp_path / "probe"
+    probe.mkdir()
+    (probe / "__init__.py").write_text("")
+    (probe / "inner.py").write_text(
+        "from numba import njit\n\n@njit(cache=True, inline='always')\ndef inner():\n    return 1.0\n"
+    )
+    (probe / "outer.py").write_text(
+        "from numba import njit\nfrom probe.inner import inner\n\n"
+        "@njit(cache=True)\ndef outer():\n    return inner()\n"
+    )
+    script = "import json; from probe.outer import outer; print(json.dumps({'value': outer()}))"
+    assert run(script, tmp_path)["value"] == 1.0
+    edit(probe / "inner.py", "return 1.0", "return 2.0")
+    assert run(script, tmp_path)["value"] == 1.0  # stale: the old inner() ran
+
+
+def test_an_edited_gauge_is_compiled_into_the_barrier_rows_that_inline_it(tmp_path):
+    """``gauge_jacobian_rows`` (one file) inlines ``gauge_point`` (another): after an edit of
+    the gauge, the rows are compiled anew and give the new value; unedited, they load."""
+    shutil.copytree(PACKAGE, tmp_path / "semsafe", ignore=shutil.ignore_patterns("__pycache__"))
+    first = run(BARRIER_ROW, tmp_path)
+    assert (first["h"], first["misses"]) == (1.0, 1)  # F = 2 at x = 2 on the unit sphere
+    again = run(BARRIER_ROW, tmp_path)
+    assert (again["h"], again["hits"], again["misses"]) == (1.0, 1, 0)  # loaded from the cache
+    gauge = tmp_path / "semsafe" / "geometry" / "superquadric.py"
+    edit(gauge, "    return f_value, gx, gy, gz\n", "    return 3.0 * f_value, gx, gy, gz\n")
+    edited = run(BARRIER_ROW, tmp_path)
+    assert (edited["h"], edited["misses"]) == (5.0, 1)  # 3 F - 1: the new gauge ran
+
+
+def test_the_source_closure_follows_imports_through_other_modules():
+    """A kernel's key covers what it imports, directly or not, and nothing above it."""
+    rows = PACKAGE / "geometry" / "superquadric_barrier_rows.py"
+    closure = {p.relative_to(PACKAGE).as_posix() for p in source_closure(str(rows))}
+    assert {"geometry/superquadric.py", "exceptions.py", "compiled.py", "__init__.py"} <= closure
+    assert not any(name.startswith(("cli/", "viz/", "sim/")) for name in closure)
