@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import installed_solvers, solve_qp
+from semsafe.control.qp.qp_problem import QPProblem
+from semsafe.control.qp.qp_solvers import installed_solvers, solve_qp
 
 
 def problem(rng: np.random.Generator, m: int) -> QPProblem:

@@ -6,7 +6,7 @@ Run ``semsafe render src/semsafe/sim/scenes/laptop_books_cup_of_water.yaml -o fr
 
 import numpy as np
 
-from semsafe.control.map_filter import filter_from_map
+from semsafe.control.certifier.map_filter import filter_from_map
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.world.safety_map import load_safety_map
 

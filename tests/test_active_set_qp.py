@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from semsafe.control.active_set_qp import INFEASIBLE, OPTIMAL, solve_dense_qp
-from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import QP_MAX_ITER, QP_TOL, solve_qp
-from semsafe.control.recovery import RECOVERY_PENALTY
-from semsafe.control.row_reduction import optimum_ellipsoid
+from semsafe.control.certifier.recovery import RECOVERY_PENALTY
+from semsafe.control.qp.active_set_qp import INFEASIBLE, OPTIMAL, solve_dense_qp
+from semsafe.control.qp.qp_problem import QPProblem
+from semsafe.control.qp.qp_solvers import QP_MAX_ITER, QP_TOL, solve_qp
+from semsafe.control.qp.row_reduction import optimum_ellipsoid
 
 TOL, MAX_ITER = QP_TOL, QP_MAX_ITER
 

@@ -8,9 +8,9 @@ import time
 import numpy as np
 import pytest
 
-from semsafe.control.certified_loop import CertifiedLoop
-from semsafe.control.map_filter import FilterSettings
-from semsafe.control.session_log import SessionLog, load_session
+from semsafe.control.certifier.map_filter import FilterSettings
+from semsafe.control.runtime.certified_loop import CertifiedLoop
+from semsafe.control.runtime.session_log import SessionLog, load_session
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR

@@ -7,8 +7,8 @@ import pickle
 import numpy as np
 import pytest
 
-from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import installed_solvers, solve_qp
+from semsafe.control.qp.qp_problem import QPProblem
+from semsafe.control.qp.qp_solvers import installed_solvers, solve_qp
 from semsafe.exceptions import (
     DatasetError,
     FrameError,
@@ -226,7 +226,7 @@ def test_the_first_step_of_a_stop_is_logged_once(small_setup, caplog):
 
     filt = small_setup.make_filter("semantic", 45.0)
     q, u = small_setup.start_q, np.zeros(7)
-    with caplog.at_level(logging.WARNING, logger="semsafe.control.safety_filter"):
+    with caplog.at_level(logging.WARNING, logger="semsafe.control.certifier"):
         for _ in range(5):
             filt.step(np.full(7, np.nan), u)
         assert filt.step(q, u).status == "ok"

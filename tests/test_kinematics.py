@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from semsafe.control.rotation_cost import rotation_log
+from semsafe.control.certifier.rotation_cost import rotation_log
 from semsafe.exceptions import InvalidInputError, RobotModelError
 from semsafe.robots.fr3 import Q_MAX, Q_MIN, fr3_spec
 from semsafe.robots.kinematics import Kinematics

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from semsafe.control.diff_ik import reach_pose
+from semsafe.control.runtime.diff_ik import reach_pose
 from semsafe.exceptions import InvalidInputError, SceneError
 from semsafe.experiments.kitchen import TASKS, place_is_unsafe, scene_path
 from semsafe.experiments.transport_expert import TransportExpert

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from headless_chromium import screenshot
-from semsafe.control.certified_loop import CertifiedLoop, LoopStep
-from semsafe.control.map_filter import FilterSettings
-from semsafe.control.session_log import SessionLog
+from semsafe.control.certifier.map_filter import FilterSettings
+from semsafe.control.runtime.certified_loop import CertifiedLoop, LoopStep
+from semsafe.control.runtime.session_log import SessionLog
 from semsafe.robots.interface import JointReading
 from semsafe.sim.scene_setup import MODES, SceneSetup
 from semsafe.sim.scenes import SCENE_DIR

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from semsafe.cli.main import main
-from semsafe.control.map_filter import filter_from_map
+from semsafe.control.certifier.map_filter import filter_from_map
 from semsafe.perception.detection_labels import OracleLabelled, majority_label
 from semsafe.perception.frame_folder import load_frames
 from semsafe.perception.robot_mask import robot_pixels

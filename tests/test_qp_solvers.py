@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import installed_solvers, solve_qp
+from semsafe.control.qp.qp_problem import QPProblem
+from semsafe.control.qp.qp_solvers import installed_solvers, solve_qp
 from semsafe.exceptions import UnknownNameError
 
 SOLVERS = installed_solvers()

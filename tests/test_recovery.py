@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from semsafe.cli.main import main
-from semsafe.control.safety_filter import FilterStatus
+from semsafe.control.certifier.safety_filter import FilterStatus
 from semsafe.geometry.superquadric_barrier_rows import shifted_gauges
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
@@ -44,7 +44,7 @@ def test_an_unsafe_start_recovers_sideways_within_the_target(case, caplog):
     scene = load_scene(SCENE_DIR / f"{scene_name}.yaml")
     setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(start)))
     filt = setup.make_filter("semantic", 45.0)
-    with caplog.at_level(logging.WARNING, logger="semsafe.control.safety_filter"):
+    with caplog.at_level(logging.WARNING, logger="semsafe.control.certifier.safety_filter"):
         first = filt.step(setup.start_q, np.zeros(7))
     assert first.status is FilterStatus.RECOVERING and not first.status.stopped
     assert f"semantic/{region}/above" in first.detail and np.abs(first.u_cert).max() > 0.05
@@ -117,7 +117,7 @@ def test_the_search_classifying_cells_as_it_goes_finds_a_shortest_route_of_the_w
     only passable cells, ends on a free one and is as short as the nearest free cell allows."""
     from collections import deque
 
-    from semsafe.control.escape_route import _BLOCKED, _FREE, REACH_MARGIN, _classes
+    from semsafe.control.certifier.escape_route import _BLOCKED, _FREE, REACH_MARGIN, _classes
 
     scene = load_scene(SCENE_DIR / "cluttered_desk.yaml")
     setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(WALLED_IN)))

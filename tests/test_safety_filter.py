@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import solve_qp
-from semsafe.control.safety_filter import FilterStatus
+from semsafe.control.certifier.safety_filter import FilterStatus
+from semsafe.control.qp.qp_problem import QPProblem
+from semsafe.control.qp.qp_solvers import solve_qp
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.primitives import Primitive
 from semsafe.sim.scene_setup import SceneSetup
@@ -137,8 +137,8 @@ def test_active_constraints_are_named_when_pushing_into_the_table(small_setup):
 def _approach_speed(setup: SceneSetup, caution: bool) -> float:
     """Speed [m/s] of the TCP toward a box about 7 cm away, under a 1 m/s command."""
     obj = Primitive("box", (0.1, 0.1, 0.1), np.array([0.52, 0.0, 0.45]), np.eye(3))
-    from semsafe.control.constraint_builder import Obstacle, build_constraints
-    from semsafe.control.safety_filter import SafetyFilter
+    from semsafe.control.barriers.constraint_builder import Obstacle, build_constraints
+    from semsafe.control.certifier.safety_filter import SafetyFilter
 
     cons = build_constraints(
         setup.kinematics,
@@ -174,7 +174,7 @@ def test_rotation_cost_damps_commanded_rotation(small_setup):
 
 
 def test_rate_and_gain_validation(small_setup):
-    from semsafe.control.safety_filter import SafetyFilter
+    from semsafe.control.certifier.safety_filter import SafetyFilter
 
     f = small_setup.make_filter("semantic", 45.0)
     with pytest.raises(InvalidInputError):

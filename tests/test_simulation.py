@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.control.diff_ik import DifferentialIK
+from semsafe.control.runtime.diff_ik import DifferentialIK
 from semsafe.sim.operators import (
     CarelessOperator,
     WaypointOperator,

@@ -12,7 +12,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from semsafe.cli.main import main
-from semsafe.control.session_log import load_session
+from semsafe.control.runtime.session_log import load_session
 from semsafe.sim.scenes import SCENE_DIR
 from semsafe.viz.input_devices import DEAD_ZONE, GamepadInput, SpaceMouseInput
 from semsafe.viz.twist_shaping import TwistShaper

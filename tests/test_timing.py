@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from semsafe.control.map_filter import FilterSettings
+from semsafe.control.certifier.map_filter import FilterSettings
 from semsafe.exceptions import InvalidInputError
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import Simulation

@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from semsafe.cli.main import main
-from semsafe.control.map_filter import filter_from_map
+from semsafe.control.certifier.map_filter import filter_from_map
 from semsafe.exceptions import SafetyMapError, UnknownNameError
 from semsafe.geometry.primitives import Primitive, rpy_to_matrix
 from semsafe.geometry.relation_clouds import region_cloud

@@ -14,16 +14,16 @@ import importlib
 from typing import Any
 
 _EXPORTS = {
-    "FilterResult": "semsafe.control.safety_filter",
-    "FilterStatus": "semsafe.control.safety_filter",
+    "FilterResult": "semsafe.control.certifier.safety_filter",
+    "FilterStatus": "semsafe.control.certifier.safety_filter",
     "Kinematics": "semsafe.robots.kinematics",
-    "SafetyFilter": "semsafe.control.safety_filter",
+    "SafetyFilter": "semsafe.control.certifier.safety_filter",
     "SafetyMap": "semsafe.world.safety_map",
     "SceneSetup": "semsafe.sim.scene_setup",
     "SemanticContext": "semsafe.world.semantic_context",
     "SemsafeError": "semsafe.exceptions",
     "Superquadric": "semsafe.geometry.superquadric",
-    "filter_from_map": "semsafe.control.map_filter",
+    "filter_from_map": "semsafe.control.certifier.map_filter",
     "fr3_spec": "semsafe.robots.fr3",
     "load_context": "semsafe.world.semantic_context",
     "load_safety_map": "semsafe.world.safety_map",

@@ -12,6 +12,11 @@ kernel can reach only objects its module's imports bring in, so an edit to any s
 depends on changes its key, and numba compiles it anew; an edit elsewhere (the CLI, say) does
 not. numba itself keys on its own version and the machine.
 
+Code can also reach a kernel through the *types* of its arguments: a barrier kind's table is a
+``NamedTuple`` class whose row function is found by type (``control.barriers.kind``), wherever
+the class is defined (a test's file, say). So each compiled signature is keyed, besides, on the
+source closures of the files that define the named-tuple classes in it.
+
 Where the cache lives is numba's usual choice: ``NUMBA_CACHE_DIR`` if set, else the
 ``__pycache__`` beside the source if writable, else numba's user-wide cache folder.
 """
@@ -21,11 +26,12 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import inspect
 import os
 from pathlib import Path
 
 import numba
-from numba.core import caching, config
+from numba.core import caching, config, types
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
 """The semsafe package folder: the modules whose sources key the caches."""
@@ -129,8 +135,29 @@ class _SourceClosureCacheImpl(caching.CompileResultCacheImpl):
     _locator_classes = [_SourceClosureLocator]  # noqa: RUF012 (numba's class attribute)
 
 
+def _named_tuple_classes(numba_type) -> set[type]:
+    """The ``NamedTuple`` classes in a numba type, inside tuples too."""
+    found = set()
+    if isinstance(numba_type, types.BaseNamedTuple):
+        found.add(numba_type.instance_class)
+    if isinstance(numba_type, types.BaseTuple):
+        for member in numba_type.types:
+            found |= _named_tuple_classes(member)
+    return found
+
+
+def signature_key(signature) -> tuple[str, ...]:
+    """Source keys of the files that define the named-tuple classes of a signature's types."""
+    classes = set().union(*(_named_tuple_classes(t) for t in signature)) if signature else set()
+    files = {inspect.getsourcefile(cls) for cls in classes}
+    return tuple(sorted(source_key(f) for f in files if f and os.path.exists(f)))
+
+
 class _SourceClosureCache(caching.FunctionCache):
     _impl_class = _SourceClosureCacheImpl
+
+    def _index_key(self, sig, codegen):
+        return (*super()._index_key(sig, codegen), signature_key(sig))
 
 
 def kernel(func=None, **options):

@@ -8,7 +8,7 @@ States come from closed-loop careless-operator episodes under the semantic filte
 active sets are realistic. The whole step is timed over the recorded states in order, as a
 control loop runs it (cycled to ``--timed-steps`` for a long run's max); then each phase alone
 over the same states (kinematics, the QP's cost and bounds, the rows: broad phase, rows and
-reduction in the fused pass, and daqp's call); then every installed QP backend on the same
+reduction in the row pass, and daqp's call); then every installed QP backend on the same
 reduced problems, compared with daqp's solution.
 """
 
@@ -21,9 +21,10 @@ import time
 import numpy as np
 
 from semsafe.cli.report import print_json
-from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import DaqpCall, installed_solvers, solve_qp
-from semsafe.control.row_reduction import reduce_rows
+from semsafe.control.qp.daqp_adapter import DaqpAdapter
+from semsafe.control.qp.qp_problem import QPProblem
+from semsafe.control.qp.qp_solvers import installed_solvers, solve_qp
+from semsafe.control.qp.row_reduction import reduce_rows
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
@@ -75,24 +76,24 @@ def doc_ratio(step_s: list[float], solve_median_us: float) -> float:
 
 def _phases(filt, states) -> tuple[dict[str, list[float]], list[QPProblem], int, list[int]]:
     """Each phase of the step timed alone on every state: kinematics, the QP's cost and bounds,
-    the rows (the fused pass; the general path's evaluation and reduction where the pass hands
+    the rows (the compiled row pass; the general path's evaluation and reduction where the pass hands
     over) and daqp's call on the reduced problem. Also the reduced problems, the number of
-    states the general path took, and the rows the broad phase skipped per fused step."""
+    states the general path took, and the rows the broad phase skipped per compiled step."""
     kin, times = filt.kinematics, {"kinematics": [], "setup": [], "rows": [], "solve": []}
     problems, general, skipped = [], 0, []
-    daqp = DaqpCall(kin.dof, len(filt.constraints))
+    daqp, problem_of = DaqpAdapter(kin.dof, len(filt.constraints)), filt.problem
     for q, u_cmd in states:
         t0 = time.perf_counter()
         state = kin.compute(q)
         t1 = time.perf_counter()
-        setup = filt._setup(state, u_cmd)
+        setup = problem_of.setup(state, u_cmd, filt.R_des)
         t2 = time.perf_counter()
-        k = filt._fused_pass(state, setup)
+        k = problem_of.reduced(state, setup)
         if k >= 0:
-            rows, rhs = filt._fused.rows[:k], filt._fused.rhs[:k]
-            skipped.append(filt._fused.skipped)
+            rows, rhs = problem_of.row_buffers.rows[:k], problem_of.row_buffers.rhs[:k]
+            skipped.append(int(np.isnan(problem_of.row_buffers.h).sum()))
         else:
-            problem, _, ell = filt._full_problem(state, setup)
+            problem, _, ell = problem_of.full(state, setup)
             c, L_inv, r = ell if ell is not None else (np.zeros(kin.dof), np.eye(kin.dof), 0.0)
             _, rows, rhs, _ = reduce_rows(
                 problem.G, problem.b, setup.lb, setup.ub, c, L_inv, r, ell is not None
@@ -175,7 +176,7 @@ def run_bench(args: argparse.Namespace) -> int:
     for key, label in (
         ("kinematics_us", "kinematics"),
         ("setup_us", "QP cost and bounds"),
-        ("rows_us", "rows (fused pass)"),
+        ("rows_us", "rows (row pass)"),
         ("solve_us", "daqp call"),
         ("daqp_solve_us", "daqp's own solve"),
         ("step_us", "whole filter step"),

@@ -59,7 +59,7 @@ def run_scenes(
 
 def score_session(args: argparse.Namespace) -> int:
     """``eval SCENE --session FILE``: a recorded run's joint states against the scene's ground truth."""
-    from semsafe.control.session_log import load_session
+    from semsafe.control.runtime.session_log import load_session
     from semsafe.sim.scene_setup import SceneSetup
     from semsafe.world.scene import load_scene
 

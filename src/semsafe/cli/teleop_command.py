@@ -78,9 +78,9 @@ def _source(name: str, scene, view, seed: int):
 
 def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     """Run ``teleop`` (or ``view``); exit code 0."""
-    from semsafe.control.certified_loop import WATCHDOG_PERIODS, CertifiedLoop
-    from semsafe.control.map_filter import FilterSettings
-    from semsafe.control.session_log import SessionLog
+    from semsafe.control.certifier.map_filter import FilterSettings
+    from semsafe.control.runtime.certified_loop import WATCHDOG_PERIODS, CertifiedLoop
+    from semsafe.control.runtime.session_log import SessionLog
     from semsafe.sim.scene_setup import MODES, SceneSetup
 
     source_name = "careless" if watching else args.input

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from semsafe.control.map_filter import FilterSettings
+from semsafe.control.certifier.map_filter import FilterSettings
 from semsafe.experiments.figures import two_panels
 from semsafe.experiments.recording_filter import RecordingFilter
 from semsafe.sim.operators import WaypointOperator

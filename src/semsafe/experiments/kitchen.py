@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from semsafe.control.diff_ik import reach_pose
+from semsafe.control.runtime.diff_ik import reach_pose
 from semsafe.exceptions import InvalidInputError
 from semsafe.experiments.transport_expert import TransportExpert
 from semsafe.gym.env import HELD, QUAT

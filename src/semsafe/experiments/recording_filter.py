@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.control.safety_filter import FilterResult, SafetyFilter
+from semsafe.control.certifier.safety_filter import FilterResult, SafetyFilter
 
 
 class RecordingFilter:

@@ -15,7 +15,7 @@ which is positively homogeneous of degree one in ``p - c`` (``F = t`` on the sur
 ``t``) and, for ``eps1, eps2 <= 2``, convex. ``F - 1`` grows like a distance divided by the
 scale, and its zero level set is the same surface as ``g - 1``. Convexity is what makes the
 discrete-time barrier condition of the filter hold between samples
-(see ``semsafe.control.discrete_margin``).
+(see ``semsafe.control.barriers.discrete_margin``).
 
 Homogeneity also gives overflow-free evaluation: with ``m = max_i |x_i|`` we evaluate at
 ``x / m`` (all components in [-1, 1]) and multiply back, ``F(x) = m F(x / m)``, and the gradient

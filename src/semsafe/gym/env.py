@@ -30,7 +30,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from semsafe.control.diff_ik import DifferentialIK
+from semsafe.control.runtime.diff_ik import DifferentialIK
 from semsafe.exceptions import InvalidInputError
 from semsafe.sim.ground_truth import VIOLATION_KINDS
 from semsafe.sim.mujoco_scene import build_model, sphere_geom_ids

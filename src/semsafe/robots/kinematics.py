@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -20,6 +21,25 @@ import numpy as np
 from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError, RobotModelError
 from semsafe.robots.spec import CollisionSphere, RobotSpec, held_object_spheres
+
+
+class PointKinematicsArgs(NamedTuple):
+    """What the compiled ``point_kinematics`` reads: MuJoCo's body poses (``xpos`` (B, 3),
+    ``xmat`` (B, 9)) and joint frames (``xaxis``, ``xanchor`` (J, 3)), views that ``place``
+    updates in place, and the model's fixed tables: each point's body and offset, the joints
+    ``jids`` and whether each is a hinge, the mask of joints upstream of each point, and the
+    TCP site's rotation in its body."""
+
+    xpos: np.ndarray
+    xmat: np.ndarray
+    bodies: np.ndarray
+    offsets: np.ndarray
+    xaxis: np.ndarray
+    xanchor: np.ndarray
+    jids: np.ndarray
+    is_hinge: np.ndarray
+    mask: np.ndarray
+    R_site: np.ndarray
 
 
 @dataclass
@@ -150,11 +170,11 @@ class Kinematics:
         mujoco.mj_kinematics(self.model, self.data)
 
     @functools.cached_property
-    def point_kinematics_args(self) -> tuple:
+    def point_kinematics_args(self) -> PointKinematicsArgs:
         """The arguments of the compiled ``point_kinematics`` (MuJoCo's body poses are views
         into its data, which ``place`` updates in place: built once)."""
         d = self.data
-        return (
+        return PointKinematicsArgs(
             d.xpos,
             d.xmat,
             self._point_bodies,

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from semsafe.control.diff_ik import DifferentialIK
-from semsafe.control.safety_filter import FilterStatus, SafetyFilter
+from semsafe.control.certifier.safety_filter import FilterStatus, SafetyFilter
+from semsafe.control.runtime.diff_ik import DifferentialIK
 from semsafe.sim.ground_truth import VIOLATION_KINDS, GroundTruth
 from semsafe.sim.mujoco_scene import build_model, sphere_geom_ids
 from semsafe.sim.scene_setup import SceneSetup

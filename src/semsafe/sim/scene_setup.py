@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.control.diff_ik import reach_pose
-from semsafe.control.map_filter import MODES, FilterSettings, filter_from_map
-from semsafe.control.safety_filter import SafetyFilter
+from semsafe.control.certifier.map_filter import MODES, FilterSettings, filter_from_map
+from semsafe.control.certifier.safety_filter import SafetyFilter
+from semsafe.control.runtime.diff_ik import reach_pose
 from semsafe.exceptions import InvalidInputError, SceneError, SemsafeError, UnknownNameError
 from semsafe.geometry.primitives import rpy_to_matrix
 from semsafe.robots.fr3 import fr3_spec

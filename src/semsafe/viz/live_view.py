@@ -22,8 +22,8 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from semsafe.control.certified_loop import LoopStep
-from semsafe.control.safety_filter import SafetyFilter
+from semsafe.control.certifier.safety_filter import SafetyFilter
+from semsafe.control.runtime.certified_loop import LoopStep
 from semsafe.exceptions import SemsafeError
 from semsafe.robots.kinematics import Kinematics, KinematicsState
 from semsafe.viz.superquadric_mesh import merged, superquadric_mesh

@@ -36,8 +36,8 @@ import math
 import numpy as np
 
 from semsafe.compiled import kernel
-from semsafe.control.constraint_set import ConstraintSet
-from semsafe.control.superquadric_barriers import SuperquadricBarriers
+from semsafe.control.barriers.constraint_set import ConstraintSet
+from semsafe.control.barriers.envelope import EnvelopeBarriers
 from semsafe.geometry.superquadric import PACKED_WIDTH, gauge_point
 from semsafe.geometry.superquadric_barrier_rows import shifted_gauges
 from semsafe.robots.kinematics import Kinematics, KinematicsState
@@ -147,16 +147,16 @@ class EscapeRoute:
     """
 
     def __init__(self, constraints: ConstraintSet, kinematics: Kinematics) -> None:
-        groups = [g for g in constraints.groups if isinstance(g, SuperquadricBarriers)]
+        kinds = [kind for _, kind in constraints.kind(EnvelopeBarriers)]
         held = {
-            int(g.sphere_indices[r]) for g in groups for r, b in enumerate(g.barriers) if b.kind == "semantic"
+            int(k.table.sphere[r]) for k in kinds for r, b in enumerate(k.barriers) if b.kind == "semantic"
         }
         self.held = np.array(sorted(held), dtype=np.int64)
         """Sphere indices of the held object."""
-        rows = [(g, r) for g in groups for r in np.flatnonzero(np.isin(g.sphere_indices, self.held))]
-        self._idx = np.array([g.sphere_indices[r] for g, r in rows], dtype=np.int64)
-        self._packed = np.ascontiguousarray([g.packed[r] for g, r in rows]).reshape(-1, PACKED_WIDTH)
-        envelopes = [g.envelopes[r] for g, r in rows]
+        rows = [(k, r) for k in kinds for r in np.flatnonzero(np.isin(k.table.sphere, self.held))]
+        self._idx = np.array([k.table.sphere[r] for k, r in rows], dtype=np.int64)
+        self._packed = np.ascontiguousarray([k.table.packed[r] for k, r in rows]).reshape(-1, PACKED_WIDTH)
+        envelopes = [k.envelopes[r] for k, r in rows]
         half_extent = np.array([np.abs(e.rotation) @ e.scale for e in envelopes]).reshape(-1, 3)
         centres = np.array([e.center for e in envelopes]).reshape(-1, 3)
         self._box = (centres - half_extent, centres + half_extent)  # world bounding boxes (K, 3)

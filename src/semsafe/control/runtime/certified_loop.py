@@ -28,8 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from semsafe.control.diff_ik import DifferentialIK
-from semsafe.control.safety_filter import FilterResult, SafetyFilter
+from semsafe.control.certifier.safety_filter import FilterResult, SafetyFilter
+from semsafe.control.runtime.diff_ik import DifferentialIK
 from semsafe.exceptions import InvalidInputError, RobotConnectionError
 from semsafe.robots.interface import JointReading, RobotInterface
 from semsafe.robots.kinematics import Kinematics, KinematicsState

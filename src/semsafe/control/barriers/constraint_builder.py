@@ -12,7 +12,7 @@ envelopes later. For every sphere ``s`` (radius r_s) and part, the row's envelop
 
 Rows of an object that asks for caution use the kind's class-K function times the caution
 weight (environment and semantic rows alike). Semantic rows of regions extruded along z
-(``above``, ``below``) escape sideways once violated (``SuperquadricBarriers``).
+(``above``, ``below``) escape sideways once violated (``envelope``).
 """
 
 from __future__ import annotations
@@ -21,13 +21,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from semsafe.control.barrier import Barrier
-from semsafe.control.class_k import ClassK
-from semsafe.control.constraint_set import ConstraintSet
-from semsafe.control.discrete_margin import DiscreteMargin
-from semsafe.control.self_collision_barriers import SelfCollisionBarriers
-from semsafe.control.superquadric_barriers import SuperquadricBarriers
-from semsafe.control.table_barrier import TableBarrier
+from semsafe.control.barriers.barrier import Barrier
+from semsafe.control.barriers.class_k import ClassK
+from semsafe.control.barriers.constraint_set import ConstraintSet
+from semsafe.control.barriers.discrete_margin import DiscreteMargin
+from semsafe.control.barriers.envelope import EnvelopeBarriers
+from semsafe.control.barriers.kind import BarrierKind
+from semsafe.control.barriers.self_collision import SelfCollisionBarriers
+from semsafe.control.barriers.table_plane import TableBarrier
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.robots.kinematics import Kinematics
 from semsafe.world.relations import relation
@@ -121,12 +122,12 @@ def build_constraints(
                 )
                 ks.append(k_of(gains.semantic, reg.obj))
     sideways = [b.relation is not None and relation(b.relation).rule == "extrude" for b in rows]
-    groups: list = [SuperquadricBarriers(idx, envs, rows, ks, sideways)]
+    kinds: list[BarrierKind] = [EnvelopeBarriers(idx, envs, rows, ks, sideways)]
 
     if z_table is not None:
         exempt = kinematics.spec.table_exempt
         table_idx = [i for i, n in enumerate(names) if n not in exempt]
-        groups.append(
+        kinds.append(
             TableBarrier(
                 table_idx,
                 radii,
@@ -138,5 +139,5 @@ def build_constraints(
         )
 
     pairs = list(kinematics.self_pairs)
-    groups.append(SelfCollisionBarriers(pairs, radii, margin.pair, names, gains.self_collision))
-    return ConstraintSet(groups)
+    kinds.append(SelfCollisionBarriers(pairs, radii, margin.pair, names, gains.self_collision))
+    return ConstraintSet(kinds)

@@ -17,11 +17,28 @@ from typing import NamedTuple
 import numpy as np
 
 from semsafe.compiled import kernel
-from semsafe.control.rotation_cost import rotation_log
-from semsafe.control.row_reduction import optimum_ellipsoid
+from semsafe.control.certifier.rotation_cost import rotation_log
+from semsafe.control.qp.row_reduction import optimum_ellipsoid
 
 H_MIN_EIGENVALUE = 2.0
 """A lower bound on the smallest eigenvalue of H (its tracking term 2 I)."""
+
+
+class CostSettings(NamedTuple):
+    """What ``cost_and_bounds`` reads besides the state, fixed when a filter is built: the
+    command ``cap`` [rad/s], the speed limits ``v`` (n,) [rad/s], the joint range ``q_lo``,
+    ``q_hi`` (n,) [rad] less its margin, the joint-limit ``gain`` [1/s], and the rotation
+    cost: ``rotation_on``, its weights ``w1``, ``w2`` [1/s^2] and ``horizon`` [s]."""
+
+    cap: float
+    v: np.ndarray
+    q_lo: np.ndarray
+    q_hi: np.ndarray
+    gain: float
+    rotation_on: bool
+    w1: float
+    w2: float
+    horizon: float
 
 
 class QPSetup(NamedTuple):
@@ -48,10 +65,9 @@ def cost_and_bounds(q, u_cmd, R_des, R_tcp, J_rot, settings):
     """(H (n, n), f (n,), lb (n,), ub (n,), c, L_inv, r) at q (n,) [rad] for u_cmd (n,) [rad/s]
     (module doc), with the optimum ellipsoid (c, L_inv, r) of the cost (``row_reduction``).
 
-    ``settings`` = (cap [rad/s], v (n,) [rad/s], q_lo, q_hi (n,) [rad], gain [1/s],
-    rotation_on, w1, w2 [1/s^2], horizon [s]): ``rotation_on`` adds the rotation cost of
-    weights (w1, w2) over ``horizon`` between R_des and R_tcp (3, 3), with the TCP's rotational
-    Jacobian J_rot (3, n).
+    ``settings`` is a ``CostSettings``: ``rotation_on`` adds the rotation cost of weights (w1,
+    w2) over ``horizon`` between R_des and R_tcp (3, 3), with the TCP's rotational Jacobian
+    J_rot (3, n).
     """
     cap, v, q_lo, q_hi, gain, rotation_on, w1, w2, horizon = settings
     n = q.size

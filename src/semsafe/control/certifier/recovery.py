@@ -12,7 +12,7 @@ come from one of two strategies:
   heading along the route, and every row of a violated region part sits out.
 * lead: one violated region part leads until it is left (the one nearest its exit, largest
   min h over its rows); its rows are the soft ones (a column above an object is left sideways:
-  ``SuperquadricBarriers``), the other violated rows sit out (escape directions of
+  ``barriers.envelope``), the other violated rows sit out (escape directions of
   overlapping parts may cancel).
 
 The route sees the regions but not the arm: its way may need a joint past its limit or an arm
@@ -28,9 +28,9 @@ import math
 
 import numpy as np
 
-from semsafe.control.constraint_set import ConstraintSet
-from semsafe.control.escape_route import EscapeRoute
-from semsafe.control.qp_problem import QPProblem
+from semsafe.control.barriers.constraint_set import ConstraintSet
+from semsafe.control.certifier.escape_route import EscapeRoute
+from semsafe.control.qp.qp_problem import QPProblem
 from semsafe.robots.kinematics import Kinematics, KinematicsState
 
 RECOVERY_PENALTY = 1e4

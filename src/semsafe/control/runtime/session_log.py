@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from semsafe.control.certified_loop import LoopStep
+from semsafe.control.runtime.certified_loop import LoopStep
 from semsafe.exceptions import SemsafeError
 
 

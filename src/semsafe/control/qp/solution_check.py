@@ -7,15 +7,30 @@ active at u (slack below ``active_tol``); and ||u||_1 for the discrete-time spee
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from semsafe.compiled import kernel
 
 
+class SolutionCheck(NamedTuple):
+    """What ``check_solution`` finds: the ``worst`` slack (0 when nothing is violated), whether
+    u is ``finite``, the active barrier rows ``on_rows`` (row indices), the active ``on_lower``
+    and ``on_upper`` joint limits (joint indices) and ``l1`` = ||u||_1 [rad/s]."""
+
+    worst: float
+    finite: bool
+    on_rows: np.ndarray
+    on_lower: np.ndarray
+    on_upper: np.ndarray
+    l1: float
+
+
 @kernel
 def check_solution(u, G, b, lb, ub, keep, active_tol):
-    """(worst slack, u finite, active barrier rows ``keep[i]``, active lower and upper joint
-    limits (joint indices), ||u||_1 [rad/s])."""
+    """The ``SolutionCheck`` of u (n,) against rows G u >= b (k, n) that are the rows
+    ``keep`` (k,) of the filter, and bounds lb, ub (n,)."""
     n, k = u.size, b.size
     worst = 0.0
     finite = True
@@ -43,4 +58,4 @@ def check_solution(u, G, b, lb, ub, keep, active_tol):
             upper[n_upper] = j
             n_upper += 1
         l1 += abs(u[j])
-    return worst, finite, rows[:n_rows], lower[:n_lower], upper[:n_upper], l1
+    return SolutionCheck(worst, finite, rows[:n_rows], lower[:n_lower], upper[:n_upper], l1)

@@ -1,4 +1,4 @@
-"""The compiled step (issue 19): today's outputs on recorded states, the broad phase, no compiling."""
+"""The one row pass (issues 19, 29): the recorded outputs, the broad phase, no compiling."""
 
 from __future__ import annotations
 
@@ -10,9 +10,10 @@ import numba
 import numpy as np
 import pytest
 
-from semsafe.control.fused_rows import NEEDS_GENERAL_PATH
-from semsafe.control.qp_problem import QPProblem
-from semsafe.control.qp_solvers import solve_qp
+from semsafe.control.barriers.envelope import EnvelopeBarriers
+from semsafe.control.barriers.row_pass import NEEDS_GENERAL_PATH
+from semsafe.control.qp.qp_problem import QPProblem
+from semsafe.control.qp.qp_solvers import solve_qp
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
 from semsafe.world.scene import load_scene
@@ -30,12 +31,12 @@ def recorded(scene: str) -> list[tuple[np.ndarray, np.ndarray]]:
 
 @pytest.mark.parametrize("scene", SCENES)
 def test_certified_commands_are_the_recorded_ones(scene):
-    """Every shipped scene: the same command (1e-6 rad/s) and status as the filter before the
-    compiled step certified on the same closed-loop states (tests/data/record_filter_steps.py)."""
+    """Every shipped scene: the same command (1e-9 rad/s) and status as the filter before the
+    barrier kinds certified on the same closed-loop states (tests/data/record_filter_steps.py)."""
     setup = SceneSetup(load_scene(SCENE_DIR / f"{scene}.yaml"))
     u_cert, statuses = replay(setup, recorded(scene))
     assert statuses == RECORDED[f"{scene}/status"].tolist()
-    np.testing.assert_allclose(u_cert, RECORDED[f"{scene}/u_cert"], rtol=0.0, atol=1e-6)
+    np.testing.assert_allclose(u_cert, RECORDED[f"{scene}/u_cert"], rtol=0.0, atol=1e-9)
 
 
 @pytest.fixture(scope="module")
@@ -43,15 +44,15 @@ def desk():
     return SceneSetup(load_scene(SCENE_DIR / "cluttered_desk.yaml"))
 
 
-def test_the_fused_pass_gives_what_the_general_path_gives(desk):
-    """Fused and general path side by side: command, active set, QP size and every h."""
+def test_the_compiled_step_gives_what_the_general_path_gives(desk):
+    """The compiled step and the general path side by side: command, active set, QP size and
+    every h."""
     fused, general = (desk.make_filter("semantic", RATE) for _ in range(2))
-    general._fused = None
     skipped = 0
     for filt in (fused, general):
         filt.latch_orientation(desk.start_q)
     for q, u in recorded("cluttered_desk"):
-        a, b = fused.step(q, u), general.step(q, u)
+        a, b = fused.step(q, u), general._general_step(q, u, 0.0)
         skipped += int(np.isnan(a.h_values).sum())
         assert (a.status, a.active, a.rows) == (b.status, b.active, b.rows)
         np.testing.assert_allclose(a.u_cert, b.u_cert, rtol=0.0, atol=1e-12)
@@ -83,11 +84,11 @@ def test_the_broad_phase_never_skips_a_row_that_binds(desk):
     filt.latch_orientation(desk.start_q)
     checked = 0
     for state, u_cmd in random_states(desk, 300, seed=3):
-        setup = filt._setup(state, u_cmd)
-        if filt._fused_pass(state, setup) < 0:
+        setup = filt.problem.setup(state, u_cmd, filt.R_des)
+        if filt.problem.reduced(state, setup) < 0:
             continue
-        skipped = np.flatnonzero(np.isnan(filt._fused.h))
-        full, h, ellipsoid = filt._full_problem(state, setup)
+        skipped = np.flatnonzero(np.isnan(filt.problem.row_buffers.h))
+        full, h, ellipsoid = filt.problem.full(state, setup)
         assert ellipsoid is not None and skipped.size
         c, L_inv, r = ellipsoid
         on_e = full.G[skipped] @ c - r * np.linalg.norm(full.G[skipped] @ L_inv.T, axis=1)
@@ -106,13 +107,14 @@ def test_a_violated_row_takes_the_general_path(desk):
     (recovery is the general path's), and the step recovers."""
     filt = desk.make_filter("semantic", RATE)
     state = desk.kinematics.compute(desk.start_q)
-    region = next(i for i, b in enumerate(filt.constraints.barriers) if b.kind == "semantic")
+    ((first, envelopes),) = filt.constraints.kind(EnvelopeBarriers)
+    region = next(i for i, b in enumerate(envelopes.barriers) if b.kind == "semantic")
     p_spheres = state.p_spheres.copy()
-    p_spheres[filt._fused.sphere_a[region]] = filt._fused.packed[region, :3]
+    p_spheres[envelopes.table.sphere[region]] = envelopes.table.packed[region, :3]
     inside = dataclasses.replace(state, p_spheres=p_spheres)
-    setup = filt._setup(inside, np.zeros(7))
-    assert filt._fused.reduce(inside.p_spheres, inside.J_spheres, setup, filt.dt) == NEEDS_GENERAL_PATH
-    assert filt._fused_pass(inside, setup) == NEEDS_GENERAL_PATH
+    setup = filt.problem.setup(inside, np.zeros(7), filt.R_des)
+    assert filt.problem.reduced(inside, setup) == NEEDS_GENERAL_PATH
+    assert first + region in filt.problem.general(inside, setup).recovering
 
 
 def compiled_signatures() -> int:
@@ -142,13 +144,13 @@ def test_a_qp_built_from_the_pass_is_the_reduced_full_problem(desk):
     filt = desk.make_filter("semantic", RATE)
     filt.latch_orientation(desk.start_q)
     for state, u_cmd in random_states(desk, 40, seed=5):
-        setup = filt._setup(state, u_cmd)
-        k = filt._fused_pass(state, setup)
+        setup = filt.problem.setup(state, u_cmd, filt.R_des)
+        k = filt.problem.reduced(state, setup)
         if k < 0:
             continue
-        rows, rhs = filt._fused.rows[:k], filt._fused.rhs[:k]
+        rows, rhs = filt.problem.row_buffers.rows[:k], filt.problem.row_buffers.rhs[:k]
         small = solve_qp(QPProblem(setup.H, setup.f, rows, rhs, setup.lb, setup.ub), "daqp")
-        full = solve_qp(filt._full_problem(state, setup)[0], "daqp")
+        full = solve_qp(filt.problem.full(state, setup)[0], "daqp")
         np.testing.assert_allclose(small.x, full.x, rtol=0.0, atol=1e-7)
 
 
@@ -157,7 +159,6 @@ def test_h_is_complete_whatever_the_last_pass_before_the_step_skipped(desk):
     (the warm-up's, a benchmark's) left behind."""
     filt = desk.make_filter("semantic", RATE)
     filt.latch_orientation(desk.start_q)
-    filt._fused.skipped = 0  # as if the warm-up's pass had skipped nothing
     q, u = recorded("cluttered_desk")[0]
     result = filt.step(q, u)
     assert np.isnan(result.h_values).any()  # the broad phase skipped rows

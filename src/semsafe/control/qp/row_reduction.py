@@ -1,7 +1,7 @@
 """Preparing barrier rows for the QP in one compiled pass.
 
-Row i of the filter is  G_i u >= b_i  with  b_i = -alpha_i(h_i),  alpha_i capped at h_i / dt
-for h_i >= 0 (the discrete-time condition), and joint-velocity bounds lb <= u <= ub. A row is
+Row i of the filter is  G_i u >= b_i  (``barriers.row_pass``), with joint-velocity bounds
+lb <= u <= ub. A row is
 
 * dropped when no u in the box can violate it:  sum_j min(G_ij lb_j, G_ij ub_j) >= b_i;
 * dropped when no u in the optimum ellipsoid E can violate it (below);
@@ -18,8 +18,6 @@ hold on all of E are satisfied by that optimum, so dropping them changes nothing
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from semsafe.compiled import kernel
@@ -35,29 +33,6 @@ def optimum_ellipsoid(H, f):
     c = -(L_inv.T @ (L_inv @ f))
     r = np.sqrt(np.sum((L.T @ c) ** 2))
     return c, L_inv, r
-
-
-@kernel(inline="always")
-def alpha_of(h, gain, exponent, inv_dt):
-    """alpha(h) = gain sign(h) |h|^exponent, capped at h / dt for h >= 0 (increasing in h)."""
-    if exponent == 1.0:
-        a = gain * h
-    else:
-        x = abs(h)
-        a = gain * np.sign(h) * (math.exp(exponent * math.log(x)) if x > 0.0 else 0.0)
-    if h >= 0.0:
-        a = min(a, h * inv_dt)
-    return a
-
-
-@kernel
-def rhs_of(h, gain, exponent, dt):
-    """b_i = -alpha_i(h_i) (``alpha_of``) for every row."""
-    b = np.empty(h.size)
-    inv_dt = 1.0 / dt
-    for i in range(h.size):
-        b[i] = -alpha_of(h[i], gain[i], exponent[i], inv_dt)
-    return b
 
 
 @kernel(inline="always")

@@ -3,14 +3,19 @@
 Each is odd-symmetric (alpha(-h) = -alpha(h)), so a violated barrier (h < 0) demands a
 recovery rate. ``caution`` scales a function by a weight w in (0, 1), the paper's behavioural
 constraint: the robot may approach a cautious object's boundary only w times as fast.
+
+In the compiled row pass a row's function is its (gain, exponent) pair, evaluated by
+``alpha_of`` with the discrete-time cap alpha(h) <= h / dt for h >= 0 (``discrete_margin``).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
 
 
@@ -43,3 +48,16 @@ class ClassK:
         if not (0.0 < weight < 1.0):
             raise InvalidInputError(f"caution weight must lie in (0, 1), got {weight}")
         return ClassK(self.gain * weight, self.exponent)
+
+
+@kernel(inline="always")
+def alpha_of(h, gain, exponent, inv_dt):
+    """alpha(h) = gain sign(h) |h|^exponent, capped at h / dt for h >= 0 (increasing in h)."""
+    if exponent == 1.0:
+        a = gain * h
+    else:
+        x = abs(h)
+        a = gain * np.sign(h) * (math.exp(exponent * math.log(x)) if x > 0.0 else 0.0)
+    if h >= 0.0:
+        a = min(a, h * inv_dt)
+    return a

@@ -16,10 +16,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from semsafe.control.constraint_builder import FilterGains, ForbiddenRegion, Obstacle, build_constraints
-from semsafe.control.discrete_margin import DiscreteMargin
-from semsafe.control.rotation_cost import RotationCost
-from semsafe.control.safety_filter import SafetyFilter
+from semsafe.control.barriers.constraint_builder import (
+    FilterGains,
+    ForbiddenRegion,
+    Obstacle,
+    build_constraints,
+)
+from semsafe.control.barriers.discrete_margin import DiscreteMargin
+from semsafe.control.certifier.rotation_cost import RotationCost
+from semsafe.control.certifier.safety_filter import SafetyFilter
 from semsafe.exceptions import UnknownNameError
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics, kinematics_holding

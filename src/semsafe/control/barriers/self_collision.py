@@ -1,0 +1,67 @@
+"""Self collision between sphere pairs: h = ||p_a - p_b|| - r_a - r_b - margin [m].
+
+d = (p_a - p_b) / ||p_a - p_b||, so dh/dq = d^T (J_a - J_b). The distance between two points
+is convex in their difference, which the discrete-time argument of the filter uses. Coincident
+centres (a degenerate, deeply violated pair) give a zero gradient, so the row is infeasible
+and the filter stops. A distance: ||d|| = 1, and h is its own (exact) lower bound.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from semsafe.compiled import kernel
+from semsafe.control.barriers.barrier import Barrier
+from semsafe.control.barriers.class_k import ClassK
+from semsafe.control.barriers.kind import BarrierKind, register_rows
+
+
+class SpherePairTable(NamedTuple):
+    """Per row: the pair's spheres ``sphere`` and ``other`` (m,), and ``offset`` = r_a + r_b +
+    margin (m,) [m]: h = distance - offset."""
+
+    sphere: np.ndarray
+    other: np.ndarray
+    offset: np.ndarray
+
+
+@kernel(inline="always")
+def sphere_pair_row(table, i, p):
+    """(h, d, h_t) of row i at sphere centres p (S, 3) [m]."""
+    a, b = table.sphere[i], table.other[i]
+    dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
+    dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+    inv = 1.0 / max(dist, 1e-12)
+    return dist - table.offset[i], dx * inv, dy * inv, dz * inv, 0.0
+
+
+@kernel(inline="always")
+def sphere_pair_bound(table, i, p):
+    """h itself (exact), ||d|| = 1, both ends on the arm."""
+    a, b = table.sphere[i], table.other[i]
+    dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
+    return np.sqrt(dx * dx + dy * dy + dz * dz) - table.offset[i], 1.0, 0.0, True
+
+
+register_rows(SpherePairTable, sphere_pair_row, sphere_pair_bound)
+
+
+class SelfCollisionBarriers(BarrierKind):
+    """Rows for the given sphere index pairs."""
+
+    def __init__(
+        self,
+        pairs: list[tuple[int, int]],
+        radii: np.ndarray,
+        margin: float,
+        names: list[str],
+        class_k: ClassK,
+    ) -> None:
+        pairs_arr = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        a, b = pairs_arr[:, 0].copy(), pairs_arr[:, 1].copy()
+        radii = np.asarray(radii, float)
+        self.table = SpherePairTable(a, b, radii[a] + radii[b] + margin)
+        self.barriers = tuple(Barrier("self", f"self/{names[i]}/{names[j]}") for i, j in pairs_arr)
+        self.class_k = (class_k,) * len(self.barriers)

@@ -1,0 +1,90 @@
+"""Certification: what turns a step's QP answer into its ``FilterResult``.
+
+A solution u is checked against the rows and bounds it was solved with (``qp.solution_check``):
+one that is not finite or violates them by more than ``FEASIBILITY_TOL`` is a stop. Otherwise u
+is scaled down when ||u||_1 exceeds the discrete-time speed cap (``barriers.discrete_margin``;
+scaling keeps every satisfied row satisfied), its status says whether it recovers (and from
+which regions and rows), and its active constraints are named on first read. A stop is u = 0
+with a status saying why.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+
+import numpy as np
+
+from semsafe.control.certifier.filter_result import FilterResult, FilterStatus
+from semsafe.control.certifier.loop_state import LoopState
+from semsafe.control.qp.solution_check import SolutionCheck
+
+FEASIBILITY_TOL = 1e-6
+"""Largest violation [unit rows: rad/s] of its rows a solution may have and be sent."""
+ACTIVE_TOL = 1e-7
+"""Slack below which a row or a joint limit counts as active at the solution."""
+
+
+class Certification:
+    """Results of one filter (module doc).
+
+    Args:
+        barrier_names: Every row's name (m,).
+        joints: The joints' names (n,), for the active joint limits.
+        speed_cap: The cap on ||u||_1 [rad/s].
+        loop: The filter's loop state (logging of stops and recoveries).
+    """
+
+    def __init__(
+        self, barrier_names: tuple[str, ...], joints: tuple[str, ...], speed_cap: float, loop: LoopState
+    ):
+        self.barrier_names = barrier_names
+        self.speed_cap = speed_cap
+        self.loop = loop
+        self._n = len(joints)
+        self._limit_names = tuple([f"limit/{j}/{side}" for j in joints] for side in ("lower", "upper"))
+
+    def stop(self, status: FilterStatus, h: np.ndarray, t0: float, detail: str, fill_h=None) -> FilterResult:
+        """u = 0 and the status, the step started at t0 (``time.perf_counter``)."""
+        self.loop.stopped(status.value, detail)
+        elapsed = time.perf_counter() - t0
+        return FilterResult(np.zeros(self._n), status, (), h, 0, False, 0.0, elapsed, detail, fill_h)
+
+    def solved(
+        self,
+        u: np.ndarray,
+        check: SolutionCheck,
+        n_rows: int,
+        h: np.ndarray,
+        recovering: np.ndarray | None,
+        t0: float,
+        solve_time: float,
+        detail: str,
+        fill_h=None,
+    ) -> FilterResult:
+        """The result of u (n,) [rad/s] solved with ``n_rows`` rows, checked (``check``), with
+        the recovering rows (indices, or None) named (module doc)."""
+        if not (check.finite and check.worst > -FEASIBILITY_TOL):
+            return self.stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows", fill_h)
+        scaled = check.l1 > self.speed_cap
+        if scaled:
+            u = u * (self.speed_cap / check.l1)
+        status, regions = FilterStatus.OK, None
+        if recovering is not None and recovering.size:
+            status = FilterStatus.RECOVERING
+            names = (self.barrier_names[i] for i in recovering)
+            violated = sorted({n.rsplit("/", 2)[0] if n.startswith("semantic/") else n for n in names})
+            regions = "recovering from " + ", ".join(violated)
+            detail = regions
+        self.loop.moved(regions)
+        active = functools.partial(self.active_names, check.on_rows, check.on_lower, check.on_upper)
+        elapsed = time.perf_counter() - t0
+        return FilterResult(
+            u, status, (), h, int(n_rows), scaled, solve_time, elapsed, detail, fill_h, active
+        )
+
+    def active_names(self, on_rows, on_lower, on_upper) -> tuple[str, ...]:
+        """Names of the active barrier rows (indices) and joint limits (joint indices)."""
+        names, (lower, upper) = self.barrier_names, self._limit_names
+        active = [names[i] for i in on_rows.tolist()]
+        return tuple(active + [lower[j] for j in on_lower.tolist()] + [upper[j] for j in on_upper.tolist()])
