@@ -86,3 +86,55 @@ def test_the_source_closure_follows_imports_through_other_modules():
     closure = {p.relative_to(PACKAGE).as_posix() for p in source_closure(str(rows))}
     assert {"geometry/superquadric.py", "exceptions.py", "compiled.py", "__init__.py"} <= closure
     assert not any(name.startswith(("cli/", "viz/", "sim/")) for name in closure)
+
+
+FOREIGN_KIND = textwrap.dedent(
+    """
+    import json
+    from typing import NamedTuple
+    import numpy as np
+    from semsafe.compiled import kernel
+    from semsafe.control.barriers.kind import register_rows
+    from semsafe.control.barriers.row_pass import all_rows
+
+    class ProbeTable(NamedTuple):
+        sphere: np.ndarray
+        other: np.ndarray
+
+    @kernel(inline="always")
+    def row(table, i, p):
+        return p[table.sphere[i], 0], 1.0, 0.0, 0.0, 0.0
+
+    @kernel(inline="always")
+    def bound(table, i, p):
+        return p[table.sphere[i], 0], 1.0, 0.0, True
+
+    register_rows(ProbeTable, row, bound)
+    table = ProbeTable(np.zeros(1, np.int64), np.full(1, -1, np.int64))
+    h, _, _ = all_rows((table,), np.full((1, 3), 0.25), np.zeros((1, 3, 7)), np.ones(1), np.ones(1), 1.0)
+    print(json.dumps({"h": h[0]}))
+    """
+)
+PLANE_ROWS = textwrap.dedent(
+    """
+    import json
+    import numpy as np
+    from semsafe.control.barriers.row_pass import all_rows
+    from semsafe.control.barriers.table_plane import TablePlaneTable
+
+    table = TablePlaneTable(np.zeros(1, np.int64), np.full(1, -1, np.int64), np.full(1, 0.5))
+    h, _, _ = all_rows((table,), np.full((1, 3), 2.0), np.zeros((1, 3, 7)), np.ones(1), np.ones(1), 1.0)
+    stats = all_rows.stats
+    print(json.dumps({"h": h[0], "hits": sum(stats.cache_hits.values())}))
+    """
+)
+
+
+def test_a_kind_from_outside_the_package_leaves_the_shared_cache_readable(tmp_path):
+    """A kind defined in a script compiles the pass for its table there, but never enters the
+    pass's disk cache: a process without that script still loads and uses the cache."""
+    shutil.copytree(PACKAGE, tmp_path / "semsafe", ignore=shutil.ignore_patterns("__pycache__"))
+    assert run(PLANE_ROWS, tmp_path)["h"] == 1.5  # compiles and saves the plane's pass
+    assert run(FOREIGN_KIND, tmp_path)["h"] == 0.25  # the script's kind: compiled, not saved
+    again = run(PLANE_ROWS, tmp_path)  # no script module here: the index must still load
+    assert (again["h"], again["hits"]) == (1.5, 1)

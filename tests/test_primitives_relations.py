@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import InvalidInputError, UnknownNameError
 from semsafe.geometry.primitives import Primitive, rpy_to_matrix
-from semsafe.geometry.relations import relation_region, relation_regions
+from semsafe.world.relation_regions import relation_region, relation_regions
 from semsafe.world.relations import RELATIONS, RelationParameters
 
 seed = st.integers(0, 2**31 - 1)

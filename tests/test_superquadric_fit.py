@@ -165,8 +165,8 @@ def _box_cloud(noise: float = 0.0):
 @pytest.mark.parametrize("relation", [r for r in RELATIONS if r != "under"])  # under: empty here
 def test_relation_clouds_span_the_primitive_rule(relation):
     """On an axis-aligned box the extruded cloud's bounds are the exact region's bounds."""
-    from semsafe.geometry.relation_clouds import region_cloud
-    from semsafe.geometry.relations import relation_region
+    from semsafe.world.relation_clouds import region_cloud
+    from semsafe.world.relation_regions import relation_region
 
     box, cloud = _box_cloud()
     region = relation_region(box, relation)
@@ -177,8 +177,8 @@ def test_relation_clouds_span_the_primitive_rule(relation):
 
 
 def test_under_a_resting_object_is_empty_and_above_is_enclosed():
-    from semsafe.geometry.relation_clouds import fit_relation, region_cloud
-    from semsafe.geometry.relations import relation_region
+    from semsafe.world.relation_clouds import fit_relation, region_cloud
+    from semsafe.world.relation_regions import relation_region
 
     box, cloud = _box_cloud(noise=0.001)
     assert region_cloud(cloud, "under") is None

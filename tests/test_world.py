@@ -14,13 +14,14 @@ from semsafe.cli.main import main
 from semsafe.control.certifier.map_filter import filter_from_map
 from semsafe.exceptions import SafetyMapError, UnknownNameError
 from semsafe.geometry.primitives import Primitive, rpy_to_matrix
-from semsafe.geometry.relation_clouds import region_cloud
-from semsafe.geometry.relations import relation_region
 from semsafe.reasoning.prompts import SYSTEM
 from semsafe.sim.perceived_geometry import fitted_safety_map
+from semsafe.viz.safety_map_view import save_safety_map_picture
 from semsafe.world.names import unique_names
+from semsafe.world.relation_clouds import region_cloud
+from semsafe.world.relation_regions import relation_region
 from semsafe.world.relations import REGISTRY, RELATION_GROUPS, RELATIONS, RelationParameters, relation
-from semsafe.world.safety_map import load_safety_map, matrix_to_rpy, safety_map_from_scene
+from semsafe.world.safety_map import PICTURE_FILE, load_safety_map, matrix_to_rpy, safety_map_from_scene
 
 Q = np.array([0.1, -0.4, 0.05, -2.1, 0.02, 1.8, 0.7])
 U = np.array([0.3, -0.2, 0.1, 0.2, -0.1, 0.1, 0.05])
@@ -78,6 +79,7 @@ def fitted(small_scene):
 def test_safety_map_round_trips_to_the_same_filter_rows(kind, small_scene, fitted, tmp_path):
     original = safety_map_from_scene(small_scene) if kind == "primitives" else fitted
     original.save(tmp_path / "map")
+    save_safety_map_picture(original, tmp_path / "map" / PICTURE_FILE)
     assert (tmp_path / "map" / "safety_map.png").stat().st_size > 10_000
     back = load_safety_map(tmp_path / "map")
     assert [o.name for o in back.objects] == [o.name for o in original.objects]
@@ -89,7 +91,7 @@ def test_safety_map_round_trips_to_the_same_filter_rows(kind, small_scene, fitte
 
 
 def test_hand_edits_drop_and_add_regions_and_the_filter_follows(fitted, tmp_path):
-    fitted.save(tmp_path / "map", picture=False)
+    fitted.save(tmp_path / "map")
     path = tmp_path / "map" / "safety_map.yaml"
     doc = yaml.safe_load(path.read_text())
     sem = doc["context"]["semantic"]
@@ -130,7 +132,7 @@ BAD_EDITS = [
 
 @pytest.mark.parametrize(("edit", "message"), BAD_EDITS)
 def test_bad_map_files_are_one_line_errors_naming_file_and_field(edit, message, fitted, tmp_path, capsys):
-    fitted.save(tmp_path / "map", picture=False)
+    fitted.save(tmp_path / "map")
     path = tmp_path / "map" / "safety_map.yaml"
     doc = yaml.safe_load(path.read_text())
     edit(doc)
@@ -171,7 +173,7 @@ def test_a_filter_from_a_map_alone_matches_the_scene_filter(small_setup):
 
 
 def test_reason_and_fit_accept_a_map_folder(fitted, tmp_path, capsys):
-    fitted.save(tmp_path / "map", picture=False)
+    fitted.save(tmp_path / "map")
     assert main(["reason", "--held", "knife", "--map", str(tmp_path / "map"), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["objects"] == ["laptop", "balloon", "cup"]

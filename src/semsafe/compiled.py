@@ -17,6 +17,13 @@ Code can also reach a kernel through the *types* of its arguments: a barrier kin
 the class is defined (a test's file, say). So each compiled signature is keyed, besides, on the
 source closures of the files that define the named-tuple classes in it.
 
+The cache of a kernel is one index file shared by every process, and numba's index names the
+argument types of each compiled signature: a type another process cannot import (a kind defined
+in a test or a script) would make the whole index unreadable there. So a signature with a
+named-tuple class from outside the semsafe package is compiled in each process and never
+written to the disk cache, and an index that cannot be read is a cache miss (rewritten on the
+next save), never an error.
+
 Where the cache lives is numba's usual choice: ``NUMBA_CACHE_DIR`` if set, else the
 ``__pycache__`` beside the source if writable, else numba's user-wide cache folder.
 """
@@ -146,29 +153,64 @@ def _named_tuple_classes(numba_type) -> set[type]:
     return found
 
 
+def _signature_classes(signature) -> set[type]:
+    """The named-tuple classes of a signature's argument types."""
+    return set().union(*(_named_tuple_classes(t) for t in signature)) if signature else set()
+
+
 def signature_key(signature) -> tuple[str, ...]:
     """Source keys of the files that define the named-tuple classes of a signature's types."""
-    classes = set().union(*(_named_tuple_classes(t) for t in signature)) if signature else set()
-    files = {inspect.getsourcefile(cls) for cls in classes}
+    files = {inspect.getsourcefile(cls) for cls in _signature_classes(signature)}
     return tuple(sorted(source_key(f) for f in files if f and os.path.exists(f)))
+
+
+def _outside_the_package(signature) -> bool:
+    """Whether a signature names a class defined outside semsafe (module doc)."""
+    return any(not cls.__module__.startswith("semsafe.") for cls in _signature_classes(signature))
+
+
+class _ReadableIndex(caching.IndexDataCacheFile):
+    """numba's index file, where an index that cannot be read is an empty one (module doc)."""
+
+    def _load_index(self):
+        try:
+            return super()._load_index()
+        except Exception:  # unpickling can raise anything a missing or changed class raises
+            return {}
 
 
 class _SourceClosureCache(caching.FunctionCache):
     _impl_class = _SourceClosureCacheImpl
 
+    def __init__(self, py_func) -> None:
+        super().__init__(py_func)
+        stamp = self._impl.locator.get_source_stamp()
+        self._cache_file = _ReadableIndex(self._cache_path, self._impl.filename_base, stamp)
+
     def _index_key(self, sig, codegen):
         return (*super()._index_key(sig, codegen), signature_key(sig))
+
+    def load_overload(self, sig, target_context):
+        return None if _outside_the_package(sig) else super().load_overload(sig, target_context)
+
+    def save_overload(self, sig, data):
+        if not _outside_the_package(sig):
+            super().save_overload(sig, data)
 
 
 def kernel(func=None, **options):
     """``numba.njit(**options)`` whose disk cache is keyed on the source closure (module doc).
 
-    Use as ``@kernel`` or ``@kernel(inline="always")``; ``cache`` is not an option (always on).
+    Use as ``@kernel`` or ``@kernel(inline="always")``; ``cache`` is not an option (always on,
+    except for a function with no source file, compiled in each process).
     """
     if func is None:
         return functools.partial(kernel, **options)
     if "cache" in options:
         raise TypeError("kernel() always caches, keyed on its sources: do not pass cache=")
     dispatcher = numba.njit(**options)(func)
-    dispatcher._cache = _SourceClosureCache(func)  # what ``njit(cache=True)`` sets, re-keyed
+    try:
+        dispatcher._cache = _SourceClosureCache(func)  # what ``njit(cache=True)`` sets, re-keyed
+    except RuntimeError:  # no source file (``python -c``, a notebook): compiled in each process
+        pass
     return dispatcher

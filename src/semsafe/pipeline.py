@@ -21,7 +21,6 @@ import numpy as np
 from semsafe.exceptions import SemsafeError, UnknownNameError
 from semsafe.geometry.cloud_envelope import fit_cloud
 from semsafe.geometry.fitted_part import FittedPart
-from semsafe.geometry.relation_envelopes import relation_envelopes
 from semsafe.geometry.superquadric_union import load_kernels
 from semsafe.perception.detection_labels import OracleLabelled, Unlabelled
 from semsafe.perception.fusion import FusionParameters, build_map
@@ -34,6 +33,7 @@ from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import kinematics_holding
 from semsafe.robots.spec import RobotSpec
 from semsafe.world.names import UNNAMED, unique_names
+from semsafe.world.relation_envelopes import relation_envelopes
 from semsafe.world.relations import RelationParameters
 from semsafe.world.safety_map import GuardedObject, RegionEnvelope, SafetyMap
 from semsafe.world.scene import HeldObject

@@ -37,9 +37,13 @@ def run_demo(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     doc = as_json(results, args.geometry)
     doc["seconds"] = round(time.perf_counter() - t0, 1)
+    from semsafe.viz.safety_map_view import save_safety_map_picture
+    from semsafe.world.safety_map import PICTURE_FILE
+
     for r in results:  # the safety map each row's filter read, for review
         if "map" in r:
             r["map"].save(out / "maps" / r["scene"])
+            save_safety_map_picture(r["map"], out / "maps" / r["scene"] / PICTURE_FILE)
     (out / "demo.json").write_text(json.dumps(doc, indent=2))
     from semsafe.viz.plots import plot_violations
 

@@ -17,8 +17,8 @@ from semsafe.cli.report import print_json
 from semsafe.exceptions import PointCloudError
 from semsafe.geometry.cloud_envelope import CloudEnvelope, fit_clouds
 from semsafe.geometry.pointcloud_io import load_points
-from semsafe.geometry.relation_clouds import fit_relation
 from semsafe.geometry.superquadric_union import load_kernels
+from semsafe.world.relation_clouds import fit_relation
 
 
 def _clouds(source: str) -> list[tuple[str, np.ndarray]]:

@@ -57,7 +57,9 @@ def run_perceive(args: argparse.Namespace) -> int:
     from semsafe.cli.reason_command import _reasoner
     from semsafe.perception.frame_folder import load_frames
     from semsafe.pipeline import PipelineOptions, perceive
+    from semsafe.viz.safety_map_view import save_safety_map_picture
     from semsafe.world.relations import RelationParameters
+    from semsafe.world.safety_map import PICTURE_FILE
 
     if args.stride < 1 or args.max_parts < 1:
         raise FrameError(args.frames, "--stride and --max-parts must be positive integers")
@@ -96,6 +98,7 @@ def run_perceive(args: argparse.Namespace) -> int:
     )
     safety_map.provenance["frames_folder"] = str(args.frames)
     path = safety_map.save(args.output)
+    save_safety_map_picture(safety_map, Path(args.output) / PICTURE_FILE)
     ctx = safety_map.context
     if args.json:
         doc = {
@@ -119,5 +122,5 @@ def run_perceive(args: argparse.Namespace) -> int:
     _print_context(ctx)
     for name in ctx.unknown:
         print(f"semsafe: warning: unknown object {name!r}: constrained conservatively", file=sys.stderr)
-    print(f"wrote {path} and {Path(args.output) / 'safety_map.png'}")
+    print(f"wrote {path} and {Path(args.output) / PICTURE_FILE}")
     return 0

@@ -119,6 +119,7 @@ def run_map(args: argparse.Namespace) -> int:
     fused, labelled, uniquely named)."""
     from semsafe.perception.frame_folder import load_frames
     from semsafe.pipeline import PipelineOptions, map_objects
+    from semsafe.viz.object_map_view import save_object_map_picture
 
     if args.stride < 1:
         raise FrameError(args.frames, "--stride must be a positive integer")
@@ -144,7 +145,7 @@ def run_map(args: argparse.Namespace) -> int:
     out = Path(args.output)
     object_map.save(out)
     picture = out.with_suffix(".png") if out.suffix == ".npz" else out / "top_view.png"
-    object_map.save_top_view(picture)
+    save_object_map_picture(object_map, picture)
     doc = {"objects": object_map.summary(), "frames": object_map.frames, "fps": fps}
     if args.json:
         print_json(doc)

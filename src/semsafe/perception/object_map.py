@@ -2,7 +2,7 @@
 
 On disk either a folder (``index.json`` and one ``NAME.ply`` per object, points in the world
 frame [m]) or a single ``.npz``. ``summary`` gives the ``semsafe map --json`` document and
-``save_top_view`` a PNG of the map seen from above.
+``viz.object_map_view`` draws a PNG of the map seen from above.
 """
 
 from __future__ import annotations
@@ -112,27 +112,6 @@ class ObjectMap:
                 for o, f in zip(self.objects, files, strict=True)
             ],
         }
-
-    def save_top_view(self, path: str | Path) -> None:
-        """A PNG of every object's points seen from above, each named at its centroid."""
-        from semsafe.viz.plots import pyplot
-
-        plt = pyplot()
-
-        fig, ax = plt.subplots(figsize=(6, 6))
-        for o in self.objects:
-            step = max(1, len(o.points) // 4000)
-            p = o.points[::step]
-            ax.scatter(p[:, 1], p[:, 0], s=1, c=o.colors[::step] / 255.0)
-            c = o.points.mean(axis=0)
-            ax.annotate(o.name, (c[1], c[0]), fontsize=8, ha="center")
-        ax.set_xlabel("y [m] (robot's left)")
-        ax.set_ylabel("x [m] (forward)")
-        ax.invert_xaxis()
-        ax.set_aspect("equal")
-        ax.set_title(f"object map: {len(self.objects)} objects from {self.frames} frames")
-        fig.savefig(path, dpi=120, bbox_inches="tight")
-        plt.close(fig)
 
 
 def load_map(path: str | Path) -> ObjectMap:

@@ -1,7 +1,7 @@
 """Ground-truth violations, from the simulator's sphere positions and the true primitives.
 
 Never the filter's envelopes: objects are the scene file's exact boxes, cylinders and spheres
-(exact signed distances), forbidden regions the exact boxes of ``semsafe.geometry.relations``
+(exact signed distances), forbidden regions the exact boxes of ``semsafe.world.relation_regions``
 built from those primitives, the table the plane z = 0. The held object is its covering
 spheres (a superset of its true shape, so this check is at least as strict as the true one).
 """

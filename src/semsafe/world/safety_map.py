@@ -9,7 +9,8 @@ It is the one artefact between understanding a scene and guarding motion: the pi
                         rotation, each with its reason; unknown objects), the relation regions
                         as envelopes, the workspace bounds and the provenance
     clouds/NNN_NAME.ply each object's fused point cloud [m] (optional)
-    safety_map.png      top view and 3-D view with envelopes and forbidden regions
+    safety_map.png      top view and 3-D view with envelopes and forbidden regions (optional;
+                        ``viz.safety_map_view.save_safety_map_picture`` draws it)
 
 An envelope is a scene-file part (``{shape: box|cylinder|sphere, size, position, rpy}``, the
 exact primitive) or a fitted superquadric (``{shape: superquadric, center, rpy, scale,
@@ -104,7 +105,7 @@ class SafetyMap:
                 return o
         raise KeyError(name)
 
-    def save(self, folder: str | Path, picture: bool = True) -> Path:
+    def save(self, folder: str | Path) -> Path:
         """Write the folder (module doc); returns the YAML file's path."""
         root = Path(folder)
         (root / "clouds").mkdir(parents=True, exist_ok=True)
@@ -139,10 +140,6 @@ class SafetyMap:
         }
         path = root / MAP_FILE
         path.write_text(dump_yaml(doc))
-        if picture:
-            from semsafe.viz.safety_map_view import save_safety_map_picture
-
-            save_safety_map_picture(self, root / PICTURE_FILE)
         return path
 
 
@@ -289,7 +286,7 @@ class _MapReader(_Reader):
         wanted = [r for r in regions if (r.obj, r.relation) in set(context.relations)]
         added = [pair for pair in context.relations if pair not in stored]
         if added:
-            from semsafe.geometry.relation_envelopes import relation_envelopes
+            from semsafe.world.relation_envelopes import relation_envelopes
 
             by_name = {o.name: o for o in objects}
             for obj, rel in added:

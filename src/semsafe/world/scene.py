@@ -147,7 +147,7 @@ class Scene:
 
     def relation_regions(self, name: str, relation: str) -> list[Primitive]:
         """The exact forbidden region of ``relation`` to object ``name`` (boxes or round parts)."""
-        from semsafe.geometry.relations import relation_regions
+        from semsafe.world.relation_regions import relation_regions
 
         ob = self.object(name)
         return relation_regions(list(ob.parts), relation, self.workspace, ob.cavity)

@@ -14,9 +14,9 @@ import numpy as np
 
 from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.primitives import Primitive
-from semsafe.geometry.relation_clouds import fit_relation
-from semsafe.geometry.relations import relation_regions
 from semsafe.geometry.surface_sampling import sample_superquadric
+from semsafe.world.relation_clouds import fit_relation
+from semsafe.world.relation_regions import relation_regions
 from semsafe.world.relations import RelationParameters
 
 SURFACE_POINTS_PER_PART = 1500
