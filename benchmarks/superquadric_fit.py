@@ -30,7 +30,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from semsafe.geometry.primitives import Primitive, rpy_to_matrix
+from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.geometry.superquadric_fit import grown_to_contain
 from semsafe.geometry.superquadric_union import fit_union, load_kernels

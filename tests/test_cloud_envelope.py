@@ -8,7 +8,8 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from semsafe.geometry.cloud_envelope import fit_cloud, fit_clouds, grounded
-from semsafe.geometry.primitives import Primitive, rpy_to_matrix
+from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.superquadric_fit import sparse_outliers
 from semsafe.geometry.superquadric_union import fit_union
 from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_surface, sample_union

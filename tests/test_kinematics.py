@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from semsafe.control.certifier.rotation_cost import rotation_log
 from semsafe.exceptions import InvalidInputError, RobotModelError
+from semsafe.geometry.rotations import rotation_log
 from semsafe.robots.fr3 import Q_MAX, Q_MIN, fr3_spec
 from semsafe.robots.kinematics import Kinematics
 from semsafe.robots.spec import RobotSpec, held_object_spheres
@@ -172,7 +172,7 @@ def test_bad_robot_spec_names_the_problem(tmp_path):
     with pytest.raises(RobotModelError, match="cannot load model"):
         load_robot(bad)
     bad.write_text("modle: x\n")
-    with pytest.raises(RobotModelError, match="unknown field 'modle'"):
+    with pytest.raises(RobotModelError, match="modle: unknown field"):
         load_robot(bad)
 
 

@@ -8,7 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.plate_distance import plate_distances, plate_normals
-from semsafe.geometry.primitives import Primitive, rpy_to_matrix
+from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.superquadric_fit import fit_superquadric
 from semsafe.geometry.superquadric_residuals import taubin_distances
 from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_surface, sample_union

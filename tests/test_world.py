@@ -13,7 +13,8 @@ import yaml
 from semsafe.cli.main import main
 from semsafe.control.certifier.map_filter import filter_from_map
 from semsafe.exceptions import SafetyMapError, UnknownNameError
-from semsafe.geometry.primitives import Primitive, rpy_to_matrix
+from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.rotations import matrix_to_rpy, rpy_to_matrix
 from semsafe.reasoning.prompts import SYSTEM
 from semsafe.sim.perceived_geometry import fitted_safety_map
 from semsafe.viz.safety_map_view import save_safety_map_picture
@@ -21,7 +22,7 @@ from semsafe.world.names import unique_names
 from semsafe.world.relation_clouds import region_cloud
 from semsafe.world.relation_regions import relation_region
 from semsafe.world.relations import REGISTRY, RELATION_GROUPS, RELATIONS, RelationParameters, relation
-from semsafe.world.safety_map import PICTURE_FILE, load_safety_map, matrix_to_rpy, safety_map_from_scene
+from semsafe.world.safety_map import PICTURE_FILE, load_safety_map, safety_map_from_scene
 
 Q = np.array([0.1, -0.4, 0.05, -2.1, 0.02, 1.8, 0.7])
 U = np.array([0.3, -0.2, 0.1, 0.2, -0.1, 0.1, 0.05])

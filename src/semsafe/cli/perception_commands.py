@@ -105,12 +105,11 @@ def frames_robot(folder: str):
     """(robot spec, held object or None) the frames' ``robot.json`` records (default: the FR3,
     holding nothing)."""
     from semsafe.perception.frame_folder import load_robot_info
-    from semsafe.robots.fr3 import fr3_spec
-    from semsafe.robots.loader import load_robot
+    from semsafe.robots.loader import resolve_robot
     from semsafe.world.scene import parse_held
 
     info = load_robot_info(folder) or {}
-    robot = fr3_spec() if info.get("robot", "fr3") == "fr3" else load_robot(info["robot"])
+    robot = resolve_robot(info.get("robot", "fr3"))
     return robot, parse_held(info.get("held"), "robot.json")
 
 

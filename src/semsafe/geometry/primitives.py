@@ -20,19 +20,6 @@ BOX_EPSILON = 0.1
 """Shape exponent of the superquadrics that enclose boxes and cylinders (sharp, still smooth)."""
 
 
-def rpy_to_matrix(rpy: np.ndarray) -> np.ndarray:
-    """Rotation from roll-pitch-yaw [rad]: ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (URDF convention)."""
-    r, p, y = np.asarray(rpy, dtype=float)
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
 @dataclass(frozen=True)
 class Primitive:
     """A box, cylinder or sphere placed in the world frame."""

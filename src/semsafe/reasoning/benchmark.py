@@ -22,6 +22,7 @@ from typing import Any
 
 from semsafe.exceptions import DatasetError, SceneError
 from semsafe.reasoning.hazard_rules import UNKNOWN_REASON
+from semsafe.schema import FieldChecker
 from semsafe.world.scene import parse_semantic
 from semsafe.world.semantic_context import SemanticContext
 from semsafe.yaml_text import YamlFileError, read_yaml
@@ -76,24 +77,18 @@ def load_dataset(path: str | Path) -> list[Case]:
 
 
 def _case(raw: Any, case_id: str, path: str) -> Case:
-    def fail(field: str, message: str) -> DatasetError:
-        return DatasetError(path, case_id, field, message)
-
+    check = FieldChecker(lambda where, message: DatasetError(path, case_id, where, message))
     if not isinstance(raw, dict):
-        raise fail("", "must be a mapping")
+        raise check.fail("", "must be a mapping")
     for key in ("id", "held", "objects", "expected"):
         if key not in raw:
-            raise fail(key, "required field missing")
-    held = raw["held"]
-    if not isinstance(held, str):
-        raise fail("held", "must be a string")
-    objects = raw["objects"]
-    if not (isinstance(objects, list) and all(isinstance(o, str) and o for o in objects)):
-        raise fail("objects", "must be a list of object names")
+            raise check.fail(key, "required field missing")
+    held = check.string(raw["held"], "held")
+    objects = check.names(raw["objects"], "objects")
     try:
         spec = parse_semantic(raw["expected"], set(objects), path)
     except SceneError as exc:
-        raise fail(exc.field.replace("semantic", "expected", 1), str(exc).split(": ", 2)[-1]) from exc
+        raise check.fail(exc.field.replace("semantic", "expected", 1), str(exc).split(": ", 2)[-1]) from exc
     expected = SemanticContext(held, tuple(objects), spec.relations, spec.caution, spec.rotation).items()
     return Case(case_id, str(raw.get("scene") or ""), held, tuple(objects), expected)
 

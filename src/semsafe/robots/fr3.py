@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.robots.spec import CollisionSphere, RobotSpec
+from semsafe.robots.spec import SERVO_KV, CollisionSphere, RobotSpec, self_collision_pairs
 
 DH_TABLE = (
     # (a, d, alpha) per joint 1..7
@@ -142,7 +142,8 @@ def fr3_mjcf() -> str:
             f"{_sphere_geoms(f'link{i}')}{body}</body>"
         )
     actuators = "".join(
-        f'<velocity name="a{i}" joint="joint{i}" kv="2000" ctrlrange="{-V_MAX[i - 1]} {V_MAX[i - 1]}"/>'
+        f'<velocity name="a{i}" joint="joint{i}" kv="{SERVO_KV:g}" '
+        f'ctrlrange="{-V_MAX[i - 1]} {V_MAX[i - 1]}"/>'
         for i in range(1, 8)
     )
     return (
@@ -160,18 +161,6 @@ def _spheres() -> tuple[CollisionSphere, ...]:
         CollisionSphere(f"{body}_s{k}", body, (x, y, z), r, link_index)
         for link_index, body in enumerate(BODIES)
         for k, (x, y, z, r) in enumerate(SPHERES[body])
-    )
-
-
-def self_collision_pairs(
-    spheres: tuple[CollisionSphere, ...], link_gap: int = 3
-) -> tuple[tuple[int, int], ...]:
-    """Pairs of spheres whose bodies are at least ``link_gap`` links apart."""
-    return tuple(
-        (i, j)
-        for i in range(len(spheres))
-        for j in range(i + 1, len(spheres))
-        if abs(spheres[i].link_index - spheres[j].link_index) >= link_gap
     )
 
 

@@ -15,7 +15,7 @@ Spec fields (``?`` optional)::
     table_exempt_bodies?: [base]     # bodies resting on the table
     reach?: 1.3                      # joint-axis-to-point distance bound [m]
 
-The loader adds the TCP site, velocity actuators (kv = 2000, at 1 kHz with the implicit-fast
+The loader adds the TCP site, velocity actuators (kv = ``SERVO_KV``, at 1 kHz with the implicit-fast
 integrator, as the built-in FR3) and the collision spheres (as massless geoms
 ``<body>_s<k>`` in group 3, shared by the simulator and the filter), disables contacts (the
 filter and the ground truth handle geometry), and returns a ``RobotSpec`` whose MJCF text is
@@ -28,11 +28,11 @@ from pathlib import Path
 from typing import Any
 
 import mujoco
-import numpy as np
 
 from semsafe.exceptions import RobotModelError
-from semsafe.geometry.primitives import rpy_to_matrix
-from semsafe.robots.spec import CollisionSphere, RobotSpec
+from semsafe.geometry.rotations import matrix_to_quat, rpy_to_matrix
+from semsafe.robots.spec import SERVO_KV, CollisionSphere, RobotSpec, self_collision_pairs
+from semsafe.schema import FieldChecker
 from semsafe.yaml_text import YamlFileError, read_yaml
 
 _FIELDS = {
@@ -48,13 +48,7 @@ _FIELDS = {
     "table_exempt_bodies",
     "reach",
 }
-
-
-def _numbers(doc: dict, key: str, n: int, path: str) -> np.ndarray:
-    value = np.asarray(doc[key], dtype=float).reshape(-1)
-    if value.size != n or not np.all(np.isfinite(value)):
-        raise RobotModelError(f"{path}: {key} must be {n} finite numbers")
-    return value
+_REQUIRED = {"model", "joints", "tcp", "home", "v_max", "spheres"}
 
 
 def load_robot(spec_path: str | Path) -> RobotSpec:
@@ -64,14 +58,10 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
         doc: Any = read_yaml(path)
     except YamlFileError as exc:
         raise RobotModelError(f"{path}: cannot read robot spec: {exc.reason}") from exc
-    if not isinstance(doc, dict):
-        raise RobotModelError(f"{path}: a robot spec must be a mapping")
-    unknown = sorted(set(doc) - _FIELDS)
-    if unknown:
-        raise RobotModelError(f"{path}: unknown field {unknown[0]!r}; valid: {', '.join(sorted(_FIELDS))}")
-    for key in ("model", "joints", "tcp", "home", "v_max", "spheres"):
-        if key not in doc:
-            raise RobotModelError(f"{path}: required field {key!r} missing")
+    check = FieldChecker(
+        lambda where, message: RobotModelError(f"{path}: {where}: {message}" if where else f"{path}: {message}")
+    )
+    check.mapping(doc, "", _FIELDS, _REQUIRED)
     model_path = (path.parent / doc["model"]).resolve()
     try:
         spec = mujoco.MjSpec.from_file(str(model_path))
@@ -82,8 +72,7 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     body = spec.body(str(tcp.get("body", "")))
     if body is None:
         raise RobotModelError(f"{path}: tcp.body {tcp.get('body')!r} is not a body of the model")
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, rpy_to_matrix(tcp.get("rpy", [0, 0, 0])).reshape(9))
+    quat = matrix_to_quat(rpy_to_matrix(tcp.get("rpy", [0, 0, 0])))
     body.add_site(name="semsafe_tcp", pos=list(map(float, tcp.get("pos", [0, 0, 0]))), quat=quat)
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     # As the built-in FR3: 1 kHz, and the velocity servos' stiff damping (kv) integrated
@@ -92,7 +81,7 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.compiler.discardvisual = False  # URDF import discards contact-free geoms by default
     n = len(joints)
-    v_max = _numbers(doc, "v_max", n, str(path))
+    v_max = check.numbers(doc["v_max"], "v_max", n)
     for name, v in zip(joints, v_max, strict=True):
         if spec.joint(name) is None:
             raise RobotModelError(f"{path}: joint {name!r} is not in the model")
@@ -101,9 +90,9 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
             target=name,
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
             gaintype=mujoco.mjtGain.mjGAIN_FIXED,
-            gainprm=[2000.0] + [0.0] * 9,
+            gainprm=[SERVO_KV] + [0.0] * 9,
             biastype=mujoco.mjtBias.mjBIAS_AFFINE,
-            biasprm=[0.0, 0.0, -2000.0] + [0.0] * 7,
+            biasprm=[0.0, 0.0, -SERVO_KV] + [0.0] * 7,
             ctrlrange=[-v, v],
             ctrllimited=True,
         )
@@ -125,8 +114,8 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     model = spec.compile()
     xml = spec.to_xml()
     jids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in joints]
-    q_min = _numbers(doc, "q_min", n, str(path)) if "q_min" in doc else model.jnt_range[jids, 0]
-    q_max = _numbers(doc, "q_max", n, str(path)) if "q_max" in doc else model.jnt_range[jids, 1]
+    q_min = check.numbers(doc["q_min"], "q_min", n) if "q_min" in doc else model.jnt_range[jids, 0]
+    q_max = check.numbers(doc["q_max"], "q_max", n) if "q_max" in doc else model.jnt_range[jids, 1]
 
     def depth(body_name: str) -> int:
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body_name)
@@ -149,12 +138,7 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
         for k, s in enumerate(doc["spheres"])
     )
     gap = int(doc.get("self_link_gap", 3))
-    pairs = tuple(
-        (i, j)
-        for i in range(len(spheres))
-        for j in range(i + 1, len(spheres))
-        if abs(spheres[i].link_index - spheres[j].link_index) >= gap
-    )
+    pairs = self_collision_pairs(spheres, gap)
     exempt_bodies = set(doc.get("table_exempt_bodies", []))
     return RobotSpec(
         name=path.stem,
@@ -164,10 +148,18 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
         q_min=q_min,
         q_max=q_max,
         v_max=v_max,
-        q_home=_numbers(doc, "home", n, str(path)),
+        q_home=check.numbers(doc["home"], "home", n),
         spheres=spheres,
         self_pairs=pairs,
         table_exempt=frozenset(s.name for s in spheres if s.body in exempt_bodies),
         reach=float(doc.get("reach", 1.3)),
         self_link_gap=gap,
     )
+
+
+def resolve_robot(name: str | Path) -> RobotSpec:
+    """The robot a scene, a frame folder or a command names: ``fr3`` (built in) or the path of
+    a robot spec YAML (``load_robot``)."""
+    from semsafe.robots.fr3 import fr3_spec
+
+    return fr3_spec() if str(name) == "fr3" else load_robot(name)

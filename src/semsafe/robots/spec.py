@@ -14,6 +14,10 @@ import numpy as np
 
 from semsafe.exceptions import RobotModelError
 
+SERVO_KV = 2000.0
+"""Velocity-servo gain kv [N m s/rad] of every simulated joint (the built-in FR3's and a loaded
+arm's actuators): stiff, integrated implicitly at 1 kHz."""
+
 
 @dataclass(frozen=True)
 class CollisionSphere:
@@ -25,6 +29,18 @@ class CollisionSphere:
     radius: float
     link_index: int = 0
     """Position of the body along the kinematic chain (0 = base); used for pair selection."""
+
+
+def self_collision_pairs(
+    spheres: tuple[CollisionSphere, ...], link_gap: int = 3
+) -> tuple[tuple[int, int], ...]:
+    """Pairs of spheres whose bodies are at least ``link_gap`` links apart."""
+    return tuple(
+        (i, j)
+        for i in range(len(spheres))
+        for j in range(i + 1, len(spheres))
+        if abs(spheres[i].link_index - spheres[j].link_index) >= link_gap
+    )
 
 
 @dataclass(frozen=True)

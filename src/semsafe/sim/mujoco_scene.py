@@ -12,6 +12,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from semsafe.geometry.rotations import matrix_to_quat
 from semsafe.robots.kinematics import Kinematics
 from semsafe.world.scene import Scene
 
@@ -38,12 +39,6 @@ def _mj_size(shape: str, size: tuple[float, ...]) -> list[float]:
     return [size[0], 0.0, 0.0]
 
 
-def _quat(rotation: np.ndarray) -> np.ndarray:
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, np.asarray(rotation, float).reshape(9))
-    return quat
-
-
 def build_model(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0) -> mujoco.MjModel:
     """Compile the scene with the arm of ``kinematics`` (its MJCF and held-object spheres)."""
     spec = mujoco.MjSpec.from_string(kinematics.spec.mjcf)
@@ -67,7 +62,7 @@ def build_model(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0
                 type=_TYPES[part.shape],
                 size=_mj_size(part.shape, part.size),
                 pos=part.position,
-                quat=_quat(part.rotation),
+                quat=matrix_to_quat(part.rotation),
                 rgba=_COLORS[i % len(_COLORS)],
                 contype=0,
                 conaffinity=0,
@@ -81,7 +76,7 @@ def build_model(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0
             type=_TYPES[scene.held.shape],
             size=_mj_size(scene.held.shape, scene.held.size),
             pos=tcp_pos,
-            quat=_quat(tcp_rot),
+            quat=matrix_to_quat(tcp_rot),
             rgba=[0.2, 0.6, 0.95, 0.9],
             contype=0,
             conaffinity=0,

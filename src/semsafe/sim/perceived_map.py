@@ -17,8 +17,7 @@ from dataclasses import dataclass, field
 
 from semsafe.pipeline import PerceivedObjects, PipelineOptions, guard, perceive_objects
 from semsafe.reasoning.backends import make_reasoner
-from semsafe.robots.fr3 import fr3_spec
-from semsafe.robots.loader import load_robot
+from semsafe.robots.loader import resolve_robot
 from semsafe.sim.camera import render_scene
 from semsafe.world.safety_map import SafetyMap
 from semsafe.world.scene import Scene
@@ -67,7 +66,7 @@ def perceived_objects(scene: Scene, settings: PerceivedSettings, progress=None) 
         quiet = progress or (lambda stage, message: None)
         frames = render_scene(scene, c.views, c.width, c.height, seed=c.seed)
         quiet("render", f"{len(frames)} frames {c.width}x{c.height} of {scene.name}")
-        robot = fr3_spec() if scene.robot == "fr3" else load_robot(scene.robot)
+        robot = resolve_robot(scene.robot)
         if options.labels == "names":  # a user's names: here, the true names by the oracle
             options = dataclasses.replace(options, labels="oracle")
         fitted = perceive_objects(frames, options, robot, scene.held, quiet)

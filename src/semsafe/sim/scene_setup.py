@@ -15,10 +15,9 @@ from semsafe.control.certifier.map_filter import MODES, FilterSettings, filter_f
 from semsafe.control.certifier.safety_filter import SafetyFilter
 from semsafe.control.runtime.diff_ik import reach_pose
 from semsafe.exceptions import InvalidInputError, SceneError, SemsafeError, UnknownNameError
-from semsafe.geometry.primitives import rpy_to_matrix
-from semsafe.robots.fr3 import fr3_spec
+from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.robots.kinematics import kinematics_holding
-from semsafe.robots.loader import load_robot
+from semsafe.robots.loader import resolve_robot
 from semsafe.robots.spec import RobotSpec
 from semsafe.sim.ground_truth import GroundTruth
 from semsafe.world.safety_map import SafetyMap, safety_map_from_scene
@@ -46,7 +45,7 @@ class SceneSetup:
             raise UnknownNameError("geometry", geometry, GEOMETRIES)
         self.scene = scene
         self.settings = settings or FilterSettings()
-        self.robot: RobotSpec = fr3_spec() if scene.robot == "fr3" else load_robot(scene.robot)
+        self.robot: RobotSpec = resolve_robot(scene.robot)
         held = scene.held
         self.kinematics, self.held_indices = kinematics_holding(
             self.robot, held.shape if held else None, held.size if held else ()

@@ -34,7 +34,8 @@ import numpy as np
 from semsafe.exceptions import InvalidInputError, PointCloudError, SafetyMapError, SceneError
 from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.pointcloud_io import load_points, save_points
-from semsafe.geometry.primitives import SHAPES, Primitive, rpy_to_matrix
+from semsafe.geometry.primitives import SHAPES, Primitive
+from semsafe.geometry.rotations import matrix_to_rpy, rpy_to_matrix
 from semsafe.geometry.superquadric import Superquadric
 from semsafe.world.relations import RelationParameters
 from semsafe.world.scene import HeldObject, Scene, _Reader
@@ -154,14 +155,6 @@ def _plain(value: Any) -> Any:
     if isinstance(value, np.generic):
         return value.item()
     return value
-
-
-def matrix_to_rpy(R: np.ndarray) -> np.ndarray:
-    """Roll-pitch-yaw [rad] of a rotation, the inverse of ``rpy_to_matrix`` (R = Rz Ry Rx)."""
-    pitch = float(np.arcsin(np.clip(-R[2, 0], -1.0, 1.0)))
-    if abs(R[2, 0]) < 1.0 - 1e-12:
-        return np.array([np.arctan2(R[2, 1], R[2, 2]), pitch, np.arctan2(R[1, 0], R[0, 0])])
-    return np.array([0.0, pitch, np.arctan2(-R[0, 1], R[1, 1])])  # gimbal lock: roll folded into yaw
 
 
 def _part_document(part: Part) -> dict[str, Any]:

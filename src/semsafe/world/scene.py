@@ -42,7 +42,9 @@ import numpy as np
 import yaml
 
 from semsafe.exceptions import SceneError
-from semsafe.geometry.primitives import SHAPES, SIZE_LENGTHS, Primitive, rpy_to_matrix
+from semsafe.geometry.primitives import SHAPES, SIZE_LENGTHS, Primitive
+from semsafe.geometry.rotations import rpy_to_matrix
+from semsafe.schema import FieldChecker
 from semsafe.world.relations import RELATIONS, RelationParameters
 from semsafe.yaml_text import YamlFileError, load_yaml, read_yaml, yaml_problem
 
@@ -153,48 +155,12 @@ class Scene:
         return relation_regions(list(ob.parts), relation, self.workspace, ob.cavity)
 
 
-class _Reader:
+class _Reader(FieldChecker):
     """Validates one document, raising SceneError(path, field, message)."""
 
     def __init__(self, path: str) -> None:
+        super().__init__(lambda where, message: SceneError(path, where, message))
         self.path = path
-
-    def fail(self, where: str, message: str) -> SceneError:
-        return SceneError(self.path, where, message)
-
-    def mapping(self, value: Any, where: str, allowed: set[str], required: set[str]) -> dict:
-        if not isinstance(value, dict):
-            raise self.fail(where, f"must be a mapping, got {type(value).__name__}")
-        unknown = sorted(set(map(str, value)) - allowed)
-        if unknown:
-            raise self.fail(
-                f"{where}.{unknown[0]}" if where else unknown[0],
-                f"unknown field; valid fields: {', '.join(sorted(allowed))}",
-            )
-        missing = sorted(required - set(value))
-        if missing:
-            raise self.fail(f"{where}.{missing[0]}" if where else missing[0], "required field missing")
-        return value
-
-    def text(self, value: Any, where: str) -> str:
-        if not isinstance(value, str) or not value.strip():
-            raise self.fail(where, "must be a non-empty string")
-        return value
-
-    def numbers(self, value: Any, where: str, length: int | None = None) -> np.ndarray:
-        if not isinstance(value, list) or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in value
-        ):
-            raise self.fail(where, f"must be a list of numbers, got {value!r}")
-        try:
-            arr = np.array(value, dtype=float)
-        except OverflowError as exc:
-            raise self.fail(where, "values must be finite") from exc
-        if length is not None and arr.size != length:
-            raise self.fail(where, f"must have {length} values, got {arr.size}")
-        if not np.all(np.isfinite(arr)):
-            raise self.fail(where, "values must be finite")
-        return arr
 
     def part(self, value: Any, where: str) -> Primitive:
         d = self.mapping(value, where, {"shape", "size", "position", "rpy"}, {"shape", "size", "position"})

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from semsafe.exceptions import SceneError
+from semsafe.schema import FieldChecker
 from semsafe.world.scene import SemanticSpec, parse_semantic
 from semsafe.yaml_text import FlowList, YamlFileError, dump_yaml, read_yaml
 
@@ -117,27 +118,20 @@ def load_context(path: str | Path) -> SemanticContext:
 
 def context_from_document(doc: Any, path: str = "<context>") -> SemanticContext:
     """Validate and build a context from its YAML document."""
+    check = FieldChecker(lambda where, message: SceneError(path, where, message))
     if not isinstance(doc, dict):
-        raise SceneError(path, "", "must be a mapping")
-    unknown = sorted(set(map(str, doc)) - _FIELDS)
-    if unknown:
-        raise SceneError(path, unknown[0], f"unknown field; valid fields: {', '.join(sorted(_FIELDS))}")
-    objects = doc.get("objects") or []
-    if not (isinstance(objects, list) and all(isinstance(o, str) and o for o in objects)):
-        raise SceneError(path, "objects", "must be a list of object names")
-    held = doc.get("held") or ""
-    if not isinstance(held, str):
-        raise SceneError(path, "held", "must be a string")
+        raise check.fail("", "must be a mapping")
+    check.mapping(doc, "", _FIELDS)
+    objects = check.names(doc.get("objects") or [], "objects")
+    held = check.string(doc.get("held") or "", "held")
     spec = parse_semantic(doc.get("semantic"), set(objects), path)
     reasons = doc.get("reasons") or {}
     if not isinstance(reasons, dict):
-        raise SceneError(path, "reasons", "must be a mapping of constraint to reason")
+        raise check.fail("reasons", "must be a mapping of constraint to reason")
     keys = [f"{o} {r}" for o, r in spec.relations] + [f"caution {o}" for o in spec.caution]
     keys += ["rotation"] if spec.rotation == "constrained" else []
     full = {k: str(reasons.get(k, HAND_EDIT)) for k in keys}
-    unknown = doc.get("unknown") or []
-    if not (isinstance(unknown, list) and all(isinstance(o, str) and o in objects for o in unknown)):
-        raise SceneError(path, "unknown", "must be a list of the context's object names")
+    unknown = check.names(doc.get("unknown") or [], "unknown", objects, "the context's object names")
     return SemanticContext(
         held=held,
         objects=tuple(objects),

@@ -17,8 +17,8 @@ from typing import NamedTuple
 import numpy as np
 
 from semsafe.compiled import kernel
-from semsafe.control.certifier.rotation_cost import rotation_log
 from semsafe.control.qp.row_reduction import optimum_ellipsoid
+from semsafe.geometry.rotations import rotation_log
 
 H_MIN_EIGENVALUE = 2.0
 """A lower bound on the smallest eigenvalue of H (its tracking term 2 I)."""

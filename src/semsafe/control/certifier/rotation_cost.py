@@ -18,31 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
-
-
-@kernel
-def rotation_log(R: np.ndarray) -> np.ndarray:
-    """log(R)^v: the rotation vector (3,) [rad] of a rotation matrix, stable near 0 and pi."""
-    cos = min(1.0, max(-1.0, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0))
-    angle = np.arccos(cos)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-6:
-        return 0.5 * w
-    if np.pi - angle < 1e-4:
-        # Near pi: axis from the symmetric part, sign from w.
-        diag = np.array([R[0, 0], R[1, 1], R[2, 2]])
-        axis = np.sqrt(np.maximum((diag + 1.0) / 2.0, 0.0))
-        k = int(np.argmax(axis))
-        axis = R[:, k].copy()
-        axis[k] += 1.0
-        axis /= 2.0 * np.sqrt(max((diag[k] + 1.0) / 2.0, 0.0))
-        axis /= np.linalg.norm(axis)
-        if np.dot(axis, w) < 0:
-            axis = -axis
-        return angle * axis
-    return angle / (2.0 * np.sin(angle)) * w
 
 
 @dataclass(frozen=True)
