@@ -103,14 +103,15 @@ def test_the_broad_phase_never_skips_a_row_that_binds(desk):
 
 
 def test_a_violated_row_takes_the_general_path(desk):
-    """A held sphere at a forbidden region's centre: the pass hands over to the general path
-    (recovery is the general path's), and the step recovers."""
+    """A held sphere 1 mm from a forbidden region's centre: the pass hands over to the general
+    path, whose rows recover from that region."""
     filt = desk.make_filter("semantic", RATE)
+    filt.latch_orientation(desk.start_q)
     state = desk.kinematics.compute(desk.start_q)
     ((first, envelopes),) = filt.constraints.kind(EnvelopeBarriers)
     region = next(i for i, b in enumerate(envelopes.barriers) if b.kind == "semantic")
     p_spheres = state.p_spheres.copy()
-    p_spheres[envelopes.table.sphere[region]] = envelopes.table.packed[region, :3]
+    p_spheres[envelopes.table.sphere[region]] = envelopes.table.packed[region, :3] + [1e-3, 0.0, 0.0]
     inside = dataclasses.replace(state, p_spheres=p_spheres)
     setup = filt.problem.setup(inside, np.zeros(7), filt.R_des)
     assert filt.problem.reduced(inside, setup) == NEEDS_GENERAL_PATH

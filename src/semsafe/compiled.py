@@ -214,3 +214,11 @@ def kernel(func=None, **options):
     except RuntimeError:  # no source file (``python -c``, a notebook): compiled in each process
         pass
     return dispatcher
+
+
+def entry_point(dispatcher, *args):
+    """The machine code of kernel ``dispatcher`` for the types of ``args`` (compiled or loaded
+    now), to call with arguments of exactly those types: numba's type dispatch is skipped, which
+    costs about 0.4 us per named tuple of arrays on every call. Calling it with other types is
+    undefined: only for arguments whose types are fixed by construction."""
+    return dispatcher.compile(tuple(numba.typeof(a) for a in args))

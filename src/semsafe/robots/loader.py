@@ -59,7 +59,9 @@ def load_robot(spec_path: str | Path) -> RobotSpec:
     except YamlFileError as exc:
         raise RobotModelError(f"{path}: cannot read robot spec: {exc.reason}") from exc
     check = FieldChecker(
-        lambda where, message: RobotModelError(f"{path}: {where}: {message}" if where else f"{path}: {message}")
+        lambda where, message: RobotModelError(
+            f"{path}: {where}: {message}" if where else f"{path}: {message}"
+        )
     )
     check.mapping(doc, "", _FIELDS, _REQUIRED)
     model_path = (path.parent / doc["model"]).resolve()

@@ -17,6 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from semsafe.compiled import entry_point
 from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.row_pass import NEEDS_GENERAL_PATH, Ellipsoid, RowBuffers, reduced_rows
 from semsafe.control.certifier.compiled_step import (
@@ -97,14 +98,17 @@ class FilterProblem:
             solver,
         )
         self._eye3 = np.eye(3)
+        self._step = entry_point(certified_step, self.step_args, np.zeros(n), np.zeros(n), self._eye3)
+        """``certified_step``'s machine code for this problem's argument types."""
         self._no_rows = np.zeros((0, n))
         self._semantic = np.array([b.kind == "semantic" for b in constraints.barriers], bool)
 
     def compiled(self, q: np.ndarray, u_cmd: np.ndarray, R_des: np.ndarray | None) -> StepOutcome:
         """The common step's one call at q (n,) [rad] for u_cmd (n,) [rad/s] (``compiled_step``);
-        its rows are in ``row_buffers``, its cost and bounds in ``cost_buffers``."""
+        its rows are in ``row_buffers``, its cost and bounds in ``cost_buffers``. q, u_cmd and
+        R_des (3, 3) must be C-contiguous float arrays (``input_check``, ``SafetyFilter.R_des``)."""
         self.kinematics.place(q)
-        return certified_step(self.step_args, q, u_cmd, self._orientation(R_des))
+        return self._step(self.step_args, q, u_cmd, self._orientation(R_des))
 
     def setup(self, state: KinematicsState, u_cmd: np.ndarray, R_des: np.ndarray | None) -> QPSetup:
         """The cost, bounds and optimum ellipsoid at ``state`` (``qp_setup``), holding R_des."""

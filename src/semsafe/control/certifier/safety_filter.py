@@ -152,7 +152,7 @@ class SafetyFilter:
 
     @R_des.setter
     def R_des(self, value: np.ndarray | None) -> None:
-        self.loop.R_des = value
+        self.loop.R_des = None if value is None else np.ascontiguousarray(value, dtype=float).reshape(3, 3)
 
     def latch_orientation(self, q: np.ndarray) -> None:
         """Store the TCP orientation at q as R_des (call when the object is picked up)."""
