@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from semsafe.cli.main import main as semsafe
-from semsafe.geometry.cloud_envelope import fit_clouds
-from semsafe.geometry.superquadric import Superquadric
-from semsafe.geometry.superquadric_union import load_kernels
+from semsafe.geometry.fitting.cloud_envelope import fit_clouds
+from semsafe.geometry.fitting.union_fit import load_kernels
+from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.perception.object_map import load_map
 
 SCENES = Path(__file__).resolve().parents[1] / "src/semsafe/sim/scenes"
@@ -33,7 +33,7 @@ SCENES = Path(__file__).resolve().parents[1] / "src/semsafe/sim/scenes"
 def lowest_point(envelopes: tuple[Superquadric, ...], n: int = 4000) -> float:
     """The lowest z [m] of the union's surfaces (sampled)."""
     rng = np.random.default_rng(0)
-    from semsafe.geometry.surface_sampling import sample_superquadric
+    from semsafe.geometry.shapes.surface_sampling import sample_superquadric
 
     return min(float(sample_superquadric(e, n, rng)[0][:, 2].min()) for e in envelopes)
 

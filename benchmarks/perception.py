@@ -24,7 +24,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np
 from scipy.spatial import cKDTree
 
-from semsafe.geometry.surface_sampling import sample_surface
+from semsafe.geometry.shapes.surface_sampling import sample_surface
 from semsafe.perception.fusion import build_map
 from semsafe.perception.segmentation import make_segmenter
 from semsafe.sim.camera import render_scene

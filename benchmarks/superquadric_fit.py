@@ -30,12 +30,12 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.fitting.single_fit import grown_to_contain
+from semsafe.geometry.fitting.union_fit import fit_union, load_kernels
 from semsafe.geometry.rotations import rpy_to_matrix
-from semsafe.geometry.superquadric import Superquadric
-from semsafe.geometry.superquadric_fit import grown_to_contain
-from semsafe.geometry.superquadric_union import fit_union, load_kernels
-from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_union
+from semsafe.geometry.shapes.primitives import Primitive
+from semsafe.geometry.shapes.superquadric import Superquadric
+from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_union
 
 DENSE = 40_000
 CAMERAS = np.array([[0.0, -0.6, 0.8], [0.6, -0.6, 0.6], [-0.6, -0.4, 0.7]])

@@ -7,12 +7,12 @@ import pytest
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from semsafe.geometry.cloud_envelope import fit_cloud, fit_clouds, grounded
-from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.fitting.cloud_envelope import fit_cloud, fit_clouds, grounded
+from semsafe.geometry.fitting.single_fit import sparse_outliers
+from semsafe.geometry.fitting.union_fit import fit_union
 from semsafe.geometry.rotations import rpy_to_matrix
-from semsafe.geometry.superquadric_fit import sparse_outliers
-from semsafe.geometry.superquadric_union import fit_union
-from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_surface, sample_union
+from semsafe.geometry.shapes.primitives import Primitive
+from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_surface, sample_union
 
 
 def _inside_any(envelopes, points: np.ndarray) -> np.ndarray:

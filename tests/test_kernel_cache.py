@@ -23,11 +23,14 @@ BARRIER_ROW = textwrap.dedent(
     """
     import json
     import numpy as np
-    from semsafe.geometry.superquadric import pack
-    from semsafe.geometry.superquadric_barrier_rows import gauge_jacobian_rows as rows
+    from semsafe.control.barriers.envelope import EnvelopeTable
+    from semsafe.control.barriers.row_pass import all_rows as rows
+    from semsafe.geometry.shapes.superquadric import pack
 
     packed = pack(np.zeros((1, 3)), np.eye(3)[None], np.ones((1, 3)), np.ones((1, 2)))
-    h, _ = rows(np.array([[2.0, 0.0, 0.0]]), np.zeros((1, 3, 7)), np.zeros(1, np.int64), packed)
+    one = np.ones(1)
+    table = EnvelopeTable(np.zeros(1, np.int64), np.full(1, -1, np.int64), packed, one, np.zeros(1, bool))
+    h, _, _ = rows((table,), np.array([[2.0, 0.0, 0.0]]), np.zeros((1, 3, 7)), one, one, 1.0)
     stats = rows.stats
     print(json.dumps({"h": h[0], "hits": sum(stats.cache_hits.values()),
                       "misses": sum(stats.cache_misses.values())}))
@@ -67,8 +70,9 @@ def test_plain_numba_caching_runs_a_stale_callee_from_another_file(tmp_path):
 
 
 def test_an_edited_gauge_is_compiled_into_the_barrier_rows_that_inline_it(tmp_path):
-    """``gauge_jacobian_rows`` (one file) inlines ``gauge_point`` (another): after an edit of
-    the gauge, the rows are compiled anew and give the new value; unedited, they load."""
+    """The row pass (one file) inlines the envelope's row (another), which inlines
+    ``gauge_point`` (a third): after an edit of the gauge, the pass is compiled anew and gives
+    the new value; unedited, it loads."""
     shutil.copytree(PACKAGE, tmp_path / "semsafe", ignore=shutil.ignore_patterns("__pycache__"))
     first = run(BARRIER_ROW, tmp_path)
     assert (first["h"], first["misses"]) == (1.0, 1)  # F = 2 at x = 2 on the unit sphere
@@ -82,9 +86,9 @@ def test_an_edited_gauge_is_compiled_into_the_barrier_rows_that_inline_it(tmp_pa
 
 def test_the_source_closure_follows_imports_through_other_modules():
     """A kernel's key covers what it imports, directly or not, and nothing above it."""
-    rows = PACKAGE / "geometry" / "superquadric_barrier_rows.py"
-    closure = {p.relative_to(PACKAGE).as_posix() for p in source_closure(str(rows))}
-    assert {"geometry/superquadric.py", "exceptions.py", "compiled.py", "__init__.py"} <= closure
+    envelope = PACKAGE / "control" / "barriers" / "envelope.py"
+    closure = {p.relative_to(PACKAGE).as_posix() for p in source_closure(str(envelope))}
+    assert {"geometry/shapes/superquadric.py", "exceptions.py", "compiled.py", "__init__.py"} <= closure
     assert not any(name.startswith(("cli/", "viz/", "sim/")) for name in closure)
 
 

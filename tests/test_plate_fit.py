@@ -7,12 +7,12 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import InvalidInputError
-from semsafe.geometry.plate_distance import plate_distances, plate_normals
-from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.fitting.plate_distance import plate_distances, plate_normals
+from semsafe.geometry.fitting.residuals import taubin_distances
+from semsafe.geometry.fitting.single_fit import fit_superquadric
 from semsafe.geometry.rotations import rpy_to_matrix
-from semsafe.geometry.superquadric_fit import fit_superquadric
-from semsafe.geometry.superquadric_residuals import taubin_distances
-from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_surface, sample_union
+from semsafe.geometry.shapes.primitives import Primitive
+from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_surface, sample_union
 
 NO_VIEWS = np.zeros((0, 3))
 SCREEN = Primitive("box", (0.32, 0.01, 0.21), np.array([0.0, 0.11, 0.105]), rpy_to_matrix([-0.2, 0, 0]))
@@ -134,7 +134,7 @@ def test_a_laptop_seen_from_the_front_is_split_into_base_and_screen_and_covered(
     (there a split takes the RMS residual from about 6.8 to 4.9 mm, no better than 0.7 times
     the parent's: it is the misfit above the cloud's noise that the split removes), and the
     envelopes hold the whole laptop, the faces no camera sees included."""
-    from semsafe.geometry.superquadric_union import fit_union
+    from semsafe.geometry.fitting.union_fit import fit_union
 
     rng = np.random.default_rng(6)
     base = Primitive("box", (0.32, 0.22, 0.02), np.array([0.0, 0.0, 0.01]), np.eye(3))
@@ -166,7 +166,7 @@ def test_a_laptop_seen_whole_is_covered_where_the_screen_meets_the_base(seed):
     """The screen's last points stop short of the base (the nearer ones go to the base); run on
     by a point spacing, its envelope reaches the base's, and its fitted foot does not run on
     through the base and out below it (z = 0)."""
-    from semsafe.geometry.superquadric_union import fit_union
+    from semsafe.geometry.fitting.union_fit import fit_union
 
     rng = np.random.default_rng(seed)
     base = Primitive("box", (0.32, 0.22, 0.02), np.array([0.0, 0.0, 0.01]), np.eye(3))

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import InvalidInputError, UnknownNameError
-from semsafe.geometry.primitives import Primitive
 from semsafe.geometry.rotations import rpy_to_matrix
+from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.world.relation_regions import relation_region, relation_regions
 from semsafe.world.relations import RELATIONS, RelationParameters
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from semsafe.cli.main import main
+from semsafe.control.certifier.escape_route import shifted_gauges
 from semsafe.control.certifier.safety_filter import FilterStatus
-from semsafe.geometry.superquadric_barrier_rows import shifted_gauges
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR

@@ -12,7 +12,7 @@ from semsafe.control.certifier.safety_filter import FilterStatus
 from semsafe.control.qp.qp_problem import QPProblem
 from semsafe.control.qp.qp_solvers import solve_qp
 from semsafe.exceptions import InvalidInputError
-from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.world.scene import parse_scene
 

@@ -134,7 +134,7 @@ def test_render_writes_a_picture(small_setup, tmp_path):
 def test_perceived_geometry_covers_partially_seen_objects_and_their_around_bubbles():
     """From camera-facing clouds only: every object's envelope contains its true surface, and
     the fitted ``around`` region contains every point within the around margin of it."""
-    from semsafe.geometry.surface_sampling import sample_surface
+    from semsafe.geometry.shapes.surface_sampling import sample_surface
     from semsafe.sim.perceived_geometry import fitted_safety_map
     from semsafe.sim.scenes import shipped_scenes
     from semsafe.world.scene import load_scene

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import InvalidInputError
-from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.shapes.superquadric import Superquadric
 
 exponent = st.floats(0.05, 2.0)
 scale = st.floats(0.02, 1.0)
@@ -149,7 +149,7 @@ def test_invalid_parameters_are_rejected(kwargs):
 
 
 def _central_differences(x: np.ndarray, points: np.ndarray) -> np.ndarray:
-    from semsafe.geometry.superquadric_residuals import taubin_distances
+    from semsafe.geometry.fitting.residuals import taubin_distances
 
     central = np.empty((len(points), 11))
     for j in range(11):
@@ -167,7 +167,7 @@ def test_taubin_jacobian_matches_central_differences(s, e1, e2, a, b, c):
     cap's gradient where it binds, rotation columns by the chain rule) against central
     differences of the distances, inside and outside, away from the local axes where |x|^k is
     not smooth."""
-    from semsafe.geometry.superquadric_residuals import taubin_jacobian
+    from semsafe.geometry.fitting.residuals import taubin_jacobian
 
     rng = np.random.default_rng(s)
     x = np.concatenate(
@@ -187,7 +187,7 @@ def test_taubin_jacobian_matches_central_differences(s, e1, e2, a, b, c):
 def test_taubin_jacobian_where_the_depth_cap_binds():
     """Inside a box-like superquadric near its faces the distance is the capped axis depth: its
     rows of the Jacobian are the depth's gradient, checked against central differences."""
-    from semsafe.geometry.superquadric_residuals import taubin_distances, taubin_jacobian
+    from semsafe.geometry.fitting.residuals import taubin_distances, taubin_jacobian
 
     rng = np.random.default_rng(3)
     x = np.concatenate([[0.1, -0.2, 0.3], [0.3, -0.5, 0.2], np.log([0.2, 0.12, 0.08]), [0.15, 0.3]])
@@ -204,7 +204,7 @@ def test_taubin_jacobian_where_the_depth_cap_binds():
 def test_taubin_jacobian_is_finite_on_the_local_axes_and_at_the_centre(e1, e2):
     """Points exactly on a local axis or plane, or at the centre (a constructed cloud can hold
     them), give finite rows: the powers' logarithms at 0 must not turn 0 * inf into NaN."""
-    from semsafe.geometry.superquadric_residuals import taubin_jacobian
+    from semsafe.geometry.fitting.residuals import taubin_jacobian
 
     x = np.concatenate([np.zeros(6), np.log([0.1, 0.06, 0.04]), [e1, e2]])
     points = np.array(

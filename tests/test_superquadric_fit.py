@@ -9,10 +9,10 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import PointCloudError
+from semsafe.geometry.fitting.single_fit import fit_superquadric
 from semsafe.geometry.pointcloud_io import load_points, save_points
-from semsafe.geometry.superquadric import Superquadric
-from semsafe.geometry.superquadric_fit import fit_superquadric
-from semsafe.geometry.surface_sampling import corrupt, sample_superquadric
+from semsafe.geometry.shapes.superquadric import Superquadric
+from semsafe.geometry.shapes.surface_sampling import corrupt, sample_superquadric
 from semsafe.world.relations import RELATIONS
 
 
@@ -127,7 +127,7 @@ def test_a_refit_from_an_earlier_fit_is_one_refinement_back_to_the_same_surface(
     ignores the start and searches as before (same result as without it)."""
     import dataclasses
 
-    import semsafe.geometry.superquadric_fit as fit_module
+    import semsafe.geometry.fitting.single_fit as fit_module
 
     _, cloud = _box_cloud(noise=0.001)
     cold = fit_superquadric(cloud, seed=2)
@@ -153,8 +153,8 @@ def test_a_refit_from_an_earlier_fit_is_one_refinement_back_to_the_same_surface(
 
 
 def _box_cloud(noise: float = 0.0):
-    from semsafe.geometry.primitives import Primitive
-    from semsafe.geometry.surface_sampling import sample_surface
+    from semsafe.geometry.shapes.primitives import Primitive
+    from semsafe.geometry.shapes.surface_sampling import sample_surface
 
     rng = np.random.default_rng(0)
     box = Primitive("box", (0.2, 0.1, 0.06), np.array([0.5, 0.0, 0.03]), np.eye(3))
@@ -189,9 +189,9 @@ def test_under_a_resting_object_is_empty_and_above_is_enclosed():
 
 
 def test_union_of_an_l_shape_uses_several_parts_and_covers_it():
-    from semsafe.geometry.primitives import Primitive
-    from semsafe.geometry.superquadric_union import fit_union
-    from semsafe.geometry.surface_sampling import sample_surface
+    from semsafe.geometry.fitting.union_fit import fit_union
+    from semsafe.geometry.shapes.primitives import Primitive
+    from semsafe.geometry.shapes.surface_sampling import sample_surface
 
     rng = np.random.default_rng(0)
     arms = [
@@ -232,7 +232,7 @@ def test_fit_command_json(tmp_path, capsys):
 @given(st.integers(0, 2**31 - 1), st.floats(0.2, 1.8), st.floats(0.2, 1.8), st.floats(0.0, 0.1))
 def test_fitted_part_envelope_contains_the_grown_superquadric(seed, e1, e2, margin):
     """envelope(m) holds every point within m of the superquadric (Minkowski sum with a ball)."""
-    from semsafe.geometry.fitted_part import FittedPart
+    from semsafe.geometry.shapes.fitted_part import FittedPart
 
     rng = np.random.default_rng(seed)
     sq = Superquadric(
@@ -249,7 +249,7 @@ def test_fitted_part_envelope_contains_the_grown_superquadric(seed, e1, e2, marg
 
 
 def test_perceived_obstacles_cover_the_true_objects():
-    from semsafe.geometry.surface_sampling import sample_surface
+    from semsafe.geometry.shapes.surface_sampling import sample_surface
     from semsafe.sim.perceived_geometry import fitted_safety_map
     from semsafe.sim.scenes import SCENE_DIR
     from semsafe.world.scene import load_scene
@@ -273,7 +273,7 @@ def test_compiled_least_squares_matches_scipy_on_a_bounded_superquadric_fit():
     soft-L1, bounds) reach the same solution and cost; eps2 is held at its bound."""
     from scipy.optimize import least_squares
 
-    from semsafe.geometry.superquadric_least_squares import jacobian, residuals, solve
+    from semsafe.geometry.fitting.least_squares import jacobian, residuals, solve
 
     rng = np.random.default_rng(4)
     truth = Superquadric(np.zeros(3), np.eye(3), np.array([0.1, 0.07, 0.05]), np.array([0.5, 0.4]))
@@ -302,8 +302,8 @@ def test_compiled_least_squares_matches_scipy_on_a_bounded_superquadric_fit():
 
 def test_partial_view_of_a_box_recovers_its_unseen_extent():
     """Three cameras on one side: the size prior picks the smallest box the points allow."""
-    from semsafe.geometry.primitives import Primitive
-    from semsafe.geometry.surface_sampling import camera_facing, sample_surface
+    from semsafe.geometry.shapes.primitives import Primitive
+    from semsafe.geometry.shapes.surface_sampling import camera_facing, sample_surface
 
     rng = np.random.default_rng(2)
     box = Primitive("box", (0.2, 0.12, 0.08), np.zeros(3), Rotation.random(random_state=rng).as_matrix())
@@ -318,7 +318,7 @@ def test_partial_view_of_a_box_recovers_its_unseen_extent():
 
 def test_same_shape_ignores_the_parametrisation_but_not_the_solid():
     """The fit refines a runner-up start only when it is another solid than the winner."""
-    from semsafe.geometry.superquadric_fit import _same_shape
+    from semsafe.geometry.fitting.single_fit import _same_shape
 
     box = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *np.log([0.1, 0.06, 0.04]), 0.1, 0.1])
     cycled = box.copy()  # the same box with its axes cycled (z along the longest side)
@@ -338,10 +338,10 @@ def test_parts_that_meet_share_the_points_on_both_surfaces():
     """At the seam of an L bracket, the corner block's faces lie on the horizontal arm's
     surface run on through its end, and are refitted with it down to the bracket's end at
     x = 0; the rest of the vertical arm is not."""
-    from semsafe.geometry.cloud_neighbours import CloudNeighbours
-    from semsafe.geometry.primitives import Primitive
-    from semsafe.geometry.superquadric_union import _shared
-    from semsafe.geometry.surface_sampling import sample_surface
+    from semsafe.geometry.fitting.cloud_neighbours import CloudNeighbours
+    from semsafe.geometry.fitting.union_fit import _shared
+    from semsafe.geometry.shapes.primitives import Primitive
+    from semsafe.geometry.shapes.surface_sampling import sample_surface
 
     rng = np.random.default_rng(3)
     horizontal = Primitive("box", (0.25, 0.05, 0.05), np.array([0.175, 0, 0.025]), np.eye(3))
@@ -361,7 +361,7 @@ def test_parts_that_meet_share_the_points_on_both_surfaces():
 def test_surface_noise_reads_the_sensor_noise_off_a_curved_cloud(noise):
     """The spread across local planes is the noise, not the curvature (a 8 cm sphere), and a
     cloud that its fit follows to within it is not split further."""
-    from semsafe.geometry.superquadric_union import fit_union, surface_noise
+    from semsafe.geometry.fitting.union_fit import fit_union, surface_noise
 
     rng = np.random.default_rng(4)
     sphere = Superquadric(np.zeros(3), np.eye(3), np.full(3, 0.08), np.ones(2))
@@ -375,7 +375,7 @@ def test_a_split_within_the_rms_noise_of_the_best_wins_by_its_smaller_volume():
     smaller union settles; a clearly better RMS wins whatever its volume."""
     from dataclasses import replace
 
-    from semsafe.geometry.superquadric_union import _best_split
+    from semsafe.geometry.fitting.union_fit import _best_split
 
     rng = np.random.default_rng(0)
     sq = Superquadric(np.zeros(3), np.eye(3), np.array([0.1, 0.06, 0.04]), np.array([0.5, 0.5]))
@@ -398,8 +398,8 @@ def test_a_split_within_the_rms_noise_of_the_best_wins_by_its_smaller_volume():
 def test_neighbours_within_a_subset_are_the_subsets_own():
     """One query of the cloud gives every subset's k nearest neighbours, as a tree of the
     subset finds them (``cloud_neighbours``), also where the subset is too thin for the list."""
-    from semsafe.geometry.cloud_neighbours import CloudNeighbours
-    from semsafe.geometry.superquadric_fit import nearest_neighbours
+    from semsafe.geometry.fitting.cloud_neighbours import CloudNeighbours
+    from semsafe.geometry.fitting.single_fit import nearest_neighbours
 
     rng = np.random.default_rng(0)
     points = rng.normal(size=(1500, 3))

@@ -13,8 +13,8 @@ import yaml
 from semsafe.cli.main import main
 from semsafe.control.certifier.map_filter import filter_from_map
 from semsafe.exceptions import SafetyMapError, UnknownNameError
-from semsafe.geometry.primitives import Primitive
 from semsafe.geometry.rotations import matrix_to_rpy, rpy_to_matrix
+from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.reasoning.prompts import SYSTEM
 from semsafe.sim.perceived_geometry import fitted_safety_map
 from semsafe.viz.safety_map_view import save_safety_map_picture
@@ -111,7 +111,7 @@ def test_hand_edits_drop_and_add_regions_and_the_filter_follows(fitted, tmp_path
     cup = edited.object("cup").parts
     around = edited.regions[1].parts
     rng = np.random.default_rng(0)
-    from semsafe.geometry.surface_sampling import sample_superquadric
+    from semsafe.geometry.shapes.surface_sampling import sample_superquadric
 
     pts, normals = sample_superquadric(cup[0].envelope(0.0), 500, rng)
     probe = pts + normals * 0.09

@@ -22,7 +22,7 @@ _EXPORTS = {
     "SceneSetup": "semsafe.sim.scene_setup",
     "SemanticContext": "semsafe.world.semantic_context",
     "SemsafeError": "semsafe.exceptions",
-    "Superquadric": "semsafe.geometry.superquadric",
+    "Superquadric": "semsafe.geometry.shapes.superquadric",
     "filter_from_map": "semsafe.control.certifier.map_filter",
     "fr3_spec": "semsafe.robots.fr3",
     "load_context": "semsafe.world.semantic_context",

@@ -3,7 +3,7 @@
     frames ──robot pixels out──▶ segment + fuse ──▶ labels ──▶ unique names   (map_objects)
            ──▶ envelopes per object (unions of superquadrics)                 (fit_objects)
            ──▶ semantic context of the held object ──▶ region envelopes        (guard)
-           ──▶ SafetyMap, which ``control.map_filter.filter_from_map`` turns into the filter
+           ──▶ SafetyMap, which ``control.certifier.map_filter.filter_from_map`` turns into the filter
 
 ``perceive`` runs all of it. Every stage reports its time to ``progress(stage, message)`` and
 into the map's provenance. The held object is given (name, shape, size): the robot knows what
@@ -19,9 +19,9 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from semsafe.exceptions import SemsafeError, UnknownNameError
-from semsafe.geometry.cloud_envelope import fit_cloud
-from semsafe.geometry.fitted_part import FittedPart
-from semsafe.geometry.superquadric_union import load_kernels
+from semsafe.geometry.fitting.cloud_envelope import fit_cloud
+from semsafe.geometry.fitting.union_fit import load_kernels
+from semsafe.geometry.shapes.fitted_part import FittedPart
 from semsafe.perception.detection_labels import OracleLabelled, Unlabelled
 from semsafe.perception.fusion import FusionParameters, build_map
 from semsafe.perception.object_map import ObjectMap

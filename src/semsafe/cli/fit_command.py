@@ -15,9 +15,9 @@ import numpy as np
 
 from semsafe.cli.report import print_json
 from semsafe.exceptions import PointCloudError
-from semsafe.geometry.cloud_envelope import CloudEnvelope, fit_clouds
+from semsafe.geometry.fitting.cloud_envelope import CloudEnvelope, fit_clouds
+from semsafe.geometry.fitting.union_fit import load_kernels
 from semsafe.geometry.pointcloud_io import load_points
-from semsafe.geometry.superquadric_union import load_kernels
 from semsafe.world.relation_clouds import fit_relation
 
 

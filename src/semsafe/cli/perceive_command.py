@@ -14,7 +14,7 @@ from semsafe.world.scene import HeldObject, parse_held
 
 def add_perceive_args(p: argparse.ArgumentParser) -> None:
     from semsafe.cli.reason_command import add_backend_args
-    from semsafe.geometry.primitives import SHAPES
+    from semsafe.geometry.shapes.primitives import SHAPES
     from semsafe.perception.segmentation import SEGMENTERS
     from semsafe.pipeline import LABELLERS
 

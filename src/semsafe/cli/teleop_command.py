@@ -1,7 +1,7 @@
 """``semsafe teleop`` and ``semsafe view``: a certified run on a simulated or a real FR3, live in the browser.
 
 ``teleop SCENE.yaml|MAP_DIR --robot sim|franky [--ip HOST] --input browser|spacemouse|gamepad|careless``
-runs the certified loop (``control.certified_loop``) with that command source, at ``--rate``,
+runs the certified loop (``control.runtime.certified_loop``) with that command source, at ``--rate``,
 through the filter of ``--mode`` (built from the safety map alone: the scene's, or the folder's).
 ``view`` is the same run watched, not driven: the careless operator moves the arm. With the
 browser input (or ``--view``), the live view (``viz.live_view``) is served and its URL printed.

@@ -10,7 +10,7 @@ machine lacks and bring a web stack (dash, flask) with them; these few are short
 - ``dense_clusters``: DBSCAN on cells of side eps / 2 (core cells, their components,
   border cells); the clusters that are not small next to the largest (denoising).
 - ``ransac_plane``: the plane with most inliers within ``tolerance`` among random triples
-  (``geometry.plane_hypotheses``), refined by least squares on its inliers.
+  (``geometry.fitting.plane_hypotheses``), refined by least squares on its inliers.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from semsafe.geometry.plane_hypotheses import best_supported_plane
+from semsafe.geometry.fitting.plane_hypotheses import best_supported_plane
 
 
 def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:

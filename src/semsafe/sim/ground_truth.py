@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.robots.kinematics import Kinematics
 
 VIOLATION_KINDS = ("semantic", "environment", "self", "limits")

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.geometry.fitted_part import FittedPart
-from semsafe.geometry.superquadric_union import fit_union
-from semsafe.geometry.surface_sampling import camera_facing, corrupt, sample_union
+from semsafe.geometry.fitting.union_fit import fit_union
+from semsafe.geometry.shapes.fitted_part import FittedPart
+from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_union
 from semsafe.world.relation_envelopes import relation_envelopes
 from semsafe.world.safety_map import GuardedObject, RegionEnvelope, SafetyMap, safety_map_from_scene
 from semsafe.world.scene import Scene, SceneObject

@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from semsafe.geometry.superquadric_union import inside_union
-from semsafe.geometry.surface_sampling import sample_surface
+from semsafe.geometry.fitting.union_fit import inside_union
+from semsafe.geometry.shapes.surface_sampling import sample_surface
 from semsafe.world.safety_map import SafetyMap
 from semsafe.world.scene import Scene
 

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.geometry.primitives import Primitive
 from semsafe.geometry.rotations import rpy_to_matrix
+from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.reasoning.hazard_rules import rules_context
 from semsafe.world.relations import RelationParameters
 from semsafe.world.scene import HeldObject, Scene, SceneObject, SemanticSpec

@@ -1,6 +1,6 @@
 """From a Scene to the pieces a run needs: the robot, the safety map the filters read, ground truth.
 
-The filters are built from a ``SafetyMap`` alone (``control.map_filter``), as on a real robot;
+The filters are built from a ``SafetyMap`` alone (``control.certifier.map_filter``), as on a real robot;
 the scene file is the simulator's ground truth. The map is the scene's primitives and its
 ``semantic:`` block (``primitives``), superquadrics fitted to simulated partial clouds with
 that block (``fitted``), or whatever is passed in (``perceived``: the pipeline's map from

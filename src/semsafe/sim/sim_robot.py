@@ -3,7 +3,7 @@
 The scene's MuJoCo model (``mujoco_scene``) runs in a background thread, paced to the wall
 clock: every millisecond or so it steps the physics (1 kHz) up to the time elapsed since the
 start, holding the last commanded joint velocity, as the arm's own velocity controller would.
-The certified loop (``control.certified_loop``) therefore drives it exactly as it drives an FR3:
+The certified loop (``control.runtime.certified_loop``) therefore drives it exactly as it drives an FR3:
 it reads the state, certifies, sends, in real time. ``pause`` freezes the physics and its
 state stamps (a robot that stopped talking), for tests of the loop's watchdog.
 """

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from semsafe.geometry.surface_sampling import sample_superquadric
+from semsafe.geometry.shapes.surface_sampling import sample_superquadric
 from semsafe.world.safety_map import SafetyMap
 
 POINTS_PER_ENVELOPE = 600

@@ -1,6 +1,6 @@
 """Triangle meshes of superquadrics, for drawing envelopes (the web viewer).
 
-The surface of a superquadric (``semsafe.geometry.superquadric``) is parametrised by
+The surface of a superquadric (``semsafe.geometry.shapes.superquadric``) is parametrised by
 eta in [-pi/2, pi/2] and omega in [-pi, pi):
 
     x = a_x c(eta)^eps1 c(omega)^eps2,  y = a_y c(eta)^eps1 s(omega)^eps2,  z = a_z s(eta)^eps1,
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.shapes.superquadric import Superquadric
 
 
 def _signed_power(x: np.ndarray, e: float) -> np.ndarray:

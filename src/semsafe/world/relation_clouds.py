@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.geometry.superquadric_fit import sparse_outliers
-from semsafe.geometry.superquadric_union import UnionFit, fit_union
+from semsafe.geometry.fitting.single_fit import sparse_outliers
+from semsafe.geometry.fitting.union_fit import UnionFit, fit_union
 from semsafe.world.relations import MIN_REGION_THICKNESS, RelationParameters, relation
 
 SWEEP_COPIES = 4

@@ -12,9 +12,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from semsafe.geometry.fitted_part import FittedPart
-from semsafe.geometry.primitives import Primitive
-from semsafe.geometry.surface_sampling import sample_superquadric
+from semsafe.geometry.shapes.fitted_part import FittedPart
+from semsafe.geometry.shapes.primitives import Primitive
+from semsafe.geometry.shapes.surface_sampling import sample_superquadric
 from semsafe.world.relation_clouds import fit_relation
 from semsafe.world.relation_regions import relation_regions
 from semsafe.world.relations import RelationParameters

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.geometry.primitives import Primitive
+from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.world.relations import MIN_REGION_THICKNESS, Relation, RelationParameters, relation
 
 

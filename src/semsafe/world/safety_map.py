@@ -2,7 +2,7 @@
 
 It is the one artefact between understanding a scene and guarding motion: the pipeline
 (``semsafe.pipeline``) writes it from camera frames, a person reviews and edits it, and
-``control.map_filter.filter_from_map`` builds the filter from it and a robot alone. A folder::
+``control.certifier.map_filter.filter_from_map`` builds the filter from it and a robot alone. A folder::
 
     safety_map.yaml     objects (name, label, label source and confidence, point count,
                         envelopes), held object, the semantic context (relations, caution,
@@ -32,11 +32,11 @@ from typing import Any
 import numpy as np
 
 from semsafe.exceptions import InvalidInputError, PointCloudError, SafetyMapError, SceneError
-from semsafe.geometry.fitted_part import FittedPart
 from semsafe.geometry.pointcloud_io import load_points, save_points
-from semsafe.geometry.primitives import SHAPES, Primitive
 from semsafe.geometry.rotations import matrix_to_rpy, rpy_to_matrix
-from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.shapes.fitted_part import FittedPart
+from semsafe.geometry.shapes.primitives import SHAPES, Primitive
+from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.world.relations import RelationParameters
 from semsafe.world.scene import HeldObject, Scene, _Reader
 from semsafe.world.semantic_context import SemanticContext, context_from_document

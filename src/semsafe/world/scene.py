@@ -42,8 +42,8 @@ import numpy as np
 import yaml
 
 from semsafe.exceptions import SceneError
-from semsafe.geometry.primitives import SHAPES, SIZE_LENGTHS, Primitive
 from semsafe.geometry.rotations import rpy_to_matrix
+from semsafe.geometry.shapes.primitives import SHAPES, SIZE_LENGTHS, Primitive
 from semsafe.schema import FieldChecker
 from semsafe.world.relations import RELATIONS, RelationParameters
 from semsafe.yaml_text import YamlFileError, load_yaml, read_yaml, yaml_problem

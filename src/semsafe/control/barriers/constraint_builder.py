@@ -29,7 +29,7 @@ from semsafe.control.barriers.envelope import EnvelopeBarriers
 from semsafe.control.barriers.kind import BarrierKind
 from semsafe.control.barriers.self_collision import SelfCollisionBarriers
 from semsafe.control.barriers.table_plane import TableBarrier
-from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.robots.kinematics import Kinematics
 from semsafe.world.relations import relation
 

@@ -3,7 +3,7 @@
 Each row pairs one sphere with one superquadric that already contains the obstacle (or the
 forbidden region) grown by the sphere's radius and the filter's margin, so the sphere is clear
 of the obstacle whenever its centre is outside the superquadric (``F >= 1``). ``F`` is the
-superquadric gauge (``semsafe.geometry.superquadric``): convex, degree-one homogeneous, so
+superquadric gauge (``semsafe.geometry.shapes.superquadric``): convex, degree-one homogeneous, so
 ``h`` scales like a distance divided by the envelope size; d = dF/dp.
 
 Broad-phase bound. At the local point x = R^T (p - c) / a of an envelope with scales a and
@@ -30,7 +30,7 @@ from semsafe.compiled import kernel
 from semsafe.control.barriers.barrier import Barrier
 from semsafe.control.barriers.class_k import ClassK
 from semsafe.control.barriers.kind import BarrierKind, register_rows
-from semsafe.geometry.superquadric import PACKED_WIDTH, Superquadric, gauge_point, pack
+from semsafe.geometry.shapes.superquadric import PACKED_WIDTH, Superquadric, gauge_point, pack
 
 
 class EnvelopeTable(NamedTuple):

@@ -38,8 +38,7 @@ import numpy as np
 from semsafe.compiled import kernel
 from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.envelope import EnvelopeBarriers
-from semsafe.geometry.superquadric import PACKED_WIDTH, gauge_point
-from semsafe.geometry.superquadric_barrier_rows import shifted_gauges
+from semsafe.geometry.shapes.superquadric import PACKED_WIDTH, gauge_point
 from semsafe.robots.kinematics import Kinematics, KinematicsState
 
 STEP = 0.015
@@ -54,6 +53,28 @@ LOOKAHEAD = 3
 """Cells ahead of the nearest path cell that the held object is steered to."""
 
 _BLOCKED, _PASSABLE, _FREE = 0, 1, 2
+
+
+@kernel
+def shifted_gauges(points, point_idx, packed, shifts):
+    """Gauge F (C, K) of K (point, superquadric) pairs, every point moved by each of C shifts.
+
+    Row k pairs point ``point_idx[k]`` of ``points`` (P, 3) [m] with packed superquadric k;
+    ``shifts`` (C, 3) [m] are translations of all points together (a held object moved).
+    """
+    c_count, k_count = shifts.shape[0], point_idx.size
+    f = np.empty((c_count, k_count))
+    for c in range(c_count):
+        for r in range(k_count):
+            s = point_idx[r]
+            f[c, r] = gauge_point(
+                points[s, 0] + shifts[c, 0],
+                points[s, 1] + shifts[c, 1],
+                points[s, 2] + shifts[c, 2],
+                packed,
+                r,
+            )[0]
+    return f
 
 
 def _segment(dz: float) -> np.ndarray:

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from semsafe.compiled import kernel
-from semsafe.geometry.superquadric import PACKED_WIDTH, TINY, gauge_point
+from semsafe.geometry.shapes.superquadric import PACKED_WIDTH, TINY, gauge_point
 
 
 @kernel
@@ -43,7 +43,7 @@ def packed_from_parameters(x):
 def taubin_distances(x, points, capped=True):
     """First-order distances (F - 1) / ||grad F|| [m] (N,) of points (N, 3) to the
     superquadric with parameters x = (centre (3), rotation vector (3), log scales (3), eps1,
-    eps2): the residual of ``superquadric_fit`` (argument order of scipy's least_squares).
+    eps2): the residual of ``fitting.single_fit`` (argument order of scipy's least_squares).
 
     ``capped``: inside (F < 1) the first-order distance follows the axis that dominates the
     gauge, not the nearest face: 15 mm for a point 7 mm under the top of a long bar, near its

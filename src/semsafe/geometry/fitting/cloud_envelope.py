@@ -26,9 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.geometry.superquadric import Superquadric
-from semsafe.geometry.superquadric_fit import grown_to_contain, sparse_outliers
-from semsafe.geometry.superquadric_union import UnionFit, fit_union, inside_union
+from semsafe.geometry.fitting.single_fit import grown_to_contain, sparse_outliers
+from semsafe.geometry.fitting.union_fit import UnionFit, fit_union, inside_union
+from semsafe.geometry.shapes.superquadric import Superquadric
 
 FIT_POINTS = 2000
 

@@ -1,4 +1,4 @@
-"""Signed distances to a plate: the residual of a thin cloud's fit (``superquadric_fit``).
+"""Signed distances to a plate: the residual of a thin cloud's fit (``fitting.single_fit``).
 
 A plate is a prism, the slab |z| <= c of a superellipse cylinder, in local coordinates
 l = R^T (p - c0) of x = (centre c0 (3), rotation vector (3), log scales (a, b, c), eps1, eps2):
@@ -37,7 +37,7 @@ import math
 import numpy as np
 
 from semsafe.compiled import kernel
-from semsafe.geometry.superquadric_residuals import fill_rotation_columns, packed_from_parameters
+from semsafe.geometry.fitting.residuals import fill_rotation_columns, packed_from_parameters
 
 PLATE_EPS1 = 0.1
 """eps1 of the superquadric that stores a fitted plate: flat faces (2/eps1 = 20), square rim

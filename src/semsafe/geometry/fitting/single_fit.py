@@ -9,7 +9,7 @@ with F the gauge (``superquadric``): exact for spheres and close to the Euclidea
 near the surface (the radial distance along rays from the centre is badly amplified near a
 flat shape's rim); inside, it is capped by the distance along the nearest local axis
 (``taubin_distances``). It is minimised with a compiled robust (soft-L1), bounded
-Levenberg-Marquardt (``superquadric_least_squares``) on a seeded subsample of at most
+Levenberg-Marquardt (``fitting.least_squares``) on a seeded subsample of at most
 ``max_fit_points``. Starts: z along each of the three principal axes, each with square and
 round cross-sections and profiles (12); each is screened for SCREEN_ITERATIONS with a cheap
 Jacobian and scored by its data cost on the whole subsample; the REFINED_STARTS best are
@@ -62,16 +62,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from semsafe.exceptions import InvalidInputError, PointCloudError
-from semsafe.geometry.plate_distance import PLATE_EPS1, plate_normals
-from semsafe.geometry.superquadric import EPSILON_MAX, EPSILON_MIN, Superquadric, gauge_rows
-from semsafe.geometry.superquadric_least_squares import (
+from semsafe.geometry.fitting.least_squares import (
     N_PARAMS,
     distances,
     residuals,
     soft_l1_cost,
     solve,
 )
-from semsafe.geometry.superquadric_residuals import packed_from_parameters
+from semsafe.geometry.fitting.plate_distance import PLATE_EPS1, plate_normals
+from semsafe.geometry.fitting.residuals import packed_from_parameters
+from semsafe.geometry.shapes.superquadric import EPSILON_MAX, EPSILON_MIN, Superquadric, gauge_rows
 
 EPS_BOUNDS = (0.05, 1.9)
 SCREEN_ITERATIONS = 5

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.shapes.superquadric import Superquadric
 
 
 @dataclass(frozen=True)

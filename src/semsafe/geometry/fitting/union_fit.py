@@ -43,10 +43,9 @@ from scipy.spatial import cKDTree
 
 from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
-from semsafe.geometry.cloud_neighbours import CloudNeighbours
-from semsafe.geometry.plane_hypotheses import best_supported_plane
-from semsafe.geometry.superquadric import Superquadric
-from semsafe.geometry.superquadric_fit import (
+from semsafe.geometry.fitting.cloud_neighbours import CloudNeighbours
+from semsafe.geometry.fitting.plane_hypotheses import best_supported_plane
+from semsafe.geometry.fitting.single_fit import (
     NEIGHBOURS,
     TIE_TOLERANCE,
     SuperquadricFit,
@@ -54,6 +53,7 @@ from semsafe.geometry.superquadric_fit import (
     fit_superquadric,
     principal_frame,
 )
+from semsafe.geometry.shapes.superquadric import Superquadric
 
 CUT_CANDIDATES = 2
 REASSIGN_ROUNDS = 2
@@ -72,7 +72,7 @@ class UnionFit:
     Attributes:
         parts: One fit per part.
         labels: Part index of every input point (N,), -1 for outliers (isolated, or rejected
-            by their part's inlier rule, see ``superquadric_fit``); a point at a seam, an
+            by their part's inlier rule, see ``fitting.single_fit``); a point at a seam, an
             inlier of two parts, gets the later one.
     """
 

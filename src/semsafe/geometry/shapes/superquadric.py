@@ -21,8 +21,8 @@ Homogeneity also gives overflow-free evaluation: with ``m = max_i |x_i|`` we eva
 ``x / m`` (all components in [-1, 1]) and multiply back, ``F(x) = m F(x / m)``, and the gradient
 is homogeneous of degree zero, ``grad F(x) = grad F(x / m)``.
 
-The barrier kernels on the gauge are in ``superquadric_barrier_rows``, the fit's residuals and
-Jacobians in ``superquadric_residuals``.
+The barrier rows on the gauge are in ``control.barriers.envelope``, the fit's residuals and
+Jacobians in ``fitting.residuals``.
 """
 
 from __future__ import annotations

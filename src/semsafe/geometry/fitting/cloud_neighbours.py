@@ -1,6 +1,6 @@
 """A cloud's nearest neighbours found once, then read within any subset of it.
 
-A union fit (``superquadric_union``) fits many subsets of one cloud: the halves of every
+A union fit (``fitting.union_fit``) fits many subsets of one cloud: the halves of every
 candidate split, the parts after each reassignment. Each fit needs every point's k nearest
 other points within its subset. ``CloudNeighbours`` queries the whole cloud once for its
 ``K`` nearest others; within a subset, a point's k nearest others are the first k of that

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from semsafe.geometry.primitives import Primitive
-from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.shapes.primitives import Primitive
+from semsafe.geometry.shapes.superquadric import Superquadric
 
 
 def sample_surface(part: Primitive, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from semsafe.exceptions import InvalidInputError
-from semsafe.geometry.superquadric import Superquadric
+from semsafe.geometry.shapes.superquadric import Superquadric
 
 SHAPES = ("box", "cylinder", "sphere")
 SIZE_LENGTHS = {"box": 3, "cylinder": 2, "sphere": 1}

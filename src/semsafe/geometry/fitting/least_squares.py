@@ -1,10 +1,11 @@
 """The least-squares problem of the superquadric fit and its bounded, robust solver.
 
 Residuals of x = (centre (3), rotation vector (3), log scales (3), eps1, eps2) on a cloud
-(N, 3) [m]: the Taubin distances of the points (``superquadric_residuals.taubin_distances``), or for a
+(N, 3) [m]: the Taubin distances of the points (``fitting.residuals.taubin_distances``), or for a
 plate the distances to its prism (``plate_distance``, given the camera positions), then
 three size-prior residuals w(N) a_i, w = SIZE_PRIOR sqrt(N / PRIOR_POINTS) so that the prior
-keeps its weight against the data whatever the number of points (see ``superquadric_fit``). Their soft-L1 cost
+keeps its weight against the data whatever the number of points (see
+``fitting.single_fit``). Their soft-L1 cost
 
     C(x) = sum_i s^2 rho(r_i^2 / s^2),    rho(z) = 2 (sqrt(1 + z) - 1),
 
@@ -33,8 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from semsafe.compiled import kernel
-from semsafe.geometry.plate_distance import plate_distances, plate_jacobian
-from semsafe.geometry.superquadric_residuals import (
+from semsafe.geometry.fitting.plate_distance import plate_distances, plate_jacobian
+from semsafe.geometry.fitting.residuals import (
     taubin_distances,
     taubin_jacobian,
     taubin_jacobian_fixed_norm,
