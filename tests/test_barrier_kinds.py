@@ -12,39 +12,33 @@ from semsafe.compiled import kernel
 from semsafe.control.barriers.barrier import Barrier
 from semsafe.control.barriers.class_k import ClassK
 from semsafe.control.barriers.constraint_set import ConstraintSet
-from semsafe.control.barriers.kind import BarrierKind, register_rows
+from semsafe.control.barriers.kind import BarrierKind, barrier_table, register_rows
 from semsafe.control.barriers.table_plane import TableBarrier
 from semsafe.control.certifier.safety_filter import FilterStatus, SafetyFilter
 
 RATE = 45.0
 
 
-class HalfSpaceTable(NamedTuple):
-    """Per row: ``sphere``, no ``other``, the unit ``normal`` (m, 3), the ``offset`` (m,) [m]
-    of h = n . p - offset, and the plane's ``rate`` (m,) [m/s]: h's own rate (a plane moving
-    along its normal at -rate)."""
-
-    sphere: np.ndarray
-    other: np.ndarray
-    normal: np.ndarray
-    offset: np.ndarray
-    rate: np.ndarray
+class HalfSpaceRows(NamedTuple):
+    """The half-space kind's token; parameters: the unit normal n (columns 0-2), the offset
+    [m] of h = n . p - offset (3) and h's own rate [m/s] (4): a plane moving along its normal
+    at -rate."""
 
 
 @kernel(inline="always")
-def half_space_row(table, i, p):
-    n, s = table.normal, table.sphere[i]
-    h = n[i, 0] * p[s, 0] + n[i, 1] * p[s, 1] + n[i, 2] * p[s, 2] - table.offset[i]
-    return h, n[i, 0], n[i, 1], n[i, 2], table.rate[i]
+def half_space_row(i, p, sphere, other, params):
+    n, s = params, sphere[i]
+    h = n[i, 0] * p[s, 0] + n[i, 1] * p[s, 1] + n[i, 2] * p[s, 2] - params[i, 3]
+    return h, n[i, 0], n[i, 1], n[i, 2], params[i, 4]
 
 
 @kernel(inline="always")
-def half_space_bound(table, i, p):
-    h, _, _, _, rate = half_space_row(table, i, p)
+def half_space_bound(i, p, sphere, other, params):
+    h, _, _, _, rate = half_space_row(i, p, sphere, other, params)
     return h, 1.0, rate, True
 
 
-register_rows(HalfSpaceTable, half_space_row, half_space_bound)
+register_rows(HalfSpaceRows, half_space_row, half_space_bound)
 
 
 class HalfSpaceBarriers(BarrierKind):
@@ -53,13 +47,8 @@ class HalfSpaceBarriers(BarrierKind):
     def __init__(self, spheres, normal, offsets, class_k, rate=0.0):
         spheres = np.asarray(spheres, np.int64)
         normals = np.tile(np.asarray(normal, float) / np.linalg.norm(normal), (spheres.size, 1))
-        self.table = HalfSpaceTable(
-            spheres,
-            np.full(spheres.size, -1, np.int64),
-            normals,
-            np.asarray(offsets, float),
-            np.full(spheres.size, rate),
-        )
+        params = np.column_stack([normals, np.asarray(offsets, float), np.full(spheres.size, rate)])
+        self.table = barrier_table(HalfSpaceRows(), spheres, np.full(spheres.size, -1), params)
         self.barriers = tuple(Barrier("environment", f"environment/wall/{s}", "wall") for s in spheres)
         self.class_k = (class_k,) * spheres.size
 
@@ -108,7 +97,9 @@ def test_a_half_space_in_place_of_the_table_certifies_the_same_commands(small_se
     def as_half_space(kinds):
         (table,) = [k for k in kinds if isinstance(k, TableBarrier)]
         others = [k for k in kinds if not isinstance(k, TableBarrier)]
-        plane = HalfSpaceBarriers(table.table.sphere, [0.0, 0.0, 1.0], table.table.offset, table.class_k[0])
+        plane = HalfSpaceBarriers(
+            table.table.sphere, [0.0, 0.0, 1.0], table.table.params[:, 0], table.class_k[0]
+        )
         plane.barriers = table.barriers
         return [*others[:1], plane, *others[1:]]  # the table's place in the row order
 
@@ -167,9 +158,14 @@ def test_a_moving_wall_pushes_the_arm_away(small_setup):
     assert np.all(G[wall] @ result.u_cert >= 0.1 - alpha - 1e-7)
 
 
-def test_a_table_without_its_sphere_fields_is_refused():
-    class Bare(NamedTuple):
+def test_a_token_with_fields_and_an_unregistered_token_are_refused():
+    class Fields(NamedTuple):
         offset: np.ndarray
 
-    with pytest.raises(TypeError, match="'sphere' and 'other'"):
-        register_rows(Bare, half_space_row, half_space_bound)
+    class Unregistered(NamedTuple):
+        pass
+
+    with pytest.raises(TypeError, match="empty NamedTuple"):
+        register_rows(Fields, half_space_row, half_space_bound)
+    with pytest.raises(TypeError, match="not a registered barrier kind"):
+        barrier_table(Unregistered(), [0], [-1], np.zeros((1, 5)))

@@ -23,14 +23,16 @@ BARRIER_ROW = textwrap.dedent(
     """
     import json
     import numpy as np
-    from semsafe.control.barriers.envelope import EnvelopeTable
+    from semsafe.control.barriers.envelope import EnvelopeBarriers
+    from semsafe.control.barriers.barrier import Barrier
+    from semsafe.control.barriers.class_k import ClassK
     from semsafe.control.barriers.row_pass import all_rows as rows
-    from semsafe.geometry.shapes.superquadric import pack
+    from semsafe.geometry.shapes.superquadric import Superquadric
 
-    packed = pack(np.zeros((1, 3)), np.eye(3)[None], np.ones((1, 3)), np.ones((1, 2)))
+    unit = Superquadric(np.zeros(3), np.eye(3), np.ones(3), np.ones(2))
+    kind = EnvelopeBarriers([0], [unit], [Barrier("environment", "unit")], [ClassK(1.0)])
     one = np.ones(1)
-    table = EnvelopeTable(np.zeros(1, np.int64), np.full(1, -1, np.int64), packed, one, np.zeros(1, bool))
-    h, _, _ = rows((table,), np.array([[2.0, 0.0, 0.0]]), np.zeros((1, 3, 7)), one, one, 1.0)
+    h, _, _ = rows((kind.table,), np.array([[2.0, 0.0, 0.0]]), np.zeros((1, 3, 7)), one, one, 1.0)
     stats = rows.stats
     print(json.dumps({"h": h[0], "hits": sum(stats.cache_hits.values()),
                       "misses": sum(stats.cache_misses.values())}))
@@ -78,7 +80,7 @@ def test_an_edited_gauge_is_compiled_into_the_barrier_rows_that_inline_it(tmp_pa
     assert (first["h"], first["misses"]) == (1.0, 1)  # F = 2 at x = 2 on the unit sphere
     again = run(BARRIER_ROW, tmp_path)
     assert (again["h"], again["hits"], again["misses"]) == (1.0, 1, 0)  # loaded from the cache
-    gauge = tmp_path / "semsafe" / "geometry" / "superquadric.py"
+    gauge = tmp_path / "semsafe" / "geometry" / "shapes" / "superquadric.py"
     edit(gauge, "    return f_value, gx, gy, gz\n", "    return 3.0 * f_value, gx, gy, gz\n")
     edited = run(BARRIER_ROW, tmp_path)
     assert (edited["h"], edited["misses"]) == (5.0, 1)  # 3 F - 1: the new gauge ran
@@ -98,23 +100,22 @@ FOREIGN_KIND = textwrap.dedent(
     from typing import NamedTuple
     import numpy as np
     from semsafe.compiled import kernel
-    from semsafe.control.barriers.kind import register_rows
+    from semsafe.control.barriers.kind import barrier_table, register_rows
     from semsafe.control.barriers.row_pass import all_rows
 
-    class ProbeTable(NamedTuple):
-        sphere: np.ndarray
-        other: np.ndarray
+    class ProbeRows(NamedTuple):
+        pass
 
     @kernel(inline="always")
-    def row(table, i, p):
-        return p[table.sphere[i], 0], 1.0, 0.0, 0.0, 0.0
+    def row(i, p, sphere, other, params):
+        return p[sphere[i], 0], 1.0, 0.0, 0.0, 0.0
 
     @kernel(inline="always")
-    def bound(table, i, p):
-        return p[table.sphere[i], 0], 1.0, 0.0, True
+    def bound(i, p, sphere, other, params):
+        return p[sphere[i], 0], 1.0, 0.0, True
 
-    register_rows(ProbeTable, row, bound)
-    table = ProbeTable(np.zeros(1, np.int64), np.full(1, -1, np.int64))
+    register_rows(ProbeRows, row, bound)
+    table = barrier_table(ProbeRows(), [0], [-1], np.zeros((1, 0)))
     h, _, _ = all_rows((table,), np.full((1, 3), 0.25), np.zeros((1, 3, 7)), np.ones(1), np.ones(1), 1.0)
     print(json.dumps({"h": h[0]}))
     """
@@ -123,10 +124,11 @@ PLANE_ROWS = textwrap.dedent(
     """
     import json
     import numpy as np
+    from semsafe.control.barriers.kind import barrier_table
     from semsafe.control.barriers.row_pass import all_rows
-    from semsafe.control.barriers.table_plane import TablePlaneTable
+    from semsafe.control.barriers.table_plane import TablePlaneRows
 
-    table = TablePlaneTable(np.zeros(1, np.int64), np.full(1, -1, np.int64), np.full(1, 0.5))
+    table = barrier_table(TablePlaneRows(), [0], [-1], [[0.5]])
     h, _, _ = all_rows((table,), np.full((1, 3), 2.0), np.zeros((1, 3, 7)), np.ones(1), np.ones(1), 1.0)
     stats = all_rows.stats
     print(json.dumps({"h": h[0], "hits": sum(stats.cache_hits.values())}))

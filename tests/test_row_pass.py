@@ -111,7 +111,7 @@ def test_a_violated_row_takes_the_general_path(desk):
     ((first, envelopes),) = filt.constraints.kind(EnvelopeBarriers)
     region = next(i for i, b in enumerate(envelopes.barriers) if b.kind == "semantic")
     p_spheres = state.p_spheres.copy()
-    p_spheres[envelopes.table.sphere[region]] = envelopes.table.packed[region, :3] + [1e-3, 0.0, 0.0]
+    p_spheres[envelopes.table.sphere[region]] = envelopes.table.params[region, :3] + [1e-3, 0.0, 0.0]
     inside = dataclasses.replace(state, p_spheres=p_spheres)
     setup = filt.problem.setup(inside, np.zeros(7), filt.R_des)
     assert filt.problem.reduced(inside, setup) == NEEDS_GENERAL_PATH

@@ -29,45 +29,42 @@ import numpy as np
 from semsafe.compiled import kernel
 from semsafe.control.barriers.barrier import Barrier
 from semsafe.control.barriers.class_k import ClassK
-from semsafe.control.barriers.kind import BarrierKind, register_rows
+from semsafe.control.barriers.kind import BarrierKind, barrier_table, register_rows
 from semsafe.geometry.shapes.superquadric import PACKED_WIDTH, Superquadric, gauge_point, pack
 
+LIPSCHITZ, SIDEWAYS = PACKED_WIDTH, PACKED_WIDTH + 1
+"""Columns of the envelope kind's parameters after its packed superquadric (``pack``): the
+bound on ||dF/dp|| [1/m] and whether the row escapes sideways (1.0) (module doc)."""
 
-class EnvelopeTable(NamedTuple):
-    """Per row: its ``sphere`` (m,), no ``other`` (-1), its envelope ``packed`` (m,
-    PACKED_WIDTH) (``superquadric.pack``), the ``lipschitz`` bound on ||dF/dp|| (m,) [1/m] and
-    whether it escapes ``sideways`` (m,) (module doc)."""
 
-    sphere: np.ndarray
-    other: np.ndarray
-    packed: np.ndarray
-    lipschitz: np.ndarray
-    sideways: np.ndarray
+class EnvelopeRows(NamedTuple):
+    """The envelope kind's token; its parameters: the packed superquadric (columns 0 to
+    PACKED_WIDTH - 1), ``LIPSCHITZ`` and ``SIDEWAYS``."""
 
 
 @kernel(inline="always")
-def envelope_row(table, i, p):
+def envelope_row(i, p, sphere, other, params):
     """(h, d, h_t) of row i at sphere centres p (S, 3) [m] (module doc; a static envelope)."""
-    s = table.sphere[i]
-    f, d0, d1, d2 = gauge_point(p[s, 0], p[s, 1], p[s, 2], table.packed, i)
-    if f < 1.0 and table.sideways[i]:
-        f, d0, d1, _ = gauge_point(p[s, 0], p[s, 1], table.packed[i, 2], table.packed, i)
+    s = sphere[i]
+    f, d0, d1, d2 = gauge_point(p[s, 0], p[s, 1], p[s, 2], params, i)
+    if f < 1.0 and params[i, SIDEWAYS] > 0.0:
+        f, d0, d1, _ = gauge_point(p[s, 0], p[s, 1], params[i, 2], params, i)
         d2 = 0.0
     return f - 1.0, d0, d1, d2, 0.0
 
 
 @kernel(inline="always")
-def envelope_bound(table, i, p):
+def envelope_bound(i, p, sphere, other, params):
     """(max_i |x_i| - 1, the row's Lipschitz bound, 0, not exact) (module doc)."""
-    P, s = table.packed, table.sphere[i]
+    P, s = params, sphere[i]
     dx, dy, dz = p[s, 0] - P[i, 0], p[s, 1] - P[i, 1], p[s, 2] - P[i, 2]
     x0 = (P[i, 3] * dx + P[i, 6] * dy + P[i, 9] * dz) * P[i, 12]
     x1 = (P[i, 4] * dx + P[i, 7] * dy + P[i, 10] * dz) * P[i, 13]
     x2 = (P[i, 5] * dx + P[i, 8] * dy + P[i, 11] * dz) * P[i, 14]
-    return max(abs(x0), abs(x1), abs(x2)) - 1.0, table.lipschitz[i], 0.0, False
+    return max(abs(x0), abs(x1), abs(x2)) - 1.0, P[i, LIPSCHITZ], 0.0, False
 
 
-register_rows(EnvelopeTable, envelope_row, envelope_bound)
+register_rows(EnvelopeRows, envelope_row, envelope_bound)
 
 
 def lipschitz_bounds(packed: np.ndarray) -> np.ndarray:
@@ -100,10 +97,8 @@ class EnvelopeBarriers(BarrierKind):
             np.array([e.scale for e in envelopes], float).reshape(-1, 3),
             np.array([e.epsilon for e in envelopes], float).reshape(-1, 2),
         ).reshape(-1, PACKED_WIDTH)
-        self.table = EnvelopeTable(
-            np.asarray(sphere_indices, dtype=np.int64).reshape(m),
-            np.full(m, -1, np.int64),
-            packed,
-            lipschitz_bounds(packed),
-            np.zeros(m, bool) if sideways is None else np.asarray(sideways, bool).reshape(m),
+        escapes = np.zeros(m) if sideways is None else np.asarray(sideways, float).reshape(m)
+        params = np.column_stack([packed, lipschitz_bounds(packed), escapes])
+        self.table = barrier_table(
+            EnvelopeRows(), np.asarray(sphere_indices).reshape(m), np.full(m, -1), params
         )

@@ -6,8 +6,8 @@ Row i of the filter, of any registered kind (``kind``), is
 
 with (h, d, h_t) from the kind's row function, J_a, J_b the Jacobians (3, n) of its spheres (no
 J_b for a single sphere) and alpha_i its class-K function capped at h_i / dt (``class_k``). The
-pass iterates the kinds' tables in the constraint set's order; the kinds are resolved from the
-tables' types when it is compiled, so a new kind needs no edit here. Two drivers share the
+pass iterates the kinds' tables in the constraint set's order; each kind's functions are found
+from its token's type when the pass is compiled, so a new kind needs no edit here. Two drivers share the
 rows:
 
 * ``all_rows``: every row's h, G and b (the general path: recovery, the margin band, a stop;
@@ -91,16 +91,17 @@ def all_rows(tables, p, J, gain, exponent, inv_dt):
     (S, 3, n) (module doc)."""
     m = 0
     for table in literal_unroll(tables):
-        m += table.sphere.size
+        m += table[1].size
     n = J.shape[2]
     h = np.empty(m)
     G = np.empty((m, n))
     b = np.empty(m)
     i = 0
     for table in literal_unroll(tables):
-        for t in range(table.sphere.size):
-            a, o = table.sphere[t], table.other[t]
-            value, d0, d1, d2, rate = barrier_row(table, t, p)
+        token, sphere, other, params = table  # once per kind (``kind``: reference counts)
+        for t in range(sphere.size):
+            a, o = sphere[t], other[t]
+            value, d0, d1, d2, rate = barrier_row(token, t, p, sphere, other, params)
             h[i] = value
             b[i] = -alpha_of(value, gain[i], exponent[i], inv_dt) - rate
             for j in range(n):
@@ -124,11 +125,12 @@ def reduced_rows(p, J, row_args, ellipsoid, buffers):
     skipped = 0
     i = -1
     for table in literal_unroll(tables):
-        for t in range(table.sphere.size):
+        token, sphere, other, params = table  # once per kind (``kind``: reference counts)
+        for t in range(sphere.size):
             i += 1
-            a, o = table.sphere[t], table.other[t]
+            a, o = sphere[t], other[t]
             speed = w[a] + (w[o] if o >= 0 else 0.0)
-            h_lb, lipschitz, rate_lb, exact = barrier_bound(table, t, p)
+            h_lb, lipschitz, rate_lb, exact = barrier_bound(token, t, p, sphere, other, params)
             if h_lb > 0.0 and lipschitz * speed <= alpha_of(h_lb, gain[i], exponent[i], inv_dt) + rate_lb:
                 if exact:
                     h_out[i] = h_lb
@@ -136,7 +138,7 @@ def reduced_rows(p, J, row_args, ellipsoid, buffers):
                     h_out[i] = np.nan
                     skipped += 1
                 continue
-            value, d0, d1, d2, rate = barrier_row(table, t, p)
+            value, d0, d1, d2, rate = barrier_row(token, t, p, sphere, other, params)
             h_out[i] = value
             bound = -alpha_of(value, gain[i], exponent[i], inv_dt) - rate
             if not (0.0 <= value < np.inf) or bound > 0.0:  # recovery, a stop or the band rule

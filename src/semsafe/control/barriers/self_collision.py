@@ -15,37 +15,33 @@ import numpy as np
 from semsafe.compiled import kernel
 from semsafe.control.barriers.barrier import Barrier
 from semsafe.control.barriers.class_k import ClassK
-from semsafe.control.barriers.kind import BarrierKind, register_rows
+from semsafe.control.barriers.kind import BarrierKind, barrier_table, register_rows
 
 
-class SpherePairTable(NamedTuple):
-    """Per row: the pair's spheres ``sphere`` and ``other`` (m,), and ``offset`` = r_a + r_b +
-    margin (m,) [m]: h = distance - offset."""
-
-    sphere: np.ndarray
-    other: np.ndarray
-    offset: np.ndarray
+class SpherePairRows(NamedTuple):
+    """The sphere-pair kind's token; its parameters: column 0 the ``offset`` = r_a + r_b +
+    margin [m] of h = distance - offset."""
 
 
 @kernel(inline="always")
-def sphere_pair_row(table, i, p):
+def sphere_pair_row(i, p, sphere, other, params):
     """(h, d, h_t) of row i at sphere centres p (S, 3) [m]."""
-    a, b = table.sphere[i], table.other[i]
+    a, b = sphere[i], other[i]
     dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
     dist = np.sqrt(dx * dx + dy * dy + dz * dz)
     inv = 1.0 / max(dist, 1e-12)
-    return dist - table.offset[i], dx * inv, dy * inv, dz * inv, 0.0
+    return dist - params[i, 0], dx * inv, dy * inv, dz * inv, 0.0
 
 
 @kernel(inline="always")
-def sphere_pair_bound(table, i, p):
+def sphere_pair_bound(i, p, sphere, other, params):
     """h itself (exact), ||d|| = 1, both ends on the arm."""
-    a, b = table.sphere[i], table.other[i]
+    a, b = sphere[i], other[i]
     dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
-    return np.sqrt(dx * dx + dy * dy + dz * dz) - table.offset[i], 1.0, 0.0, True
+    return np.sqrt(dx * dx + dy * dy + dz * dz) - params[i, 0], 1.0, 0.0, True
 
 
-register_rows(SpherePairTable, sphere_pair_row, sphere_pair_bound)
+register_rows(SpherePairRows, sphere_pair_row, sphere_pair_bound)
 
 
 class SelfCollisionBarriers(BarrierKind):
@@ -62,6 +58,6 @@ class SelfCollisionBarriers(BarrierKind):
         pairs_arr = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
         a, b = pairs_arr[:, 0].copy(), pairs_arr[:, 1].copy()
         radii = np.asarray(radii, float)
-        self.table = SpherePairTable(a, b, radii[a] + radii[b] + margin)
+        self.table = barrier_table(SpherePairRows(), a, b, (radii[a] + radii[b] + margin)[:, None])
         self.barriers = tuple(Barrier("self", f"self/{names[i]}/{names[j]}") for i, j in pairs_arr)
         self.class_k = (class_k,) * len(self.barriers)

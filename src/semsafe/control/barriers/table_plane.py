@@ -12,31 +12,27 @@ import numpy as np
 from semsafe.compiled import kernel
 from semsafe.control.barriers.barrier import Barrier
 from semsafe.control.barriers.class_k import ClassK
-from semsafe.control.barriers.kind import BarrierKind, register_rows
+from semsafe.control.barriers.kind import BarrierKind, barrier_table, register_rows
 
 
-class TablePlaneTable(NamedTuple):
-    """Per row: its ``sphere`` (m,), no ``other`` (-1), and ``offset`` = radius + margin +
-    z_table (m,) [m]: h = z - offset."""
-
-    sphere: np.ndarray
-    other: np.ndarray
-    offset: np.ndarray
+class TablePlaneRows(NamedTuple):
+    """The table-plane kind's token; its parameters: column 0 the ``offset`` = radius + margin
+    + z_table [m] of h = z - offset."""
 
 
 @kernel(inline="always")
-def table_plane_row(table, i, p):
+def table_plane_row(i, p, sphere, other, params):
     """(h, d, h_t) of row i at sphere centres p (S, 3) [m]."""
-    return p[table.sphere[i], 2] - table.offset[i], 0.0, 0.0, 1.0, 0.0
+    return p[sphere[i], 2] - params[i, 0], 0.0, 0.0, 1.0, 0.0
 
 
 @kernel(inline="always")
-def table_plane_bound(table, i, p):
+def table_plane_bound(i, p, sphere, other, params):
     """h itself (exact), ||d|| = 1, a static plane."""
-    return p[table.sphere[i], 2] - table.offset[i], 1.0, 0.0, True
+    return p[sphere[i], 2] - params[i, 0], 1.0, 0.0, True
 
 
-register_rows(TablePlaneTable, table_plane_row, table_plane_bound)
+register_rows(TablePlaneRows, table_plane_row, table_plane_bound)
 
 
 class TableBarrier(BarrierKind):
@@ -53,6 +49,6 @@ class TableBarrier(BarrierKind):
     ) -> None:
         sphere = np.asarray(sphere_indices, dtype=np.int64)
         offset = np.asarray(radii, float)[sphere] + margin + z_table
-        self.table = TablePlaneTable(sphere, np.full(sphere.size, -1, np.int64), offset)
+        self.table = barrier_table(TablePlaneRows(), sphere, np.full(sphere.size, -1), offset[:, None])
         self.barriers = tuple(Barrier("table", f"table/{n}", obj="table") for n in names)
         self.class_k = (class_k,) * len(self.barriers)

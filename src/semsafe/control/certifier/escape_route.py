@@ -176,7 +176,9 @@ class EscapeRoute:
         """Sphere indices of the held object."""
         rows = [(k, r) for k in kinds for r in np.flatnonzero(np.isin(k.table.sphere, self.held))]
         self._idx = np.array([k.table.sphere[r] for k, r in rows], dtype=np.int64)
-        self._packed = np.ascontiguousarray([k.table.packed[r] for k, r in rows]).reshape(-1, PACKED_WIDTH)
+        self._packed = np.ascontiguousarray([k.table.params[r, :PACKED_WIDTH] for k, r in rows]).reshape(
+            -1, PACKED_WIDTH
+        )
         envelopes = [k.envelopes[r] for k, r in rows]
         half_extent = np.array([np.abs(e.rotation) @ e.scale for e in envelopes]).reshape(-1, 3)
         centres = np.array([e.center for e in envelopes]).reshape(-1, 3)
