@@ -6,10 +6,10 @@ up a layer is still a lower layer that knows a higher one.
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 import semsafe
+from semsafe.compiled import imported_names
 
 ROOT = Path(semsafe.__file__).parent
 LAYERS = [
@@ -47,15 +47,7 @@ def import_graph() -> dict[str, set[str]]:
 
     graph = {}
     for module, path in mods.items():
-        targets = set()
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.Import):
-                names = [alias.name for alias in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                names = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
-            else:
-                continue
-            targets |= {resolve(n) for n in names if n.split(".")[0] == "semsafe"}
+        targets = {resolve(name) for name in imported_names(path)}
         graph[module] = {t for t in targets if t and t != module}
     return graph
 

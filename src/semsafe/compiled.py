@@ -56,22 +56,23 @@ def _module_file(name: str) -> Path | None:
     return None
 
 
+def imported_names(path: Path) -> set[str]:
+    """The semsafe names that the import statements of ``path`` name, wherever they stand: a
+    module, or a module followed by a name it holds (``from m import x`` gives m and m.x)."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_bytes(), str(path))):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.update([node.module] + [f"{node.module}.{alias.name}" for alias in node.names])
+    return {name for name in names if name.split(".")[0] == "semsafe"}
+
+
 @functools.cache
 def _imported_modules(path: Path) -> frozenset[str]:
-    """Names of the semsafe modules (and the packages on their way) that ``path`` imports."""
-    tree = ast.parse(path.read_bytes(), str(path))
-    names: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            found = [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            found = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
-        else:
-            continue
-        for name in found:
-            parts = name.split(".")
-            names.update(".".join(parts[: i + 1]) for i in range(len(parts)))
-    return frozenset(name for name in names if name.split(".")[0] == "semsafe")
+    """The semsafe modules (and the packages on their way) that ``path`` may import."""
+    parts = [name.split(".") for name in imported_names(path)]
+    return frozenset(".".join(p[: i + 1]) for p in parts for i in range(len(p)))
 
 
 @functools.cache

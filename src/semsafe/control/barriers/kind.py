@@ -97,22 +97,21 @@ def barrier_bound(token, i, p, sphere, other, params):
     raise NotImplementedError("barrier_bound runs in compiled code only")
 
 
-@overload(barrier_row, inline="always")
-def _barrier_row(token, i, p, sphere, other, params):
-    functions = _functions_of(token)
-    if functions is not None:
-        row = functions[0]
-        return lambda token, i, p, sphere, other, params: row(i, p, sphere, other, params)
-    return None
+def _selector(slot: int):
+    """The overload that calls a registered kind's row (slot 0) or bound (slot 1) function."""
+
+    def select(token, i, p, sphere, other, params):
+        functions = _functions_of(token)
+        if functions is None:
+            return None
+        function = functions[slot]
+        return lambda token, i, p, sphere, other, params: function(i, p, sphere, other, params)
+
+    return select
 
 
-@overload(barrier_bound, inline="always")
-def _barrier_bound(token, i, p, sphere, other, params):
-    functions = _functions_of(token)
-    if functions is not None:
-        bound = functions[1]
-        return lambda token, i, p, sphere, other, params: bound(i, p, sphere, other, params)
-    return None
+overload(barrier_row, inline="always")(_selector(0))
+overload(barrier_bound, inline="always")(_selector(1))
 
 
 class BarrierKind:
