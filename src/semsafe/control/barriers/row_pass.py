@@ -76,13 +76,16 @@ class Ellipsoid(NamedTuple):
     r: float
 
 
-@kernel(inline="always")
-def _gradient(d0, d1, d2, J, a, o, j):
-    """Entry j of d^T (J_a - J_o) (no J_o when o < 0)."""
-    v = d0 * J[a, 0, j] + d1 * J[a, 1, j] + d2 * J[a, 2, j]
-    if o >= 0:
-        v -= d0 * J[o, 0, j] + d1 * J[o, 1, j] + d2 * J[o, 2, j]
-    return v
+@kernel
+def _write_gradient(g, d0, d1, d2, J, a, o):
+    """g (n,) = d^T (J_a - J_o) (no J_o when o < 0). A call of its own, once a row: an array
+    handed to an inlined function costs a reference count each time (as once for every entry,
+    which made the pass a quarter slower)."""
+    for j in range(g.size):
+        v = d0 * J[a, 0, j] + d1 * J[a, 1, j] + d2 * J[a, 2, j]
+        if o >= 0:
+            v -= d0 * J[o, 0, j] + d1 * J[o, 1, j] + d2 * J[o, 2, j]
+        g[j] = v
 
 
 @kernel
@@ -104,8 +107,7 @@ def all_rows(tables, p, J, gain, exponent, inv_dt):
             value, d0, d1, d2, rate = barrier_row(token, t, p, sphere, other, params)
             h[i] = value
             b[i] = -alpha_of(value, gain[i], exponent[i], inv_dt) - rate
-            for j in range(n):
-                G[i, j] = _gradient(d0, d1, d2, J, a, o, j)
+            _write_gradient(G[i], d0, d1, d2, J, a, o)
             i += 1
     return h, G, b
 
@@ -163,8 +165,7 @@ def reduced_rows(p, J, row_args, ellipsoid, buffers):
                     wn += x * x
             if at_c - r * np.sqrt(wn) >= bound:  # holds on the ellipsoid (``row_reduction``)
                 continue
-            for j in range(n):
-                g[j] = _gradient(d0, d1, d2, J, a, o, j)
+            _write_gradient(g, d0, d1, d2, J, a, o)
             verdict = box_then_write(g, bound, lb, ub, rows, rhs, k)
             if verdict < 0:
                 return NEEDS_GENERAL_PATH, skipped

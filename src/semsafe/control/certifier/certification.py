@@ -53,7 +53,7 @@ class Certification:
     def solved(
         self,
         u: np.ndarray,
-        check: SolutionCheck,
+        check: SolutionCheck | list,
         n_rows: int,
         h: np.ndarray,
         recovering: np.ndarray | None,
@@ -62,13 +62,15 @@ class Certification:
         detail: str,
         fill_h=None,
     ) -> FilterResult:
-        """The result of u (n,) [rad/s] solved with ``n_rows`` rows, checked (``check``), with
-        the recovering rows (indices, or None) named (module doc)."""
-        if not (check.finite and check.worst > -FEASIBILITY_TOL):
+        """The result of u (n,) [rad/s] solved with ``n_rows`` rows, checked (``check``: a
+        ``SolutionCheck`` or its six fields in order), with the recovering rows (indices, or
+        None) named (module doc)."""
+        worst, finite, on_rows, on_lower, on_upper, l1 = check
+        if not (finite and worst > -FEASIBILITY_TOL):
             return self.stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows", fill_h)
-        scaled = check.l1 > self.speed_cap
+        scaled = l1 > self.speed_cap
         if scaled:
-            u = u * (self.speed_cap / check.l1)
+            u = u * (self.speed_cap / l1)
         status, regions = FilterStatus.OK, None
         if recovering is not None and recovering.size:
             status = FilterStatus.RECOVERING
@@ -77,7 +79,7 @@ class Certification:
             regions = "recovering from " + ", ".join(violated)
             detail = regions
         self.loop.moved(regions)
-        active = functools.partial(self.active_names, check.on_rows, check.on_lower, check.on_upper)
+        active = functools.partial(self.active_names, on_rows, on_lower, on_upper)
         elapsed = time.perf_counter() - t0
         return FilterResult(
             u, status, (), h, int(n_rows), scaled, solve_time, elapsed, detail, fill_h, active

@@ -23,7 +23,7 @@ from semsafe.compiled import kernel
 from semsafe.control.barriers.row_pass import NEEDS_GENERAL_PATH, Ellipsoid, RowArgs, RowBuffers, reduced_rows
 from semsafe.control.certifier.qp_setup import CostSettings, cost_and_bounds
 from semsafe.control.qp.active_set_qp import OPTIMAL, solve_dense_qp
-from semsafe.control.qp.solution_check import SolutionCheck, check_solution
+from semsafe.control.qp.solution_check import check_solution
 from semsafe.robots.kinematics import PointKinematicsArgs, point_kinematics
 
 NOT_SOLVED = 0
@@ -61,22 +61,13 @@ class StepArgs(NamedTuple):
     solver: SolverSettings
 
 
-class StepOutcome(NamedTuple):
-    """What ``certified_step`` returns: the rows kept ``k`` (or ``NEEDS_GENERAL_PATH``), the
-    rows the broad phase left NaN, the solver ``status``, the solution ``x`` (n,) [rad/s] and
-    its ``check`` (meaningful when the status is ``OPTIMAL``)."""
-
-    k: int
-    skipped: int
-    status: int
-    x: np.ndarray
-    check: SolutionCheck
-
-
 @kernel
 def certified_step(args, q, u_cmd, R_des):
-    """``StepOutcome`` at q (n,) [rad] for u_cmd (n,) [rad/s], with the latched orientation
-    R_des (3, 3) and the ``StepArgs`` (module doc)."""
+    """(k, skipped, status, x, *check) at q (n,) [rad] for u_cmd (n,) [rad/s], with the
+    latched orientation R_des (3, 3) and the ``StepArgs`` (module doc): the rows kept k (or
+    ``NEEDS_GENERAL_PATH``), the rows the broad phase left NaN, the solver status, the solution
+    x (n,) [rad/s] and the six fields of its ``SolutionCheck`` (meaningful when the status is
+    ``OPTIMAL``). Flat, not named: handing a named tuple back to Python costs about 1.3 us."""
     p_all, J_all, R_tcp, J_tcp, _ = point_kinematics(*args.kinematics)
     H, f, lb, ub, c, L_inv, r = cost_and_bounds(q, u_cmd, R_des, R_tcp, J_tcp[3:], args.cost)
     H_out, f_out, lb_out, ub_out = args.cost_buffers
@@ -94,5 +85,7 @@ def certified_step(args, q, u_cmd, R_des):
     if 0 <= k <= max_rows:
         x, status = solve_dense_qp(L_inv, c, rows[:k], rhs[:k], lb, ub, tol, max_iter)
     m = k if status == OPTIMAL else 0  # the check of an unsolved step is not read
-    check = check_solution(x, rows[:m], rhs[:m], lb, ub, keep[:m], active_tol)
-    return StepOutcome(k, skipped, status, x, check)
+    worst, finite, on_rows, on_lower, on_upper, l1 = check_solution(
+        x, rows[:m], rhs[:m], lb, ub, keep[:m], active_tol
+    )
+    return k, skipped, status, x, worst, finite, on_rows, on_lower, on_upper, l1

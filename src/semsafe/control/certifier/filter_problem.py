@@ -24,7 +24,6 @@ from semsafe.control.certifier.compiled_step import (
     CostBuffers,
     SolverSettings,
     StepArgs,
-    StepOutcome,
     certified_step,
 )
 from semsafe.control.certifier.filter_result import FilterStatus
@@ -103,10 +102,11 @@ class FilterProblem:
         self._no_rows = np.zeros((0, n))
         self._semantic = np.array([b.kind == "semantic" for b in constraints.barriers], bool)
 
-    def compiled(self, q: np.ndarray, u_cmd: np.ndarray, R_des: np.ndarray | None) -> StepOutcome:
-        """The common step's one call at q (n,) [rad] for u_cmd (n,) [rad/s] (``compiled_step``);
-        its rows are in ``row_buffers``, its cost and bounds in ``cost_buffers``. q, u_cmd and
-        R_des (3, 3) must be C-contiguous float arrays (``input_check``, ``SafetyFilter.R_des``)."""
+    def compiled(self, q: np.ndarray, u_cmd: np.ndarray, R_des: np.ndarray | None) -> tuple:
+        """The common step's one call at q (n,) [rad] for u_cmd (n,) [rad/s]: what
+        ``compiled_step.certified_step`` returns; its rows are in ``row_buffers``, its cost and
+        bounds in ``cost_buffers``. q, u_cmd and R_des (3, 3) must be C-contiguous float arrays
+        (``input_check``, ``SafetyFilter.R_des``)."""
         self.kinematics.place(q)
         return self._step(self.step_args, q, u_cmd, self._orientation(R_des))
 

@@ -212,20 +212,21 @@ class SafetyFilter:
     def _certify(self, q: np.ndarray, u_cmd: np.ndarray, t0: float) -> FilterResult:
         if self.rotation is not None and self.R_des is None:
             return self._general_step(q, u_cmd, t0)
-        outcome = self.problem.compiled(q, u_cmd, self.R_des)
-        if outcome.k < 0:
+        k, skipped, status, u, *check = self.problem.compiled(q, u_cmd, self.R_des)
+        if k < 0:
             return self._general_step(q, u_cmd, t0)
-        return self._common_step(q, outcome, t0)
+        return self._common_step(q, k, skipped, status, u, check, t0)
 
-    def _common_step(self, q: np.ndarray, outcome, t0: float) -> FilterResult:
-        """A step that violates nothing: the compiled call's solution, or the backend's where
-        the compiled solver did not find the optimum (``compiled_step``)."""
-        k, problem = outcome.k, self.problem
+    def _common_step(self, q, k: int, skipped: int, status: int, u, check, t0: float) -> FilterResult:
+        """A step that violates nothing: the compiled call's solution u (``compiled_step``: k
+        rows, ``skipped`` left NaN, the solver status and the solution's check), or the
+        backend's where the compiled solver did not find the optimum."""
+        problem = self.problem
         h = problem.row_buffers.h.copy()
         self.recovery.reset()
-        fill_h = functools.partial(self._values_at, q) if outcome.skipped else None
-        u, check, solve_time, detail = outcome.x, outcome.check, math.nan, "optimal"
-        if outcome.status != OPTIMAL:  # not solved, infeasible or the iteration limit
+        fill_h = functools.partial(self._values_at, q) if skipped else None
+        solve_time, detail = math.nan, "optimal"
+        if status != OPTIMAL:  # not solved, infeasible or the iteration limit
             H, f, lb, ub = problem.cost_buffers
             keep, rows, rhs = (
                 problem.row_buffers.keep[:k],
@@ -233,12 +234,12 @@ class SafetyFilter:
                 problem.row_buffers.rhs[:k],
             )
             if self.solver == "active-set":  # the referee decides
-                sol = self.backend.settle(u, outcome.status, math.nan, H, f, rows, rhs, lb, ub)
+                sol = self.backend.settle(u, status, math.nan, H, f, rows, rhs, lb, ub)
             else:
                 sol = solve_with(self.backend, self.solver, QPProblem(H, f, rows, rhs, lb, ub))
             if not sol.success or sol.x is None:
-                status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
-                return self.certification.stop(status, h, t0, sol.status, fill_h)
+                stop = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
+                return self.certification.stop(stop, h, t0, sol.status, fill_h)
             u, solve_time, detail = sol.x[: q.size], sol.solve_time, sol.status
             check = check_solution(u, rows, rhs, lb, ub, keep, ACTIVE_TOL)
         return self.certification.solved(u, check, k, h, None, t0, solve_time, detail, fill_h)
