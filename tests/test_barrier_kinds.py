@@ -26,15 +26,15 @@ class HalfSpaceRows(NamedTuple):
 
 
 @kernel(inline="always")
-def half_space_row(i, p, sphere, other, params):
-    n, s = params, sphere[i]
-    h = n[i, 0] * p[s, 0] + n[i, 1] * p[s, 1] + n[i, 2] * p[s, 2] - params[i, 3]
+def half_space_row(params, i, xa, ya, za, xb, yb, zb):
+    n = params
+    h = n[i, 0] * xa + n[i, 1] * ya + n[i, 2] * za - params[i, 3]
     return h, n[i, 0], n[i, 1], n[i, 2], params[i, 4]
 
 
 @kernel(inline="always")
-def half_space_bound(i, p, sphere, other, params):
-    h, _, _, _, rate = half_space_row(i, p, sphere, other, params)
+def half_space_bound(params, i, xa, ya, za, xb, yb, zb):
+    h, _, _, _, rate = half_space_row(params, i, xa, ya, za, xb, yb, zb)
     return h, 1.0, rate, True
 
 

@@ -107,12 +107,12 @@ FOREIGN_KIND = textwrap.dedent(
         pass
 
     @kernel(inline="always")
-    def row(i, p, sphere, other, params):
-        return p[sphere[i], 0], 1.0, 0.0, 0.0, 0.0
+    def row(params, i, xa, ya, za, xb, yb, zb):
+        return xa, 1.0, 0.0, 0.0, 0.0
 
     @kernel(inline="always")
-    def bound(i, p, sphere, other, params):
-        return p[sphere[i], 0], 1.0, 0.0, True
+    def bound(params, i, xa, ya, za, xb, yb, zb):
+        return xa, 1.0, 0.0, True
 
     register_rows(ProbeRows, row, bound)
     table = barrier_table(ProbeRows(), [0], [-1], np.zeros((1, 0)))

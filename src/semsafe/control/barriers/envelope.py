@@ -43,21 +43,20 @@ class EnvelopeRows(NamedTuple):
 
 
 @kernel(inline="always")
-def envelope_row(i, p, sphere, other, params):
-    """(h, d, h_t) of row i at sphere centres p (S, 3) [m] (module doc; a static envelope)."""
-    s = sphere[i]
-    f, d0, d1, d2 = gauge_point(p[s, 0], p[s, 1], p[s, 2], params, i)
+def envelope_row(params, i, xa, ya, za, xb, yb, zb):
+    """(h, d, h_t) of row i at the sphere centre p_a [m] (module doc; a static envelope)."""
+    f, d0, d1, d2 = gauge_point(xa, ya, za, params, i)
     if f < 1.0 and params[i, SIDEWAYS] > 0.0:
-        f, d0, d1, _ = gauge_point(p[s, 0], p[s, 1], params[i, 2], params, i)
+        f, d0, d1, _ = gauge_point(xa, ya, params[i, 2], params, i)
         d2 = 0.0
     return f - 1.0, d0, d1, d2, 0.0
 
 
 @kernel(inline="always")
-def envelope_bound(i, p, sphere, other, params):
+def envelope_bound(params, i, xa, ya, za, xb, yb, zb):
     """(max_i |x_i| - 1, the row's Lipschitz bound, 0, not exact) (module doc)."""
-    P, s = params, sphere[i]
-    dx, dy, dz = p[s, 0] - P[i, 0], p[s, 1] - P[i, 1], p[s, 2] - P[i, 2]
+    P = params
+    dx, dy, dz = xa - P[i, 0], ya - P[i, 1], za - P[i, 2]
     x0 = (P[i, 3] * dx + P[i, 6] * dy + P[i, 9] * dz) * P[i, 12]
     x1 = (P[i, 4] * dx + P[i, 7] * dy + P[i, 10] * dz) * P[i, 13]
     x2 = (P[i, 5] * dx + P[i, 8] * dy + P[i, 11] * dz) * P[i, 14]

@@ -13,21 +13,24 @@ general path (recovery, the margin band) alike. A kind declares:
 * a *token*: an empty ``typing.NamedTuple`` class, the kind's identity in compiled code;
 * its *packed parameter table*: a ``BarrierTable`` (the token, the rows' spheres ``sphere`` and
   ``other`` (m,) and their parameters ``params`` (m, width), columns of the kind's choosing);
-* a *row function* ``row(i, p, sphere, other, params) -> (h, d_x, d_y, d_z, h_t)`` at sphere
-  centres p (S, 3) [m], with h_t a lower bound on h's own rate [1/s] from a moving world (0 for
-  static kinds): the condition is d^T (J_a - J_b) u >= -alpha(h) - h_t;
-* a *bound function* ``bound(i, p, sphere, other, params) -> (h_lb, lipschitz, h_t_lb,
+* a *row function* ``row(params, i, xa, ya, za, xb, yb, zb) -> (h, d_x, d_y, d_z, h_t)`` at
+  the centres p_a, p_b [m] of the row's spheres (zeros for no second sphere), with h_t a lower
+  bound on h's own rate [1/s] from a moving world (0 for static kinds): the condition is
+  d^T (J_a - J_b) u >= -alpha(h) - h_t;
+* a *bound function* ``bound(params, i, xa, ya, za, xb, yb, zb) -> (h_lb, lipschitz, h_t_lb,
   exact)``: a cheap lower bound on h, a bound on ||d|| [h per m], a lower bound on h_t, and
   whether h_lb is h itself. The broad phase skips a row that holds on the whole optimum
   ellipsoid by these bounds, and leaves its h as NaN unless ``exact``.
 
-The pass reads a table's arrays once per kind and hands them to the kind's functions as plain
-arrays (an array read from a tuple inside the row loop costs a reference count per row, about
-a quarter of the pass's time when measured). A row with h_t < -alpha(h) asks even u = 0 to move
-(b > 0): the common step then hands over to the general path, which solves it exactly; but the
-discrete-time speed cap scales a solution toward u = 0 (``certifier.certification``), which
-keeps only rows with b <= 0 satisfied, so a moving kind whose rows can ask for more than the cap
-allows needs the cap inside the QP (issue 30).
+The pass reads a table's arrays once per kind and hands the kind's functions its parameters and
+the two centres as numbers: an array handed to an inlined function, or read from a tuple, inside
+the row loop costs reference counts on every row (measured: a quarter of the pass's time).
+
+A row with h_t < -alpha(h) asks even u = 0 to move (b > 0): the common step then hands over
+to the general path, which solves it exactly; but the discrete-time speed cap scales a solution
+toward u = 0 (``certifier.certification``), which keeps only rows with b <= 0 satisfied, so a
+moving kind whose rows can ask for more than the cap allows needs the cap inside the QP
+(issue 30).
 
 ``register_rows(Token, row, bound)`` makes a kind known to the pass: its token's type then
 selects its functions when the pass is compiled (numba's ``overload``), and the pass knows
@@ -87,12 +90,12 @@ def _functions_of(token) -> tuple | None:
     return None
 
 
-def barrier_row(token, i, p, sphere, other, params):
+def barrier_row(token, params, i, xa, ya, za, xb, yb, zb):
     """(h, d_x, d_y, d_z, h_t) of row i of a registered kind (compiled code only)."""
     raise NotImplementedError("barrier_row runs in compiled code only")
 
 
-def barrier_bound(token, i, p, sphere, other, params):
+def barrier_bound(token, params, i, xa, ya, za, xb, yb, zb):
     """(h_lb, lipschitz, h_t_lb, exact) of row i of a registered kind (compiled code only)."""
     raise NotImplementedError("barrier_bound runs in compiled code only")
 
@@ -100,12 +103,12 @@ def barrier_bound(token, i, p, sphere, other, params):
 def _selector(slot: int):
     """The overload that calls a registered kind's row (slot 0) or bound (slot 1) function."""
 
-    def select(token, i, p, sphere, other, params):
+    def select(token, params, i, xa, ya, za, xb, yb, zb):
         functions = _functions_of(token)
         if functions is None:
             return None
         function = functions[slot]
-        return lambda token, i, p, sphere, other, params: function(i, p, sphere, other, params)
+        return lambda token, params, i, xa, ya, za, xb, yb, zb: function(params, i, xa, ya, za, xb, yb, zb)
 
     return select
 

@@ -104,7 +104,8 @@ def all_rows(tables, p, J, gain, exponent, inv_dt):
         token, sphere, other, params = table  # once per kind (``kind``: reference counts)
         for t in range(sphere.size):
             a, o = sphere[t], other[t]
-            value, d0, d1, d2, rate = barrier_row(token, t, p, sphere, other, params)
+            xb, yb, zb = (p[o, 0], p[o, 1], p[o, 2]) if o >= 0 else (0.0, 0.0, 0.0)
+            value, d0, d1, d2, rate = barrier_row(token, params, t, p[a, 0], p[a, 1], p[a, 2], xb, yb, zb)
             h[i] = value
             b[i] = -alpha_of(value, gain[i], exponent[i], inv_dt) - rate
             _write_gradient(G[i], d0, d1, d2, J, a, o)
@@ -132,7 +133,9 @@ def reduced_rows(p, J, row_args, ellipsoid, buffers):
             i += 1
             a, o = sphere[t], other[t]
             speed = w[a] + (w[o] if o >= 0 else 0.0)
-            h_lb, lipschitz, rate_lb, exact = barrier_bound(token, t, p, sphere, other, params)
+            xa, ya, za = p[a, 0], p[a, 1], p[a, 2]
+            xb, yb, zb = (p[o, 0], p[o, 1], p[o, 2]) if o >= 0 else (0.0, 0.0, 0.0)
+            h_lb, lipschitz, rate_lb, exact = barrier_bound(token, params, t, xa, ya, za, xb, yb, zb)
             if h_lb > 0.0 and lipschitz * speed <= alpha_of(h_lb, gain[i], exponent[i], inv_dt) + rate_lb:
                 if exact:
                     h_out[i] = h_lb
@@ -140,7 +143,7 @@ def reduced_rows(p, J, row_args, ellipsoid, buffers):
                     h_out[i] = np.nan
                     skipped += 1
                 continue
-            value, d0, d1, d2, rate = barrier_row(token, t, p, sphere, other, params)
+            value, d0, d1, d2, rate = barrier_row(token, params, t, xa, ya, za, xb, yb, zb)
             h_out[i] = value
             bound = -alpha_of(value, gain[i], exponent[i], inv_dt) - rate
             if not (0.0 <= value < np.inf) or bound > 0.0:  # recovery, a stop or the band rule

@@ -24,20 +24,18 @@ class SpherePairRows(NamedTuple):
 
 
 @kernel(inline="always")
-def sphere_pair_row(i, p, sphere, other, params):
-    """(h, d, h_t) of row i at sphere centres p (S, 3) [m]."""
-    a, b = sphere[i], other[i]
-    dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
+def sphere_pair_row(params, i, xa, ya, za, xb, yb, zb):
+    """(h, d, h_t) of row i at the pair's centres p_a, p_b [m]."""
+    dx, dy, dz = xa - xb, ya - yb, za - zb
     dist = np.sqrt(dx * dx + dy * dy + dz * dz)
     inv = 1.0 / max(dist, 1e-12)
     return dist - params[i, 0], dx * inv, dy * inv, dz * inv, 0.0
 
 
 @kernel(inline="always")
-def sphere_pair_bound(i, p, sphere, other, params):
+def sphere_pair_bound(params, i, xa, ya, za, xb, yb, zb):
     """h itself (exact), ||d|| = 1, both ends on the arm."""
-    a, b = sphere[i], other[i]
-    dx, dy, dz = p[a, 0] - p[b, 0], p[a, 1] - p[b, 1], p[a, 2] - p[b, 2]
+    dx, dy, dz = xa - xb, ya - yb, za - zb
     return np.sqrt(dx * dx + dy * dy + dz * dz) - params[i, 0], 1.0, 0.0, True
 
 

@@ -21,15 +21,15 @@ class TablePlaneRows(NamedTuple):
 
 
 @kernel(inline="always")
-def table_plane_row(i, p, sphere, other, params):
-    """(h, d, h_t) of row i at sphere centres p (S, 3) [m]."""
-    return p[sphere[i], 2] - params[i, 0], 0.0, 0.0, 1.0, 0.0
+def table_plane_row(params, i, xa, ya, za, xb, yb, zb):
+    """(h, d, h_t) of row i at the sphere centre p_a [m]."""
+    return za - params[i, 0], 0.0, 0.0, 1.0, 0.0
 
 
 @kernel(inline="always")
-def table_plane_bound(i, p, sphere, other, params):
+def table_plane_bound(params, i, xa, ya, za, xb, yb, zb):
     """h itself (exact), ||d|| = 1, a static plane."""
-    return p[sphere[i], 2] - params[i, 0], 1.0, 0.0, True
+    return za - params[i, 0], 1.0, 0.0, True
 
 
 register_rows(TablePlaneRows, table_plane_row, table_plane_bound)
