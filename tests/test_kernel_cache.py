@@ -144,3 +144,15 @@ def test_a_kind_from_outside_the_package_leaves_the_shared_cache_readable(tmp_pa
     assert run(FOREIGN_KIND, tmp_path)["h"] == 0.25  # the script's kind: compiled, not saved
     again = run(PLANE_ROWS, tmp_path)  # no script module here: the index must still load
     assert (again["h"], again["hits"]) == (1.5, 1)
+
+
+def test_import_statements_are_read_across_lines_and_comments(tmp_path):
+    """Every name an import statement gives counts, also after a comment inside parentheses."""
+    from semsafe.compiled import imported_names
+
+    module = tmp_path / "m.py"
+    module.write_text(
+        "def f():\n    from semsafe.a import (x,  # why x\n        y)\n"
+        "import semsafe.b as c, semsafe.d  # tail\nimport numpy\n"
+    )
+    assert imported_names(module) == {"semsafe.a", "semsafe.a.x", "semsafe.a.y", "semsafe.b", "semsafe.d"}

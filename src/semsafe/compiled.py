@@ -70,11 +70,9 @@ def imported_names(path: Path) -> set[str]:
     reads like an import only adds a dependency, which keeps the cache key conservative."""
     names = set()
     for module, held, plain in _IMPORT.findall(path.read_text()):
-        if module:
-            held = [word.split()[0] for word in held.split("#")[0].strip("()").split(",") if word.strip()]
-            names.update([module, *(f"{module}.{name}" for name in held)])
-        else:
-            names.update(word.split()[0] for word in plain.split("#")[0].split(",") if word.strip())
+        listed = re.sub(r"#[^\n]*", "", held or plain).strip("() \t\n")  # comments on any line
+        words = [word.split()[0] for word in listed.split(",") if word.strip()]
+        names.update([module, *(f"{module}.{word}" for word in words)] if module else words)
     return {name for name in names if name.split(".")[0] == "semsafe"}
 
 

@@ -7,8 +7,8 @@ Row i of the filter, of any registered kind (``kind``), is
 with (h, d, h_t) from the kind's row function, J_a, J_b the Jacobians (3, n) of its spheres (no
 J_b for a single sphere) and alpha_i its class-K function capped at h_i / dt (``class_k``). The
 pass iterates the kinds' tables in the constraint set's order; each kind's functions are found
-from its token's type when the pass is compiled, so a new kind needs no edit here. Two drivers share the
-rows:
+from its token's type when the pass is compiled, so a new kind needs no edit here. Two drivers
+share the rows:
 
 * ``all_rows``: every row's h, G and b (the general path: recovery, the margin band, a stop;
   ``ConstraintSet.evaluate``).
@@ -18,12 +18,13 @@ rows:
   move (b > 0) or has no gradient.
 
 Broad phase. When u = 0 is feasible the optimum lies in the ellipsoid E, on which sphere s
-moves at most w_s [m/s] (``sphere_speeds``). A row whose h is at least h_lb > 0 and changes
-at most ||d|| (w_a + w_b) + ... with ||d|| <= Lip holds on all of E when
+moves at most w_s [m/s] (``sphere_speeds``), so G_i u >= -Lip (w_a + w_b) with ||d|| <= Lip.
+A row with h >= h_lb > 0 and h_t >= h_t,lb therefore holds on all of E when
 
     Lip (w_a + w_b) <= alpha(h_lb) + h_t,lb
 
-(alpha is increasing): the exact ellipsoid test would drop it too, so skipping it before
+(alpha is increasing, so -alpha(h) - h_t <= -alpha(h_lb) - h_t,lb): the exact ellipsoid test
+would drop it too, so skipping it before
 computing it changes nothing. A skipped row's h is left as NaN, unless the kind's bound is h
 itself (``exact``); ``SafetyFilter`` fills the NaNs on demand (``FilterResult.h``).
 """

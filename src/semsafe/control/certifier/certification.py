@@ -17,6 +17,7 @@ import numpy as np
 
 from semsafe.control.certifier.filter_result import FilterResult, FilterStatus
 from semsafe.control.certifier.loop_state import LoopState
+from semsafe.control.qp.qp_solution import QPSolution
 from semsafe.control.qp.solution_check import SolutionCheck
 
 FEASIBILITY_TOL = 1e-6
@@ -49,6 +50,13 @@ class Certification:
         self.loop.stopped(status.value, detail)
         elapsed = time.perf_counter() - t0
         return FilterResult(np.zeros(self._n), status, (), h, 0, False, 0.0, elapsed, detail, fill_h)
+
+    def failed(self, solution: QPSolution, h: np.ndarray, t0: float, fill_h=None) -> FilterResult:
+        """The stop of a solve that found no solution: infeasible by the backend's own verdict,
+        else a solver failure."""
+        infeasible = solution.infeasible
+        status = FilterStatus.STOP_INFEASIBLE if infeasible else FilterStatus.STOP_SOLVER_FAILED
+        return self.stop(status, h, t0, solution.status, fill_h)
 
     def solved(
         self,

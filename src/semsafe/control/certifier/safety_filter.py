@@ -238,8 +238,7 @@ class SafetyFilter:
             else:
                 sol = solve_with(self.backend, self.solver, QPProblem(H, f, rows, rhs, lb, ub))
             if not sol.success or sol.x is None:
-                stop = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
-                return self.certification.stop(stop, h, t0, sol.status, fill_h)
+                return self.certification.failed(sol, h, t0, fill_h)
             u, solve_time, detail = sol.x[: q.size], sol.solve_time, sol.status
             check = check_solution(u, rows, rhs, lb, ub, keep, ACTIVE_TOL)
         return self.certification.solved(u, check, k, h, None, t0, solve_time, detail, fill_h)
@@ -256,8 +255,7 @@ class SafetyFilter:
             self.backend, self.solver, soft_problem(rows.problem, rows.rows, rows.rhs, rows.soft)
         )
         if not sol.success or sol.x is None:
-            status = FilterStatus.STOP_INFEASIBLE if sol.infeasible else FilterStatus.STOP_SOLVER_FAILED
-            return self.certification.stop(status, rows.h, t0, sol.status)
+            return self.certification.failed(sol, rows.h, t0)
         u = sol.x[: q.size]
         check = check_solution(u, rows.rows, rows.rhs, setup.lb, setup.ub, rows.keep, ACTIVE_TOL)
         return self.certification.solved(
