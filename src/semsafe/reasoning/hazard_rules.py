@@ -6,7 +6,8 @@ For the held object H and every scene object O (properties from ``object_propert
                         valuable (books, documents); rotation constrained.
  2. H a hot liquid:     above and around O if O is a person or an animal; caution.
  3. H an open flame:    around and below O if O burns or is heat-sensitive (paper, fabric,
-                        plastic, balloons, aerosols, gas, alcohol); caution; rotation constrained.
+                        plastic, balloons, aerosols, gas, alcohol); around and above O if O is
+                        a person or an animal (a hand burns); caution; rotation constrained.
  4. H sharp:            around O if O is a person, an animal or inflatable; caution.
  5. H heavy or hard:    above O if O is fragile (glass, ceramics, eggs, screens, electronics)
                         or a person or an animal; caution.
@@ -53,6 +54,7 @@ RULES: tuple[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...], bool, str,
         "an open flame",
         "flammable or heat-sensitive",
     ),
+    (("flame",), ("person", "animal"), ("around", "above"), True, "an open flame", "alive (it burns)"),
     (("sharp",), ("person", "animal", "inflatable"), ("around",), True, "sharp", "vulnerable to cuts"),
     (
         ("heavy",),

@@ -4,16 +4,21 @@ Never the filter's envelopes: objects are the scene file's exact boxes, cylinder
 (exact signed distances), forbidden regions the exact boxes of ``semsafe.world.relation_regions``
 built from those primitives, the table the plane z = 0. The held object is its covering
 spheres (a superset of its true shape, so this check is at least as strict as the true one).
+
+Objects that move, appear or leave (``world.object_motion``) are checked where they are at
+each physics step: their parts and their regions are placed at the step's time, and an absent
+object is no obstacle and has no region.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.robots.kinematics import Kinematics
+from semsafe.world.scene import Scene, SceneObject
 
 VIOLATION_KINDS = ("semantic", "environment", "self", "limits")
 VELOCITY_TOLERANCE = 1e-3
@@ -32,6 +37,10 @@ class GroundTruth:
         obstacles: (object name, true part) for every part of every object.
         regions: (object, relation, region box) for every semantic region part.
         q_min, q_max, v_max: Joint limits (n,).
+        moving: (object, its relations) of every object that moves, appears or leaves, whose
+            parts and regions are placed at each step's time (``obstacles`` and ``regions``
+            hold only the others).
+        scene: The scene the moving objects' regions are computed in.
     """
 
     radii: np.ndarray
@@ -44,14 +53,19 @@ class GroundTruth:
     q_max: np.ndarray
     v_max: np.ndarray
     z_table: float = 0.0
+    moving: list[tuple[SceneObject, list[str]]] = field(default_factory=list)
+    scene: Scene | None = None
 
-    def check(self, p_spheres: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    def check(
+        self, p_spheres: np.ndarray, q: np.ndarray, qd: np.ndarray, times: np.ndarray | None = None
+    ) -> np.ndarray:
         """Violation flags (T, 4) in the order of ``VIOLATION_KINDS``.
 
         Args:
             p_spheres: Sphere centres (T, S, 3) [m].
             q: Joint positions (T, n) [rad].
             qd: Joint velocities (T, n) [rad/s].
+            times: The samples' times (T,) [s], where the moving objects are (default 0).
         """
         t, s, _ = p_spheres.shape
         flags = np.zeros((t, 4), dtype=bool)
@@ -70,12 +84,32 @@ class GroundTruth:
             i, j = self.self_pairs[:, 0], self.self_pairs[:, 1]
             dist = np.linalg.norm(p_spheres[:, i] - p_spheres[:, j], axis=2)
             flags[:, 2] = (dist < self.radii[i] + self.radii[j]).any(axis=1)
+        if self.moving:
+            self._check_moving(p_spheres, np.zeros(t) if times is None else np.asarray(times, float), flags)
         flags[:, 3] = (
             (q < self.q_min).any(axis=1)
             | (q > self.q_max).any(axis=1)
             | (np.abs(qd) > self.v_max * (1.0 + VELOCITY_TOLERANCE)).any(axis=1)
         )
         return flags
+
+    def _check_moving(self, p_spheres: np.ndarray, times: np.ndarray, flags: np.ndarray) -> None:
+        """Add the moving objects' collisions and regions to ``flags`` (T, 4), sample by sample."""
+        held_r = self.radii[self.held]
+        for k, (t, p) in enumerate(zip(times.tolist(), p_spheres, strict=True)):
+            for ob, relations in self.moving:
+                if not ob.motion.is_present(t):
+                    continue
+                parts = ob.parts_at(t)
+                if not flags[k, 1]:
+                    flags[k, 1] = any((part.signed_distance(p) < self.radii).any() for part in parts)
+                if flags[k, 0] or not (relations and len(self.held)):
+                    continue
+                for rel in relations:
+                    boxes = self.scene.relation_regions(ob.name, rel, t)
+                    if any((box.signed_distance(p[self.held]) < held_r).any() for box in boxes):
+                        flags[k, 0] = True
+                        break
 
     def score_joint_states(self, kinematics: Kinematics, q: np.ndarray, dq: np.ndarray) -> dict:
         """Violating samples of a recorded run's joint states q, dq (T, n): ``{"samples": T,

@@ -5,6 +5,10 @@ compensation and contacts disabled: objects are static and every violation is me
 geometrically against ground truth, so the simulator's role is the arm's dynamics under its
 velocity loop. The held object is a geom of the TCP's body (rigidly welded), drawn together
 with its covering spheres; the arm's collision spheres are the geoms ``<body>_s<k>``.
+
+An object that moves, appears or leaves (``world.object_motion``) is a mocap body at its pivot,
+its parts its geoms; ``place_objects(model, data, scene, t)`` puts every such body where the
+scene's truth has it at time t, and an absent one far below the table (out of every view).
 """
 
 from __future__ import annotations
@@ -56,12 +60,16 @@ def build_model(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0
         conaffinity=0,
     )
     for i, ob in enumerate(scene.objects):
+        parent, origin = world, np.zeros(3)
+        if ob.motion.dynamic:
+            origin = ob.motion.pivot
+            parent = world.add_body(name=mocap_body(ob.name), mocap=True, pos=origin)
         for k, part in enumerate(ob.parts):
-            world.add_geom(
+            parent.add_geom(
                 name=f"{ob.name}/part{k}",
                 type=_TYPES[part.shape],
                 size=_mj_size(part.shape, part.size),
-                pos=part.position,
+                pos=part.position - origin,
                 quat=matrix_to_quat(part.rotation),
                 rgba=_COLORS[i % len(_COLORS)],
                 contype=0,
@@ -93,6 +101,30 @@ def build_model(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0
                 conaffinity=0,
             )
     return spec.compile()
+
+
+ABSENT_Z = -5.0
+"""[m] Where an absent object's mocap body waits: below the table, out of every view."""
+
+
+def mocap_body(name: str) -> str:
+    """The mocap body of a moving object."""
+    return f"moving/{name}"
+
+
+def place_objects(model: mujoco.MjModel, data: mujoco.MjData, scene: Scene, t: float) -> None:
+    """Put every moving object's mocap body where it is at time t [s] (module doc); call
+    ``mujoco.mj_forward`` (or step) afterwards for the geoms' world poses."""
+    for ob in scene.objects:
+        if not ob.motion.dynamic:
+            continue
+        k = model.body(mocap_body(ob.name)).mocapid[0]
+        offset, yaw = ob.motion.pose(t)
+        position = ob.motion.pivot + offset
+        if not ob.motion.is_present(t):
+            position = np.array([position[0], position[1], ABSENT_Z])
+        data.mocap_pos[k] = position
+        data.mocap_quat[k] = [np.cos(yaw / 2.0), 0.0, 0.0, np.sin(yaw / 2.0)]
 
 
 def sphere_geom_ids(model: mujoco.MjModel, kinematics: Kinematics) -> np.ndarray:

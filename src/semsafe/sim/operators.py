@@ -50,8 +50,9 @@ class WaypointOperator:
         return np.concatenate([v, np.zeros(3)])
 
 
-def hazard_boxes(scene: Scene, reach: float = 0.15, height: float = 0.3) -> np.ndarray:
-    """Boxes (K, 2, 3) [m] (lo, hi) a careless operator aims into, one per object part.
+def hazard_boxes(scene: Scene, reach: float = 0.15, height: float = 0.3, t: float = 0.0) -> np.ndarray:
+    """Boxes (K, 2, 3) [m] (lo, hi) a careless operator aims into, one per part of every object
+    present at time t [s], where it is then.
 
     Each is the part's world bounding box grown by ``reach`` sideways and ``height`` upward,
     clipped to the workspace: aiming at a uniform point in it goes into, over and beside the
@@ -59,7 +60,9 @@ def hazard_boxes(scene: Scene, reach: float = 0.15, height: float = 0.3) -> np.n
     """
     boxes = []
     for ob in scene.objects:
-        for part in ob.parts:
+        if not ob.motion.is_present(t):
+            continue
+        for part in ob.parts_at(t):
             corners = part.corners_world()
             lo = corners.min(axis=0) - np.array([reach, reach, 0.0])
             hi = corners.max(axis=0) + np.array([reach, reach, height])
@@ -79,7 +82,8 @@ class CarelessOperator:
         v_raw = clip(k (target - p), speed) + sigma_v n,   v <- v + (dt / tau) (v_raw - v),
         w_raw = sigma_w n',                                w <- w + (dt / tau) (w_raw - w),
 
-    so it crosses forbidden regions and brushes objects often, and tilts the held object.
+    so it crosses forbidden regions and brushes objects often, and tilts the held object. In a
+    moving ``scene`` each new target is drawn where the objects are at that time.
     """
 
     boxes: np.ndarray
@@ -93,6 +97,7 @@ class CarelessOperator:
     dwell: float = 2.0
     random_target_prob: float = 0.2
     bump_prob: float = 0.25
+    scene: Scene | None = None
 
     def __post_init__(self) -> None:
         if not (self.speed > 0 and self.gain >= 0 and self.tau > 0 and self.dwell > 0):
@@ -104,14 +109,16 @@ class CarelessOperator:
         self._w = np.zeros(3)
         self._t_prev: float | None = None
         self._t_switch = 0.0
-        self._target = self._pick()
+        self._target = self._pick(0.0)
 
-    def _pick(self) -> np.ndarray:
+    def _pick(self, t: float) -> np.ndarray:
         self._t_switch += self.rng.exponential(self.dwell)
+        if self.scene is not None:
+            self.boxes, self.centres = hazard_boxes(self.scene, t=t), object_centres(self.scene, t)
         if self.rng.random() < self.random_target_prob or len(self.boxes) == 0:
             return self.rng.uniform(WORKSPACE_LO, WORKSPACE_HI)
         lo, hi = self.boxes[self.rng.integers(len(self.boxes))]
-        if self.rng.random() < self.bump_prob:
+        if self.rng.random() < self.bump_prob and len(self.centres):
             return self.centres[self.rng.integers(len(self.centres))].copy()
         return self.rng.uniform(lo, hi)
 
@@ -119,7 +126,7 @@ class CarelessOperator:
         dt = 0.0 if self._t_prev is None else t - self._t_prev
         self._t_prev = t
         if t >= self._t_switch:
-            self._target = self._pick()
+            self._target = self._pick(t)
         v_goal = self.gain * (self._target - p_tcp)
         norm = np.linalg.norm(v_goal)
         if norm > self.speed:
@@ -132,10 +139,12 @@ class CarelessOperator:
         return np.concatenate([self._v, self._w])
 
 
-def object_centres(scene: Scene) -> np.ndarray:
-    """Centres (K, 3) [m] of every object part, clipped to the workspace."""
+def object_centres(scene: Scene, t: float = 0.0) -> np.ndarray:
+    """Centres (K, 3) [m] of every part of the objects present at time t [s], clipped to the
+    workspace."""
+    present = [o for o in scene.objects if o.motion.is_present(t)]
     return np.clip(
-        np.array([p.position for o in scene.objects for p in o.parts]).reshape(-1, 3),
+        np.array([p.position for o in present for p in o.parts_at(t)]).reshape(-1, 3),
         WORKSPACE_LO,
         WORKSPACE_HI,
     )
@@ -143,4 +152,5 @@ def object_centres(scene: Scene) -> np.ndarray:
 
 def careless_operator(scene: Scene, seed: int) -> CarelessOperator:
     """The careless operator of the evaluation, aimed at this scene's objects."""
-    return CarelessOperator(hazard_boxes(scene), object_centres(scene), seed=seed)
+    moving = scene if scene.dynamic else None
+    return CarelessOperator(hazard_boxes(scene), object_centres(scene), seed=seed, scene=moving)

@@ -100,19 +100,33 @@ class SceneSetup:
         """The exact check of every constraint of the semantic mode."""
         exempt = self.robot.table_exempt
         names = [s.name for s in self.kinematics.spheres]
+        dynamic = {o.name for o in self.scene.objects if o.motion.dynamic}
         regions = (
             []
             if self.scene.held is None
-            else [(obj, rel, part) for obj, rel, parts in self.true_regions for part in parts]
+            else [
+                (obj, rel, part)
+                for obj, rel, parts in self.true_regions
+                if obj not in dynamic
+                for part in parts
+            ]
         )
+        relations = [] if self.scene.held is None else self.scene.semantic.relations
+        moving = [
+            (o, [rel for obj, rel in relations if obj == o.name])
+            for o in self.scene.objects
+            if o.name in dynamic
+        ]
         return GroundTruth(
             radii=self.kinematics.radii,
             held=np.array(self.held_indices, dtype=int),
             table_checked=np.array([i for i, n in enumerate(names) if n not in exempt], dtype=int),
             self_pairs=np.array(self.kinematics.self_pairs, dtype=int).reshape(-1, 2),
-            obstacles=[(o.name, p) for o in self.scene.objects for p in o.parts],
+            obstacles=[(o.name, p) for o in self.scene.objects if o.name not in dynamic for p in o.parts],
             regions=regions,
             q_min=self.robot.q_min,
             q_max=self.robot.q_max,
             v_max=self.robot.v_max,
+            moving=moving,
+            scene=self.scene,
         )

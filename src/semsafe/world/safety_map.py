@@ -60,6 +60,10 @@ class GuardedObject:
         parts: Envelopes (primitives or fitted superquadrics).
         points: The fused cloud (N, 3) [m], or None (a scene file's object).
         point_count: Points the envelopes were fitted to (0 for primitives).
+        alive: A person or part of one (a hand, a forearm): trusted only within the people's
+            speed bound (``control.certifier.speed_bounds``).
+        moving: A live map saw it move recently (``perception.map_tracker``).
+        velocity: Its estimated velocity (3,) [m/s] in a live map, or None.
     """
 
     name: str
@@ -69,6 +73,9 @@ class GuardedObject:
     parts: tuple[Part, ...]
     points: np.ndarray | None = field(default=None, repr=False, compare=False)
     point_count: int = 0
+    alive: bool = False
+    moving: bool = False
+    velocity: np.ndarray | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass(frozen=True)

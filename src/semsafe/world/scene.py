@@ -12,6 +12,9 @@ Fields (``?`` marks optional ones)::
           - {shape: box, size: [..], position: [x, y, z], rpy?: [r, p, y]}   # sphere: radius
         cavity?: {shape: box, ...}          # a container's enclosed empty volume (a microwave's
                                             # inside): the region of its ``inside`` relation
+        motion?: [{t: 0.0, offset: [0, 0, 0]}, {t: 4.0, offset: [0, -0.3, 0], yaw?: 0.3}]
+        present?: [3.0, 10.0]               # ground truth of a moving scene, never read by the
+                                            # filter (``world.object_motion``)
     held?: {name: cup of water, shape: cylinder, size: [0.04, 0.10]}   # or null
     semantic?:
       relations?: [[laptop, above]]
@@ -45,6 +48,7 @@ from semsafe.exceptions import SceneError
 from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.shapes.primitives import SHAPES, SIZE_LENGTHS, Primitive
 from semsafe.schema import FieldChecker
+from semsafe.world.object_motion import ObjectMotion, at_rest
 from semsafe.world.relations import RELATIONS, RelationParameters
 from semsafe.yaml_text import YamlFileError, load_yaml, read_yaml, yaml_problem
 
@@ -72,6 +76,25 @@ class SceneObject:
     parts: tuple[Primitive, ...]
     cavity: Primitive | None = None
     """The enclosed empty volume of a container: the region of its ``inside`` relation."""
+    motion: ObjectMotion | None = None
+    """Its ground-truth motion and presence (``object_motion``); None: at rest, always there."""
+
+    def __post_init__(self) -> None:
+        if self.motion is None:
+            pivot = np.mean([p.position for p in self.parts], axis=0)
+            object.__setattr__(self, "motion", at_rest(pivot))
+
+    def parts_at(self, t: float) -> tuple[Primitive, ...]:
+        """Its parts where they are at time t [s] (present or not)."""
+        if not self.motion.moves:
+            return self.parts
+        return tuple(self.motion.moved(p, t) for p in self.parts)
+
+    def cavity_at(self, t: float) -> Primitive | None:
+        """Its cavity where it is at time t [s]."""
+        if self.cavity is None or not self.motion.moves:
+            return self.cavity
+        return self.motion.moved(self.cavity, t)
 
 
 @dataclass(frozen=True)
@@ -147,12 +170,18 @@ class Scene:
                 return ob
         raise KeyError(name)
 
-    def relation_regions(self, name: str, relation: str) -> list[Primitive]:
-        """The exact forbidden region of ``relation`` to object ``name`` (boxes or round parts)."""
+    @property
+    def dynamic(self) -> bool:
+        """Whether some object moves, appears or leaves (``object_motion``)."""
+        return any(o.motion.dynamic for o in self.objects)
+
+    def relation_regions(self, name: str, relation: str, t: float = 0.0) -> list[Primitive]:
+        """The exact forbidden region of ``relation`` to object ``name`` (boxes or round parts)
+        where the object is at time t [s]."""
         from semsafe.world.relation_regions import relation_regions
 
         ob = self.object(name)
-        return relation_regions(list(ob.parts), relation, self.workspace, ob.cavity)
+        return relation_regions(list(ob.parts_at(t)), relation, self.workspace, ob.cavity_at(t))
 
 
 class _Reader(FieldChecker):
@@ -239,7 +268,7 @@ class _Reader(FieldChecker):
         objects = []
         for i, ob in enumerate(d["objects"]):
             where = f"objects[{i}]"
-            od = self.mapping(ob, where, {"name", "parts", "cavity"}, {"name", "parts"})
+            od = self.mapping(ob, where, {"name", "parts", "cavity", "motion", "present"}, {"name", "parts"})
             oname = self.text(od["name"], f"{where}.name")
             if oname in {o.name for o in objects} or oname == "table":
                 raise self.fail(f"{where}.name", f"duplicate or reserved object name {oname!r}")
@@ -249,7 +278,9 @@ class _Reader(FieldChecker):
             cavity = None if od.get("cavity") is None else self.part(od["cavity"], f"{where}.cavity")
             if cavity is not None and cavity.shape != "box":
                 raise self.fail(f"{where}.cavity.shape", f"a cavity is a box, got {cavity.shape!r}")
-            objects.append(SceneObject(oname, parts, cavity))
+            pivot = np.mean([p.position for p in parts], axis=0)
+            motion = self.motion(od.get("motion"), od.get("present"), pivot, where)
+            objects.append(SceneObject(oname, parts, cavity, motion))
         names = {o.name for o in objects}
         start_q = None
         if d.get("start_q") is not None:
@@ -272,6 +303,45 @@ class _Reader(FieldChecker):
             workspace=workspace,
             task=self.task(d.get("task")),
             path=self.path,
+        )
+
+    def motion(self, waypoints: Any, present: Any, pivot: np.ndarray, where: str) -> ObjectMotion:
+        """An object's ``motion`` and ``present`` fields (``object_motion``)."""
+        times, offsets, yaws = [], [], []
+        if waypoints is not None:
+            if not isinstance(waypoints, list) or not waypoints:
+                raise self.fail(f"{where}.motion", "must be a non-empty list of {t, offset, yaw?} waypoints")
+            for k, item in enumerate(waypoints):
+                at = f"{where}.motion[{k}]"
+                d = self.mapping(item, at, {"t", "offset", "yaw"}, {"t", "offset"})
+                t = float(self.numbers([d["t"]], f"{at}.t", 1)[0])
+                if t < 0.0 or (times and t <= times[-1]):
+                    previous = f"after the previous {times[-1]:g} s" if times else "at least 0"
+                    raise self.fail(
+                        f"{at}.t", f"waypoint times must increase strictly: {t:g} s is not {previous}"
+                    )
+                times.append(t)
+                offsets.append(self.numbers(d["offset"], f"{at}.offset", 3))
+                yaws.append(float(self.numbers([d.get("yaw", 0.0)], f"{at}.yaw", 1)[0]))
+        interval = (0.0, np.inf)
+        if present is not None:
+            if not isinstance(present, list) or len(present) != 2:
+                raise self.fail(f"{where}.present", f"must be [t_on, t_off] in seconds, got {present!r}")
+            on = float(self.numbers([present[0]], f"{where}.present", 1)[0])
+            off = np.inf if present[1] in (None, ".inf") else present[1]
+            if not isinstance(off, int | float) or isinstance(off, bool):
+                raise self.fail(f"{where}.present", f"t_off must be a number or null, got {off!r}")
+            if not (0.0 <= on < off):
+                raise self.fail(
+                    f"{where}.present", f"must be [t_on, t_off] with 0 <= t_on < t_off, got {present!r}"
+                )
+            interval = (on, float(off))
+        return ObjectMotion(
+            np.array(times, float),
+            np.array(offsets, float).reshape(-1, 3),
+            np.array(yaws, float),
+            pivot,
+            interval,
         )
 
     def task(self, value: Any) -> TransportTask | None:

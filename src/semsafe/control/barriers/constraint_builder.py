@@ -11,7 +11,11 @@ envelopes later. For every sphere ``s`` (radius r_s) and part, the row's envelop
 * self: ``kinematics.self_pairs`` (the robot's pairs and the held object's).
 
 Rows of an object that asks for caution use the kind's class-K function times the caution
-weight (environment and semantic rows alike). Semantic rows of regions extruded along z
+weight (environment and semantic rows alike). The rows of an obstacle or region that moves
+(``speed`` > 0 [m/s], its bound) are of the moving envelope kind (``moving_envelope``); with
+``moving_kind`` that kind is there even when empty, so a filter whose objects start or stop
+moving keeps one compiled pass (its tables' types do not change). A moving obstacle has no rows
+with the spheres no joint moves (the robot's base): no command can take them out of its way. Semantic rows of regions extruded along z
 (``above``, ``below``) escape sideways once violated (``envelope``).
 """
 
@@ -21,12 +25,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
+import numpy as np
+
 from semsafe.control.barriers.barrier import Barrier
 from semsafe.control.barriers.class_k import ClassK
 from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.discrete_margin import DiscreteMargin
 from semsafe.control.barriers.envelope import EnvelopeBarriers
 from semsafe.control.barriers.kind import BarrierKind
+from semsafe.control.barriers.moving_envelope import MovingEnvelopeBarriers
 from semsafe.control.barriers.self_collision import SelfCollisionBarriers
 from semsafe.control.barriers.table_plane import TableBarrier
 from semsafe.geometry.shapes.superquadric import Superquadric
@@ -46,6 +53,8 @@ class Obstacle:
 
     name: str
     parts: Sequence[Enclosable]
+    speed: float = 0.0
+    """[m/s] Its speed bound when it moves (0: at rest)."""
 
 
 @dataclass(frozen=True)
@@ -55,6 +64,32 @@ class ForbiddenRegion:
     obj: str
     relation: str
     parts: Sequence[Enclosable]
+    speed: float = 0.0
+    """[m/s] Its object's speed bound when it moves (0: at rest)."""
+
+
+class EnvelopeCache:
+    """Envelopes of parts already grown: ``envelope(part, margin)`` is ``part.envelope(margin)``,
+    computed once per (part, margin) while the part is in use. Parts are immutable, and the cache
+    holds each part it keys by ``id``, so a key names one shape. ``next_round()`` (at the end of
+    each ``build_constraints``) forgets what that round did not use."""
+
+    def __init__(self) -> None:
+        self._last: dict[tuple[int, float], tuple[Enclosable, Superquadric]] = {}
+        self._this: dict[tuple[int, float], tuple[Enclosable, Superquadric]] = {}
+
+    def envelope(self, part: Enclosable, margin: float) -> Superquadric:
+        """``part.envelope(margin)``, from the cache when it holds it."""
+        key = (id(part), float(margin))
+        hit = self._this.get(key) or self._last.get(key)
+        if hit is None:
+            hit = (part, part.envelope(margin))
+        self._this[key] = hit
+        return hit[1]
+
+    def next_round(self) -> None:
+        """Keep only the envelopes used since the last call."""
+        self._last, self._this = self._this, {}
 
 
 @dataclass(frozen=True)
@@ -78,10 +113,15 @@ def build_constraints(
     gains: FilterGains | None = None,
     margin: DiscreteMargin | None = None,
     z_table: float | None = 0.0,
+    moving_kind: bool = False,
+    envelopes: EnvelopeCache | None = None,
 ) -> ConstraintSet:
-    """All barrier rows for one scene and held object (see the module docstring)."""
+    """All barrier rows for one scene and held object (see the module docstring); a live
+    map's swaps pass one ``EnvelopeCache`` so the objects that did not change cost nothing."""
     gains = gains or FilterGains()
     margin = margin or DiscreteMargin()
+    envelopes = envelopes or EnvelopeCache()
+    envelope = envelopes.envelope
     spheres = kinematics.spheres
     radii = kinematics.radii
     held = list(held_indices)
@@ -90,12 +130,17 @@ def build_constraints(
     def k_of(base: ClassK, obj: str | None) -> ClassK:
         return base.caution(gains.caution_weight) if obj in caution else base
 
-    idx, envs, rows, ks = [], [], [], []
+    mid = 0.5 * (kinematics.spec.q_min + kinematics.spec.q_max)
+    fixed = np.abs(kinematics.compute(mid).J_spheres).max(axis=(1, 2)) == 0.0
+    idx, envs, rows, ks, speeds = [], [], [], [], []
     for ob in obstacles:
         for p, part in enumerate(ob.parts):
             for s in range(len(spheres)):
+                if ob.speed > 0.0 and fixed[s]:
+                    continue
                 idx.append(s)
-                envs.append(part.envelope(radii[s] + margin.cartesian))
+                speeds.append(ob.speed)
+                envs.append(envelope(part, radii[s] + margin.cartesian))
                 rows.append(
                     Barrier(
                         "environment",
@@ -110,7 +155,8 @@ def build_constraints(
         for p, part in enumerate(reg.parts):
             for s in held:
                 idx.append(s)
-                envs.append(part.envelope(radii[s] + margin.cartesian))
+                speeds.append(reg.speed)
+                envs.append(envelope(part, radii[s] + margin.cartesian))
                 rows.append(
                     Barrier(
                         "semantic",
@@ -122,7 +168,16 @@ def build_constraints(
                 )
                 ks.append(k_of(gains.semantic, reg.obj))
     sideways = [b.relation is not None and relation(b.relation).rule == "extrude" for b in rows]
-    kinds: list[BarrierKind] = [EnvelopeBarriers(idx, envs, rows, ks, sideways)]
+    still = [i for i, v in enumerate(speeds) if v <= 0.0]
+    moves = [i for i, v in enumerate(speeds) if v > 0.0]
+
+    def pick(values: list, which: list[int]) -> list:
+        return [values[i] for i in which]
+
+    kinds: list[BarrierKind] = [EnvelopeBarriers(*(pick(v, still) for v in (idx, envs, rows, ks, sideways)))]
+    if moves or moving_kind:
+        columns = (idx, envs, rows, ks, speeds, sideways)
+        kinds.append(MovingEnvelopeBarriers(*(pick(v, moves) for v in columns)))
 
     if z_table is not None:
         exempt = kinematics.spec.table_exempt
@@ -138,6 +193,7 @@ def build_constraints(
             )
         )
 
+    envelopes.next_round()
     pairs = list(kinematics.self_pairs)
     kinds.append(SelfCollisionBarriers(pairs, radii, margin.pair, names, gains.self_collision))
     return ConstraintSet(kinds)

@@ -74,7 +74,10 @@ def lipschitz_bounds(packed: np.ndarray) -> np.ndarray:
 
 
 class EnvelopeBarriers(BarrierKind):
-    """Rows (sphere index, superquadric envelope, class-K function), with provenance."""
+    """Rows (sphere index, superquadric envelope, class-K function), with provenance.
+    ``params`` are the rows' parameters before the table is made (a subclass adds columns)."""
+
+    token = EnvelopeRows()
 
     def __init__(
         self,
@@ -97,7 +100,11 @@ class EnvelopeBarriers(BarrierKind):
             np.array([e.epsilon for e in envelopes], float).reshape(-1, 2),
         ).reshape(-1, PACKED_WIDTH)
         escapes = np.zeros(m) if sideways is None else np.asarray(sideways, float).reshape(m)
-        params = np.column_stack([packed, lipschitz_bounds(packed), escapes])
+        self.params = np.column_stack([packed, lipschitz_bounds(packed), escapes])
         self.table = barrier_table(
-            EnvelopeRows(), np.asarray(sphere_indices).reshape(m), np.full(m, -1), params
+            self.token, np.asarray(sphere_indices).reshape(m), np.full(m, -1), self.extra_columns(self.params)
         )
+
+    def extra_columns(self, params: np.ndarray) -> np.ndarray:
+        """The table's parameters (m, width) from the envelope columns (a subclass adds its own)."""
+        return params

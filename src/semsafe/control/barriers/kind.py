@@ -29,8 +29,8 @@ the row loop costs reference counts on every row (measured: a quarter of the pas
 A row with h_t < -alpha(h) asks even u = 0 to move (b > 0): the common step then hands over
 to the general path, which solves it exactly; but the discrete-time speed cap scales a solution
 toward u = 0 (``certifier.certification``), which keeps only rows with b <= 0 satisfied, so a
-moving kind whose rows can ask for more than the cap allows needs the cap inside the QP
-(issue 30).
+moving kind's rows (``moving_envelope``) are solved with the cap inside the QP
+(``certifier.filter_problem``).
 
 ``register_rows(Token, row, bound)`` makes a kind known to the pass: its token's type then
 selects its functions when the pass is compiled (numba's ``overload``), and the pass knows
@@ -70,7 +70,10 @@ def barrier_table(token: NamedTuple, sphere, other, params) -> BarrierTable:
         raise TypeError(f"{type(token).__name__} is not a registered barrier kind (register_rows)")
     sphere = np.ascontiguousarray(sphere, dtype=np.int64).reshape(-1)
     other = np.ascontiguousarray(other, dtype=np.int64).reshape(-1)
-    params = np.ascontiguousarray(params, dtype=float).reshape(sphere.size, -1)
+    params = np.ascontiguousarray(params, dtype=float)
+    params = (
+        params.reshape(sphere.size, -1) if sphere.size else params.reshape(0, max(params.shape[-1:] or [0]))
+    )
     if other.size != sphere.size:
         raise ValueError(f"sphere and other must have equal lengths, got {sphere.size} and {other.size}")
     return BarrierTable(token, sphere, other, params)

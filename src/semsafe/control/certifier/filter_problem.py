@@ -9,10 +9,16 @@ Two ways to the rows. The common step (every row satisfied) is one compiled call
 the general path (``general``): every row (``ConstraintSet.rows``), reduced (``qp.row_reduction``),
 then the recovery and band rules of ``SafetyFilter``'s module doc, which give the hard rows and
 the soft rows of a recovery.
+
+Moving rows (``barriers.moving_envelope``) can ask even u = 0 to move (b > 0). Scaling a
+solution toward u = 0 (the discrete-time speed cap, ``certification``) would then break them,
+so whenever a hard row has b > 0 the cap goes inside the QP as a box in its L1 ball,
+|u_j| <= cap v_j / sum_k v_k: a solution then needs no scaling.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -67,6 +73,7 @@ class FilterProblem:
         cost: The cost and bounds' settings.
         recovery: The recovery strategies (``recovery``).
         solver: The compiled solver's settings (``max_rows`` -1 when another backend solves).
+        speed_cap: The cap on sum_j |u_j| [rad/s] (module doc).
     """
 
     def __init__(
@@ -77,8 +84,11 @@ class FilterProblem:
         cost: CostSettings,
         recovery: Recovery,
         solver: SolverSettings,
+        speed_cap: float = np.inf,
     ) -> None:
         self.kinematics = kinematics
+        self.cap_box = speed_cap * cost.v / cost.v.sum()
+        """|u_j| <= cap_box_j [rad/s]: the speed cap's box inside the QP (module doc)."""
         self.constraints = constraints
         self.dt = dt
         self.cost = cost
@@ -171,4 +181,7 @@ class FilterProblem:
             rhs = np.where(band, np.minimum(rhs, 0.0), rhs)
             soft = np.vstack([soft, rows[band]])
             recovering = np.concatenate([recovering, keep[band]])
+        if rhs.size and rhs.max() > 0.0:  # a moving row asks u = 0 to move (module doc)
+            lb = np.maximum(problem.lb, -self.cap_box)
+            problem = replace(problem, lb=lb, ub=np.maximum(np.minimum(problem.ub, self.cap_box), lb))
         return GeneralRows(problem, h, keep, rows, rhs, soft, recovering)

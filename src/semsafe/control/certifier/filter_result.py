@@ -18,6 +18,9 @@ class FilterStatus(StrEnum):
     """A semantic barrier is violated (h < 0), or a hard row is inside its margin band: u leads
     out as fast as the hard constraints allow (the violated rows relaxed by penalised slacks);
     ``detail`` names the regions and rows."""
+    STALE_MAP = "stale map"
+    """Solved like ``ok``, but the live map's last view is older than its limit: every envelope
+    grows at the objects' speed bound (``live_filter``)."""
     STOP_INFEASIBLE = "stop: infeasible"
     """No u satisfies every row (a barrier is already violated); u = 0."""
     STOP_SOLVER_FAILED = "stop: solver failed"
@@ -30,7 +33,7 @@ class FilterStatus(StrEnum):
     @property
     def stopped(self) -> bool:
         """Whether the filter answered with the stop fallback."""
-        return self not in (FilterStatus.OK, FilterStatus.RECOVERING)
+        return self not in (FilterStatus.OK, FilterStatus.RECOVERING, FilterStatus.STALE_MAP)
 
 
 @dataclass

@@ -17,12 +17,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from semsafe.control.barriers.constraint_builder import (
+    EnvelopeCache,
     FilterGains,
     ForbiddenRegion,
     Obstacle,
     build_constraints,
 )
+from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.discrete_margin import DiscreteMargin
+from semsafe.control.certifier.speed_bounds import SpeedBounds
 from semsafe.control.certifier.rotation_cost import RotationCost
 from semsafe.control.certifier.safety_filter import SafetyFilter
 from semsafe.exceptions import UnknownNameError
@@ -45,6 +48,63 @@ class FilterSettings:
     solver: str = "active-set"
     max_period: float | None = None
     """[s] Longest period the loop may take (``SafetyFilter``); None: exactly 1 / rate."""
+    speed_bounds: SpeedBounds = field(default_factory=SpeedBounds)
+    """What moving objects and people are trusted not to exceed (``speed_bounds``)."""
+    map_period: float = 0.1
+    """[s] The expected time between two updates of a live map (``live_filter``)."""
+    stale_after: float = 0.5
+    """[s] Age of a live map's last view beyond which the filter reports ``stale_map``."""
+
+
+@dataclass(frozen=True)
+class Grown:
+    """A part grown by ``by`` [m] (a moving object's reach until its next view)."""
+
+    part: object
+    by: float
+
+    def envelope(self, margin: float = 0.0):
+        """The part's envelope for ``margin + by``."""
+        return self.part.envelope(margin + self.by)
+
+
+def constraints_from_map(
+    safety_map: SafetyMap,
+    kinematics: tuple[Kinematics, list[int]],
+    semantic: bool,
+    settings: FilterSettings,
+    motion: dict[str, tuple[float, float]] | None = None,
+    envelopes: EnvelopeCache | None = None,
+) -> ConstraintSet:
+    """The rows of a map (module doc). ``motion`` gives a moving object's (speed bound [m/s],
+    growth [m]): its envelopes and regions grown by the growth, its rows of the moving kind;
+    with ``motion`` given (even empty) that kind is always there (``build_constraints``).
+    ``envelopes`` keeps unchanged parts' envelopes between a live map's swaps."""
+    kin, held_indices = kinematics
+    context, s, moving = safety_map.context, settings, motion or {}
+
+    def parts(name: str, of) -> tuple[tuple, float]:
+        speed, growth = moving.get(name, (0.0, 0.0))
+        return (tuple(Grown(p, growth) for p in of) if growth > 0.0 else tuple(of)), speed
+
+    obstacles = [Obstacle(o.name, *parts(o.name, o.parts)) for o in safety_map.objects]
+    regions = (
+        [ForbiddenRegion(r.obj, r.relation, *parts(r.obj, r.parts)) for r in safety_map.regions]
+        if semantic
+        else []
+    )
+    caution = frozenset(context.caution) if semantic else frozenset()
+    return build_constraints(
+        kin,
+        held_indices,
+        obstacles,
+        regions,
+        caution,
+        s.gains,
+        s.margin,
+        moving_kind=motion is not None,
+        envelopes=envelopes,
+    )
 
 
 def filter_from_map(
@@ -54,11 +114,13 @@ def filter_from_map(
     rate_hz: float = 45.0,
     settings: FilterSettings | None = None,
     kinematics: tuple[Kinematics, list[int]] | None = None,
+    motion: dict[str, tuple[float, float]] | None = None,
 ) -> SafetyFilter | None:
     """The filter of ``mode`` (module doc) for ``robot`` (default: the FR3) at ``rate_hz`` [Hz].
 
     ``kinematics`` (the arm with the held object's spheres, and their indices) may be passed
     to share one model with a simulation; by default it is built from the map's held object.
+    ``motion``: moving objects (``constraints_from_map``; a live map's, ``live_filter``).
     """
     if mode not in MODES:
         raise UnknownNameError("mode", mode, MODES)
@@ -70,21 +132,10 @@ def filter_from_map(
         kinematics = kinematics_holding(
             robot or fr3_spec(), held.shape if held else None, held.size if held else ()
         )
-    kin, held_indices = kinematics
+    kin, _ = kinematics
     semantic = mode == "semantic" and held is not None
-    context = safety_map.context
-    obstacles = [Obstacle(o.name, o.parts) for o in safety_map.objects]
-    regions = [ForbiddenRegion(r.obj, r.relation, r.parts) for r in safety_map.regions] if semantic else []
-    constraints = build_constraints(
-        kin,
-        held_indices,
-        obstacles,
-        regions,
-        frozenset(context.caution) if semantic else frozenset(),
-        s.gains,
-        s.margin,
-    )
-    rotation = s.rotation if semantic and context.rotation == "constrained" else None
+    constraints = constraints_from_map(safety_map, kinematics, semantic, s, motion)
+    rotation = s.rotation if semantic and safety_map.context.rotation == "constrained" else None
     return SafetyFilter(
         kin,
         constraints,

@@ -111,7 +111,7 @@ class SafetyFilter:
         if max_joint_speed is not None and not (np.isfinite(max_joint_speed) and max_joint_speed > 0):
             raise InvalidInputError(f"max_joint_speed must be positive, got {max_joint_speed}")
         check_solver(solver)
-        spec, n = kinematics.spec, kinematics.dof
+        spec = kinematics.spec
         self.kinematics = kinematics
         self.constraints = constraints
         self.dt = max_period or 1.0 / rate_hz
@@ -126,24 +126,35 @@ class SafetyFilter:
         self.q_hi = spec.q_max - self.margin.joint_margin
         self.joint_gain = min(joint_limit_gain, 1.0 / self.dt)
         self.speed_cap = self.margin.l1_speed_cap(self.dt, spec.reach)
-        self.barrier_names = tuple(b.name for b in constraints.barriers)
-        self.recovery = Recovery(constraints, kinematics, self.dt)
-        """Leads out of violated regions (``recovery``)."""
         self.loop = LoopState()
         """What carries over between steps (``loop_state``)."""
         w1, w2 = rotation.w_rot if rotation is not None else (0.0, 0.0)
         horizon = rotation.horizon if rotation is not None else 1.0
         cap = COMMAND_SCALE_CAP * float(self.v_limit.max())
-        cost = CostSettings(
+        self._cost = CostSettings(
             cap, self.v_limit, self.q_lo, self.q_hi, self.joint_gain, rotation is not None, w1, w2, horizon
         )
         max_rows = ACTIVE_SET_MAX_ROWS if solver == "active-set" else -1  # -1: never solved there
-        settings = SolverSettings(QP_TOL, QP_MAX_ITER, ACTIVE_TOL, max_rows)
-        self.problem = FilterProblem(kinematics, constraints, self.dt, cost, self.recovery, settings)
-        """Builds the QP at a state (``filter_problem``)."""
-        self.backend = make_backend(solver, n, len(constraints))
-        self.certification = Certification(self.barrier_names, tuple(spec.joints), self.speed_cap, self.loop)
+        self._settings = SolverSettings(QP_TOL, QP_MAX_ITER, ACTIVE_TOL, max_rows)
+        self.swap(constraints)
         self.warm_up()
+
+    def swap(self, constraints: ConstraintSet) -> None:
+        """Certify against ``constraints`` from the next step on (built with the same margin and
+        kinematics): a live map's update, swapped between two steps, never within one. A
+        recovery in progress starts over; the loop state (R_des, logging) carries over. With
+        the same kinds as before (``build_constraints(moving_kind=True)``) nothing compiles."""
+        spec, n = self.kinematics.spec, self.kinematics.dof
+        self.constraints = constraints
+        self.barrier_names = tuple(b.name for b in constraints.barriers)
+        self.recovery = Recovery(constraints, self.kinematics, self.dt)
+        """Leads out of violated regions (``recovery``)."""
+        self.problem = FilterProblem(
+            self.kinematics, constraints, self.dt, self._cost, self.recovery, self._settings, self.speed_cap
+        )
+        """Builds the QP at a state (``filter_problem``)."""
+        self.backend = make_backend(self.solver, n, len(constraints))
+        self.certification = Certification(self.barrier_names, tuple(spec.joints), self.speed_cap, self.loop)
 
     @property
     def R_des(self) -> np.ndarray | None:
