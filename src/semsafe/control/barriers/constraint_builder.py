@@ -15,7 +15,8 @@ weight (environment and semantic rows alike). The rows of an obstacle or region 
 (``speed`` > 0 [m/s], its bound) are of the moving envelope kind (``moving_envelope``); with
 ``moving_kind`` that kind is there even when empty, so a filter whose objects start or stop
 moving keeps one compiled pass (its tables' types do not change). A moving obstacle has no rows
-with the spheres no joint moves (the robot's base): no command can take them out of its way. Semantic rows of regions extruded along z
+with the spheres no joint moves (the robot's base): no command can take them out of its way.
+Semantic rows of regions extruded along z
 (``above``, ``below``) escape sideways once violated (``envelope``).
 """
 

@@ -14,19 +14,24 @@ envelope (grown from a later view) starts clear of it to first order. The bound:
 -v_bar * Lipschitz (``envelope``'s bound on ||d||). Parameters: the envelope kind's columns
 and ``SPEED`` (v_bar).
 
-Such a row can ask even u = 0 to move (b > 0); the filter then keeps the discrete-time speed
-cap inside its QP (``certifier.filter_problem``), and if no command satisfies the rows, stops:
-at rest is the best a robot can do (ISO/TS 15066's speed and separation monitoring).
+Such a row can ask even u = 0 to move (b > 0): closer than v_bar / alpha' to the envelope the
+sphere must retreat (speed and separation monitoring in the spirit of ISO/TS 15066). The filter
+then keeps the discrete-time speed cap inside its QP (``certifier.filter_problem``). When no
+command retreats fast enough (the object may be faster than the robot), ``outpaced`` gives the
+same rows with v_bar = 0: the grown envelopes alone, which hold the object until the map's next
+update (``live_filter`` reports the step as ``outpaced``).
 """
 
 from __future__ import annotations
 
+import copy
 from typing import NamedTuple
 
 import numpy as np
 
 from semsafe.compiled import kernel
 from semsafe.control.barriers.envelope import LIPSCHITZ, EnvelopeBarriers, envelope_bound, envelope_row
+from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.kind import register_rows
 
 SPEED = LIPSCHITZ + 2
@@ -68,3 +73,16 @@ class MovingEnvelopeBarriers(EnvelopeBarriers):
     def extra_columns(self, params: np.ndarray) -> np.ndarray:
         """The envelope columns and SPEED."""
         return np.column_stack([params, self.speeds])
+
+
+def outpaced(constraints: ConstraintSet) -> ConstraintSet:
+    """The same rows with every moving row's speed bound 0 (module doc)."""
+    kinds = []
+    for kind in constraints.kinds:
+        if isinstance(kind, MovingEnvelopeBarriers):
+            kind = copy.copy(kind)
+            params = kind.table.params.copy()
+            params[:, SPEED] = 0.0
+            kind.table = kind.table._replace(params=params)
+        kinds.append(kind)
+    return ConstraintSet(kinds)

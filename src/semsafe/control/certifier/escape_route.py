@@ -47,6 +47,8 @@ REACH = 0.45
 """Largest translation tested along x or y [m] (and straight up)."""
 REACH_SAMPLES = 256
 """Random configurations that estimate how far the held object's centre reaches."""
+_REACH: dict[tuple, tuple[Kinematics, float]] = {}
+"""(id of the kinematics, held spheres) -> (the kinematics, its ``EscapeRoute.reach``)."""
 REACH_MARGIN = 0.03
 """[m] Cells within this of the estimated reach are blocked: the arm is stretched out there."""
 LOOKAHEAD = 3
@@ -183,9 +185,7 @@ class EscapeRoute:
         half_extent = np.array([np.abs(e.rotation) @ e.scale for e in envelopes]).reshape(-1, 3)
         centres = np.array([e.center for e in envelopes]).reshape(-1, 3)
         self._box = (centres - half_extent, centres + half_extent)  # world bounding boxes (K, 3)
-        spec = kinematics.spec
-        samples = np.random.default_rng(0).uniform(spec.q_min, spec.q_max, (REACH_SAMPLES, spec.q_min.size))
-        self.reach = max((self._from_shoulder(kinematics.compute(q)) for q in samples), default=0.0)
+        self.reach = self._reach(kinematics) if self.held.size else 0.0
         """The largest distance [m] of the held object's centre from the shoulder (estimated)."""
         half = round(REACH / STEP)
         self._width = 2 * half + 1
@@ -271,6 +271,17 @@ class EscapeRoute:
             return float("inf")
         gap = float(np.linalg.norm(self.path[self._at] - self.centre(state)))
         return gap + STEP * (len(self.path) - 1 - self._at)
+
+    def _reach(self, kinematics: Kinematics) -> float:
+        """``reach`` of these kinematics, estimated once per model (a live map's swaps reuse it)."""
+        key = (id(kinematics), tuple(self.held.tolist()))
+        known = _REACH.get(key)
+        if known is None or known[0] is not kinematics:
+            spec = kinematics.spec
+            samples = np.random.default_rng(0).uniform(spec.q_min, spec.q_max, (REACH_SAMPLES, spec.q_min.size))
+            reach = max((self._from_shoulder(kinematics.compute(q)) for q in samples), default=0.0)
+            known = _REACH[key] = (kinematics, reach)
+        return known[1]
 
     def _from_shoulder(self, state: KinematicsState) -> float:
         """Distance [m] of the held object's centre from the second joint's anchor."""

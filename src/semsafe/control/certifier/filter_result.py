@@ -21,6 +21,10 @@ class FilterStatus(StrEnum):
     STALE_MAP = "stale map"
     """Solved like ``ok``, but the live map's last view is older than its limit: every envelope
     grows at the objects' speed bound (``live_filter``)."""
+    OUTPACED = "outpaced"
+    """No command keeps ahead of a moving object at its speed bound: u is certified against the
+    grown envelopes alone, which hold the object until the live map's next update
+    (``barriers.moving_envelope.outpaced``)."""
     STOP_INFEASIBLE = "stop: infeasible"
     """No u satisfies every row (a barrier is already violated); u = 0."""
     STOP_SOLVER_FAILED = "stop: solver failed"
@@ -33,7 +37,7 @@ class FilterStatus(StrEnum):
     @property
     def stopped(self) -> bool:
         """Whether the filter answered with the stop fallback."""
-        return self not in (FilterStatus.OK, FilterStatus.RECOVERING, FilterStatus.STALE_MAP)
+        return self not in (FilterStatus.OK, FilterStatus.RECOVERING, FilterStatus.STALE_MAP, FilterStatus.OUTPACED)
 
 
 @dataclass

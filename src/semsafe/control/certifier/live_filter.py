@@ -16,10 +16,16 @@ envelope until ``covered_until`` = t + horizon, so a robot outside it there touc
 object at rest in the map is trusted to stay at rest until a view shows it moving (its bound
 ``at_rest``, 0 by default).
 
+The rows of an update are built by the caller of ``update`` (a perception thread: the build is
+part of the map's latency); the loop's step only installs them. When no command keeps ahead of
+a moving object's bound (a hand faster than the arm), the step is certified against the grown
+envelopes alone (``moving_envelope.outpaced``: they hold the object until the next update) and
+reported ``outpaced``.
+
 No update in time: when the clock passes ``covered_until`` the filter regrows the same map's
-envelopes for another horizon from its (older) view, and past ``stale_after`` it reports
-``stale_map`` and grows every envelope at the objects' bound; when nothing certifies, it
-stops (u = 0). A stale map constrains more, never less.
+envelopes for another horizon from its (older) view (in the loop: that step is slower), and
+past ``stale_after`` it reports ``stale_map`` and grows every envelope at the objects' bound;
+when nothing certifies, it stops (u = 0). A stale map constrains more, never less.
 """
 
 from __future__ import annotations
@@ -30,6 +36,8 @@ import time
 import numpy as np
 
 from semsafe.control.barriers.constraint_builder import EnvelopeCache
+from semsafe.control.barriers.constraint_set import ConstraintSet
+from semsafe.control.barriers.moving_envelope import outpaced
 from semsafe.control.certifier.filter_result import FilterResult, FilterStatus
 from semsafe.control.certifier.map_filter import FilterSettings, constraints_from_map, filter_from_map
 from semsafe.control.certifier.safety_filter import SafetyFilter
@@ -67,53 +75,75 @@ class LiveFilter:
         self.kinematics = kinematics or kinematics_holding(
             robot or fr3_spec(), held.shape if held else None, held.size if held else ()
         )
-        self.map, self.captured_at = safety_map, float(captured_at)
         self.semantic = mode == "semantic" and held is not None
         self.horizon = self.settings.map_period + (self.settings.max_period or 1.0 / rate_hz)
-        """[s] How long past a swap its grown envelopes hold a moving object (module doc)."""
+        """[s] How long past an update its grown envelopes hold a moving object (module doc)."""
         motion = self._motion(safety_map, captured_at, now)
         self.filter: SafetyFilter = filter_from_map(
             safety_map, robot, mode, rate_hz, self.settings, self.kinematics, motion
         )
-        self.covered_until = now + self.horizon
+        self.fallback: SafetyFilter = filter_from_map(
+            safety_map, robot, mode, rate_hz, self.settings, self.kinematics, {}
+        )
+        """The filter of the grown envelopes alone (module doc: ``outpaced``)."""
+        self.fallback.swap(outpaced(self.filter.constraints))
+        self.map, self.captured_at, self.covered_until = safety_map, float(captured_at), now + self.horizon
         self.envelopes = EnvelopeCache()
-        """The envelopes of parts that did not change, kept between swaps."""
-        self._pending: tuple[SafetyMap, float] | None = None
+        """The envelopes of parts that did not change, kept between updates."""
+        self._pending: tuple[SafetyMap, float, float, ConstraintSet] | None = None
         self._lock = threading.Lock()
         self.swaps = 0
         """Map updates swapped in so far."""
-        self.swap_seconds: list[float] = []
-        """Compute time [s] of each swap (rows built and installed)."""
+        self.build_seconds: list[float] = []
+        """Compute time [s] of each update's rows (in ``update``, or in a regrowing step)."""
 
     @property
     def barrier_names(self) -> tuple[str, ...]:
         """The rows' names of the map in use."""
         return self.filter.barrier_names
 
+    def latch_orientation(self, q: np.ndarray) -> None:
+        """``SafetyFilter.latch_orientation``."""
+        self.filter.latch_orientation(q)
+        self.fallback.R_des = self.filter.R_des
+
     def age(self, now: float) -> float:
         """How old [s] the view of the map in use is at ``now``."""
         return now - self.captured_at
 
-    def update(self, safety_map: SafetyMap, captured_at: float) -> None:
-        """Queue a map seen at ``captured_at`` [s]; the next step swaps it in (thread-safe: a
-        perception thread may call it while the loop steps). An older view than the one in use
-        is ignored."""
+    def update(self, safety_map: SafetyMap, captured_at: float, now: float) -> None:
+        """Build the rows of a map seen at ``captured_at`` [s], at the clock's ``now`` [s]; the
+        next step swaps them in (thread-safe: a perception thread may call it while the loop
+        steps). A view older than the one in use is ignored."""
+        if captured_at < self.captured_at:
+            return
+        rows = self._rows(safety_map, captured_at, now)
         with self._lock:
-            if captured_at >= self.captured_at:
-                self._pending = (safety_map, float(captured_at))
+            if self._pending is None or captured_at >= self._pending[1]:
+                self._pending = (safety_map, float(captured_at), now + self.horizon, rows)
 
     def step(self, q: np.ndarray, u_cmd: np.ndarray, now: float) -> FilterResult:
         """The certified command at the clock's ``now`` [s] (``SafetyFilter.step``), after
-        swapping in a queued map or regrowing an old one (module doc)."""
+        swapping in an update's rows or regrowing an old map's (module doc)."""
         with self._lock:
             pending, self._pending = self._pending, None
+        if pending is None and now > self.covered_until:
+            pending = (self.map, self.captured_at, now + self.horizon, self._rows(self.map, self.captured_at, now))
         if pending is not None:
-            self._install(*pending, now)
-        elif now > self.covered_until:
-            self._install(self.map, self.captured_at, now)
+            self.map, self.captured_at, self.covered_until, rows = pending
+            self.filter.swap(rows)
+            self.fallback.swap(outpaced(rows))
+            self.swaps += 1
         result = self.filter.step(q, u_cmd)
+        if result.status is FilterStatus.STOP_INFEASIBLE:
+            self.fallback.R_des = self.filter.R_des
+            kept = self.fallback.step(q, u_cmd)
+            if not kept.status.stopped:
+                kept.detail = f"no command keeps ahead of the moving objects ({result.detail}); " + kept.detail
+                kept.status = FilterStatus.OUTPACED if kept.status is FilterStatus.OK else kept.status
+                result = kept
         age = self.age(now)
-        if age > self.settings.stale_after and result.status is FilterStatus.OK:
+        if age > self.settings.stale_after and not result.status.stopped:
             result.status = FilterStatus.STALE_MAP
             result.detail = f"map {age:.2f} s old: every envelope grows at the objects' speed bound"
         return result
@@ -130,14 +160,11 @@ class LiveFilter:
                 motion[o.name] = (speed, speed * reach)
         return motion
 
-    def _install(self, safety_map: SafetyMap, captured_at: float, now: float) -> None:
+    def _rows(self, safety_map: SafetyMap, captured_at: float, now: float) -> ConstraintSet:
         started = time.perf_counter()
         motion = self._motion(safety_map, captured_at, now)
         rows = constraints_from_map(
             safety_map, self.kinematics, self.semantic, self.settings, motion, self.envelopes
         )
-        self.filter.swap(rows)
-        self.map, self.captured_at = safety_map, captured_at
-        self.covered_until = now + self.horizon
-        self.swaps += 1
-        self.swap_seconds.append(time.perf_counter() - started)
+        self.build_seconds.append(time.perf_counter() - started)
+        return rows

@@ -25,9 +25,9 @@ from semsafe.control.barriers.constraint_builder import (
 )
 from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.discrete_margin import DiscreteMargin
-from semsafe.control.certifier.speed_bounds import SpeedBounds
 from semsafe.control.certifier.rotation_cost import RotationCost
 from semsafe.control.certifier.safety_filter import SafetyFilter
+from semsafe.control.certifier.speed_bounds import SpeedBounds
 from semsafe.exceptions import UnknownNameError
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics, kinematics_holding
