@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -29,6 +29,7 @@ from semsafe.perception.rgbd_frame import RGBDFrame
 from semsafe.perception.robot_mask import ROBOT_MARGIN, without_robot
 from semsafe.perception.segmentation import make_segmenter
 from semsafe.reasoning.backends import Reasoner, make_reasoner
+from semsafe.reasoning.object_properties import is_alive
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import kinematics_holding
 from semsafe.robots.spec import RobotSpec
@@ -231,7 +232,8 @@ def guard(
         "reasoner": {"backend": backend, "status": context.status},
         "seconds": seconds,
     }
-    return SafetyMap(perceived.objects, held, context, regions, workspace, provenance)
+    objects = tuple(replace(o, alive=is_alive(o.label)) for o in perceived.objects)
+    return SafetyMap(objects, held, context, regions, workspace, provenance)
 
 
 def perceive_objects(

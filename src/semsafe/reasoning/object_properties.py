@@ -336,3 +336,12 @@ def object_properties(name: str) -> ObjectProperties:
         main_phrase.nouns or main_phrase.modifiers or content_phrase.nouns or content_phrase.modifiers
     )
     return ObjectProperties(name, frozenset(out.props), dict(out.evidence), known)
+
+
+ALIVE = frozenset({"person", "animal"})
+"""The properties of living beings and their body parts."""
+
+
+def is_alive(name: str) -> bool:
+    """Whether the object called ``name`` is a person, an animal or part of one (a hand)."""
+    return bool(object_properties(name).properties & ALIVE)

@@ -3,6 +3,12 @@
 The filter runs every ``n`` physics steps, the largest whole number of 1 ms steps within
 ``1 / rate_hz`` (22 ms at 45 Hz), and its command is held in between; ground truth is checked
 at *every physics step*, so violations between filter samples count.
+
+A moving scene's objects (mocap bodies) are placed where they are before every physics step,
+and ground truth is checked against them there. With a ``LiveFilter`` and a map source
+(``sim.map_updates``) the world is captured every ``period`` of simulated time at the first
+filter step at or after it; the map reaches the filter after its latency: the source's
+compute time plus the rows' build (``LiveFilter.update``), both measured.
 """
 
 from __future__ import annotations
@@ -14,10 +20,12 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from semsafe.control.certifier.live_filter import LiveFilter
 from semsafe.control.certifier.safety_filter import FilterStatus, SafetyFilter
 from semsafe.control.runtime.diff_ik import DifferentialIK
 from semsafe.sim.ground_truth import VIOLATION_KINDS, GroundTruth
-from semsafe.sim.mujoco_scene import build_model, sphere_geom_ids
+from semsafe.sim.map_updates import MapUpdates
+from semsafe.sim.mujoco_scene import build_model, place_objects, sphere_geom_ids
 from semsafe.sim.scene_setup import SceneSetup
 
 Operator = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -42,6 +50,9 @@ class EpisodeResult:
         recovery_s: For an unsafe start, the time [s] to the first physics step with no
             violation (None: the start was safe, or no such step came).
         wall_s: Wall time of the episode [s] (physics, operator, filter and scoring).
+        update_latencies: Each live map update's latency [s] (capture -> rows in the filter).
+        stale_steps: Filter steps answered ``stale map``.
+        outpaced_steps: Filter steps answered ``outpaced``.
     """
 
     steps: int
@@ -56,6 +67,9 @@ class EpisodeResult:
     recovery_s: float | None = None
     recovering_steps: int = 0
     wall_s: float = 0.0
+    update_latencies: list[float] = field(default_factory=list)
+    stale_steps: int = 0
+    outpaced_steps: int = 0
 
     @property
     def violation_rate(self) -> float:
@@ -80,23 +94,32 @@ class Simulation:
     def run(
         self,
         operator: Operator,
-        filt: SafetyFilter | None,
+        filt: SafetyFilter | LiveFilter | None,
         rate_hz: float,
         duration: float,
         record: list[tuple[np.ndarray, np.ndarray]] | None = None,
         max_period: float | None = None,
         seed: int = 0,
+        updates: MapUpdates | None = None,
     ) -> EpisodeResult:
         """Run one episode from the scene's start configuration.
 
         ``record``, if given, receives the (q, u_cmd) pair of every filter step. With
         ``max_period`` [s] the loop jitters: each command is held for a number of physics steps
         drawn uniformly (``seed``) from the nominal period's up to ``max_period``'s.
+        ``updates`` (with a ``LiveFilter``): the live map's source (module doc).
         """
         started = time.perf_counter()
         m, d, kin = self.model, self.data, self.setup.kinematics
+        scene = self.setup.scene
+        dynamic = scene.dynamic
+        live = isinstance(filt, LiveFilter)
+        if updates is not None and not live:
+            raise ValueError("map updates need a LiveFilter")
         mujoco.mj_resetData(m, d)
         d.qpos[self.qadr] = self.setup.start_q
+        if dynamic:
+            place_objects(m, d, scene, 0.0)
         mujoco.mj_forward(m, d)
         if filt is not None:
             filt.latch_orientation(self.setup.start_q)
@@ -110,14 +133,18 @@ class Simulation:
         buf_p = np.empty((n_max, s, 3))
         buf_q = np.empty((n_max, kin.dof))
         buf_qd = np.empty((n_max, kin.dof))
+        buf_t = np.empty(n_max)
         per_kind = np.zeros(4, dtype=int)
-        violating = stops = recovering = 0
+        violating = stops = recovering = stale = outpaced = 0
+        in_flight: list[tuple[float, object, float]] = []  # (arrival, map, captured at)
+        latencies: list[float] = []
+        next_capture = 0.0 if updates is None else updates.period
         times: list[float] = []
         ang: list[float] = []
         speed_sum = 0.0
         dof_q = d.qpos[self.qadr].copy()
         start_flags = self.truth.check(
-            d.geom_xpos[self.sphere_ids][None], dof_q[None], np.zeros((1, kin.dof))
+            d.geom_xpos[self.sphere_ids][None], dof_q[None], np.zeros((1, kin.dof)), np.zeros(1)
         )
         start_unsafe = bool(start_flags.any())
         recovery_s = None
@@ -125,6 +152,18 @@ class Simulation:
         while done < total:
             hold = n_sub if n_max == n_sub else int(rng.integers(n_sub, n_max + 1))
             n_filter += 1
+            now = done * m.opt.timestep
+            if updates is not None:
+                if now >= next_capture:
+                    safety_map, compute = updates.capture(self, now)
+                    in_flight.append((now + compute, safety_map, now))
+                    next_capture += updates.period * np.ceil((now - next_capture) / updates.period + 1e-9)
+                arrived = [u for u in in_flight if u[0] <= now]
+                in_flight = [u for u in in_flight if u[0] > now]
+                for _, safety_map, captured in arrived:
+                    built = time.perf_counter()
+                    filt.update(safety_map, captured, now)
+                    latencies.append(now - captured + time.perf_counter() - built)
             q = d.qpos[self.qadr].copy()
             state = kin.compute(q)
             twist = operator(done * m.opt.timestep, state.p_tcp, state.R_tcp)
@@ -134,20 +173,25 @@ class Simulation:
             if filt is None:
                 u = u_cmd
             else:
-                res = filt.step(q, u_cmd)
+                res = filt.step(q, u_cmd, now) if live else filt.step(q, u_cmd)
                 u = res.u_cert
                 stops += res.status.stopped
                 recovering += res.status is FilterStatus.RECOVERING
+                stale += res.status is FilterStatus.STALE_MAP
+                outpaced += res.status is FilterStatus.OUTPACED
                 times.append(res.step_time)
             ang.append(float(np.linalg.norm(state.J_tcp[3:] @ u)))
             speed_sum += float(np.linalg.norm(state.J_tcp[:3] @ u))
             d.ctrl[:] = u
             for i in range(hold):
+                buf_t[i] = (done + i + 1) * m.opt.timestep
+                if dynamic:
+                    place_objects(m, d, scene, buf_t[i])
                 mujoco.mj_step(m, d)
                 buf_p[i] = d.geom_xpos[self.sphere_ids]
                 buf_q[i] = d.qpos[self.qadr]
                 buf_qd[i] = d.qvel[self.dadr]
-            flags = self.truth.check(buf_p[:hold], buf_q[:hold], buf_qd[:hold])
+            flags = self.truth.check(buf_p[:hold], buf_q[:hold], buf_qd[:hold], buf_t[:hold])
             if start_unsafe and recovery_s is None:
                 clear = np.flatnonzero(~flags.any(axis=1))
                 if clear.size:
@@ -168,4 +212,7 @@ class Simulation:
             recovery_s=recovery_s,
             recovering_steps=recovering,
             wall_s=time.perf_counter() - started,
+            update_latencies=latencies,
+            stale_steps=stale,
+            outpaced_steps=outpaced,
         )

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from semsafe.control.certifier.live_filter import LiveFilter
 from semsafe.control.certifier.map_filter import MODES, FilterSettings, filter_from_map
 from semsafe.control.certifier.safety_filter import SafetyFilter
 from semsafe.control.runtime.diff_ik import reach_pose
@@ -93,6 +94,15 @@ class SceneSetup:
     def make_filter(self, mode: str, rate_hz: float) -> SafetyFilter | None:
         """The filter of a mode (None for ``none``), built from the safety map alone."""
         return filter_from_map(
+            self.safety_map, self.robot, mode, rate_hz, self.settings, (self.kinematics, self.held_indices)
+        )
+
+    def make_live_filter(self, mode: str, rate_hz: float) -> LiveFilter | None:
+        """The filter of a mode following a live map (``live_filter``) that starts from the
+        safety map, seen at t = 0 (None for ``none``)."""
+        if mode == "none":
+            return None
+        return LiveFilter(
             self.safety_map, self.robot, mode, rate_hz, self.settings, (self.kinematics, self.held_indices)
         )
 

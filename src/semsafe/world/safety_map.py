@@ -334,27 +334,31 @@ def is_safety_map(path: str | Path) -> bool:
     return (Path(path) / MAP_FILE).is_file()
 
 
-def safety_map_from_scene(scene: Scene) -> SafetyMap:
-    """The idealised map of a scene file: its primitives as envelopes, its ``semantic:`` block as
-    the context (reason "given in the scene file") and the exact relation boxes as regions."""
-    names = tuple(o.name for o in scene.objects)
+def safety_map_from_scene(scene: Scene, t: float = 0.0) -> SafetyMap:
+    """The idealised map of a scene file at time t [s]: the primitives of the objects present
+    then, where they are, as envelopes, its ``semantic:`` block as the context (reason "given in
+    the scene file") and the exact relation boxes as regions."""
+    present = [o for o in scene.objects if o.motion.is_present(t)]
+    names = tuple(o.name for o in present)
     spec = scene.semantic
+    relations = tuple((o, r) for o, r in spec.relations if o in names)
+    caution = tuple(o for o in spec.caution if o in names)
     given = "given in the scene file"
-    reasons = {f"{o} {r}": given for o, r in spec.relations} | {f"caution {o}": given for o in spec.caution}
+    reasons = {f"{o} {r}": given for o, r in relations} | {f"caution {o}": given for o in caution}
     if spec.rotation_constrained:
         reasons["rotation"] = given
     context = SemanticContext(
         scene.held.name if scene.held else "",
         names,
-        spec.relations,
-        spec.caution,
+        relations,
+        caution,
         spec.rotation,
         reasons,
         scene.description,
         "scene file",
     )
-    objects = tuple(GuardedObject(o.name, o.name, "scene", 1.0, o.parts) for o in scene.objects)
+    objects = tuple(GuardedObject(o.name, o.name, "scene", 1.0, o.parts_at(t)) for o in present)
     regions = tuple(
-        RegionEnvelope(obj, rel, tuple(scene.relation_regions(obj, rel))) for obj, rel in spec.relations
+        RegionEnvelope(obj, rel, tuple(scene.relation_regions(obj, rel, t))) for obj, rel in relations
     )
     return SafetyMap(objects, scene.held, context, regions, scene.workspace, {"source": scene.path})

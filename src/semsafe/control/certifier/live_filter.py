@@ -76,7 +76,9 @@ class LiveFilter:
             robot or fr3_spec(), held.shape if held else None, held.size if held else ()
         )
         self.semantic = mode == "semantic" and held is not None
-        self.horizon = self.settings.map_period + (self.settings.max_period or 1.0 / rate_hz)
+        self.period = self.settings.max_period or 1.0 / rate_hz
+        """[s] The longest control period."""
+        self.horizon = self.settings.map_period + self.period
         """[s] How long past an update its grown envelopes hold a moving object (module doc)."""
         motion = self._motion(safety_map, captured_at, now)
         self.filter: SafetyFilter = filter_from_map(
@@ -114,7 +116,8 @@ class LiveFilter:
     def update(self, safety_map: SafetyMap, captured_at: float, now: float) -> None:
         """Build the rows of a map seen at ``captured_at`` [s], at the clock's ``now`` [s]; the
         next step swaps them in (thread-safe: a perception thread may call it while the loop
-        steps). A view older than the one in use is ignored."""
+        steps), or rebuilds them if it comes more than one period after ``now``. A view older
+        than the one in use is ignored."""
         if captured_at < self.captured_at:
             return
         rows = self._rows(safety_map, captured_at, now)
@@ -127,6 +130,8 @@ class LiveFilter:
         swapping in an update's rows or regrowing an old map's (module doc)."""
         with self._lock:
             pending, self._pending = self._pending, None
+        if pending is not None and now > pending[2] - self.horizon + self.period:  # built too long ago
+            pending = (pending[0], pending[1], now + self.horizon, self._rows(pending[0], pending[1], now))
         if pending is None and now > self.covered_until:
             pending = (self.map, self.captured_at, now + self.horizon, self._rows(self.map, self.captured_at, now))
         if pending is not None:

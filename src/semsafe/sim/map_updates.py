@@ -1,0 +1,69 @@
+"""Live map updates in simulation: the maps a perception loop sends the filter during an episode.
+
+A source is captured every ``period`` [s] of simulated time from the simulation's state then
+(``capture(sim, t)``) and returns the map that view gives and the compute time [s] it took
+(what a real loop would spend; rendering is the camera's, not counted). The rollout delivers
+the map to the ``LiveFilter`` that much later (``sim.rollout``).
+
+* ``TruthUpdates``: the scene file where everything is at t (primitives, exact regions): the
+  filter's side of a live map with perfect perception.
+* ``perception.map_tracker.MapTracker`` through the scene's fixed cameras
+  (``sim.tracked_updates``): what the pixels give.
+
+Both mark what a tracker knows: an object is ``moving`` when it moved (or appeared) within
+the last ``MOVING_HOLD`` s before the view, ``alive`` when its label is a person's body part.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from typing import Protocol
+
+import numpy as np
+
+from semsafe.reasoning.object_properties import is_alive
+from semsafe.world.safety_map import SafetyMap, safety_map_from_scene
+from semsafe.world.scene import Scene
+
+MOVING_HOLD = 1.0
+"""[s] How long after it last moved (or appeared) an object is still treated as moving."""
+
+
+class MapUpdates(Protocol):
+    """A live map's source in simulation (module doc)."""
+
+    period: float
+
+    def capture(self, sim, t: float) -> tuple[SafetyMap, float]:
+        """(the map seen at time t [s], its compute time [s])."""
+        ...
+
+
+def moved_recently(scene: Scene, name: str, t: float, hold: float = MOVING_HOLD) -> bool:
+    """Whether object ``name`` moved or appeared within [t - hold, t] (its ground truth)."""
+    motion = scene.object(name).motion
+    if t - hold < motion.present[0] <= t and motion.present[0] > 0.0:
+        return True
+    if not motion.moves:
+        return False
+    samples = np.linspace(max(t - hold, 0.0), t, 11)
+    poses = [motion.pose(s) for s in samples]
+    return any(
+        np.abs(o - poses[0][0]).max() > 1e-9 or abs(y - poses[0][1]) > 1e-9 for o, y in poses[1:]
+    )
+
+
+class TruthUpdates:
+    """The scene's truth at every capture (module doc), every ``period`` [s]."""
+
+    def __init__(self, scene: Scene, period: float = 0.1) -> None:
+        self.scene, self.period = scene, period
+
+    def capture(self, sim, t: float) -> tuple[SafetyMap, float]:
+        started = time.perf_counter()
+        truth = safety_map_from_scene(self.scene, t)
+        objects = tuple(
+            replace(o, alive=is_alive(o.label), moving=moved_recently(self.scene, o.name, t)) for o in truth.objects
+        )
+        return replace(truth, objects=objects), time.perf_counter() - started
