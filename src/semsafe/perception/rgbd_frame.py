@@ -34,6 +34,8 @@ class RGBDFrame:
     masks: np.ndarray | None = None
     labels: dict[int, str] = field(default_factory=dict)
     q_robot: np.ndarray | None = None
+    time: float | None = None
+    """Capture time [s] on the stream's clock (a live stream), or None."""
 
     def __post_init__(self) -> None:
         h, w = self.depth.shape[:2] if self.depth.ndim == 2 else (0, 0)

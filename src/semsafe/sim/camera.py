@@ -82,70 +82,128 @@ def render_scene(
     been imported with ``MUJOCO_GL=egl`` (the ``semsafe`` command sets it)."""
     import mujoco
 
-    from semsafe.sim.mujoco_scene import build_model
+    from semsafe.sim.mujoco_scene import build_model, place_objects
     from semsafe.sim.scene_setup import SceneSetup
 
-    noise = noise or DepthNoise()
     rng = np.random.default_rng(seed)
     setup = SceneSetup(scene)
     model = build_model(scene, setup.kinematics)
-    instance = np.zeros(model.ngeom, dtype=np.int32)
-    robot_geoms = {sp.name for sp in setup.robot.spheres} | {"held"}
-    for g in range(model.ngeom):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
-        if "/part" in name:
-            instance[g] = 1 + [o.name for o in scene.objects].index(name.split("/part")[0])
-        elif name == "table" or (show_robot and name in robot_geoms):
-            model.geom_group[g] = 0
-        else:
-            model.geom_group[g] = HIDDEN_GROUP
-    model.vis.global_.offwidth, model.vis.global_.offheight = max(width, 640), max(height, 480)
-    model.vis.global_.ipd = 0.0  # mono rendering averages two eyes ipd apart; make them one
     data = mujoco.MjData(model)
     joints = setup.robot.joints
     data.qpos[[model.joint(j).qposadr[0] for j in joints]] = setup.start_q
+    place_objects(model, data, scene, 0.0)
     mujoco.mj_forward(model, data)
-    option = mujoco.MjvOption()
-    option.geomgroup[:] = 1
-    option.geomgroup[HIDDEN_GROUP] = 0
-    centre = np.mean([p.position for o in scene.objects for p in o.parts], axis=0)
-    labels = {k + 1: o.name for k, o in enumerate(scene.objects)}
+    centre = np.mean([p.position for o in scene.objects if o.motion.is_present(0.0) for p in o.parts], axis=0)
+    poses = [(az, el, dist, centre + rng.normal(0.0, 0.01, 3)) for az, el, dist in sweep_poses(views, rng)]
+    cameras = Cameras(model, scene, setup.robot.spheres, poses, width, height, noise, show_robot)
     frames = []
-    with mujoco.Renderer(model, height, width) as renderer:
+    for i in range(len(poses)):
+        frames.append(cameras.render(data, i, setup.start_q if show_robot else None, rng, f"{i:06d}"))
+        if progress is not None:
+            progress(len(frames))
+    cameras.close()
+    return frames
+
+
+FIXED_POSES = ((135.0, -45.0, 1.15, (0.5, 0.0, 0.1)), (-135.0, -45.0, 1.15, (0.5, 0.0, 0.1)))
+"""(azimuth [deg], elevation [deg], distance [m], look-at point [m]) of the two fixed cameras
+of a live map: across the table from the robot, one to each side, the arm in view."""
+
+
+class Cameras:
+    """Cameras at given poses rendering a scene's model in any state (its mocap bodies where they
+    are): the hand-held sweep (``render_scene``) and the fixed cameras of a live map.
+
+    Args:
+        model: The scene's model (``mujoco_scene.build_model``); its geom groups are set so
+            that the table, the objects and (``show_robot``) the robot's spheres and held
+            object are drawn.
+        poses: (azimuth [deg], elevation [deg], distance [m], look-at (3,) [m]) per camera.
+    """
+
+    def __init__(
+        self,
+        model,
+        scene: Scene,
+        robot_spheres,
+        poses,
+        width: int = 640,
+        height: int = 480,
+        noise: DepthNoise | None = None,
+        show_robot: bool = True,
+    ) -> None:
+        import mujoco
+
+        self.model, self.poses, self.width, self.height = model, list(poses), width, height
+        self.noise = noise or DepthNoise()
+        self.instance = np.zeros(model.ngeom, dtype=np.int32)
+        robot_geoms = {sp.name for sp in robot_spheres} | {"held"}
+        names = [o.name for o in scene.objects]
+        for g in range(model.ngeom):
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+            if "/part" in name:
+                self.instance[g] = 1 + names.index(name.split("/part")[0])
+            elif name == "table" or (show_robot and name in robot_geoms):
+                model.geom_group[g] = 0
+            else:
+                model.geom_group[g] = HIDDEN_GROUP
+        model.vis.global_.offwidth = max(width, model.vis.global_.offwidth)
+        model.vis.global_.offheight = max(height, model.vis.global_.offheight)
+        model.vis.global_.ipd = 0.0  # mono rendering averages two eyes ipd apart; make them one
+        self.option = mujoco.MjvOption()
+        self.option.geomgroup[:] = 1
+        self.option.geomgroup[HIDDEN_GROUP] = 0
+        self.labels = {k + 1: name for k, name in enumerate(names)}
+        self.renderer = mujoco.Renderer(model, height, width)
+
+    def render(
+        self,
+        data,
+        index: int,
+        q_robot: np.ndarray | None,
+        rng: np.random.Generator,
+        name: str,
+        time: float | None = None,
+    ) -> RGBDFrame:
+        """The frame of camera ``index`` of the state ``data`` (after ``mj_forward``), recording
+        the robot's joint positions ``q_robot`` (None: no robot in view) and the time [s]."""
+        import mujoco
+
+        az, el, dist, lookat = self.poses[index]
         camera = mujoco.MjvCamera()
         camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        for i, (az, el, dist) in enumerate(sweep_poses(views, rng)):
-            camera.lookat[:] = centre + rng.normal(0.0, 0.01, 3)
-            camera.azimuth, camera.elevation, camera.distance = az, el, dist
-            renderer.update_scene(data, camera, option)
-            renderer.disable_depth_rendering()
-            renderer.disable_segmentation_rendering()
-            color = renderer.render().copy()
-            renderer.enable_depth_rendering()
-            depth = renderer.render().copy()
-            renderer.disable_depth_rendering()
-            renderer.enable_segmentation_rendering()
-            seg = renderer.render().copy()
-            renderer.disable_segmentation_rendering()
-            gl_cam = renderer.scene.camera[0]
-            ids = seg[..., 0]
-            is_geom = (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM) & (ids >= 0)
-            masks = np.where(is_geom, instance[np.clip(ids, 0, model.ngeom - 1)], 0).astype(np.int32)
-            frames.append(
-                RGBDFrame(
-                    name=f"{i:06d}",
-                    color=color,
-                    depth=noise.apply(depth, rng).astype(np.float32),
-                    intrinsics=_intrinsics(gl_cam, width, height),
-                    T_world_camera=_camera_pose(gl_cam),
-                    masks=masks,
-                    labels=labels,
-                    q_robot=setup.start_q.copy() if show_robot else None,
-                )
-            )
-            if progress is not None:
-                progress(len(frames))
-    return frames
+        camera.lookat[:] = lookat
+        camera.azimuth, camera.elevation, camera.distance = az, el, dist
+        r = self.renderer
+        r.update_scene(data, camera, self.option)
+        r.disable_depth_rendering()
+        r.disable_segmentation_rendering()
+        color = r.render().copy()
+        r.enable_depth_rendering()
+        depth = r.render().copy()
+        r.disable_depth_rendering()
+        r.enable_segmentation_rendering()
+        seg = r.render().copy()
+        r.disable_segmentation_rendering()
+        gl_cam = r.scene.camera[0]
+        ids = seg[..., 0]
+        is_geom = (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM) & (ids >= 0)
+        masks = np.where(is_geom, self.instance[np.clip(ids, 0, self.model.ngeom - 1)], 0).astype(np.int32)
+        return RGBDFrame(
+            name=name,
+            color=color,
+            depth=self.noise.apply(depth, rng).astype(np.float32),
+            intrinsics=_intrinsics(gl_cam, self.width, self.height),
+            T_world_camera=_camera_pose(gl_cam),
+            masks=masks,
+            labels=self.labels,
+            q_robot=None if q_robot is None else np.array(q_robot, float),
+            time=time,
+        )
+
+    def close(self) -> None:
+        """Free the renderer's GL context."""
+        self.renderer.close()
 
 
 def _intrinsics(gl_cam, width: int, height: int) -> np.ndarray:

@@ -49,9 +49,7 @@ def moved_recently(scene: Scene, name: str, t: float, hold: float = MOVING_HOLD)
         return False
     samples = np.linspace(max(t - hold, 0.0), t, 11)
     poses = [motion.pose(s) for s in samples]
-    return any(
-        np.abs(o - poses[0][0]).max() > 1e-9 or abs(y - poses[0][1]) > 1e-9 for o, y in poses[1:]
-    )
+    return any(np.abs(o - poses[0][0]).max() > 1e-9 or abs(y - poses[0][1]) > 1e-9 for o, y in poses[1:])
 
 
 class TruthUpdates:
@@ -64,6 +62,7 @@ class TruthUpdates:
         started = time.perf_counter()
         truth = safety_map_from_scene(self.scene, t)
         objects = tuple(
-            replace(o, alive=is_alive(o.label), moving=moved_recently(self.scene, o.name, t)) for o in truth.objects
+            replace(o, alive=is_alive(o.label), moving=moved_recently(self.scene, o.name, t))
+            for o in truth.objects
         )
         return replace(truth, objects=objects), time.perf_counter() - started

@@ -30,8 +30,8 @@ from typing import NamedTuple
 import numpy as np
 
 from semsafe.compiled import kernel
-from semsafe.control.barriers.envelope import LIPSCHITZ, EnvelopeBarriers, envelope_bound, envelope_row
 from semsafe.control.barriers.constraint_set import ConstraintSet
+from semsafe.control.barriers.envelope import LIPSCHITZ, EnvelopeBarriers, envelope_bound, envelope_row
 from semsafe.control.barriers.kind import register_rows
 
 SPEED = LIPSCHITZ + 2

@@ -278,7 +278,9 @@ class EscapeRoute:
         known = _REACH.get(key)
         if known is None or known[0] is not kinematics:
             spec = kinematics.spec
-            samples = np.random.default_rng(0).uniform(spec.q_min, spec.q_max, (REACH_SAMPLES, spec.q_min.size))
+            samples = np.random.default_rng(0).uniform(
+                spec.q_min, spec.q_max, (REACH_SAMPLES, spec.q_min.size)
+            )
             reach = max((self._from_shoulder(kinematics.compute(q)) for q in samples), default=0.0)
             known = _REACH[key] = (kinematics, reach)
         return known[1]

@@ -37,7 +37,12 @@ class FilterStatus(StrEnum):
     @property
     def stopped(self) -> bool:
         """Whether the filter answered with the stop fallback."""
-        return self not in (FilterStatus.OK, FilterStatus.RECOVERING, FilterStatus.STALE_MAP, FilterStatus.OUTPACED)
+        return self not in (
+            FilterStatus.OK,
+            FilterStatus.RECOVERING,
+            FilterStatus.STALE_MAP,
+            FilterStatus.OUTPACED,
+        )
 
 
 @dataclass

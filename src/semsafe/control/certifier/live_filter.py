@@ -133,7 +133,12 @@ class LiveFilter:
         if pending is not None and now > pending[2] - self.horizon + self.period:  # built too long ago
             pending = (pending[0], pending[1], now + self.horizon, self._rows(pending[0], pending[1], now))
         if pending is None and now > self.covered_until:
-            pending = (self.map, self.captured_at, now + self.horizon, self._rows(self.map, self.captured_at, now))
+            pending = (
+                self.map,
+                self.captured_at,
+                now + self.horizon,
+                self._rows(self.map, self.captured_at, now),
+            )
         if pending is not None:
             self.map, self.captured_at, self.covered_until, rows = pending
             self.filter.swap(rows)
@@ -144,7 +149,9 @@ class LiveFilter:
             self.fallback.R_des = self.filter.R_des
             kept = self.fallback.step(q, u_cmd)
             if not kept.status.stopped:
-                kept.detail = f"no command keeps ahead of the moving objects ({result.detail}); " + kept.detail
+                kept.detail = (
+                    f"no command keeps ahead of the moving objects ({result.detail}); " + kept.detail
+                )
                 kept.status = FilterStatus.OUTPACED if kept.status is FilterStatus.OK else kept.status
                 result = kept
         age = self.age(now)

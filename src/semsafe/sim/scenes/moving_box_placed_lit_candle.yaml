@@ -6,8 +6,8 @@ objects:
     parts:
       - {shape: box, size: [0.25, 0.2, 0.18], position: [0.5, 0.05, 0.09], rpy: [0, 0, 0.3]}
     motion:
-      - {t: 2.5, offset: [0, 0.75, 0.1]}
-      - {t: 4.5, offset: [0, 0, 0]}
+      - {t: 2.5, offset: [0, 1.0, 0.1]}
+      - {t: 5.0, offset: [0, 0, 0]}
     present: [2.5, null]
   - name: paper towel
     parts:
