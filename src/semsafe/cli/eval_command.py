@@ -54,6 +54,8 @@ def run_scenes(
         perceived_settings(args) if perceived else None,
         stage_printer(perceived and not args.json),
         runner,
+        args.map_updates,
+        args.camera_rate,
     )
 
 

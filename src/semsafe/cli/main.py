@@ -41,12 +41,23 @@ class _StderrHandler(logging.StreamHandler):
 
 # ---------------------------------------------------------------------- argument adders
 def _episode_args(p: argparse.ArgumentParser, episodes: int, geometry: str) -> None:
+    from semsafe.sim.map_updates import MAP_UPDATES
     from semsafe.sim.scene_setup import GEOMETRIES
 
     p.add_argument("--episodes", type=positive_int, default=episodes, help="episodes per scene and mode")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode's operator")
     p.add_argument("--rate", type=rate, default=45.0, help="filter rate [Hz] (physics runs at 1 kHz)")
     p.add_argument("--duration", type=duration, default=10.0, help="episode length [s]")
+    p.add_argument(
+        "--map-updates",
+        choices=MAP_UPDATES,
+        default="once",
+        help="the filters' map: once from t = 0, or live during the episode (perceived geometry: "
+        "fixed cameras and the tracker; otherwise the scene's truth)",
+    )
+    p.add_argument(
+        "--camera-rate", type=rate, default=10.0, help="--map-updates live: map updates per second [Hz]"
+    )
     p.add_argument("--workers", type=positive_int, default=None, help="processes (default: all cores)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.add_argument(

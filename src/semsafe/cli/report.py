@@ -37,7 +37,38 @@ def format_table(results: list[dict], group_key: str = "objects") -> str:
             f"{np.mean([x['episode_wall_s'] for x in d]):.2f} s of wall time, "
             f"{np.mean([x['episode_filter_s'] for x in d]):.2f} s of it in the filter"
         )
+    lines += format_live(results)
     return "\n".join(lines)
+
+
+def format_live(results: list[dict]) -> list[str]:
+    """Per scene with live map updates: updates per episode, latency, stale steps and, for a
+    tracked map, what moved, the pose error and the appearance/removal delays."""
+    lines = []
+    for r in results:
+        u = r.get("map_updates")
+        if u is None:
+            continue
+        lat = u["latency_ms"]
+        line = (
+            f"{r['scene']}: {u['count']:.0f} map updates per episode, latency median {lat['median']:.0f} "
+            f"ms, p95 {lat['p95']:.0f} ms, max {lat['max']:.0f} ms; {u['stale_steps']} stale-map steps"
+        )
+        tr = r.get("tracking")
+        if tr is not None:
+            error = tr["pose_error_median_m"]
+            events = ", ".join(_events(tr[kind], kind) for kind in ("appeared", "removed"))
+            line += (
+                f"; tracked: {', '.join(tr['objects_moved']) or 'nothing'} moved, pose error median "
+                f"{'-' if error is None else f'{error * 100:.1f} cm'}, {events}"
+            )
+        lines.append(line)
+    return lines
+
+
+def _events(e: dict, kind: str) -> str:
+    """``3 appeared (<= 0.30 s)``: a tracker's events of one kind and their largest delay."""
+    return f"{e['count']} {kind}" + (f" (<= {e['max_delay_s']:.2f} s)" if e["count"] else "")
 
 
 def format_perception(results: list[dict]) -> str:
@@ -83,8 +114,10 @@ def as_json(results: list[dict], geometry: str = "primitives") -> dict:
             "scene": r["scene"],
             "held": r["held"],
             "episodes": r["episodes"],
+            "map_updates_source": r.get("map_updates_source", "once"),
             "results": {m: s.as_json() for m, s in r["results"].items()},
         }
+        entry |= {k: r[k] for k in ("map_updates", "tracking") if k in r}
         if "score" in r:
             m = r["map"]
             entry |= r["score"].as_json()

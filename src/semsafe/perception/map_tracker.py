@@ -6,17 +6,21 @@ turns on the table (translation and yaw about the vertical through its cloud's c
 
 1. Points: every ``stride``-th pixel back-projected, the robot's points (within its spheres
    plus ``robot_margin``) and the table (z below ``table_z + table_clearance``) removed.
-2. Tracking by model: each object's model cloud, at its pose predicted from its velocity, is
-   aligned to the measured points near it by trimmed point-to-point ICP restricted to yaw and
-   translation (warm-started from the prediction). A change beyond the deadband
-   (``min_shift`` [m], ``min_yaw`` [rad]) moves the object's envelopes and regions rigidly
+2. Tracking by model: each measured point belongs to the object whose model cloud, at its pose
+   predicted from its velocity, is nearest (within ``search_margin``). The model is aligned to
+   its points (at most ``icp_points``), unless they fit its last pose as well as they did when it
+   was taken (within ``min_gain``), by point-to-point ICP restricted to yaw and translation,
+   pairs farther than ``inlier`` left out, from the last or the predicted pose (whichever fits
+   better). The fit's cost is the mean distance of the points to the model, each capped at
+   ``inlier``; a change beyond the deadband (``min_shift`` [m], ``min_yaw`` [rad]) that lowers
+   the cost by ``min_gain`` [m] moves the object's envelopes and regions rigidly
    (regions of relations defined in the robot's frame, such as ``left_of``, are refitted after a
-   turn); when the aligned model no longer agrees with what is seen (median residual above
+   turn); when the aligned model no longer agrees with what is seen (cost above
    ``refit_residual``), the object is refitted to what is seen plus its moved model.
 3. Removal: an object with (almost) no points where its model is, in a view that sees through
    where it should be (the measured depth lies behind it), collects a miss; ``remove_after``
    misses in a row remove it (an occluded object is kept).
-4. New objects: measured points that no model explains, grouped into connected 1 cm voxel
+4. New objects: measured points that no model explains (none within ``explained``), grouped into connected 1 cm voxel
    clusters, become an object when a cluster is seen in ``confirm_after`` updates in a row
    near the same place; it is fitted (``cloud_envelope.fit_cloud``), labelled by the frames'
    instance masks when they have them (else unnamed: conservative), and the held object's
@@ -59,9 +63,14 @@ class TrackerOptions:
     table_z: float = 0.0
     table_clearance: float = 0.008
     robot_margin: float = 0.03
-    model_points: int = 600
+    model_points: int = 4000
     search_margin: float = 0.08
-    icp_iterations: int = 8
+    explained: float = 0.02
+    owner_stride: int = 4
+    inlier: float = 0.03
+    icp_points: int = 800
+    min_gain: float = 0.0005
+    icp_iterations: int = 15
     min_shift: float = 0.004
     min_yaw: float = 0.015
     refit_residual: float = 0.01
@@ -98,6 +107,13 @@ class Track:
     misses: int = 0
     placed: tuple | None = None
     """(yaw, shift, moved object, moved regions) of the last pose the envelopes were moved to."""
+    fit_cost: float | None = None
+    """The fit's cost (``MapTracker._cost``) at this pose when it was last taken or confirmed."""
+    tree: cKDTree | None = None
+    """The model's k-d tree (built with the track)."""
+
+    def __post_init__(self) -> None:
+        self.tree = cKDTree(self.model)
 
     def transform(
         self, yaw: float | None = None, shift: np.ndarray | None = None
@@ -106,9 +122,9 @@ class Track:
         R = yaw_rotation(self.yaw if yaw is None else yaw)
         return R, self.pivot + (self.shift if shift is None else shift) - R @ self.pivot
 
-    def points(self) -> np.ndarray:
-        """The model (M, 3) [m] where the object is now."""
-        R, t = self.transform()
+    def points(self, shift: np.ndarray | None = None) -> np.ndarray:
+        """The model (M, 3) [m] where the object is now (or with the ``shift`` given)."""
+        R, t = self.transform(shift=shift)
         return self.model @ R.T + t
 
 
@@ -166,16 +182,12 @@ class MapTracker:
         """The map after the frames captured at ``now`` [s] (module doc)."""
         points, labels, robot = self._points(frames)
         o = self.options
-        owner = np.full(len(points), -1)
-        for tr in list(self.tracks):
-            self._follow(tr, points, now)
-        models = [tr.points() for tr in self.tracks]
-        if models and len(points):
-            tree = cKDTree(np.vstack(models))
-            ids = np.repeat(np.arange(len(models)), [len(m) for m in models])
-            d, nearest = tree.query(points, distance_upper_bound=0.02)
-            near = np.isfinite(d)
-            owner[near] = ids[nearest[near]]
+        step = o.owner_stride
+        predicted = [tr.points(tr.shift + tr.velocity * (now - tr.seen_at))[::step] for tr in self.tracks]
+        owner = _owners(points, predicted, o.search_margin)
+        for k, tr in enumerate(self.tracks):
+            self._follow(tr, points[owner == k], now)
+        owner = _owners(points, [tr.points()[::step] for tr in self.tracks], o.explained)
         counts = np.bincount(owner[owner >= 0], minlength=len(self.tracks))
         kept, changed = [], False
         for k, tr in enumerate(self.tracks):
@@ -202,9 +214,18 @@ class MapTracker:
             pts, flat = f.points(pixel_grid(f.depth.shape, o.stride))
             on_robot = np.zeros(len(pts), bool)
             if f.q_robot is not None:
-                state = self.kinematics.compute(f.q_robot)
-                for c, r in zip(state.p_spheres, self.kinematics.radii + o.robot_margin, strict=True):
-                    on_robot |= np.einsum("ij,ij->i", pts - c, pts - c) < r * r
+                centres = self.kinematics.compute(f.q_robot).p_spheres
+                radii = self.kinematics.radii + o.robot_margin
+                box = np.all(
+                    (pts > (centres - radii[:, None]).min(axis=0))
+                    & (pts < (centres + radii[:, None]).max(axis=0)),
+                    axis=1,
+                )
+                near = pts[box]
+                hit = np.zeros(len(near), bool)
+                for c, r in zip(centres, radii, strict=True):
+                    hit |= np.einsum("ij,ij->i", near - c, near - c) < r * r
+                on_robot[box] = hit
             mask = np.zeros(f.depth.shape, bool)
             mask.reshape(-1)[flat[on_robot]] = True
             robot.append(ndimage.binary_dilation(mask, iterations=o.stride))
@@ -215,27 +236,36 @@ class MapTracker:
             )
         return np.vstack(out), np.concatenate(labels), robot
 
-    def _follow(self, tr: Track, points: np.ndarray, now: float) -> None:
-        """Align the track's model to the points near its predicted pose (module doc, 2)."""
-        o = self.options
-        shift = tr.shift + tr.velocity * (now - tr.seen_at)
-        yaw = tr.yaw
+    def _cost(self, tr: Track, near: np.ndarray, yaw: float, shift: np.ndarray) -> tuple:
+        """(mean distance [m] of the points (N, 3) to the model at the pose (yaw, shift), each
+        capped at ``inlier``; the distances (N,), their model points (N,))."""
         R, t = tr.transform(yaw, shift)
-        moved = tr.model @ R.T + t
-        lo, hi = moved.min(axis=0) - o.search_margin, moved.max(axis=0) + o.search_margin
-        near = points[np.all((points >= lo) & (points <= hi), axis=1)]
+        d, j = tr.tree.query((near - t) @ R, distance_upper_bound=self.options.inlier)
+        return float(np.minimum(d, self.options.inlier).mean()), d, j
+
+    def _follow(self, tr: Track, near: np.ndarray, now: float) -> None:
+        """Align the track's model to the points it owns (module doc, 2)."""
+        o = self.options
         if len(near) < o.min_points:
             return
-        tree = cKDTree(tr.model)
-        residual = np.inf
+        if len(near) > o.icp_points:
+            near = near[self.rng.choice(len(near), o.icp_points, replace=False)]
+        rest = self._cost(tr, near, tr.yaw, tr.shift)[0]
+        if tr.fit_cost is None or rest <= tr.fit_cost + o.min_gain:  # as well explained as when fitted
+            tr.fit_cost = rest if tr.fit_cost is None else min(tr.fit_cost, rest)
+            tr.velocity, tr.seen_at = 0.5 * tr.velocity, now
+            return
+        predicted = tr.shift + tr.velocity * (now - tr.seen_at)
+        yaw, shift = tr.yaw, tr.shift
+        cost, d, j = self._cost(tr, near, yaw, predicted)
+        if cost < rest:
+            shift = predicted
+        else:
+            cost, d, j = self._cost(tr, near, yaw, shift)
         for _ in range(o.icp_iterations):
-            R, t = tr.transform(yaw, shift)
-            local = (near - t) @ R  # measured points in the reference frame
-            d, j = tree.query(local)
-            keep = d < max(3.0 * np.median(d), 0.01)
+            keep = np.isfinite(d)
             if keep.sum() < o.min_points:
                 return
-            residual = float(np.median(d[keep]))
             # x_meas = R_z(yaw) (m - pivot) + pivot + shift: fit yaw (2-D Kabsch) and shift.
             m, x = tr.model[j[keep]] - tr.pivot, near[keep] - tr.pivot
             mc, xc = m.mean(axis=0), x.mean(axis=0)
@@ -244,16 +274,19 @@ class MapTracker:
             new_shift = xc - yaw_rotation(new_yaw) @ mc
             step = max(np.abs(new_shift - shift).max(), abs(new_yaw - yaw))
             yaw, shift = new_yaw, new_shift
-            if step < 2e-4:
+            cost, d, j = self._cost(tr, near, yaw, shift)
+            if step < 5e-4:
                 break
-        if abs(yaw - tr.yaw) > o.min_yaw or np.abs(shift - tr.shift).max() > o.min_shift:
+        moved = abs(yaw - tr.yaw) > o.min_yaw or np.abs(shift - tr.shift).max() > o.min_shift
+        if moved and cost < rest - o.min_gain:
             velocity = (shift - tr.shift) / max(now - tr.seen_at, 1e-6)
             tr.velocity = 0.5 * tr.velocity + 0.5 * velocity
-            tr.yaw, tr.shift, tr.moved_at = yaw, shift, now
+            tr.yaw, tr.shift, tr.moved_at, tr.fit_cost = yaw, shift, now, cost
         else:
             tr.velocity = 0.5 * tr.velocity
+            cost = rest
         tr.seen_at = now
-        if residual > o.refit_residual and len(near) >= 4 * o.min_points:
+        if cost > o.refit_residual and len(near) >= 4 * o.min_points:
             self._refit(tr, near)
 
     def _refit(self, tr: Track, seen: np.ndarray) -> None:
@@ -380,6 +413,19 @@ class MapTracker:
                     regions[rel] = tuple(moved_part(p, R, t) for p in parts)
         tr.placed = (tr.yaw, tr.shift.copy(), obj, regions)
         return obj, regions
+
+
+def _owners(points: np.ndarray, models: list[np.ndarray], within: float) -> np.ndarray:
+    """Per point (N,), the index of the model (M_k, 3) nearest to it within ``within`` [m]
+    (-1: none)."""
+    owner = np.full(len(points), -1)
+    if not models or not len(points):
+        return owner
+    ids = np.repeat(np.arange(len(models)), [len(m) for m in models])
+    d, nearest = cKDTree(np.vstack(models)).query(points, distance_upper_bound=within)
+    near = np.isfinite(d)
+    owner[near] = ids[nearest[near]]
+    return owner
 
 
 def _clusters(points: np.ndarray, min_points: int, voxel: float = 0.01) -> list[np.ndarray]:

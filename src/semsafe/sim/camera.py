@@ -119,6 +119,8 @@ class Cameras:
             that the table, the objects and (``show_robot``) the robot's spheres and held
             object are drawn.
         poses: (azimuth [deg], elevation [deg], distance [m], look-at (3,) [m]) per camera.
+        shadows: Whether the colour images have shadows and reflections (a tenth of the
+            render time without them on a CPU; depth and masks are the same).
     """
 
     def __init__(
@@ -131,6 +133,7 @@ class Cameras:
         height: int = 480,
         noise: DepthNoise | None = None,
         show_robot: bool = True,
+        shadows: bool = True,
     ) -> None:
         import mujoco
 
@@ -155,6 +158,8 @@ class Cameras:
         self.option.geomgroup[HIDDEN_GROUP] = 0
         self.labels = {k + 1: name for k, name in enumerate(names)}
         self.renderer = mujoco.Renderer(model, height, width)
+        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
+        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = shadows
 
     def render(
         self,
@@ -187,7 +192,7 @@ class Cameras:
         r.disable_segmentation_rendering()
         gl_cam = r.scene.camera[0]
         ids = seg[..., 0]
-        is_geom = (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM) & (ids >= 0)
+        is_geom = (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & (ids >= 0)  # an int: an enum compares per pixel
         masks = np.where(is_geom, self.instance[np.clip(ids, 0, self.model.ngeom - 1)], 0).astype(np.int32)
         return RGBDFrame(
             name=name,

@@ -5,6 +5,13 @@ partial clouds (``SceneSetup``), or ``perceived``: the safety map the pipeline m
 scene's rendered frames (``perceived_map``), computed once per scene in the calling process and
 scored against the scene file (``perception_score``). Ground truth is always the scene file.
 
+``map_updates`` is when the filters' map is made: ``once`` (from the world at t = 0, as a
+map perceived before the robot moves) or ``live``: every 1 / ``camera_rate`` s of simulated
+time during the episode, from the scene's truth then for primitives and fitted geometry
+(``map_updates.TruthUpdates``: perfect perception) or from the fixed cameras' frames through
+the tracker for perceived geometry (``tracked_updates.TrackedUpdates``); each update reaches
+the filter after its measured compute time.
+
 Episode ``e`` of a scene uses operator seed ``seed + e`` in every mode, so the modes see the
 same operator. Work is spread over processes, one (scene, mode, episode) task each.
 """
@@ -19,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from semsafe.exceptions import SceneError
+from semsafe.exceptions import SceneError, UnknownNameError
+from semsafe.sim.map_updates import MAP_UPDATES, TruthUpdates
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.perceived_map import PerceivedSettings, perceived_safety_map
 from semsafe.sim.perception_score import score_safety_map
@@ -27,6 +35,7 @@ from semsafe.sim.random_scenes import random_scene
 from semsafe.sim.rollout import EpisodeResult, Simulation
 from semsafe.sim.scene_setup import MODES, SceneSetup
 from semsafe.sim.task_runner import run_tasks
+from semsafe.sim.tracked_updates import TrackedUpdates
 from semsafe.world.safety_map import SafetyMap
 from semsafe.world.scene import Scene, load_scene
 
@@ -63,6 +72,10 @@ class ModeSummary:
     """Mean wall time of an episode [s]."""
     episode_filter_s: float = 0.0
     """Mean time of an episode spent in filter steps [s]."""
+    map_updates: dict | None = None
+    """Live maps: ``live_figures``'s ``map_updates`` (None for ``once``)."""
+    tracking: dict | None = None
+    """Tracked live maps: ``live_figures``'s ``tracking`` (None otherwise)."""
 
     def as_json(self) -> dict:
         """The JSON fields of ``semsafe eval --json`` (plus diagnostics)."""
@@ -81,15 +94,60 @@ class ModeSummary:
             "recovery_s": _recovery_summary(self.recovery_s or []),
             "episode_wall_s": self.episode_wall_s,
             "episode_filter_s": self.episode_filter_s,
+            **({"map_updates": self.map_updates} if self.map_updates is not None else {}),
+            **({"tracking": self.tracking} if self.tracking is not None else {}),
         }
+
+
+def live_figures(results: list[EpisodeResult]) -> dict:
+    """What live map updates did over episodes: ``map_updates: {count, latency_ms: {median,
+    p95, max}, stale_steps}`` (count: updates per episode, mean) and, for a tracked map,
+    ``tracking: {objects_moved, pose_error_median_m, max_pose_error_m, appeared, removed,
+    false_appeared, false_removed}`` (appeared/removed: events and their largest delay [s]
+    after the truth's change). Empty for episodes without updates."""
+    latencies = np.array([x for r in results for x in r.update_latencies]) * 1e3
+    if latencies.size == 0:
+        return {}
+    out = {
+        "map_updates": {
+            "count": float(np.mean([len(r.update_latencies) for r in results])),
+            "latency_ms": {
+                "median": float(np.median(latencies)),
+                "p95": float(np.percentile(latencies, 95)),
+                "max": float(latencies.max()),
+            },
+            "stale_steps": sum(r.stale_steps for r in results),
+            "outpaced_steps": sum(r.outpaced_steps for r in results),
+        }
+    }
+    scores = [r.tracking for r in results if r.tracking is not None]
+    if scores:
+        medians = [s["pose_error_median_m"] for s in scores if s["pose_error_median_m"] is not None]
+        maxima = [s["pose_error_max_m"] for s in scores if s["pose_error_max_m"] is not None]
+
+        def events(kind: str) -> dict:
+            delays = [d for s in scores for _, d in s[kind]]
+            return {"count": len(delays), "max_delay_s": max(delays) if delays else None}
+
+        out["tracking"] = {
+            "objects_moved": sorted({n for s in scores for n in s["objects_moved"]}),
+            "pose_error_median_m": float(np.median(medians)) if medians else None,
+            "max_pose_error_m": max(maxima) if maxima else None,
+            "appeared": events("appeared"),
+            "removed": events("removed"),
+            "false_appeared": sum(len(s["false_appeared"]) for s in scores),
+            "false_removed": sum(len(s["false_removed"]) for s in scores),
+        }
+    return out
 
 
 _SIMULATIONS: dict[tuple, Simulation] = {}
 
 
 def _task_key(task: tuple) -> list:
-    """A task's identity in a results file: scene, mode, seed, rate, duration, geometry."""
-    return list(task[:6])
+    """A task's identity in a results file: scene, mode, seed, rate, duration, geometry, and
+    for live maps their source ("live") and camera rate."""
+    return list(task[:6]) + (list(task[7:9]) if task[7] == "live" else [])
 
 
 def scene_from(spec: str | Path) -> Scene:
@@ -121,12 +179,25 @@ def run_task(
     duration: float,
     geometry: str = "primitives",
     safety_map: SafetyMap | None = None,
+    map_updates: str = "once",
+    camera_rate: float = 10.0,
 ) -> EpisodeResult:
-    """One episode (a process-pool task; simulations are cached per process)."""
+    """One episode (a process-pool task; simulations are cached per process); ``map_updates``
+    and ``camera_rate`` [Hz] as in the module doc."""
     sim = _simulation(scene_path, geometry, safety_map)
-    filt = sim.setup.make_filter(mode, rate_hz)
     operator = careless_operator(sim.setup.scene, seed)
-    return sim.run(operator, filt, rate_hz, duration)
+    if map_updates == "once" or mode == "none":
+        return sim.run(operator, sim.setup.make_filter(mode, rate_hz), rate_hz, duration)
+    filt = sim.setup.make_live_filter(mode, rate_hz)
+    if geometry != "perceived":
+        truth = TruthUpdates(sim.setup.scene, 1 / camera_rate)
+        return sim.run(operator, filt, rate_hz, duration, updates=truth)
+    tracked = TrackedUpdates(sim, sim.setup.safety_map, 1 / camera_rate, seed=seed)
+    try:
+        result = sim.run(operator, filt, rate_hz, duration, updates=tracked)
+    finally:
+        tracked.close()
+    return replace(result, tracking=tracked.score.as_json())
 
 
 def summarise(results: list[EpisodeResult]) -> ModeSummary:
@@ -146,6 +217,7 @@ def summarise(results: list[EpisodeResult]) -> ModeSummary:
         recovery_s=[r.recovery_s for r in results if r.start_unsafe],
         episode_wall_s=float(np.mean([r.wall_s for r in results])),
         episode_filter_s=float(np.mean([sum(r.step_times) for r in results])),
+        **live_figures(results),
     )
 
 
@@ -161,13 +233,18 @@ def evaluate(
     perceived: PerceivedSettings | None = None,
     progress: Callable[[str, str], None] | None = None,
     runner: dict | None = None,
+    map_updates: str = "once",
+    camera_rate: float = 10.0,
 ) -> list[dict]:
     """Per scene: ``{"scene", "episodes", "held", "objects", "results": {mode: ModeSummary}}``,
+    for live maps ``"map_updates"`` and ``"tracking"`` over all its episodes (``live_figures``),
     and for ``perceived`` geometry ``"map"`` (the SafetyMap) and ``"score"`` (PerceptionScore).
 
     A scene is a file path or ``random:SEED`` (``random_scenes``). ``runner`` holds the
     options of ``task_runner.run_tasks`` (backend, address, results file, resume); ``workers``
-    is the process pool's size."""
+    is the process pool's size; ``map_updates`` and ``camera_rate`` [Hz]: the module doc."""
+    if map_updates not in MAP_UPDATES:
+        raise UnknownNameError("map updates", map_updates, MAP_UPDATES)
     runner = {"workers": workers, **(runner or {})}
     scenes = [scene_from(p) for p in scene_paths]  # validate every file before any work
     maps: dict[str, SafetyMap | None] = {str(p): None for p in scene_paths}
@@ -178,12 +255,14 @@ def evaluate(
                 progress("scene", f"{scene.name} (held: {scene.held.name if scene.held else 'nothing'})")
             safety_map = perceived_safety_map(scene, perceived, progress)
             scores[str(p)] = score_safety_map(safety_map, scene)
-            # Workers need the envelopes, not the clouds.
-            maps[str(p)] = replace(
-                safety_map, objects=tuple(replace(o, points=None) for o in safety_map.objects)
+            # Workers need the envelopes, and the clouds only to track the objects.
+            maps[str(p)] = (
+                safety_map
+                if map_updates == "live"
+                else replace(safety_map, objects=tuple(replace(o, points=None) for o in safety_map.objects))
             )
     tasks = [
-        (str(p), mode, seed + e, rate_hz, duration, geometry, maps[str(p)])
+        (str(p), mode, seed + e, rate_hz, duration, geometry, maps[str(p)], map_updates, camera_rate)
         for p in scene_paths
         for mode in modes
         for e in range(episodes)
@@ -207,7 +286,9 @@ def evaluate(
                 "held": scene.held.name if scene.held else "none",
                 "semantic": bool(scene.held and scene.semantic.relations),
                 "episodes": episodes,
+                "map_updates_source": map_updates,
                 "results": per_mode,
+                **live_figures(results[i * len(modes) * episodes : (i + 1) * len(modes) * episodes]),
             }
         )
     return out

@@ -26,6 +26,9 @@ from semsafe.reasoning.object_properties import is_alive
 from semsafe.world.safety_map import SafetyMap, safety_map_from_scene
 from semsafe.world.scene import Scene
 
+MAP_UPDATES = ("once", "live")
+"""When an episode's map is made: once at t = 0, or live during it (``sim.evaluate``)."""
+
 MOVING_HOLD = 1.0
 """[s] How long after it last moved (or appeared) an object is still treated as moving."""
 

@@ -53,6 +53,7 @@ class EpisodeResult:
         update_latencies: Each live map update's latency [s] (capture -> rows in the filter).
         stale_steps: Filter steps answered ``stale map``.
         outpaced_steps: Filter steps answered ``outpaced``.
+        tracking: A tracked live map's figures (``TrackingScore.as_json``; None otherwise).
     """
 
     steps: int
@@ -70,6 +71,7 @@ class EpisodeResult:
     update_latencies: list[float] = field(default_factory=list)
     stale_steps: int = 0
     outpaced_steps: int = 0
+    tracking: dict | None = None
 
     @property
     def violation_rate(self) -> float:

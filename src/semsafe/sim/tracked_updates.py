@@ -1,7 +1,7 @@
 """Live map updates from pixels: the scene's fixed cameras feed a ``MapTracker`` (``map_updates``).
 
 At each capture the two fixed cameras (``camera.FIXED_POSES``, 640 x 480, the arm in view at
-its joint positions then) render the simulation's state; the tracker's compute time is the
+its joint positions then, colour without shadows) render the simulation's state; the tracker's compute time is the
 update's latency (rendering is the camera's, not counted). Against the scene's truth it also
 measures how well it tracks (``TrackingScore``).
 """
@@ -41,6 +41,19 @@ class TrackingScore:
     false_appeared: list[str] = field(default_factory=list)
     false_removed: list[str] = field(default_factory=list)
 
+    def as_json(self) -> dict:
+        """The episode's figures: pose errors [m] (median, max), delays [s], false events."""
+        errors = self.pose_errors
+        return {
+            "objects_moved": sorted(self.moved),
+            "pose_error_median_m": float(np.median(errors)) if errors else None,
+            "pose_error_max_m": float(np.max(errors)) if errors else None,
+            "appeared": [[n, float(d)] for n, d in self.appeared],
+            "removed": [[n, float(d)] for n, d in self.removed],
+            "false_appeared": list(self.false_appeared),
+            "false_removed": list(self.false_removed),
+        }
+
 
 class TrackedUpdates:
     """Fixed cameras and a tracker, captured every ``period`` [s] (module doc)."""
@@ -60,7 +73,7 @@ class TrackedUpdates:
         self.tracker = MapTracker(
             initial, sim.setup.kinematics, lambda held, names: reasoner(held, names, description), options
         )
-        self.cameras = Cameras(sim.model, self.scene, sim.setup.robot.spheres, FIXED_POSES)
+        self.cameras = Cameras(sim.model, self.scene, sim.setup.robot.spheres, FIXED_POSES, shadows=False)
         self.rng = np.random.default_rng(seed)
         self.score = TrackingScore()
         self._start = {tr.obj.name: tr.pivot.copy() for tr in self.tracker.tracks}
