@@ -20,8 +20,8 @@ turns on the table (translation and yaw about the vertical through its cloud's c
 3. Removal: an object with (almost) no points where its model is, in a view that sees through
    where it should be (the measured depth lies behind it), collects a miss; ``remove_after``
    misses in a row remove it (an occluded object is kept).
-4. New objects: measured points that no model explains (none within ``explained``), grouped into connected 1 cm voxel
-   clusters, become an object when a cluster is seen in ``confirm_after`` updates in a row
+4. New objects: measured points that no model explains (none within ``explained``), grouped
+   into connected 2 cm voxel clusters, become an object when a cluster is seen in ``confirm_after`` updates in a row
    near the same place; it is fitted (``cloud_envelope.fit_cloud``), labelled by the frames'
    instance masks when they have them (else unnamed: conservative), and the held object's
    context and the new object's regions come from ``reason`` (the pipeline's reasoner).
@@ -68,7 +68,7 @@ class TrackerOptions:
     explained: float = 0.02
     owner_stride: int = 4
     inlier: float = 0.03
-    icp_points: int = 800
+    icp_points: int = 300
     min_gain: float = 0.0005
     icp_iterations: int = 15
     min_shift: float = 0.004
@@ -182,12 +182,19 @@ class MapTracker:
         """The map after the frames captured at ``now`` [s] (module doc)."""
         points, labels, robot = self._points(frames)
         o = self.options
-        step = o.owner_stride
-        predicted = [tr.points(tr.shift + tr.velocity * (now - tr.seen_at))[::step] for tr in self.tracks]
-        owner = _owners(points, predicted, o.search_margin)
+        predicted = [tr.shift + tr.velocity * (now - tr.seen_at) for tr in self.tracks]
+        models = [
+            tr.points(shift)[:: o.owner_stride] for tr, shift in zip(self.tracks, predicted, strict=True)
+        ]
+        distance, owner = _owners(points, models, o.search_margin)
         for k, tr in enumerate(self.tracks):
-            self._follow(tr, points[owner == k], now)
-        owner = _owners(points, [tr.points()[::step] for tr in self.tracks], o.explained)
+            mine = owner == k
+            pose = (tr.yaw, tr.shift.copy())
+            self._follow(tr, points[mine], now)
+            if tr.yaw != pose[0] or not np.array_equal(tr.shift, predicted[k]):  # where it is now
+                R, t = tr.transform()
+                distance[mine] = tr.tree.query((points[mine] - t) @ R)[0]
+        owner[distance > o.explained] = -1
         counts = np.bincount(owner[owner >= 0], minlength=len(self.tracks))
         kept, changed = [], False
         for k, tr in enumerate(self.tracks):
@@ -207,7 +214,8 @@ class MapTracker:
 
     def _points(self, frames: Sequence[RGBDFrame]) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
         """Measured points (N, 3) above the table, not the robot's, their mask labels (N,)
-        (0: none) and per frame the mask (H, W) of robot pixels."""
+        (0: none) and per frame the mask of robot pixels on the ``stride`` grid (H / stride,
+        W / stride), grown by one cell."""
         o = self.options
         out, labels, robot = [], [], []
         for f in frames:
@@ -226,9 +234,10 @@ class MapTracker:
                 for c, r in zip(centres, radii, strict=True):
                     hit |= np.einsum("ij,ij->i", near - c, near - c) < r * r
                 on_robot[box] = hit
-            mask = np.zeros(f.depth.shape, bool)
-            mask.reshape(-1)[flat[on_robot]] = True
-            robot.append(ndimage.binary_dilation(mask, iterations=o.stride))
+            rows, cols = np.divmod(flat[on_robot], f.depth.shape[1])
+            mask = np.zeros((-(-f.depth.shape[0] // o.stride), -(-f.depth.shape[1] // o.stride)), bool)
+            mask[rows // o.stride, cols // o.stride] = True
+            robot.append(ndimage.binary_dilation(mask))
             keep = ~on_robot & (pts[:, 2] > o.table_z + o.table_clearance)
             out.append(pts[keep])
             labels.append(
@@ -318,7 +327,7 @@ class MapTracker:
             inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
             u, v, zk = u[inside], v[inside], z[ok][inside]
             measured = f.depth[v, u]
-            known = (measured > 0) & ~on_robot[v, u]
+            known = (measured > 0) & ~on_robot[v // self.options.stride, u // self.options.stride]
             if known.sum() >= 0.3 * len(model) and (measured[known] > zk[known] + 0.02).mean() > 0.7:
                 return True
         return False
@@ -415,20 +424,20 @@ class MapTracker:
         return obj, regions
 
 
-def _owners(points: np.ndarray, models: list[np.ndarray], within: float) -> np.ndarray:
-    """Per point (N,), the index of the model (M_k, 3) nearest to it within ``within`` [m]
-    (-1: none)."""
+def _owners(points: np.ndarray, models: list[np.ndarray], within: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per point (N,), the distance [m] to the nearest point of the models (M_k, 3) and that
+    model's index, when within ``within`` [m] (else inf and -1)."""
     owner = np.full(len(points), -1)
     if not models or not len(points):
-        return owner
+        return np.full(len(points), np.inf), owner
     ids = np.repeat(np.arange(len(models)), [len(m) for m in models])
     d, nearest = cKDTree(np.vstack(models)).query(points, distance_upper_bound=within)
     near = np.isfinite(d)
     owner[near] = ids[nearest[near]]
-    return owner
+    return d, owner
 
 
-def _clusters(points: np.ndarray, min_points: int, voxel: float = 0.01) -> list[np.ndarray]:
+def _clusters(points: np.ndarray, min_points: int, voxel: float = 0.02) -> list[np.ndarray]:
     """Indices of the points of each connected cluster of occupied ``voxel`` cells with at
     least ``min_points`` points."""
     if len(points) < min_points:

@@ -192,7 +192,9 @@ class Cameras:
         r.disable_segmentation_rendering()
         gl_cam = r.scene.camera[0]
         ids = seg[..., 0]
-        is_geom = (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & (ids >= 0)  # an int: an enum compares per pixel
+        is_geom = (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & (
+            ids >= 0
+        )  # an int: an enum compares per pixel
         masks = np.where(is_geom, self.instance[np.clip(ids, 0, self.model.ngeom - 1)], 0).astype(np.int32)
         return RGBDFrame(
             name=name,

@@ -1,8 +1,8 @@
 """Live map updates from pixels: the scene's fixed cameras feed a ``MapTracker`` (``map_updates``).
 
 At each capture the two fixed cameras (``camera.FIXED_POSES``, 640 x 480, the arm in view at
-its joint positions then, colour without shadows) render the simulation's state; the tracker's compute time is the
-update's latency (rendering is the camera's, not counted). Against the scene's truth it also
+its joint positions then, colour without shadows) render the simulation's state; the tracker's
+compute time is the update's latency (rendering is the camera's, not counted). Against the scene's truth it also
 measures how well it tracks (``TrackingScore``).
 """
 

@@ -179,11 +179,11 @@ class Superquadric:
         r = _finite_array(self.rotation, (3, 3), "rotation")
         a = _finite_array(self.scale, (3,), "scale")
         e = _finite_array(self.epsilon, (2,), "epsilon")
-        if not np.allclose(r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0:
+        if (np.abs(r.T @ r - _EYE) > _ORTHONORMAL_TOL).any() or _det3(r) < 0:
             raise InvalidInputError("rotation must be a proper rotation matrix (R^T R = I, det +1)")
-        if np.any(a <= 0):
+        if (a <= 0).any():
             raise InvalidInputError(f"scale must be positive, got {a.tolist()}")
-        if np.any(e < EPSILON_MIN) or np.any(e > EPSILON_MAX):
+        if (e < EPSILON_MIN).any() or (e > EPSILON_MAX).any():
             raise InvalidInputError(
                 f"epsilon must lie in [{EPSILON_MIN}, {EPSILON_MAX}] (convex shapes), got {e.tolist()}"
             )
@@ -267,10 +267,24 @@ class Superquadric:
         return Superquadric(center, np.eye(3), np.full(3, float(radius)), np.array([1.0, 1.0]))
 
 
+_EYE = np.eye(3)
+_ORTHONORMAL_TOL = 1e-6 + 1e-5 * _EYE
+"""|R^T R - I| allowed per entry (np.allclose's atol 1e-6 and rtol 1e-5)."""
+
+
+def _det3(r: np.ndarray) -> float:
+    """det of a (3, 3) matrix (np.linalg.det costs more than the rest of a superquadric's check)."""
+    return float(
+        r[0, 0] * (r[1, 1] * r[2, 2] - r[1, 2] * r[2, 1])
+        - r[0, 1] * (r[1, 0] * r[2, 2] - r[1, 2] * r[2, 0])
+        + r[0, 2] * (r[1, 0] * r[2, 1] - r[1, 1] * r[2, 0])
+    )
+
+
 def _finite_array(value: object, shape: tuple[int, ...], name: str) -> np.ndarray:
     arr = np.array(value, dtype=float)
     if arr.shape != shape:
         raise InvalidInputError(f"{name} must have shape {shape}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise InvalidInputError(f"{name} must be finite, got {arr.tolist()}")
     return arr
