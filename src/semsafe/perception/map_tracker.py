@@ -21,10 +21,11 @@ turns on the table (translation and yaw about the vertical through its cloud's c
    where it should be (the measured depth lies behind it), collects a miss; ``remove_after``
    misses in a row remove it (an occluded object is kept).
 4. New objects: measured points that no model explains (none within ``explained``), grouped
-   into connected 2 cm voxel clusters, become an object when a cluster is seen in ``confirm_after`` updates in a row
-   near the same place; it is fitted (``cloud_envelope.fit_cloud``), labelled by the frames'
-   instance masks when they have them (else unnamed: conservative), and the held object's
-   context and the new object's regions come from ``reason`` (the pipeline's reasoner).
+   into connected 2 cm voxel clusters, become an object when a cluster is seen in
+   ``confirm_after`` updates in a row near the same place; it is fitted
+   (``cloud_envelope.fit_cloud``), labelled by the frames' instance masks when they have them
+   (else unnamed: conservative), and the held object's context and the new object's regions
+   come from ``reason`` (the pipeline's reasoner).
 5. Velocity and motion: each object's velocity is the smoothed rate of its pose; it is
    ``moving`` while it moved (or appeared) within ``moving_hold`` s.
 

@@ -2,8 +2,8 @@
 
 At each capture the two fixed cameras (``camera.FIXED_POSES``, 640 x 480, the arm in view at
 its joint positions then, colour without shadows) render the simulation's state; the tracker's
-compute time is the update's latency (rendering is the camera's, not counted). Against the scene's truth it also
-measures how well it tracks (``TrackingScore``).
+compute time is the update's latency (rendering is the camera's, not counted). Against the
+scene's truth it also measures how well it tracks (``TrackingScore``).
 """
 
 from __future__ import annotations
