@@ -1,0 +1,319 @@
+"""The world moves (issue 30): motion fields, mocap truth, the moving-envelope barrier's
+guarantee, the live filter's swaps, stale maps and outpaced steps, the tracker, and an episode
+through ``main(argv)``."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from semsafe.cli.main import main
+from semsafe.control.certifier.filter_result import FilterStatus
+from semsafe.control.certifier.live_filter import LiveFilter
+from semsafe.exceptions import SceneError
+from semsafe.sim.camera import FIXED_POSES, Cameras
+from semsafe.sim.map_updates import TruthUpdates
+from semsafe.sim.mujoco_scene import place_objects
+from semsafe.sim.rollout import Simulation
+from semsafe.sim.scene_setup import SceneSetup
+from semsafe.sim.scenes import SCENE_DIR
+from semsafe.sim.tracked_updates import TrackedUpdates
+from semsafe.world.safety_map import safety_map_from_scene
+from semsafe.world.scene import parse_scene
+
+RATE = 45.0
+
+MOVING = """
+name: moving_test
+description: a box slides past the held cup; a book arrives; a bowl is taken away
+robot: fr3
+objects:
+  - name: box
+    parts: [{shape: box, size: [0.12, 0.12, 0.12], position: [0.45, -0.3, 0.06]}]
+    motion:
+      - {t: 0.2, offset: [0, 0, 0]}
+      - {t: 0.8, offset: [0.0, 0.2, 0], yaw: 0.2}
+  - name: book
+    parts: [{shape: box, size: [0.2, 0.15, 0.05], position: [0.7, 0.25, 0.025]}]
+    present: [0.3, null]
+  - name: bowl
+    parts: [{shape: cylinder, size: [0.07, 0.06], position: [0.35, 0.35, 0.03]}]
+    present: [0.0, 0.3]
+held: {name: cup of water, shape: cylinder, size: [0.04, 0.10]}
+semantic:
+  relations: [[box, above]]
+  caution: [box]
+  rotation: constrained
+"""
+
+
+# ---------------------------------------------------------------------- scene fields
+@pytest.mark.parametrize(
+    ("old", "new", "field"),
+    [
+        ("{t: 0.8, offset", "{t: 0.2, offset", "objects[0].motion[1].t"),
+        ("{t: 0.2, offset: [0, 0, 0]}", "{t: -1.0, offset: [0, 0, 0]}", "objects[0].motion[0].t"),
+        ("offset: [0.0, 0.2, 0]", "offset: [0.0, 0.2]", "objects[0].motion[1].offset"),
+        ("present: [0.3, null]", "present: [0.3, 0.2]", "objects[1].present"),
+        ("present: [0.3, null]", "present: [0.3]", "objects[1].present"),
+        ("present: [0.3, null]", "present: [-1, 2]", "objects[1].present"),
+        ("present: [0.3, null]", "present: [0.3, soon]", "objects[1].present"),
+    ],
+)
+def test_bad_motion_fields_are_one_line_errors(old, new, field):
+    assert old in MOVING
+    with pytest.raises(SceneError) as err:
+        parse_scene(MOVING.replace(old, new), "bad.yaml")
+    assert err.value.field == field
+    assert str(err.value).startswith(f"bad.yaml: {field}:") and "\n" not in str(err.value)
+
+
+def test_motion_is_piecewise_linear_and_held_after_the_last_waypoint():
+    box = parse_scene(MOVING).object("box")
+    for t, offset, yaw in [(0.0, 0.0, 0.0), (0.5, 0.1, 0.1), (0.8, 0.2, 0.2), (5.0, 0.2, 0.2)]:
+        o, y = box.motion.pose(t)
+        assert np.allclose(o, [0.0, offset, 0.0]) and np.isclose(y, yaw)
+    # yaw turns about the vertical through the parts' mean centre at t = 0: the centre only shifts
+    assert np.allclose(box.parts_at(0.5)[0].position, [0.45, -0.2, 0.06])
+    book, bowl = parse_scene(MOVING).object("book"), parse_scene(MOVING).object("bowl")
+    assert not book.motion.is_present(0.29) and book.motion.is_present(0.3) and book.motion.is_present(99)
+    assert bowl.motion.is_present(0.0) and not bowl.motion.is_present(0.3)
+
+
+def test_mocap_bodies_and_the_ground_truth_follow_the_motion():
+    scene = parse_scene(MOVING)
+    sim = Simulation(SceneSetup(scene))
+    m, d = sim.model, sim.data
+    for t in (0.0, 0.5, 1.0):
+        place_objects(m, d, scene, t)
+        mujoco.mj_forward(m, d)
+        geom = m.geom("box/part0").id
+        assert np.allclose(d.geom_xpos[geom], scene.object("box").parts_at(t)[0].position, atol=1e-9)
+    # a sphere where the box is at t = 1 s collides then, not at t = 0; the bowl only before 0.3 s
+    kin = sim.setup.kinematics
+    q = sim.setup.start_q
+    p = kin.compute(q).p_spheres.copy()
+    base = sim.truth.check(p[None], q[None], np.zeros((1, kin.dof)), np.array([1.0]))
+    assert not base.any()
+    for where, t_hit, t_clear in [
+        (scene.object("box").parts_at(1.0)[0].position, 1.0, 0.0),
+        (np.array([0.35, 0.35, 0.03]), 0.1, 0.5),
+    ]:
+        moved = p.copy()
+        moved[0] = where
+        flags = sim.truth.check(
+            np.stack([moved, moved]), np.stack([q, q]), np.zeros((2, kin.dof)), np.array([t_hit, t_clear])
+        )
+        assert flags[0, 1] and not flags[1, 1]
+
+
+# ---------------------------------------------------------------------- barriers that keep up
+def _approach_scene(setup_small, angle: float, gap: float, speed: float, duration: float):
+    """A 10 cm cube ``gap`` [m] from the held object's spheres at the start, in direction
+    ``angle`` [rad] in the table plane, moving straight at them at ``speed`` [m/s]."""
+    kin = setup_small.kinematics
+    held = kin.compute(setup_small.start_q).p_spheres[setup_small.held_indices]
+    centre = held.mean(axis=0)
+    direction = np.array([np.cos(angle), np.sin(angle), 0.0])
+    start = centre + direction * (gap + 0.05 + float(kin.radii[setup_small.held_indices].max()))
+    travel = -direction * speed * duration
+    text = f"""
+name: approach
+robot: fr3
+objects:
+  - name: cube
+    parts: [{{shape: box, size: [0.1, 0.1, 0.1], position: [{start[0]}, {start[1]}, {start[2]}]}}]
+    motion:
+      - {{t: 0.0, offset: [0, 0, 0]}}
+      - {{t: {duration}, offset: [{travel[0]}, {travel[1]}, 0]}}
+held: {{name: cup of water, shape: cylinder, size: [0.04, 0.10]}}
+"""
+    return parse_scene(text)
+
+
+@settings(max_examples=8)
+@given(
+    angle=st.floats(-np.pi, np.pi),
+    gap=st.floats(0.08, 0.2),
+    speed_fraction=st.floats(0.3, 1.0),
+)
+def test_an_object_moving_at_its_bound_towards_the_arm_never_touches_it(
+    small_setup, angle, gap, speed_fraction
+):
+    """The cube moves straight at the held object (the worst direction) at up to its declared
+    bound; the map is updated every 0.1 s and reaches the filter 50 ms after its view. Every
+    1 ms of the arm's motion (u held over each period), no sphere touches the true cube."""
+    bound = small_setup.settings.speed_bounds.objects
+    duration = 0.6
+    scene = _approach_scene(small_setup, angle, gap, speed_fraction * bound, duration)
+    setup = SceneSetup(scene, small_setup.settings)
+    truth = TruthUpdates(scene, setup.settings.map_period)
+    first = safety_map_from_scene(scene, 0.0)
+    first = replace(first, objects=tuple(replace(o, moving=True) for o in first.objects))
+    filt = LiveFilter(
+        first, setup.robot, "geometric", RATE, setup.settings, (setup.kinematics, setup.held_indices)
+    )
+    kin, q, dt = setup.kinematics, setup.start_q.copy(), 1.0 / RATE
+    latency, next_capture, in_flight = 0.05, truth.period, []
+    for k in range(int(duration / dt)):
+        now = k * dt
+        if now >= next_capture:
+            seen, _ = truth.capture(None, now)
+            seen = replace(seen, objects=tuple(replace(o, moving=True) for o in seen.objects))
+            in_flight.append((now + latency, seen, now))
+            next_capture += truth.period
+        for item in [u for u in in_flight if u[0] <= now]:
+            filt.update(item[1], item[2], now)
+            in_flight.remove(item)
+        result = filt.step(q, np.zeros(kin.dof), now)
+        for s in np.linspace(0.0, dt, 23)[1:]:
+            cube = scene.object("cube").parts_at(now + s)[0]
+            gaps = cube.signed_distance(kin.compute(q + result.u_cert * s).p_spheres) - kin.radii
+            assert gaps.min() > 0.0, (now + s, gaps.min())
+        q = q + result.u_cert * dt
+
+
+def _small_live_filter(small_setup, safety_map=None):
+    return LiveFilter(
+        safety_map or small_setup.safety_map,
+        small_setup.robot,
+        "semantic",
+        RATE,
+        small_setup.settings,
+        (small_setup.kinematics, small_setup.held_indices),
+    )
+
+
+def test_an_update_is_swapped_in_at_the_next_step_never_within_one(small_setup):
+    filt = _small_live_filter(small_setup)
+    filt.latch_orientation(small_setup.start_q)
+    q, u = small_setup.start_q, np.zeros(7)
+    filt.step(q, u, 0.0)
+    rows_before = filt.filter.constraints
+    moved = replace(
+        small_setup.safety_map,
+        objects=tuple(o for o in small_setup.safety_map.objects if o.name != "cup"),
+    )
+    filt.update(moved, 0.05, 0.06)
+    assert filt.filter.constraints is rows_before and filt.swaps == 0  # built, not installed
+    filt.step(q, u, 0.07)
+    assert filt.swaps == 1 and filt.filter.constraints is not rows_before
+    assert not any("/cup/" in name for name in filt.barrier_names)
+    assert any("/cup/" in b.name for b in rows_before.barriers)
+    filt.update(small_setup.safety_map, 0.01, 0.08)  # an older view than the one in use: ignored
+    filt.step(q, u, 0.09)
+    assert filt.swaps == 1
+
+
+def test_a_stale_map_is_reported_grows_and_finally_stops(small_setup):
+    filt = _small_live_filter(small_setup)
+    filt.latch_orientation(small_setup.start_q)
+    q, u = small_setup.start_q, np.zeros(7)
+    assert filt.step(q, u, 0.1).status is FilterStatus.OK
+    late = filt.settings.stale_after + 0.1
+    result = filt.step(q, u, late)
+    assert result.status is FilterStatus.STALE_MAP and "old" in result.detail
+    # stale: every object is trusted only to its bound, its envelopes grown from the old view
+    h_fresh = _min_environment_h(_small_live_filter(small_setup), q)
+    assert _min_environment_h(filt, q) < h_fresh
+    # so long without a view that the grown envelopes reach the arm: nothing certifies, u = 0
+    result = filt.step(q, np.full(7, 0.3), 5.0)
+    assert result.status.stopped and not result.u_cert.any()
+
+
+def _min_environment_h(filt: LiveFilter, q) -> float:
+    h, _ = filt.filter.constraints.evaluate(filt.kinematics[0].compute(q))
+    names = filt.barrier_names
+    return float(min(v for v, n in zip(h, names, strict=True) if n.startswith("environment/laptop")))
+
+
+def test_a_hand_faster_than_the_arm_is_outpaced_not_a_stop(small_setup):
+    """A hand (2 m/s bound) 3 cm from the held object: no joint speed keeps ahead of it, so the
+    step is certified against its grown envelope alone (``outpaced``), and keeps outside it."""
+    kin = small_setup.kinematics
+    held = kin.compute(small_setup.start_q).p_spheres[small_setup.held_indices]
+    at = held[np.argmin(held[:, 1])] - [0.0, 0.03 + 0.05 + kin.radii.max(), 0.0]
+    hand = parse_scene(
+        f"""
+name: hand
+robot: fr3
+objects:
+  - name: hand
+    parts: [{{shape: box, size: [0.09, 0.1, 0.03], position: [{at[0]}, {at[1]}, {at[2]}]}}]
+held: {{name: cup of water, shape: cylinder, size: [0.04, 0.10]}}
+"""
+    )
+    seen = safety_map_from_scene(hand)
+    seen = replace(seen, objects=tuple(replace(o, alive=True) for o in seen.objects))
+    filt = _small_live_filter(small_setup, seen)
+    filt.latch_orientation(small_setup.start_q)
+    result = filt.step(small_setup.start_q, np.zeros(7), 0.0)
+    assert result.status is FilterStatus.OUTPACED and not result.status.stopped
+    h, G = filt.fallback.constraints.evaluate(kin.compute(small_setup.start_q))
+    alpha = np.minimum(4.0 * h, h / filt.filter.dt)
+    assert np.all(G @ result.u_cert >= -alpha - 1e-7)
+
+
+# ---------------------------------------------------------------------- the tracker
+def test_the_tracker_follows_a_moved_object_and_sees_one_arrive_and_one_leave():
+    scene = parse_scene(MOVING, "moving_test.yaml")
+    sim = Simulation(SceneSetup(scene))
+    mujoco.mj_resetData(sim.model, sim.data)
+    sim.data.qpos[sim.qadr] = sim.setup.start_q
+    place_objects(sim.model, sim.data, scene, 0.0)
+    mujoco.mj_forward(sim.model, sim.data)
+    # the map at t = 0 with clouds from the fixed cameras' own first frames (their masks)
+    cameras = Cameras(sim.model, scene, sim.setup.robot.spheres, FIXED_POSES, shadows=False)
+    rng = np.random.default_rng(0)
+    frames = [cameras.render(sim.data, i, sim.setup.start_q, rng, str(i), 0.0) for i in range(2)]
+    cameras.close()
+    clouds = {}
+    for f in frames:
+        for label, name in f.labels.items():
+            clouds.setdefault(name, []).append(f.points(f.masks == label)[0])
+    first = safety_map_from_scene(scene, 0.0)
+    first = replace(first, objects=tuple(replace(o, points=np.vstack(clouds[o.name])) for o in first.objects))
+    tracked = TrackedUpdates(sim, first)
+    try:
+        for t in np.arange(0.1, 1.25, 0.1):
+            place_objects(sim.model, sim.data, scene, t)
+            safety_map, seconds = tracked.capture(sim, float(t))
+            assert seconds > 0.0
+    finally:
+        tracked.close()
+    score = tracked.score
+    assert score.moved == {"box"}
+    assert np.median(score.pose_errors) <= 0.01 and score.pose_errors[-1] <= 0.01
+    assert [name for name, _ in score.appeared] == ["book"] and score.appeared[0][1] <= 0.5
+    assert [name for name, _ in score.removed] == ["bowl"] and score.removed[0][1] <= 0.5
+    assert not score.false_appeared and not score.false_removed
+    names = {o.name for o in safety_map.objects}
+    assert names == {"box", "book"}
+    assert not any(r.obj == "bowl" for r in safety_map.regions)
+
+
+# ---------------------------------------------------------------------- end to end
+def test_eval_live_against_once_on_a_dynamic_scene(capsys):
+    """The laptop slid under the cup's path: the filter certifying against the map of t = 0
+    lets the cup over the laptop where it now is; the live map does not."""
+    scene = str(SCENE_DIR / "moving_laptop_cup_of_water.yaml")
+    docs = {}
+    for updates in ("once", "live"):
+        args = [scene, "--episodes", "1", "--modes", "semantic", "--map-updates", updates, "--json"]
+        assert main(["eval", *args, "--workers", "1"]) == 0
+        docs[updates] = json.loads(capsys.readouterr().out)["scenes"][0]
+    once, live = docs["once"], docs["live"]
+    assert once["results"]["semantic"]["violating_steps"] > 0
+    assert live["results"]["semantic"]["violating_steps"] == 0
+    updates = live["map_updates"]
+    assert updates["count"] >= 95 and updates["stale_steps"] == 0
+    assert (
+        0.0 < updates["latency_ms"]["median"] <= updates["latency_ms"]["p95"] <= updates["latency_ms"]["max"]
+    )
+    assert "map_updates" not in once and once["map_updates_source"] == "once"
