@@ -18,7 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.geometry.shapes.superquadric import Superquadric
+from semsafe.geometry.shapes.superquadric import Superquadric, volume_factor
+
+BOX_EPSILON = 0.1
+"""The exponents of the box enclosure (``Superquadric.enclosing_box``'s default)."""
 
 
 @dataclass(frozen=True)
@@ -32,7 +35,10 @@ class FittedPart:
         sq = self.superquadric
         if margin <= 0.0:
             return sq
-        boxed = Superquadric.enclosing_box(sq.center, sq.rotation, sq.scale + margin)
-        inradius = 1.0 / np.sqrt(np.sum(sq.scale**-2.0))
-        scaled = Superquadric(sq.center, sq.rotation, sq.scale * (1.0 + margin / inradius), sq.epsilon)
-        return boxed if boxed.volume() <= scaled.volume() else scaled
+        box_half = sq.scale + margin
+        box_scale = 3.0 ** (BOX_EPSILON / 2.0)  # Superquadric.enclosing_box's
+        scaled = sq.scale * (1.0 + margin / (1.0 / np.sqrt(np.sum(sq.scale**-2.0))))
+        box_volume = np.prod(box_half * box_scale) * volume_factor(BOX_EPSILON, BOX_EPSILON)
+        if box_volume <= np.prod(scaled) * volume_factor(float(sq.epsilon[0]), float(sq.epsilon[1])):
+            return Superquadric.enclosing_box(sq.center, sq.rotation, box_half, BOX_EPSILON)
+        return Superquadric(sq.center, sq.rotation, scaled, sq.epsilon)

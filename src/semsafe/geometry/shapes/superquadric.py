@@ -27,6 +27,8 @@ Jacobians in ``fitting.residuals``.
 
 from __future__ import annotations
 
+import functools
+
 import math
 from dataclasses import dataclass
 
@@ -226,10 +228,7 @@ class Superquadric:
 
     def volume(self) -> float:
         """Volume [m^3]: 2 a_x a_y a_z eps1 eps2 B(eps1/2 + 1, eps1) B(eps2/2, eps2/2)."""
-        from scipy.special import beta
-
-        e1, e2 = self.epsilon
-        return float(2.0 * np.prod(self.scale) * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2))
+        return float(np.prod(self.scale)) * volume_factor(float(self.epsilon[0]), float(self.epsilon[1]))
 
     @staticmethod
     def enclosing_box(
@@ -265,6 +264,14 @@ class Superquadric:
     def sphere(center: np.ndarray, radius: float) -> Superquadric:
         """A sphere: exponents (1, 1), equal scales."""
         return Superquadric(center, np.eye(3), np.full(3, float(radius)), np.array([1.0, 1.0]))
+
+
+@functools.lru_cache(maxsize=4096)
+def volume_factor(e1: float, e2: float) -> float:
+    """A superquadric's volume per a_x a_y a_z: 2 eps1 eps2 B(eps1/2 + 1, eps1) B(eps2/2, eps2/2)."""
+    from scipy.special import beta
+
+    return float(2.0 * e1 * e2 * beta(e1 / 2 + 1, e1) * beta(e2 / 2, e2 / 2))
 
 
 _EYE = np.eye(3)
