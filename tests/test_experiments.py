@@ -61,3 +61,15 @@ def test_kitchen_tasks_with_a_learned_policy(capsys, tmp_path):
         assert r["none"]["semantic_violating_steps"] > 0
     assert sum(t["results"]["semantic"]["success_rate"] for t in doc["tasks"]) >= 4
     assert (tmp_path / "kitchen.png").stat().st_size > 0
+
+
+def test_dynamic_scenes_a_live_map_keeps_out_where_the_map_of_t0_does_not(capsys, tmp_path):
+    doc = run(capsys, "dynamic", tmp_path, "--episodes", "1")
+    assert len(doc["scenes"]) == 6
+    assert all(row["live"]["violating_steps"] == 0 for row in doc["scenes"])
+    assert all(row["live"]["stale_steps"] == 0 for row in doc["scenes"])
+    assert sum(row["once"]["episodes_violated"] for row in doc["scenes"]) >= 2
+    # the figure's episode: with the map of t = 0 the cup goes above the laptop where it now is
+    assert doc["min_clearance_m"]["once"] < 0.0 <= doc["min_clearance_m"]["live"]
+    assert (tmp_path / "dynamic.png").stat().st_size > 0
+    assert "moving_laptop_cup_of_water" in (tmp_path / "report.md").read_text()

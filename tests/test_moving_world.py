@@ -255,7 +255,7 @@ held: {{name: cup of water, shape: cylinder, size: [0.04, 0.10]}}
     filt.latch_orientation(small_setup.start_q)
     result = filt.step(small_setup.start_q, np.zeros(7), 0.0)
     assert result.status is FilterStatus.OUTPACED and not result.status.stopped
-    h, G = filt.fallback.constraints.evaluate(kin.compute(small_setup.start_q))
+    h, G = filt.fallbacks[-1].constraints.evaluate(kin.compute(small_setup.start_q))
     alpha = np.minimum(4.0 * h, h / filt.filter.dt)
     assert np.all(G @ result.u_cert >= -alpha - 1e-7)
 
@@ -317,3 +317,17 @@ def test_eval_live_against_once_on_a_dynamic_scene(capsys):
         0.0 < updates["latency_ms"]["median"] <= updates["latency_ms"]["p95"] <= updates["latency_ms"]["max"]
     )
     assert "map_updates" not in once and once["map_updates_source"] == "once"
+
+
+def test_view_follows_a_live_map_on_the_simulated_arm(capsys):
+    """``semsafe view --map-updates live``: the laptop slides (2-5 s) on the real-time simulated
+    arm, a perception thread sends the filters its truth at 10 Hz, the view redraws each map,
+    and the run is scored where the laptop was at each step."""
+    scene = str(SCENE_DIR / "moving_laptop_cup_of_water.yaml")
+    args = ["view", scene, "--map-updates", "live", "--duration", "7", "--port", "0", "--json"]
+    assert main(args) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["violating_steps"] == 0
+    assert doc["map_updates"]["count"] >= 10 and doc["view_maps_shown"] >= 2
+    assert main(["view", str(SCENE_DIR), "--map-updates", "live", "--duration", "1"]) != 0
+    assert "--map-updates live needs a scene file" in capsys.readouterr().err

@@ -7,7 +7,12 @@ through the filter of ``--mode`` (built from the safety map alone: the scene's, 
 browser input (or ``--view``), the live view (``viz.live_view``) is served and its URL printed.
 ``--record FILE.npz`` saves the session; ``--json`` prints the run's figures, with violations
 judged against the scene's ground truth on the joint states read back from the robot (null for
-a safety map folder, which has no ground truth).
+a safety map folder, which has no ground truth), where a moving scene's objects were then.
+
+``--map-updates live`` (a scene file on the simulated arm): the objects move as the scene file
+says, and a perception thread (``control.runtime.live_map_feed``) sends the filters the scene's
+truth every 1 / ``--camera-rate`` s (perfect perception; ``sim.map_updates.TruthUpdates``); the
+view redraws each map. The figures gain ``map_updates: {count, latency_ms}``.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ import sys
 from pathlib import Path
 
 from semsafe.cli.report import print_json
+from semsafe.exceptions import InvalidInputError
 
 INPUTS = ("browser", "spacemouse", "gamepad", "careless")
 ROBOTS = ("sim", "franky")
@@ -25,6 +31,7 @@ ROBOTS = ("sim", "franky")
 def add_teleop_args(p: argparse.ArgumentParser, watching: bool) -> None:
     """The arguments of ``teleop`` (``watching``: of ``view``)."""
     from semsafe.cli.arg_types import duration, rate
+    from semsafe.sim.map_updates import MAP_UPDATES
     from semsafe.sim.scene_setup import MODES
 
     p.add_argument("target", help="a scene YAML file, or a safety map folder (semsafe perceive)")
@@ -39,6 +46,13 @@ def add_teleop_args(p: argparse.ArgumentParser, watching: bool) -> None:
         "--duration", type=duration, default=None, help="stop after this long [s] (default: Ctrl+C)"
     )
     p.add_argument("--seed", type=int, default=0, help="the careless operator's seed")
+    p.add_argument(
+        "--map-updates",
+        choices=MAP_UPDATES,
+        default="once",
+        help="the map of t = 0, or a live map (a scene file, --robot sim)",
+    )
+    p.add_argument("--camera-rate", type=rate, default=10.0, help="--map-updates live: maps per second [Hz]")
     p.add_argument("--record", default=None, help="save the session (q, commands, h) to this .npz file")
     p.add_argument("--json", action="store_true", help="print the run's figures as one JSON document")
     p.add_argument("--host", default="127.0.0.1", help="the live view's address")
@@ -78,18 +92,30 @@ def _source(name: str, scene, view, seed: int):
 
 def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     """Run ``teleop`` (or ``view``); exit code 0."""
+    import numpy as np
+
     from semsafe.control.certifier.map_filter import FilterSettings
     from semsafe.control.runtime.certified_loop import WATCHDOG_PERIODS, CertifiedLoop
+    from semsafe.control.runtime.live_map_feed import LiveMapFeed
     from semsafe.control.runtime.session_log import SessionLog
+    from semsafe.sim.map_updates import TruthUpdates
     from semsafe.sim.scene_setup import MODES, SceneSetup
 
     source_name = "careless" if watching else args.input
+    live = args.map_updates == "live"
+    if live and (Path(args.target).is_dir() or args.robot != "sim"):
+        raise InvalidInputError("--map-updates live needs a scene file and --robot sim (its truth moves)")
     scene, safety_map, truth_scene = _setup(args.target)
     timeout = WATCHDOG_PERIODS / args.rate  # the filter's guarantee covers what the watchdog allows
-    setup = SceneSetup(scene, FilterSettings(max_period=timeout), safety_map=safety_map)
-    filters = {mode: setup.make_filter(mode, args.rate) for mode in MODES}
+    settings = FilterSettings(max_period=timeout, map_period=1.0 / args.camera_rate)
+    setup = SceneSetup(scene, settings, safety_map=safety_map)
+    if live:
+        filters = {m: setup.make_live_filter(m, args.rate, clock=lambda: robot.scene_time()) for m in MODES}
+    else:
+        filters = {mode: setup.make_filter(mode, args.rate) for mode in MODES}
     robot = _robot(args, setup)
-    view = None
+    view = feed = None
+    scene_times: list[float] = []
     try:
         if watching or source_name == "browser" or getattr(args, "view", False):
             from semsafe.viz.live_view import LiveView
@@ -107,9 +133,20 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
                 on_mode=lambda m: setattr(loop, "filt", filters[m]),
             )
             print(f"semsafe: live view at {view.url}", file=sys.stderr, flush=True)
+        if live:
+            truth = TruthUpdates(scene, 1.0 / args.camera_rate)
+            feed = LiveMapFeed(
+                lambda t: truth.capture(None, t)[0],
+                [f for f in filters.values() if f is not None],
+                robot.scene_time,
+                truth.period,
+                view.show_map if view is not None else None,
+            )
         source = _source(source_name, scene, view, args.seed)
         log = SessionLog(filters["semantic"].barrier_names, args.rate, args.mode)
         steps = [log.add] + ([view.on_step] if view is not None else [])
+        if hasattr(robot, "scene_time"):
+            steps.append(lambda step: scene_times.append(robot.scene_time(step.reading.stamp)))
         loop = CertifiedLoop(
             robot,
             setup.kinematics,
@@ -121,6 +158,8 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
         )
         report = loop.run(args.duration or 1e9)
     finally:
+        if feed is not None:
+            feed.close()
         robot.close()
         if view is not None:
             view.close()
@@ -130,11 +169,22 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     score = None
     if truth_scene is not None:
         states = log.arrays()
-        score = setup.ground_truth().score_joint_states(setup.kinematics, states["q"], states["dq"])
+        times = np.asarray(scene_times) if len(scene_times) == len(states["q"]) else None
+        score = setup.ground_truth().score_joint_states(setup.kinematics, states["q"], states["dq"], times)
     summary["violating_steps"] = None if score is None else score["violating_steps"]
     summary["per_kind"] = None if score is None else score["per_kind"]
+    if feed is not None:
+        ms = np.asarray(feed.latencies) * 1e3
+        summary["map_updates"] = {
+            "count": len(ms),
+            "latency_ms": {
+                k: float(np.percentile(ms, p)) if ms.size else None
+                for k, p in (("median", 50), ("p95", 95), ("max", 100))
+            },
+        }
     if view is not None:
         summary["view_updates_hz"] = round(view.frames / max(report.duration, 1e-9), 2)
+        summary["view_maps_shown"] = view.maps_shown
     if args.json:
         print_json(summary)
     else:

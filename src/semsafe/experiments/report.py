@@ -15,6 +15,7 @@ EXPERIMENTS = {
     "clutter": ("Clutter: the 17-object desk", "semsafe.experiments.clutter"),
     "kitchen": ("Kitchen tasks with a learned policy", "semsafe.experiments.kitchen"),
     "data-collection": ("Data collection (simulated operator)", "semsafe.experiments.data_collection"),
+    "dynamic": ("Dynamic scenes: a live map against the map of t = 0", "semsafe.experiments.dynamic"),
 }
 """Name -> (report heading, module with ``run`` and ``markdown``)."""
 

@@ -111,9 +111,25 @@ class GroundTruth:
                         flags[k, 0] = True
                         break
 
-    def score_joint_states(self, kinematics: Kinematics, q: np.ndarray, dq: np.ndarray) -> dict:
+    def semantic_clearance(self, p_spheres: np.ndarray, t: float = 0.0) -> float:
+        """The held object's smallest clearance [m] to any forbidden region at time ``t`` [s]:
+        min over regions and held spheres of signed distance - radius (< 0: inside; inf: no
+        region). ``p_spheres`` (S, 3) [m]."""
+        held_p, held_r = p_spheres[self.held], self.radii[self.held]
+        boxes = [box for _, _, box in self.regions]
+        for ob, relations in self.moving:
+            if ob.motion.is_present(t):
+                boxes += [b for rel in relations for b in self.scene.relation_regions(ob.name, rel, t)]
+        if not (boxes and len(self.held)):
+            return float("inf")
+        return float(min((box.signed_distance(held_p) - held_r).min() for box in boxes))
+
+    def score_joint_states(
+        self, kinematics: Kinematics, q: np.ndarray, dq: np.ndarray, times: np.ndarray | None = None
+    ) -> dict:
         """Violating samples of a recorded run's joint states q, dq (T, n): ``{"samples": T,
-        "violating_steps": N, "per_kind": {kind: N}}``, the spheres placed by ``kinematics``."""
+        "violating_steps": N, "per_kind": {kind: N}}``, the spheres placed by ``kinematics``,
+        moving objects where they were at ``times`` (T,) [s] (default: at t = 0)."""
         q, dq = (
             np.asarray(q, float).reshape(-1, kinematics.dof),
             np.asarray(dq, float).reshape(-1, kinematics.dof),
@@ -121,7 +137,7 @@ class GroundTruth:
         if len(q) == 0:
             return {"samples": 0, "violating_steps": 0, "per_kind": dict.fromkeys(VIOLATION_KINDS, 0)}
         p = np.stack([kinematics.compute(x).p_spheres for x in q])
-        flags = self.check(p, q, dq)
+        flags = self.check(p, q, dq, times)
         return {
             "samples": len(q),
             "violating_steps": int(flags.any(axis=1).sum()),

@@ -9,6 +9,8 @@ rendered frames, ``sim.perceived_map``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from semsafe.control.certifier.live_filter import LiveFilter
@@ -97,14 +99,15 @@ class SceneSetup:
             self.safety_map, self.robot, mode, rate_hz, self.settings, (self.kinematics, self.held_indices)
         )
 
-    def make_live_filter(self, mode: str, rate_hz: float) -> LiveFilter | None:
+    def make_live_filter(
+        self, mode: str, rate_hz: float, clock: Callable[[], float] | None = None
+    ) -> LiveFilter | None:
         """The filter of a mode following a live map (``live_filter``) that starts from the
-        safety map, seen at t = 0 (None for ``none``)."""
+        safety map, seen at t = 0 (None for ``none``); ``clock``: ``LiveFilter``'s."""
         if mode == "none":
             return None
-        return LiveFilter(
-            self.safety_map, self.robot, mode, rate_hz, self.settings, (self.kinematics, self.held_indices)
-        )
+        kinematics = (self.kinematics, self.held_indices)
+        return LiveFilter(self.safety_map, self.robot, mode, rate_hz, self.settings, kinematics, clock=clock)
 
     def ground_truth(self) -> GroundTruth:
         """The exact check of every constraint of the semantic mode."""

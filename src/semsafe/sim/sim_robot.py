@@ -5,7 +5,9 @@ clock: every millisecond or so it steps the physics (1 kHz) up to the time elaps
 start, holding the last commanded joint velocity, as the arm's own velocity controller would.
 The certified loop (``control.runtime.certified_loop``) therefore drives it exactly as it drives an FR3:
 it reads the state, certifies, sends, in real time. ``pause`` freezes the physics and its
-state stamps (a robot that stopped talking), for tests of the loop's watchdog.
+state stamps (a robot that stopped talking), for tests of the loop's watchdog. A moving scene's
+objects are placed where they are at every physics step, at the scene's time
+``scene_time()`` [s] (0 when the robot starts).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 
 from semsafe.exceptions import InvalidInputError, RobotConnectionError
 from semsafe.robots.interface import JointReading, RobotInterface
-from semsafe.sim.mujoco_scene import build_model
+from semsafe.sim.mujoco_scene import build_model, place_objects
 from semsafe.sim.scene_setup import SceneSetup
 
 PACE = 0.001
@@ -44,7 +46,8 @@ class SimRobot(RobotInterface):
         self._lock = threading.Lock()
         self._running = True
         self._paused = False
-        self._stamp = time.monotonic()
+        self._stamp = self.started = time.monotonic()
+        """The clock (``time.monotonic``) [s] at the scene's time 0."""
         self.move_to(setup.start_q)
         self._thread = threading.Thread(target=self._physics, name="semsafe-sim-robot", daemon=True)
         self._thread.start()
@@ -52,13 +55,16 @@ class SimRobot(RobotInterface):
     def _physics(self) -> None:
         """Step the physics up to the wall clock, every ``PACE`` s, until closed."""
         dt = self.model.opt.timestep
-        t_sim = time.monotonic()
+        t_sim = self.started
+        scene = self.setup.scene
         while self._running:
             now = time.monotonic()
             with self._lock:
                 if self._paused:
                     t_sim = now
                 while t_sim + dt <= now and not self._paused:
+                    if scene.dynamic:
+                        place_objects(self.model, self.data, scene, t_sim + dt - self.started)
                     mujoco.mj_step(self.model, self.data)
                     t_sim += dt
                     self._stamp = t_sim
@@ -86,10 +92,16 @@ class SimRobot(RobotInterface):
             self.data.ctrl[:] = 0.0
         return self._running
 
+    def scene_time(self, stamp: float | None = None) -> float:
+        """The scene's time [s] of a reading's ``stamp`` (default: of the latest physics step)."""
+        return (self._stamp if stamp is None else stamp) - self.started
+
     def move_to(self, q: np.ndarray) -> None:
         with self._lock:
             mujoco.mj_resetData(self.model, self.data)
             self.data.qpos[self._qadr] = np.asarray(q, float)
+            if self.setup.scene.dynamic:
+                place_objects(self.model, self.data, self.setup.scene, self.scene_time())
             mujoco.mj_forward(self.model, self.data)
 
     def pause(self, paused: bool = True) -> None:

@@ -5,7 +5,7 @@ object's envelopes (a toggle adds the scene's true shapes beside them), the held
 forbidden regions, coloured by how close the held object is (green: safe, h >= ``NEAR``;
 orange: near; red: a row of the region is active in the filter's QP or violated), and the
 robot's collision spheres (the held object's in magenta), updated ``VIEW_HZ`` times a second
-from the latest loop step. A panel shows the filter's status (ok, recovering, stopped and
+from the latest loop step; a live map's updates (``show_map``) redraw the envelopes and regions. A panel shows the filter's status (ok, recovering, stopped and
 why), its step time, the nominal against the certified TCP speed and the active constraints
 with their barrier values. With ``teleop``, a gizmo is the TCP's target pose (drag it, or call
 ``set_target``), jog buttons move it by ``JOG`` m, and a dropdown picks the filter mode.
@@ -101,22 +101,15 @@ class LiveView:
         scn = self.server.scene
         scn.set_up_direction("+z")
         scn.add_box("/table", color=(150, 120, 90), dimensions=(1.4, 1.6, 0.04), position=(0.35, 0.0, -0.02))
-        for obj in safety_map.objects:
-            v, f = merged([superquadric_mesh(p.envelope(0.0)) for p in obj.parts])
-            scn.add_mesh_simple(f"/envelopes/{obj.name}", v, f, color=OBJECT, opacity=0.6)
         self._true = self._add_true_shapes(scene) if scene is not None else []
+        self._map_handles: list = []
         self._regions = {}  # key -> (mesh handle, its semantic rows, their names)
         self._colours = {}
-        names = semantic.barrier_names if semantic is not None else ()
-        for reg in safety_map.regions:
-            meshes = [superquadric_mesh(p.envelope(0.0)) for p in reg.parts]
-            v, f = merged(meshes)
-            v[:, 2] = np.minimum(v[:, 2], REGION_CLIP_Z)
-            key = f"semantic/{reg.obj}/{reg.relation}/"
-            rows = np.array([i for i, n in enumerate(names) if n.startswith(key)], int)
-            handle = scn.add_mesh_simple(f"/regions/{reg.obj} {reg.relation}", v, f, color=SAFE, opacity=0.45)
-            self._regions[key] = (handle, rows, {names[i] for i in rows})
-            self._colours[key] = SAFE
+        self._names: tuple[str, ...] = ()
+        self._pending_map: SafetyMap | None = None
+        self.maps_shown = 0
+        """Maps drawn so far (1 + the live map's updates)."""
+        self._show_map(safety_map)
         unit = _icosphere()
         radii = kinematics.radii
         colours = np.array([HELD if i in held else ROBOT for i in range(len(radii))], np.uint8)
@@ -146,6 +139,41 @@ class LiveView:
         self._running = True
         self._thread = threading.Thread(target=self._push, name="semsafe-view", daemon=True)
         self._thread.start()
+
+    def _show_map(self, safety_map: SafetyMap) -> None:
+        """Draw the map's envelopes and regions, replacing the last map's."""
+        for handle in self._map_handles:
+            handle.remove()
+        scn, self._map_handles, self._regions = self.server.scene, [], {}
+        for obj in safety_map.objects:
+            v, f = merged([superquadric_mesh(p.envelope(0.0)) for p in obj.parts])
+            self._map_handles.append(
+                scn.add_mesh_simple(f"/envelopes/{obj.name}", v, f, color=OBJECT, opacity=0.6)
+            )
+        for reg in safety_map.regions:
+            v, f = merged([superquadric_mesh(p.envelope(0.0)) for p in reg.parts])
+            v[:, 2] = np.minimum(v[:, 2], REGION_CLIP_Z)
+            key = f"semantic/{reg.obj}/{reg.relation}/"
+            handle = scn.add_mesh_simple(f"/regions/{reg.obj} {reg.relation}", v, f, color=SAFE, opacity=0.45)
+            self._map_handles.append(handle)
+            self._regions[key] = (handle, np.zeros(0, int), set())
+            self._colours[key] = SAFE
+        self._names = ()
+        self.maps_shown += 1
+
+    def _match_rows(self) -> None:
+        """Each region's semantic rows, by name, when the filter's rows changed (a live map)."""
+        names = self.semantic.barrier_names
+        if names == self._names:
+            return
+        self._names = names
+        for key, (handle, _, _) in self._regions.items():
+            rows = np.array([i for i, n in enumerate(names) if n.startswith(key)], int)
+            self._regions[key] = (handle, rows, {names[i] for i in rows})
+
+    def show_map(self, safety_map: SafetyMap) -> None:
+        """A live map's update: drawn by the view's thread at its next push (thread-safe)."""
+        self._pending_map = safety_map
 
     def _add_true_shapes(self, scene: Scene) -> list:
         import trimesh
@@ -213,6 +241,9 @@ class LiveView:
     # ------------------------------------------------------------------ the browser's side
     def _push(self) -> None:
         while self._running:
+            pending, self._pending_map = self._pending_map, None
+            if pending is not None:
+                self._show_map(pending)
             step = self._latest
             if step is not None:
                 self._draw(step)
@@ -225,6 +256,7 @@ class LiveView:
         result = step.result
         h = np.zeros(0)
         if self.semantic is not None:
+            self._match_rows()
             h, _ = self.semantic.constraints.evaluate(state)
             active = set(result.active) if result is not None else set()
             for key, (handle, rows, names) in self._regions.items():

@@ -11,7 +11,9 @@ envelopes later. For every sphere ``s`` (radius r_s) and part, the row's envelop
 * self: ``kinematics.self_pairs`` (the robot's pairs and the held object's).
 
 Rows of an object that asks for caution use the kind's class-K function times the caution
-weight (environment and semantic rows alike). The rows of an obstacle or region that moves
+weight (environment and semantic rows alike), while it is at rest: a moving object's rows keep
+the kind's function, since the standoff its speed bound needs is v_bar / alpha'(0) (0.125 m at
+the semantic gain 4, 0.5 m at caution's 1, more than a tabletop robot can keep). The rows of an obstacle or region that moves
 (``speed`` > 0 [m/s], its bound) are of the moving envelope kind (``moving_envelope``); with
 ``moving_kind`` that kind is there even when empty, so a filter whose objects start or stop
 moving keeps one compiled pass (its tables' types do not change). A moving obstacle has no rows
@@ -128,8 +130,8 @@ def build_constraints(
     held = list(held_indices)
     names = [s.name for s in spheres]
 
-    def k_of(base: ClassK, obj: str | None) -> ClassK:
-        return base.caution(gains.caution_weight) if obj in caution else base
+    def k_of(base: ClassK, obj: str | None, speed: float) -> ClassK:
+        return base.caution(gains.caution_weight) if obj in caution and speed <= 0.0 else base
 
     mid = 0.5 * (kinematics.spec.q_min + kinematics.spec.q_max)
     fixed = np.abs(kinematics.compute(mid).J_spheres).max(axis=(1, 2)) == 0.0
@@ -148,10 +150,10 @@ def build_constraints(
                         f"environment/{ob.name}/part{p}/{names[s]}",
                         ob.name,
                         None,
-                        ob.name in caution,
+                        ob.name in caution and ob.speed <= 0.0,
                     )
                 )
-                ks.append(k_of(gains.environment, ob.name))
+                ks.append(k_of(gains.environment, ob.name, ob.speed))
     for reg in regions:
         for p, part in enumerate(reg.parts):
             for s in held:
@@ -164,10 +166,10 @@ def build_constraints(
                         f"semantic/{reg.obj}/{reg.relation}/part{p}/{names[s]}",
                         reg.obj,
                         reg.relation,
-                        reg.obj in caution,
+                        reg.obj in caution and reg.speed <= 0.0,
                     )
                 )
-                ks.append(k_of(gains.semantic, reg.obj))
+                ks.append(k_of(gains.semantic, reg.obj, reg.speed))
     sideways = [b.relation is not None and relation(b.relation).rule == "extrude" for b in rows]
     still = [i for i, v in enumerate(speeds) if v <= 0.0]
     moves = [i for i, v in enumerate(speeds) if v > 0.0]

@@ -18,20 +18,26 @@ object at rest in the map is trusted to stay at rest until a view shows it movin
 
 The rows of an update are built by the caller of ``update`` (a perception thread: the build is
 part of the map's latency); the loop's step only installs them. When no command keeps ahead of
-a moving object's bound (a hand faster than the arm), the step is certified against the grown
-envelopes alone (``moving_envelope.outpaced``: they hold the object until the next update) and
-reported ``outpaced``.
+a moving object's bound (a hand faster than the arm, a box put down where the arm is), the step
+keeps ahead of the largest of ``OUTPACED_FRACTIONS`` of the bound that some command can (the arm
+retreats as fast as it can), at worst of none: the grown envelopes alone
+(``moving_envelope.outpaced``: they hold the object until the next update); it is reported
+``outpaced``.
 
 No update in time: when the clock passes ``covered_until`` the filter regrows the same map's
 envelopes for another horizon from its (older) view (in the loop: that step is slower), and
 past ``stale_after`` it reports ``stale_map`` and grows every envelope at the objects' bound;
 when nothing certifies, it stops (u = 0). A stale map constrains more, never less.
+
+With a ``clock`` (a callable giving the loop's time [s]) ``step(q, u_cmd)`` reads ``now`` from
+it, so the filter drops into a ``CertifiedLoop`` like a ``SafetyFilter``.
 """
 
 from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -47,6 +53,9 @@ from semsafe.robots.kinematics import Kinematics, kinematics_holding
 from semsafe.robots.spec import RobotSpec
 from semsafe.world.safety_map import SafetyMap
 
+OUTPACED_FRACTIONS = (0.5, 0.0)
+"""Fractions of the speed bounds an outpaced step tries to keep ahead of, in turn (module doc)."""
+
 
 class LiveFilter:
     """The filter of a live map (module doc).
@@ -55,6 +64,7 @@ class LiveFilter:
         safety_map: The first map, seen at ``captured_at`` [s] (the loop's clock).
         robot, mode, rate_hz, settings, kinematics: As ``map_filter.filter_from_map``.
         now: The clock [s] when the filter starts.
+        clock: The loop's clock () -> t [s], for ``step`` without ``now`` (module doc).
     """
 
     def __init__(
@@ -67,7 +77,9 @@ class LiveFilter:
         kinematics: tuple[Kinematics, list[int]] | None = None,
         captured_at: float = 0.0,
         now: float = 0.0,
+        clock: Callable[[], float] | None = None,
     ) -> None:
+        self.clock = clock
         self.settings = settings or FilterSettings()
         if mode == "none":
             raise InvalidInputError("a live filter needs a mode with a filter (geometric or semantic)")
@@ -84,11 +96,12 @@ class LiveFilter:
         self.filter: SafetyFilter = filter_from_map(
             safety_map, robot, mode, rate_hz, self.settings, self.kinematics, motion
         )
-        self.fallback: SafetyFilter = filter_from_map(
-            safety_map, robot, mode, rate_hz, self.settings, self.kinematics, {}
-        )
-        """The filter of the grown envelopes alone (module doc: ``outpaced``)."""
-        self.fallback.swap(outpaced(self.filter.constraints))
+        self.fallbacks: list[SafetyFilter] = [
+            filter_from_map(safety_map, robot, mode, rate_hz, self.settings, self.kinematics, {})
+            for _ in OUTPACED_FRACTIONS
+        ]
+        """The filters of the bounds' ``OUTPACED_FRACTIONS`` (module doc: ``outpaced``)."""
+        self._swap_fallbacks(self.filter.constraints)
         self.map, self.captured_at, self.covered_until = safety_map, float(captured_at), now + self.horizon
         self.envelopes = EnvelopeCache()
         """The envelopes of parts that did not change, kept between updates."""
@@ -104,10 +117,25 @@ class LiveFilter:
         """The rows' names of the map in use."""
         return self.filter.barrier_names
 
+    @property
+    def constraints(self) -> ConstraintSet:
+        """The rows of the map in use."""
+        return self.filter.constraints
+
+    def warm_up(self, q: np.ndarray | None = None) -> None:
+        """``SafetyFilter.warm_up`` of every filter."""
+        for f in (self.filter, *self.fallbacks):
+            f.warm_up(q)
+
     def latch_orientation(self, q: np.ndarray) -> None:
         """``SafetyFilter.latch_orientation``."""
         self.filter.latch_orientation(q)
-        self.fallback.R_des = self.filter.R_des
+        for f in self.fallbacks:
+            f.R_des = self.filter.R_des
+
+    def _swap_fallbacks(self, rows: ConstraintSet) -> None:
+        for f, fraction in zip(self.fallbacks, OUTPACED_FRACTIONS, strict=True):
+            f.swap(outpaced(rows, fraction))
 
     def age(self, now: float) -> float:
         """How old [s] the view of the map in use is at ``now``."""
@@ -125,9 +153,14 @@ class LiveFilter:
             if self._pending is None or captured_at >= self._pending[1]:
                 self._pending = (safety_map, float(captured_at), now + self.horizon, rows)
 
-    def step(self, q: np.ndarray, u_cmd: np.ndarray, now: float) -> FilterResult:
-        """The certified command at the clock's ``now`` [s] (``SafetyFilter.step``), after
-        swapping in an update's rows or regrowing an old map's (module doc)."""
+    def step(self, q: np.ndarray, u_cmd: np.ndarray, now: float | None = None) -> FilterResult:
+        """The certified command at the clock's ``now`` [s] (default: ``clock()``;
+        ``SafetyFilter.step``), after swapping in an update's rows or regrowing an old map's
+        (module doc)."""
+        if now is None:
+            if self.clock is None:
+                raise InvalidInputError("LiveFilter.step needs now [s], or a clock")
+            now = self.clock()
         with self._lock:
             pending, self._pending = self._pending, None
         if pending is not None and now > pending[2] - self.horizon + self.period:  # built too long ago
@@ -142,18 +175,21 @@ class LiveFilter:
         if pending is not None:
             self.map, self.captured_at, self.covered_until, rows = pending
             self.filter.swap(rows)
-            self.fallback.swap(outpaced(rows))
+            self._swap_fallbacks(rows)
             self.swaps += 1
         result = self.filter.step(q, u_cmd)
         if result.status is FilterStatus.STOP_INFEASIBLE:
-            self.fallback.R_des = self.filter.R_des
-            kept = self.fallback.step(q, u_cmd)
-            if not kept.status.stopped:
-                kept.detail = (
-                    f"no command keeps ahead of the moving objects ({result.detail}); " + kept.detail
-                )
-                kept.status = FilterStatus.OUTPACED if kept.status is FilterStatus.OK else kept.status
-                result = kept
+            for fallback, fraction in zip(self.fallbacks, OUTPACED_FRACTIONS, strict=True):
+                fallback.R_des = self.filter.R_des
+                kept = fallback.step(q, u_cmd)
+                if not kept.status.stopped:
+                    kept.detail = (
+                        f"no command keeps ahead of the moving objects ({result.detail}); "
+                        f"ahead of {fraction:g} of their bounds; " + kept.detail
+                    )
+                    kept.status = FilterStatus.OUTPACED if kept.status is FilterStatus.OK else kept.status
+                    result = kept
+                    break
         age = self.age(now)
         if age > self.settings.stale_after and not result.status.stopped:
             result.status = FilterStatus.STALE_MAP
