@@ -234,11 +234,14 @@ def _min_environment_h(filt: LiveFilter, q) -> float:
 
 
 def test_a_hand_faster_than_the_arm_is_outpaced_not_a_stop(small_setup):
-    """A hand (2 m/s bound) 3 cm from the held object: no joint speed keeps ahead of it, so the
-    step is certified against its grown envelope alone (``outpaced``), and keeps outside it."""
-    kin = small_setup.kinematics
+    """A hand (2 m/s bound) 3 cm outside its envelope grown by what it can move until the next
+    update (2 m/s x 0.12 s): no joint speed keeps ahead of it, so the step is certified against
+    its grown envelope alone (``outpaced``), and keeps outside it."""
+    kin, settings = small_setup.kinematics, small_setup.settings
     held = kin.compute(small_setup.start_q).p_spheres[small_setup.held_indices]
-    at = held[np.argmin(held[:, 1])] - [0.0, 0.03 + 0.05 + kin.radii.max(), 0.0]
+    growth = settings.speed_bounds.people * (settings.map_period + 1.0 / RATE)
+    reach = 1.06 * (0.05 + growth + kin.radii.max() + 0.01)  # the grown box's enclosure, y
+    at = held[np.argmin(held[:, 1])] - [0.0, 0.03 + reach, 0.0]
     hand = parse_scene(
         f"""
 name: hand
@@ -255,7 +258,7 @@ held: {{name: cup of water, shape: cylinder, size: [0.04, 0.10]}}
     filt.latch_orientation(small_setup.start_q)
     result = filt.step(small_setup.start_q, np.zeros(7), 0.0)
     assert result.status is FilterStatus.OUTPACED and not result.status.stopped
-    h, G = filt.fallbacks[-1].constraints.evaluate(kin.compute(small_setup.start_q))
+    h, G = filt.fallback.constraints.evaluate(kin.compute(small_setup.start_q))
     alpha = np.minimum(4.0 * h, h / filt.filter.dt)
     assert np.all(G @ result.u_cert >= -alpha - 1e-7)
 

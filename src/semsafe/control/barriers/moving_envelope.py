@@ -18,9 +18,8 @@ Such a row can ask even u = 0 to move (b > 0): closer than v_bar / alpha' to the
 sphere must retreat (speed and separation monitoring in the spirit of ISO/TS 15066). The filter
 then keeps the discrete-time speed cap inside its QP (``certifier.filter_problem``). When no
 command retreats fast enough (the object may be faster than the robot), ``outpaced`` gives the
-same rows with v_bar scaled by a fraction: retreat as fast as the robot can, down to v_bar = 0,
-the grown envelopes alone, which hold the object until the map's next update (``live_filter``
-reports the step as ``outpaced``).
+same rows with v_bar = 0: the grown envelopes alone, which hold the object until the map's next
+update (``live_filter`` reports the step as ``outpaced``).
 """
 
 from __future__ import annotations
@@ -76,14 +75,14 @@ class MovingEnvelopeBarriers(EnvelopeBarriers):
         return np.column_stack([params, self.speeds])
 
 
-def outpaced(constraints: ConstraintSet, fraction: float = 0.0) -> ConstraintSet:
-    """The same rows with every moving row's speed bound times ``fraction`` in [0, 1) (module doc)."""
+def outpaced(constraints: ConstraintSet) -> ConstraintSet:
+    """The same rows with every moving row's speed bound 0 (module doc)."""
     kinds = []
     for kind in constraints.kinds:
         if isinstance(kind, MovingEnvelopeBarriers):
             kind = copy.copy(kind)
             params = kind.table.params.copy()
-            params[:, SPEED] *= fraction
+            params[:, SPEED] = 0.0
             kind.table = kind.table._replace(params=params)
         kinds.append(kind)
     return ConstraintSet(kinds)

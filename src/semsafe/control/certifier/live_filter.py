@@ -19,10 +19,8 @@ object at rest in the map is trusted to stay at rest until a view shows it movin
 The rows of an update are built by the caller of ``update`` (a perception thread: the build is
 part of the map's latency); the loop's step only installs them. When no command keeps ahead of
 a moving object's bound (a hand faster than the arm, a box put down where the arm is), the step
-keeps ahead of the largest of ``OUTPACED_FRACTIONS`` of the bound that some command can (the arm
-retreats as fast as it can), at worst of none: the grown envelopes alone
-(``moving_envelope.outpaced``: they hold the object until the next update); it is reported
-``outpaced``.
+is certified against the grown envelopes alone (``moving_envelope.outpaced``: they hold the
+object until the next update) and reported ``outpaced``.
 
 No update in time: when the clock passes ``covered_until`` the filter regrows the same map's
 envelopes for another horizon from its (older) view (in the loop: that step is slower), and
@@ -52,9 +50,6 @@ from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics, kinematics_holding
 from semsafe.robots.spec import RobotSpec
 from semsafe.world.safety_map import SafetyMap
-
-OUTPACED_FRACTIONS = (0.5, 0.0)
-"""Fractions of the speed bounds an outpaced step tries to keep ahead of, in turn (module doc)."""
 
 
 class LiveFilter:
@@ -96,12 +91,11 @@ class LiveFilter:
         self.filter: SafetyFilter = filter_from_map(
             safety_map, robot, mode, rate_hz, self.settings, self.kinematics, motion
         )
-        self.fallbacks: list[SafetyFilter] = [
-            filter_from_map(safety_map, robot, mode, rate_hz, self.settings, self.kinematics, {})
-            for _ in OUTPACED_FRACTIONS
-        ]
-        """The filters of the bounds' ``OUTPACED_FRACTIONS`` (module doc: ``outpaced``)."""
-        self._swap_fallbacks(self.filter.constraints)
+        self.fallback: SafetyFilter = filter_from_map(
+            safety_map, robot, mode, rate_hz, self.settings, self.kinematics, {}
+        )
+        """The filter of the grown envelopes alone (module doc: ``outpaced``)."""
+        self.fallback.swap(outpaced(self.filter.constraints))
         self.map, self.captured_at, self.covered_until = safety_map, float(captured_at), now + self.horizon
         self.envelopes = EnvelopeCache()
         """The envelopes of parts that did not change, kept between updates."""
@@ -124,18 +118,13 @@ class LiveFilter:
 
     def warm_up(self, q: np.ndarray | None = None) -> None:
         """``SafetyFilter.warm_up`` of every filter."""
-        for f in (self.filter, *self.fallbacks):
-            f.warm_up(q)
+        self.filter.warm_up(q)
+        self.fallback.warm_up(q)
 
     def latch_orientation(self, q: np.ndarray) -> None:
         """``SafetyFilter.latch_orientation``."""
         self.filter.latch_orientation(q)
-        for f in self.fallbacks:
-            f.R_des = self.filter.R_des
-
-    def _swap_fallbacks(self, rows: ConstraintSet) -> None:
-        for f, fraction in zip(self.fallbacks, OUTPACED_FRACTIONS, strict=True):
-            f.swap(outpaced(rows, fraction))
+        self.fallback.R_des = self.filter.R_des
 
     def age(self, now: float) -> float:
         """How old [s] the view of the map in use is at ``now``."""
@@ -175,21 +164,18 @@ class LiveFilter:
         if pending is not None:
             self.map, self.captured_at, self.covered_until, rows = pending
             self.filter.swap(rows)
-            self._swap_fallbacks(rows)
+            self.fallback.swap(outpaced(rows))
             self.swaps += 1
         result = self.filter.step(q, u_cmd)
         if result.status is FilterStatus.STOP_INFEASIBLE:
-            for fallback, fraction in zip(self.fallbacks, OUTPACED_FRACTIONS, strict=True):
-                fallback.R_des = self.filter.R_des
-                kept = fallback.step(q, u_cmd)
-                if not kept.status.stopped:
-                    kept.detail = (
-                        f"no command keeps ahead of the moving objects ({result.detail}); "
-                        f"ahead of {fraction:g} of their bounds; " + kept.detail
-                    )
-                    kept.status = FilterStatus.OUTPACED if kept.status is FilterStatus.OK else kept.status
-                    result = kept
-                    break
+            self.fallback.R_des = self.filter.R_des
+            kept = self.fallback.step(q, u_cmd)
+            if not kept.status.stopped:
+                kept.detail = (
+                    f"no command keeps ahead of the moving objects ({result.detail}); " + kept.detail
+                )
+                kept.status = FilterStatus.OUTPACED if kept.status is FilterStatus.OK else kept.status
+                result = kept
         age = self.age(now)
         if age > self.settings.stale_after and not result.status.stopped:
             result.status = FilterStatus.STALE_MAP
