@@ -83,9 +83,7 @@ def main() -> None:
 
     live.step = timed_step
     try:
-        result = sim.run(
-            careless_operator(scene, args.seed), live, args.rate, args.duration, updates=tracked
-        )
+        result = sim.run(careless_operator(scene, args.seed), live, args.rate, args.duration, updates=tracked)
     finally:
         tracked.close()
     print(

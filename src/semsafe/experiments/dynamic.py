@@ -124,5 +124,8 @@ def markdown(doc: dict) -> str:
         )
     if "min_clearance_m" in doc:
         c = doc["min_clearance_m"]
-        lines += ["", f"Smallest true clearance in the figure's episode: once {c['once']} m, live {c['live']} m."]
+        lines += [
+            "",
+            f"Smallest true clearance in the figure's episode: once {c['once']} m, live {c['live']} m.",
+        ]
     return "\n".join(lines) + "\n"

@@ -5,10 +5,11 @@ object's envelopes (a toggle adds the scene's true shapes beside them), the held
 forbidden regions, coloured by how close the held object is (green: safe, h >= ``NEAR``;
 orange: near; red: a row of the region is active in the filter's QP or violated), and the
 robot's collision spheres (the held object's in magenta), updated ``VIEW_HZ`` times a second
-from the latest loop step; a live map's updates (``show_map``) redraw the envelopes and regions. A panel shows the filter's status (ok, recovering, stopped and
-why), its step time, the nominal against the certified TCP speed and the active constraints
-with their barrier values. With ``teleop``, a gizmo is the TCP's target pose (drag it, or call
-``set_target``), jog buttons move it by ``JOG`` m, and a dropdown picks the filter mode.
+from the latest loop step; a live map's updates (``show_map``) redraw the envelopes and
+regions. A panel shows the filter's status (ok, recovering, stopped and why), its step time,
+the nominal against the certified TCP speed and the active constraints with their barrier
+values. With ``teleop``, a gizmo is the TCP's target pose (drag it, or call ``set_target``),
+jog buttons move it by ``JOG`` m, and a dropdown picks the filter mode.
 """
 
 from __future__ import annotations

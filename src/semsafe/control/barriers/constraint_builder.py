@@ -13,13 +13,13 @@ envelopes later. For every sphere ``s`` (radius r_s) and part, the row's envelop
 Rows of an object that asks for caution use the kind's class-K function times the caution
 weight (environment and semantic rows alike), while it is at rest: a moving object's rows keep
 the kind's function, since the standoff its speed bound needs is v_bar / alpha'(0) (0.125 m at
-the semantic gain 4, 0.5 m at caution's 1, more than a tabletop robot can keep). The rows of an obstacle or region that moves
-(``speed`` > 0 [m/s], its bound) are of the moving envelope kind (``moving_envelope``); with
-``moving_kind`` that kind is there even when empty, so a filter whose objects start or stop
-moving keeps one compiled pass (its tables' types do not change). A moving obstacle has no rows
-with the spheres no joint moves (the robot's base): no command can take them out of its way.
-Semantic rows of regions extruded along z
-(``above``, ``below``) escape sideways once violated (``envelope``).
+the semantic gain 4, 0.5 m at caution's 1, more than a tabletop robot can keep). The rows of an
+obstacle or region that moves (``speed`` > 0 [m/s], its bound) are of the moving envelope kind
+(``moving_envelope``); with ``moving_kind`` that kind is there even when empty, so a filter
+whose objects start or stop moving keeps one compiled pass (its tables' types do not change). A
+moving obstacle has no rows with the spheres no joint moves (the robot's base): no command can
+take them out of its way. Semantic rows of regions extruded along z (``above``, ``below``)
+escape sideways once violated (``envelope``).
 """
 
 from __future__ import annotations

@@ -28,7 +28,6 @@ Jacobians in ``fitting.residuals``.
 from __future__ import annotations
 
 import functools
-
 import math
 from dataclasses import dataclass
 
