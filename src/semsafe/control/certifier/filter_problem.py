@@ -8,7 +8,8 @@ Two ways to the rows. The common step (every row satisfied) is one compiled call
 (``compiled_step``): kinematics, cost, the reduced rows and their solve. Any other step takes
 the general path (``general``): every row (``ConstraintSet.rows``), reduced (``qp.row_reduction``),
 then the recovery and band rules of ``SafetyFilter``'s module doc, which give the hard rows and
-the soft rows of a recovery.
+the soft rows of a recovery (a semantic row within ``SEMANTIC_BAND`` of its boundary follows the
+band rule).
 
 Moving rows (``barriers.moving_envelope``) can ask even u = 0 to move (b > 0). Scaling a
 solution toward u = 0 (the discrete-time speed cap, ``certification``) would then break them,
@@ -38,6 +39,12 @@ from semsafe.control.certifier.recovery import Recovery
 from semsafe.control.qp.qp_problem import QPProblem
 from semsafe.control.qp.row_reduction import reduce_rows
 from semsafe.robots.kinematics import Kinematics, KinematicsState
+
+SEMANTIC_BAND = 1e-3
+"""Gauge units: a semantic row violated by less than this (a discrete step's second-order
+overshoot at the boundary: micrometres, well inside the envelopes' ``DiscreteMargin.cartesian``)
+is held at no deeper and asked softly to recover, as a hard row in its margin band is, instead
+of starting a recovery's route (which may cross the region to a far exit)."""
 
 
 class GeneralRows(NamedTuple):
@@ -170,13 +177,14 @@ class FilterProblem:
                     f"row {name} is not finite",
                 )
             return RowFailure(FilterStatus.STOP_INFEASIBLE, h, f"row {name} has no gradient")
-        recovering = keep[self._semantic[keep] & (h[keep] < 0.0)]
+        recovering = keep[self._semantic[keep] & (h[keep] < -SEMANTIC_BAND)]
         soft = self._no_rows
         if recovering.size:
             keep, rows, rhs, soft = self.recovery.rows(state, keep, rows, rhs, h, recovering)
         else:
             self.recovery.reset()
-        band = ~self._semantic[keep] & (h[keep] < 0.0)  # hard rows in their margin band
+        hk = h[keep]
+        band = (hk < 0.0) & (~self._semantic[keep] | (hk >= -SEMANTIC_BAND))  # rows in their band
         if band.any():
             rhs = np.where(band, np.minimum(rhs, 0.0), rhs)
             soft = np.vstack([soft, rows[band]])
