@@ -18,6 +18,7 @@ from semsafe.control.certifier.filter_result import FilterStatus
 from semsafe.control.certifier.live_filter import LiveFilter
 from semsafe.exceptions import SceneError
 from semsafe.sim.camera import FIXED_POSES, Cameras
+from semsafe.sim.evaluate import run_task
 from semsafe.sim.map_updates import TruthUpdates
 from semsafe.sim.mujoco_scene import place_objects
 from semsafe.sim.rollout import Simulation
@@ -334,3 +335,14 @@ def test_view_follows_a_live_map_on_the_simulated_arm(capsys):
     assert doc["map_updates"]["count"] >= 10 and doc["view_maps_shown"] >= 2
     assert main(["view", str(SCENE_DIR), "--map-updates", "live", "--duration", "1"]) != 0
     assert "--map-updates live needs a scene file" in capsys.readouterr().err
+
+
+def test_a_cup_sliding_on_a_region_boundary_is_held_there_not_routed_across():
+    """Regression (seed 1 of the laptop scene): the cup slides along the books' column between it
+    and the moved laptop's; a step overshoots the boundary by 2e-5 (gauge). That is the band
+    (``SEMANTIC_BAND``): no deeper, soft recovery; a recovery route led the cup across the
+    column instead, 63 violating ms."""
+    result = run_task(
+        str(SCENE_DIR / "moving_laptop_cup_of_water.yaml"), "semantic", 1, 45.0, 10.0, map_updates="live"
+    )
+    assert result.violating_steps == 0 and result.stale_steps == 0
