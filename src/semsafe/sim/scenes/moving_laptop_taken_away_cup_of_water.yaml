@@ -4,8 +4,8 @@ robot: fr3
 objects:
   - name: laptop
     parts:
-      - {shape: box, size: [0.32, 0.22, 0.02], position: [0.52, 0.2, 0.01], rpy: [0, 0, 0.2]}
-      - {shape: box, size: [0.32, 0.01, 0.21], position: [0.50, 0.31, 0.115], rpy: [-0.2, 0, 0.2]}
+      - {shape: box, size: [0.32, 0.22, 0.02], position: [0.52, 0.28, 0.01], rpy: [0, 0, 0.2]}
+      - {shape: box, size: [0.32, 0.01, 0.21], position: [0.50, 0.39, 0.115], rpy: [-0.2, 0, 0.2]}
     present: [0.0, 3.0]
   - name: books
     parts:
