@@ -130,17 +130,21 @@ class LiveFilter:
         """How old [s] the view of the map in use is at ``now``."""
         return now - self.captured_at
 
-    def update(self, safety_map: SafetyMap, captured_at: float, now: float) -> None:
-        """Build the rows of a map seen at ``captured_at`` [s], at the clock's ``now`` [s]; the
-        next step swaps them in (thread-safe: a perception thread may call it while the loop
-        steps), or rebuilds them if it comes more than one period after ``now``. A view older
-        than the one in use is ignored."""
+    def update(
+        self, safety_map: SafetyMap, captured_at: float, now: float, installed_by: float | None = None
+    ) -> None:
+        """Build the rows of a map seen at ``captured_at`` [s], at the clock's ``now`` [s], grown
+        for a swap at ``installed_by`` [s] (default ``now``; a perception thread that the loop
+        steps beside passes ``now`` + the build time + one period); the next step swaps them
+        in (thread-safe), or rebuilds them if it comes more than one period after
+        ``installed_by``. A view older than the one in use is ignored."""
         if captured_at < self.captured_at:
             return
-        rows = self._rows(safety_map, captured_at, now)
+        ready = now if installed_by is None else max(now, installed_by)
+        rows = self._rows(safety_map, captured_at, ready)
         with self._lock:
             if self._pending is None or captured_at >= self._pending[1]:
-                self._pending = (safety_map, float(captured_at), now + self.horizon, rows)
+                self._pending = (safety_map, float(captured_at), ready + self.horizon, rows)
 
     def step(self, q: np.ndarray, u_cmd: np.ndarray, now: float | None = None) -> FilterResult:
         """The certified command at the clock's ``now`` [s] (default: ``clock()``;

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import gc
 import logging
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -41,6 +42,8 @@ WATCHDOG_PERIODS = 1.5
 """The watchdog's default timeout, in loop periods."""
 WATCHDOG_PACE = 0.001
 """[s] How often the watchdog looks at the time since the last command."""
+SWITCH_INTERVAL = 0.0005
+"""[s] The interpreter's thread switch interval while the loop runs (``run``)."""
 
 
 @dataclass
@@ -153,12 +156,17 @@ class CertifiedLoop:
         """Run for ``duration`` [s] (or until ``should_stop()``); the arm is left at zero velocity.
 
         Everything alive when the loop starts is frozen out of Python's garbage collector
-        (``gc.freeze``), so a full collection during the run walks only what the run allocated.
+        (``gc.freeze``), so a full collection during the run walks only what the run allocated,
+        and the interpreter hands the GIL between threads every ``SWITCH_INTERVAL`` instead of
+        5 ms, so a step does not wait out a busy thread's turn (a live map's row builds: 34
+        watchdog stops in 6 s at 5 ms, 3 at 0.5 ms).
         """
         if not (np.isfinite(duration) and duration > 0):
             raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
         self._warm_up()
         gc.freeze()  # O(1); a gc.collect() first would delay the start by a full collection
+        switch_interval = sys.getswitchinterval()
+        sys.setswitchinterval(SWITCH_INTERVAL)
         self._report = report = LoopReport()
         self._t0 = start = time.monotonic()
         self._last_send, self._zeroed, self._running = start, False, True
@@ -180,6 +188,7 @@ class CertifiedLoop:
             watchdog.join(timeout=1.0)
             self.robot.stop()
             report.duration = time.monotonic() - start
+            sys.setswitchinterval(switch_interval)
             gc.unfreeze()
         return report
 

@@ -1,10 +1,13 @@
 """LiveMapFeed: a perception thread that sends live filters a fresh map every period.
 
 Every ``period`` [s] of the loop's clock the feed captures a map (``capture(t)``: the world as
-a view at time t [s] sees it), builds every filter's rows from it (``LiveFilter.update``, in this
-thread: the build is part of the map's latency, the control loop only swaps the rows in) and
-hands the map to ``on_map`` (the live view). A capture that raises is logged and skipped: the
-filters' maps age and, past ``stale_after``, report ``stale map`` and grow (the safe side).
+a view at time t [s] sees it), builds every filter's rows from it (``LiveFilter.update``, in
+this thread: the build is part of the map's latency, the control loop only swaps the rows in)
+and hands the map to ``on_map`` (the live view). The rows are grown for a swap up to
+``BUILD_ALLOWANCE`` [s] plus one control period after the build starts, so the loop, which
+steps beside the feed, never has to rebuild them itself (a missed deadline). A capture that
+raises is logged and skipped: the filters' maps age and, past ``stale_after``, report ``stale
+map`` and grow (the safe side).
 """
 
 from __future__ import annotations
@@ -17,6 +20,9 @@ from semsafe.control.certifier.live_filter import LiveFilter
 from semsafe.world.safety_map import SafetyMap
 
 log = logging.getLogger(__name__)
+
+BUILD_ALLOWANCE = 0.02
+"""[s] The rows' build time allowed for (the desk's p95 is 16 ms; ``benchmarks/live_map.py``)."""
 
 
 class LiveMapFeed:
@@ -54,7 +60,7 @@ class LiveMapFeed:
         self._thread.start()
 
     def _run(self) -> None:
-        due = self.clock() + self.period
+        due = self.clock()  # the first view at once: the filters' first map ages from its start
         while not self._stop.wait(max(0.0, due - self.clock())):
             t = self.clock()
             due = max(due + self.period, t)
@@ -65,7 +71,8 @@ class LiveMapFeed:
                 log.warning("live map: capture %d failed, the map ages", self.failures, exc_info=True)
                 continue
             for f in self.filters:
-                f.update(safety_map, t, self.clock())
+                now = self.clock()
+                f.update(safety_map, t, now, now + BUILD_ALLOWANCE + f.period)
             self.latencies.append(self.clock() - t)
             if self.on_map is not None:
                 self.on_map(safety_map)
