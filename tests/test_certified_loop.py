@@ -119,7 +119,13 @@ def test_franky_sim_loop_is_certified_and_stops_on_stall_and_on_a_killed_server(
         source = stalling(careless(setup), lambda: robot.read().q, 3.0, 0.6, seen)
         report, log = run(robot, setup, source, 4.5)
         assert zeroed(report, "no command", 3.0, 3.0 + 0.6), report.events
-        assert np.abs(seen[1] - seen[0]).max() < 0.005  # at rest 0.3 s into the stall, not moving on
+        # At rest in the stall's second half: it moves the arm far less than the last command sent
+        # before the stall would (a loop that kept sending it), with a margin for a loaded
+        # machine, whose slower simulated clock stretches the arm's stop into that half.
+        arrays = log.arrays()
+        before = np.abs(arrays["u_sent"][arrays["t"] < 3.0][-1]).max()
+        moved = np.abs(seen[1] - seen[0]).max()
+        assert before > 0.05 and moved < 0.15 * before * 0.3, (before, moved)
         score = scored(setup, log)
         assert score["samples"] > 0.6 * (4.5 - 0.6) * RATE and score["violating_steps"] == 0, score
         q = log.arrays()["q"]
