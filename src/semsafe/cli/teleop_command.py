@@ -98,6 +98,7 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     from semsafe.control.runtime.certified_loop import WATCHDOG_PERIODS, CertifiedLoop
     from semsafe.control.runtime.live_map_feed import LiveMapFeed
     from semsafe.control.runtime.session_log import SessionLog
+    from semsafe.sim.evaluate import latency_ms
     from semsafe.sim.map_updates import TruthUpdates
     from semsafe.sim.scene_setup import MODES, SceneSetup
 
@@ -174,14 +175,7 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     summary["violating_steps"] = None if score is None else score["violating_steps"]
     summary["per_kind"] = None if score is None else score["per_kind"]
     if feed is not None:
-        ms = np.asarray(feed.latencies) * 1e3
-        summary["map_updates"] = {
-            "count": len(ms),
-            "latency_ms": {
-                k: float(np.percentile(ms, p)) if ms.size else None
-                for k, p in (("median", 50), ("p95", 95), ("max", 100))
-            },
-        }
+        summary["map_updates"] = {"count": len(feed.latencies), "latency_ms": latency_ms(feed.latencies)}
     if view is not None:
         summary["view_updates_hz"] = round(view.frames / max(report.duration, 1e-9), 2)
         summary["view_maps_shown"] = view.maps_shown

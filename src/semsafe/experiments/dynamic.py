@@ -46,8 +46,7 @@ def _clearance_trace(map_updates: str, seed: int) -> dict:
     filt = setup.make_live_filter("semantic", RATE) if live else setup.make_filter("semantic", RATE)
     updates = TruthUpdates(setup.scene, CAMERA_PERIOD) if live else None
     result = sim.run(careless_operator(setup.scene, seed), filt, RATE, DURATION, record, updates=updates)
-    period = np.floor(1.0 / (RATE * sim.model.opt.timestep) + 1e-9) * sim.model.opt.timestep
-    t = np.arange(len(record)) * period
+    t = np.arange(len(record)) * sim.steps_per_command(RATE) * sim.model.opt.timestep
     clearance = [
         sim.truth.semantic_clearance(setup.kinematics.compute(q).p_spheres, float(tk))
         for (q, _), tk in zip(record, t, strict=True)

@@ -99,23 +99,27 @@ class ModeSummary:
         }
 
 
+def latency_ms(seconds: list[float]) -> dict:
+    """``{median, p95, max}`` [ms] of latencies [s] (None each when there are none)."""
+    ms = np.asarray(seconds, float) * 1e3
+    if ms.size == 0:
+        return dict.fromkeys(("median", "p95", "max"))
+    return {"median": float(np.median(ms)), "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
+
+
 def live_figures(results: list[EpisodeResult]) -> dict:
     """What live map updates did over episodes: ``map_updates: {count, latency_ms: {median,
     p95, max}, stale_steps}`` (count: updates per episode, mean) and, for a tracked map,
     ``tracking: {objects_moved, pose_error_median_m, max_pose_error_m, appeared, removed,
     false_appeared, false_removed}`` (appeared/removed: events and their largest delay [s]
     after the truth's change). Empty for episodes without updates."""
-    latencies = np.array([x for r in results for x in r.update_latencies]) * 1e3
-    if latencies.size == 0:
+    latencies = [x for r in results for x in r.update_latencies]
+    if not latencies:
         return {}
     out = {
         "map_updates": {
             "count": float(np.mean([len(r.update_latencies) for r in results])),
-            "latency_ms": {
-                "median": float(np.median(latencies)),
-                "p95": float(np.percentile(latencies, 95)),
-                "max": float(latencies.max()),
-            },
+            "latency_ms": latency_ms(latencies),
             "stale_steps": sum(r.stale_steps for r in results),
             "outpaced_steps": sum(r.outpaced_steps for r in results),
         }

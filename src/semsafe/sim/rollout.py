@@ -93,6 +93,10 @@ class Simulation:
         self.dadr = np.array([self.model.joint(j).dofadr[0] for j in kin.spec.joints])
         self.ik = DifferentialIK(q_posture=setup.start_q)
 
+    def steps_per_command(self, rate_hz: float) -> int:
+        """Physics steps each command is held for: the most that fit in 1 / ``rate_hz``."""
+        return max(1, int(np.floor(1.0 / (rate_hz * self.model.opt.timestep) + 1e-9)))
+
     def run(
         self,
         operator: Operator,
@@ -127,7 +131,7 @@ class Simulation:
             filt.latch_orientation(self.setup.start_q)
         # Hold each command for the whole number of physics steps that fits in 1 / rate_hz, so
         # the realised period never exceeds the filter's dt (its discrete-time margin).
-        n_sub = max(1, int(np.floor(1.0 / (rate_hz * m.opt.timestep) + 1e-9)))
+        n_sub = self.steps_per_command(rate_hz)
         n_max = n_sub if max_period is None else max(n_sub, int(np.floor(max_period / m.opt.timestep + 1e-9)))
         rng = np.random.default_rng(seed)
         total = round(duration / m.opt.timestep)

@@ -130,8 +130,11 @@ def build_constraints(
     held = list(held_indices)
     names = [s.name for s in spheres]
 
-    def k_of(base: ClassK, obj: str | None, speed: float) -> ClassK:
-        return base.caution(gains.caution_weight) if obj in caution and speed <= 0.0 else base
+    def cautious(obj: str, speed: float) -> bool:
+        return obj in caution and speed <= 0.0
+
+    def k_of(base: ClassK, careful: bool) -> ClassK:
+        return base.caution(gains.caution_weight) if careful else base
 
     mid = 0.5 * (kinematics.spec.q_min + kinematics.spec.q_max)
     fixed = np.abs(kinematics.compute(mid).J_spheres).max(axis=(1, 2)) == 0.0
@@ -150,10 +153,10 @@ def build_constraints(
                         f"environment/{ob.name}/part{p}/{names[s]}",
                         ob.name,
                         None,
-                        ob.name in caution and ob.speed <= 0.0,
+                        cautious(ob.name, ob.speed),
                     )
                 )
-                ks.append(k_of(gains.environment, ob.name, ob.speed))
+                ks.append(k_of(gains.environment, rows[-1].caution))
     for reg in regions:
         for p, part in enumerate(reg.parts):
             for s in held:
@@ -166,10 +169,10 @@ def build_constraints(
                         f"semantic/{reg.obj}/{reg.relation}/part{p}/{names[s]}",
                         reg.obj,
                         reg.relation,
-                        reg.obj in caution and reg.speed <= 0.0,
+                        cautious(reg.obj, reg.speed),
                     )
                 )
-                ks.append(k_of(gains.semantic, reg.obj, reg.speed))
+                ks.append(k_of(gains.semantic, rows[-1].caution))
     sideways = [b.relation is not None and relation(b.relation).rule == "extrude" for b in rows]
     still = [i for i, v in enumerate(speeds) if v <= 0.0]
     moves = [i for i, v in enumerate(speeds) if v > 0.0]

@@ -18,10 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from semsafe.geometry.shapes.primitives import BOX_EPSILON
 from semsafe.geometry.shapes.superquadric import Superquadric, volume_factor
-
-BOX_EPSILON = 0.1
-"""The exponents of the box enclosure (``Superquadric.enclosing_box``'s default)."""
 
 
 @dataclass(frozen=True)
@@ -36,7 +34,7 @@ class FittedPart:
         if margin <= 0.0:
             return sq
         box_half = sq.scale + margin
-        box_scale = 3.0 ** (BOX_EPSILON / 2.0)  # Superquadric.enclosing_box's
+        box_scale = Superquadric.box_enclosure_scale(BOX_EPSILON)
         scaled = sq.scale * (1.0 + margin / (1.0 / np.sqrt(np.sum(sq.scale**-2.0))))
         box_volume = np.prod(box_half * box_scale) * volume_factor(BOX_EPSILON, BOX_EPSILON)
         if box_volume <= np.prod(scaled) * volume_factor(float(sq.epsilon[0]), float(sq.epsilon[1])):

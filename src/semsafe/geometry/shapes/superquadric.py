@@ -238,10 +238,15 @@ class Superquadric:
         g at a corner of the box scaled by s is 3 s^(-2/e), so s = 3^(e/2) puts every corner on
         or inside the surface (5.6 % per axis for e = 0.1).
         """
-        s = 3.0 ** (epsilon / 2.0)
+        s = Superquadric.box_enclosure_scale(epsilon)
         return Superquadric(
             center, rotation, np.asarray(half_extents, float) * s, np.array([epsilon, epsilon])
         )
+
+    @staticmethod
+    def box_enclosure_scale(epsilon: float = 0.1) -> float:
+        """``enclosing_box``'s scale per half extent, 3^(e/2)."""
+        return 3.0 ** (epsilon / 2.0)
 
     @staticmethod
     def enclosing_cylinder(
