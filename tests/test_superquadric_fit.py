@@ -13,7 +13,6 @@ from semsafe.geometry.fitting.single_fit import fit_superquadric
 from semsafe.geometry.pointcloud_io import load_points, save_points
 from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.geometry.shapes.surface_sampling import corrupt, sample_superquadric
-from semsafe.world.relations import RELATIONS
 
 
 @pytest.mark.parametrize("ext", [".ply", ".npy", ".xyz", ".txt"])
@@ -160,32 +159,6 @@ def _box_cloud(noise: float = 0.0):
     box = Primitive("box", (0.2, 0.1, 0.06), np.array([0.5, 0.0, 0.03]), np.eye(3))
     points, _ = sample_surface(box, 1500, rng)
     return box, corrupt(points, noise, 0.0, rng)
-
-
-@pytest.mark.parametrize("relation", [r for r in RELATIONS if r != "under"])  # under: empty here
-def test_relation_clouds_span_the_primitive_rule(relation):
-    """On an axis-aligned box the extruded cloud's bounds are the exact region's bounds."""
-    from semsafe.world.relation_clouds import region_cloud
-    from semsafe.world.relation_regions import relation_region
-
-    box, cloud = _box_cloud()
-    region = relation_region(box, relation)
-    extruded = region_cloud(cloud, relation)
-    corners = region.corners_world()
-    np.testing.assert_allclose(extruded.min(axis=0), corners.min(axis=0), atol=2e-3)
-    np.testing.assert_allclose(extruded.max(axis=0), corners.max(axis=0), atol=2e-3)
-
-
-def test_under_a_resting_object_is_empty_and_above_is_enclosed():
-    from semsafe.world.relation_clouds import fit_relation, region_cloud
-    from semsafe.world.relation_regions import relation_region
-
-    box, cloud = _box_cloud(noise=0.001)
-    assert region_cloud(cloud, "under") is None
-    union = fit_relation(cloud, "above")
-    region = relation_region(box, "above")
-    inside = region.position + np.random.default_rng(1).uniform(-1, 1, (2000, 3)) * region.half_extents * 0.98
-    assert union.coverage(inside) == 1.0
 
 
 def test_union_of_an_l_shape_uses_several_parts_and_covers_it():

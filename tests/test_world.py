@@ -18,8 +18,8 @@ from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.reasoning.prompts import SYSTEM
 from semsafe.sim.perceived_geometry import fitted_safety_map
 from semsafe.viz.safety_map_view import save_safety_map_picture
+from semsafe.world.envelope_regions import envelope_region
 from semsafe.world.names import unique_names
-from semsafe.world.relation_clouds import region_cloud
 from semsafe.world.relation_regions import relation_region
 from semsafe.world.relations import REGISTRY, RELATION_GROUPS, RELATIONS, RelationParameters, relation
 from semsafe.world.safety_map import PICTURE_FILE, load_safety_map, safety_map_from_scene
@@ -35,7 +35,6 @@ def test_relation_registry_is_complete():
     assert len(RELATIONS) == 12 and set(RELATIONS) == set(REGISTRY)
     assert sorted(r for g in RELATION_GROUPS.values() for r in g) == sorted(RELATIONS)
     part = Primitive("box", (0.2, 0.1, 0.1), np.array([0.5, 0.0, 0.3]), rpy_to_matrix([0, 0, 0.3]))
-    cloud = np.random.default_rng(0).uniform(part.position - 0.05, part.position + 0.05, (400, 3))
     for name in RELATIONS:
         rel = relation(name)
         assert rel.name == name and rel.meaning and rel.group in RELATION_GROUPS
@@ -45,8 +44,7 @@ def test_relation_registry_is_complete():
         assert f"- {name}: {rel.meaning}" in SYSTEM
         region = relation_region(part, name, params)
         assert region is not None, name
-        extruded = region_cloud(cloud, name, params)
-        assert extruded is not None and len(extruded) >= 0.9 * len(cloud), name
+        assert envelope_region(part.envelope(0.0), name, params), name
     with pytest.raises(UnknownNameError, match="valid choices: above"):
         relation("over")
 

@@ -212,9 +212,7 @@ def guard(
     t1 = time.perf_counter()
     by_name = {o.name: o.parts for o in perceived.objects}
     regions = tuple(
-        RegionEnvelope(
-            obj, rel, tuple(relation_envelopes(by_name[obj], rel, workspace, options.max_parts, options.seed))
-        )
+        RegionEnvelope(obj, rel, tuple(relation_envelopes(by_name[obj], rel, workspace)))
         for obj, rel in context.relations
     )
     t_regions = time.perf_counter() - t1

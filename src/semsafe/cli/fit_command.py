@@ -18,7 +18,8 @@ from semsafe.exceptions import PointCloudError
 from semsafe.geometry.fitting.cloud_envelope import CloudEnvelope, fit_clouds
 from semsafe.geometry.fitting.union_fit import load_kernels
 from semsafe.geometry.pointcloud_io import load_points
-from semsafe.world.relation_clouds import fit_relation
+from semsafe.geometry.rotations import matrix_to_rpy
+from semsafe.world.envelope_regions import envelope_region
 
 
 def _clouds(source: str) -> list[tuple[str, np.ndarray]]:
@@ -66,28 +67,21 @@ def _cloud_doc(cloud: CloudEnvelope) -> dict:
     }
 
 
-def _relation_doc(points: np.ndarray, args: argparse.Namespace) -> dict:
-    """The envelopes of a relation's region of the cloud; ``coverage`` is that of the region's
-    own cloud, ``fit_ms`` the fit alone."""
+def _relation_doc(cloud: CloudEnvelope, args: argparse.Namespace) -> dict:
+    """The region of ``--relation`` to the cloud's envelopes, in closed form (``envelope_regions``);
+    ``fit_ms`` is the cloud's fit plus the regions'."""
     t0 = time.perf_counter()
-    union = fit_relation(points, args.relation, max_parts=args.max_parts, seed=args.seed)
-    fit_ms = (time.perf_counter() - t0) * 1e3
-    if union is None:
-        return {
-            "superquadrics": [],
-            "coverage": 1.0,
-            "volume_overhead": 0.0,
-            "fit_ms": fit_ms,
-            "points": len(points),
-            "note": f"the {args.relation} region of this cloud is empty",
-        }
-    return {
-        "superquadrics": _superquadrics(union.envelopes),
-        "coverage": min(p.coverage for p in union.parts),
-        "volume_overhead": union.volume_overhead,
-        "fit_ms": fit_ms,
-        "points": len(points),
+    regions = [r for e in cloud.envelopes for r in envelope_region(e, args.relation)]
+    doc = {
+        "superquadrics": _superquadrics(regions),
+        "coverage": cloud.coverage,
+        "volume_overhead": 0.0,
+        "fit_ms": 1e3 * (cloud.fit_s + time.perf_counter() - t0),
+        "points": cloud.points,
     }
+    if not regions:
+        doc["note"] = f"the {args.relation} region of this cloud is empty"
+    return doc
 
 
 def _print(doc: dict) -> None:
@@ -97,7 +91,9 @@ def _print(doc: dict) -> None:
     )
     for k, sq in enumerate(doc["superquadrics"]):
         centre, scale = np.round(sq["center"], 4).tolist(), np.round(sq["scale"], 4).tolist()
-        print(f"  part {k}: centre {centre} scale {scale} epsilon {np.round(sq['epsilon'], 3).tolist()}")
+        rpy = np.round(matrix_to_rpy(np.array(sq["rotation"])), 4).tolist()
+        eps = np.round(sq["epsilon"], 3).tolist()
+        print(f"  part {k}: centre {centre} rpy {rpy} scale {scale} epsilon {eps}")
 
 
 def run_fit(args: argparse.Namespace) -> int:
@@ -107,19 +103,17 @@ def run_fit(args: argparse.Namespace) -> int:
     load_kernels()
     single = not Path(args.points).is_dir()
     t0 = time.perf_counter()
-    if args.relation is None:
-        envelopes = fit_clouds(
-            [pts for _, pts in clouds],
-            args.max_parts,
-            args.seed,
-            args.viewpoint,
-            args.fit_points,
-            args.support_z,
-            args.workers,
-        )
-        fits = {name: _cloud_doc(cloud) for (name, _), cloud in zip(clouds, envelopes, strict=True)}
-    else:
-        fits = {name: _relation_doc(pts, args) for name, pts in clouds}
+    envelopes = fit_clouds(
+        [pts for _, pts in clouds],
+        args.max_parts,
+        args.seed,
+        args.viewpoint,
+        args.fit_points,
+        args.support_z,
+        args.workers,
+    )
+    document = _cloud_doc if args.relation is None else lambda cloud: _relation_doc(cloud, args)
+    fits = {name: document(cloud) for (name, _), cloud in zip(clouds, envelopes, strict=True)}
     wall_ms = (time.perf_counter() - t0) * 1e3
     if args.json:
         print_json(next(iter(fits.values())) if single else {"objects": fits, "wall_ms": wall_ms})

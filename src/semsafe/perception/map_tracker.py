@@ -305,10 +305,7 @@ class MapTracker:
         cloud = np.vstack([seen, tr.points()])
         fitted = fit_cloud(cloud, o.max_parts, o.seed, support_z=o.table_z)
         obj = replace(tr.obj, parts=tuple(FittedPart(e) for e in fitted.envelopes), points=cloud)
-        regions = {
-            rel: tuple(relation_envelopes(obj.parts, rel, self.map.workspace, o.max_parts, o.seed))
-            for rel in tr.regions
-        }
+        regions = {rel: tuple(relation_envelopes(obj.parts, rel, self.map.workspace)) for rel in tr.regions}
         fresh = self._track(obj, regions, tr.seen_at)
         fresh.velocity, fresh.moved_at = tr.velocity, tr.moved_at
         self.tracks[self.tracks.index(tr)] = fresh
@@ -387,9 +384,7 @@ class MapTracker:
             context = self.reason(self.map.held.name if self.map.held else "nothing", names)
             for tr in self.tracks:
                 for rel in {r for obj, r in context.relations if obj == tr.obj.name} - set(tr.regions):
-                    tr.regions[rel] = tuple(
-                        relation_envelopes(tr.obj.parts, rel, self.map.workspace, o.max_parts, o.seed)
-                    )
+                    tr.regions[rel] = tuple(relation_envelopes(tr.obj.parts, rel, self.map.workspace))
         objects, regions = [], []
         for tr in self.tracks:
             obj, moved_regions = self._placed(tr)
@@ -415,10 +410,7 @@ class MapTracker:
             regions = {}
             for rel, parts in tr.regions.items():
                 if rel in DIRECTIONAL and abs(tr.yaw) > self.options.min_yaw:
-                    o = self.options
-                    regions[rel] = tuple(
-                        relation_envelopes(obj.parts, rel, self.map.workspace, o.max_parts, o.seed)
-                    )
+                    regions[rel] = tuple(relation_envelopes(obj.parts, rel, self.map.workspace))
                 else:
                     regions[rel] = tuple(moved_part(p, R, t) for p in parts)
         tr.placed = (tr.yaw, tr.shift.copy(), obj, regions)

@@ -5,9 +5,9 @@ points facing one of ``CAMERAS`` (a sweep around the front and over the table) a
 Gaussian noise and outliers are added (no occlusion: a face is seen when its normal faces a
 camera, so faces resting on the table are never seen), and a union of superquadrics is fitted
 (``fit_union``, told the camera positions).
-Each semantic region is fitted to the relation's extrusion (``fit_relation``) of points
-sampled on the object's envelopes, not of the partial cloud: the envelopes cover the unseen
-sides as well, so the regions do too. The filter then sees only these fitted envelopes;
+Each semantic region is built in closed form from the object's envelopes
+(``envelope_regions``), not from the partial cloud: the envelopes cover the unseen sides as
+well, so the regions do too. The filter then sees only these fitted envelopes;
 ground truth still uses the true primitives.
 """
 
@@ -70,9 +70,7 @@ def fitted_safety_map(scene: Scene, perception: Perception | None = None) -> Saf
     by_name = {o.name: o.parts for o in objects}
     ideal = safety_map_from_scene(scene)
     regions = tuple(
-        RegionEnvelope(
-            obj, rel, tuple(relation_envelopes(by_name[obj], rel, scene.workspace, p.max_parts, p.seed))
-        )
+        RegionEnvelope(obj, rel, tuple(relation_envelopes(by_name[obj], rel, scene.workspace)))
         for obj, rel in scene.semantic.relations
     )
     provenance = {**ideal.provenance, "geometry": "fitted to simulated partial clouds", "perception": vars(p)}

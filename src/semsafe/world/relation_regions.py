@@ -15,18 +15,13 @@ from __future__ import annotations
 import numpy as np
 
 from semsafe.geometry.shapes.primitives import Primitive
-from semsafe.world.relations import MIN_REGION_THICKNESS, Relation, RelationParameters, relation
-
-
-def _frame_rotation(part: Primitive, frame: str) -> np.ndarray:
-    if frame == "base":
-        return np.eye(3)
-    if frame == "own":
-        return part.rotation
-    axis = part.rotation[:, 0] if abs(part.rotation[2, 0]) < 0.9 else part.rotation[:, 1]
-    yaw = np.arctan2(axis[1], axis[0])
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+from semsafe.world.relations import (
+    MIN_REGION_THICKNESS,
+    Relation,
+    RelationParameters,
+    frame_rotation,
+    relation,
+)
 
 
 def relation_region(
@@ -37,7 +32,7 @@ def relation_region(
     p = params or RelationParameters()
     if rel.rule == "grow" and rel.axes == (0, 1, 2) and part.shape != "box":
         return _grown_round_part(part, p.value(rel))
-    rot = _frame_rotation(part, rel.frame)
+    rot = frame_rotation(part.rotation, rel.frame)
     local = part.corners_world() @ rot
     lo, hi = local.min(axis=0), local.max(axis=0)
     _apply_rule(rel, p, lo, hi)

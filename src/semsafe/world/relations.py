@@ -2,9 +2,9 @@
 
 Each ``Relation`` gives its meaning (the text the LLM prompts show), its prompt group, the
 frame its region is built in and one *rule* that both region builders interpret: the exact
-box of a primitive part (``geometry.relations``) and the extruded point cloud
-(``geometry.relation_clouds``). A rule acts on the part's (or cloud's) bounds [lo, hi] in the
-frame along ``axis``:
+box of a primitive part (``world.relation_regions``) and the closed-form region of a fitted
+superquadric envelope (``world.envelope_regions``). A rule acts on the part's (or envelope's)
+bounds [lo, hi] in the frame along ``axis``:
 
 ========  =======================================================================  =========
 rule      region                                                                   parameter
@@ -18,8 +18,8 @@ grow      the part grown by ``parameter`` along ``axes`` (0 for ``inside``: the 
 ========  =======================================================================  =========
 
 Frames: ``base`` is the robot base frame (x forward, z up); ``yaw`` is the base frame turned
-about z by the part's heading; ``own`` is the part's full rotation. A cloud has no heading, so
-the cloud rules act in the base frame. ``test_relation_registry_is_complete`` checks every
+about z by the part's heading; ``own`` is the part's full rotation (``frame_rotation``).
+``test_relation_registry_is_complete`` checks every
 relation has every field and that both builders give it a region.
 """
 
@@ -82,6 +82,20 @@ RELATION_GROUPS: dict[str, tuple[str, ...]] = {
     g: tuple(r.name for r in _RELATION_LIST if r.group == g) for g in ("vertical", "proximity", "directional")
 }
 """Multi-prompt asks one request per scene object and group."""
+
+
+def frame_rotation(rotation: np.ndarray, frame: str) -> np.ndarray:
+    """The rotation (3, 3) of a relation's ``frame`` for a part of ``rotation`` (module doc): the
+    base frame, the part's own, or the base frame turned about z by the heading of the part's
+    first axis (its second when the first is near vertical)."""
+    if frame == "base":
+        return np.eye(3)
+    if frame == "own":
+        return rotation
+    axis = rotation[:, 0] if abs(rotation[2, 0]) < 0.9 else rotation[:, 1]
+    yaw = np.arctan2(axis[1], axis[0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def relation(name: str) -> Relation:
