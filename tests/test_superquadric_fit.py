@@ -381,3 +381,63 @@ def test_neighbours_within_a_subset_are_the_subsets_own():
         dist, pos = cloud.within(members, 8)
         ref_dist, ref_pos = nearest_neighbours(points[members], 8)
         assert np.array_equal(pos, ref_pos) and np.allclose(dist, ref_dist)
+
+
+@settings(max_examples=6, deadline=None)
+@given(
+    scale=st.sampled_from([0.01, 0.1, 10.0, 100.0]),
+    shape=st.sampled_from(["box", "ellipsoid", "L bracket"]),
+    seed=st.integers(0, 1000),
+)
+def test_a_fit_is_scale_free(scale, shape, seed):
+    """A one-camera cloud (noise, outliers) and its camera scaled by s fit to the metric fit
+    scaled by s, to 1e-6 of the shape's size, a union's parts too."""
+    from scipy.spatial.transform import Rotation
+
+    from semsafe.geometry.fitting.union_fit import fit_union
+    from semsafe.geometry.shapes.primitives import Primitive
+    from semsafe.geometry.shapes.surface_sampling import camera_facing, sample_union
+
+    rng = np.random.default_rng(seed)
+    parts = {
+        "box": [
+            Primitive("box", (0.2, 0.12, 0.08), np.zeros(3), Rotation.random(random_state=rng).as_matrix())
+        ],
+        "ellipsoid": [
+            Superquadric(np.zeros(3), np.eye(3), np.array([0.12, 0.08, 0.05]), np.array([1.0, 1.0]))
+        ],
+        "L bracket": [
+            Primitive("box", (0.3, 0.05, 0.05), np.array([0.15, 0, 0.025]), np.eye(3)),
+            Primitive("box", (0.05, 0.05, 0.25), np.array([0.025, 0, 0.15]), np.eye(3)),
+        ],
+    }[shape]
+    camera = np.array([[0.0, -0.6, 0.8]])
+    surface, normals = sample_union(parts, 20_000, rng)
+    seen = surface[camera_facing(surface, normals, camera)]
+    cloud = corrupt(seen[rng.choice(len(seen), 1200, replace=False)], 0.001, 0.05, rng)
+    max_parts = 4 if len(parts) > 1 else 1
+    metric = fit_union(cloud, max_parts, seed, viewpoints=camera)
+    scaled = fit_union(cloud * scale, max_parts, seed, viewpoints=camera * scale)
+    assert len(scaled.parts) == len(metric.parts)
+    np.testing.assert_array_equal(scaled.labels, metric.labels)
+    size = max(p.envelope.scale.max() for p in metric.parts)
+    for a, b in zip(scaled.parts, metric.parts, strict=True):
+        for got, want in ((a.envelope, b.envelope), (a.fitted, b.fitted)):
+            np.testing.assert_allclose(got.center / scale, want.center, atol=1e-6 * size)
+            np.testing.assert_allclose(got.scale / scale, want.scale, atol=1e-6 * size)
+            np.testing.assert_allclose(got.epsilon, want.epsilon, atol=1e-6)
+
+
+@pytest.mark.parametrize("factor,warned", [(1.0, False), (1000.0, True), (0.01, True)])
+def test_a_cloud_in_implausible_units_is_warned_of(tmp_path, caplog, factor, warned):
+    """``semsafe fit`` on a cloud in millimetres (or a tiny one) warns that its extent is
+    implausible in metres; a metric one does not."""
+    from semsafe.cli.main import main
+    from semsafe.geometry.shapes.surface_sampling import sample_superquadric
+
+    sq = Superquadric(np.zeros(3), np.eye(3), np.array([0.05, 0.04, 0.03]), np.array([1.0, 1.0]))
+    path = tmp_path / "cloud.npy"
+    np.save(path, sample_superquadric(sq, 300, np.random.default_rng(0))[0] * factor)
+    with caplog.at_level("WARNING"):
+        assert main(["fit", str(path), "--max-parts", "1"]) == 0
+    assert any("implausible for an object in metres" in r.getMessage() for r in caplog.records) == warned

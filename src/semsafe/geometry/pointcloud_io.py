@@ -7,11 +7,15 @@ Only the vertex positions are read (x, y, z in metres). Every failure raises
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
 
 from semsafe.exceptions import PointCloudError
+from semsafe.geometry.fitting.cloud_units import implausible_extent
+
+log = logging.getLogger(__name__)
 
 FORMATS = (".ply", ".pcd", ".xyz", ".txt", ".npy")
 _PLY_TYPES = {
@@ -82,6 +86,9 @@ def load_points(path: str | Path) -> np.ndarray:
             str(p),
             f"coordinates reach {np.abs(points).max():.3g} m; clouds lie within {MAX_COORDINATE:g} m",
         )
+    warning = implausible_extent(points)
+    if warning:
+        log.warning("%s: %s", p, warning)
     return points
 
 

@@ -8,6 +8,7 @@ frame [m]) or a single ``.npz``. ``summary`` gives the ``semsafe map --json`` do
 from __future__ import annotations
 
 import json
+import logging
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,7 +17,10 @@ from typing import Any
 import numpy as np
 
 from semsafe.exceptions import FrameError
+from semsafe.geometry.fitting.cloud_units import implausible_extent
 from semsafe.geometry.pointcloud_io import load_points, save_points
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -122,6 +126,9 @@ def load_map(path: str | Path) -> ObjectMap:
             with np.load(path) as data:
                 index = json.loads(str(data["index"]))
                 arrays = [(data[f"points_{k}"], data[f"colors_{k}"]) for k in range(len(index["objects"]))]
+            for (pts, _), entry in zip(arrays, index["objects"], strict=False):
+                if warning := implausible_extent(pts):
+                    log.warning("%s, object %s: %s", path, entry.get("name"), warning)
         else:
             index = json.loads((path / "index.json").read_text())
             arrays = []

@@ -62,6 +62,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from semsafe.exceptions import InvalidInputError, PointCloudError
+from semsafe.geometry.fitting.cloud_units import CloudUnits
 from semsafe.geometry.fitting.least_squares import (
     N_PARAMS,
     distances,
@@ -83,6 +84,10 @@ MARGIN_SIGMAS = 1.0
 TIE_TOLERANCE = 0.1
 THIN_RATIO = 0.2
 SHARP_EPS = 0.1
+MAX_FIT_POINTS = 300
+"""Points of the seeded subsample a fit is solved on."""
+MIN_THICKNESS = 0.002
+"""[m, in the fit's units 4 % of the cloud's RMS radius] Thickness of a coplanar cloud's box."""
 NEIGHBOURS = 8
 """Nearest neighbours of a point for the outlier test and the inlier band's offset."""
 
@@ -206,7 +211,7 @@ def checked_points(points: np.ndarray) -> np.ndarray:
     return pts
 
 
-def _validate_viewpoints(viewpoints: np.ndarray | None) -> np.ndarray:
+def validate_viewpoints(viewpoints: np.ndarray | None) -> np.ndarray:
     if viewpoints is None:
         return np.zeros((0, 3))
     views = np.asarray(viewpoints, dtype=float)
@@ -352,7 +357,7 @@ def grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarray
         idx, zero = np.arange(len(pts)), np.zeros(len(pts), dtype=np.int64)
         return pts[gauge_rows(pts, centre, rot, sq.scale[None] + delta, eps, idx, zero)[0] > 1.0]
 
-    hi = max(float(distances.max()), 1e-4)
+    hi = max(float(distances.max()), 1e-3 * float(sq.scale.max()))  # a floor in the shape's own size
     while len(still_outside(hi, candidates)):
         hi *= 2.0
     lo = 0.0
@@ -369,32 +374,61 @@ def grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarray
 def fit_superquadric(
     points: np.ndarray,
     seed: int = 0,
-    max_fit_points: int = 300,
-    min_thickness: float = 0.002,
+    max_fit_points: int = MAX_FIT_POINTS,
+    min_thickness: float = MIN_THICKNESS,
     outliers: np.ndarray | None = None,
     measured: bool = True,
     viewpoints: np.ndarray | None = None,
     start: SuperquadricFit | None = None,
     neighbours: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> SuperquadricFit:
-    """Fit one superquadric to ``points`` (N, 3) [m] and enclose it (see the module doc).
+    """Fit one superquadric to ``points`` (N, 3) and enclose it (see the module doc), in the
+    fit's own units (``cloud_units``: scaling the points, viewpoints, ``start`` and
+    ``min_thickness`` by s scales the result by s), in the points' units.
 
     ``outliers`` (N,) bool marks the isolated points when the caller already knows them (a
     union splits one filtered cloud); by default ``sparse_outliers`` finds them here.
-    ``measured=False`` marks constructed points (a relation's extrusion): every point that is
-    not isolated is an inlier, without the noise-band rule. ``viewpoints`` (C, 3) [m] are the
-    camera positions the points were seen from, None when unknown or all round: a plate's
-    face that no viewpoint sees is not fitted to the points (``plate_distance``). ``start``
-    is an earlier fit of about the same points (a union's part after its points were
-    reassigned): the fit is refined from it alone, without the multi-start search, unless
-    either is a plate. (A plate's search is only two starts, and refined from an earlier fit
-    whose points reached over a seam, a laptop's screen kept twice its thickness.)
-    ``neighbours`` are the points' nearest neighbours as ``nearest_neighbours`` gives them,
-    when the caller has them (a union reads them from one query of its cloud,
-    ``cloud_neighbours``).
+    ``measured=False`` marks constructed points: every point that is not isolated is an inlier,
+    without the noise-band rule. ``viewpoints`` (C, 3) are the camera positions the points
+    were seen from, None when unknown or all round: a plate's face that no viewpoint sees is
+    not fitted to the points (``plate_distance``). ``start`` is an earlier fit of about the
+    same points (a union's part after its points were reassigned): the fit is refined from it
+    alone, without the multi-start search, unless either is a plate. (A plate's search is only
+    two starts, and refined from an earlier fit whose points reached over a seam, a laptop's
+    screen kept twice its thickness.) ``neighbours`` are the points' nearest neighbours as
+    ``nearest_neighbours`` gives them, when the caller has them. ``min_thickness`` is the
+    thickness given a coplanar cloud (a sheet of paper: the one length it cannot tell).
     """
     pts = checked_points(points)
-    views = _validate_viewpoints(viewpoints)
+    views = validate_viewpoints(viewpoints)
+    units = CloudUnits.of(pts)
+    fit = fit_in_units(
+        units.to_fit(pts),
+        seed,
+        max_fit_points,
+        min_thickness * units.factor,
+        outliers,
+        measured,
+        units.to_fit(views),
+        None if start is None else units.fit_to_fit(start),
+        None if neighbours is None else (neighbours[0] * units.factor, neighbours[1]),
+    )
+    return units.fit_to_cloud(fit)
+
+
+def fit_in_units(
+    pts: np.ndarray,
+    seed: int,
+    max_fit_points: int,
+    min_thickness: float,
+    outliers: np.ndarray | None,
+    measured: bool,
+    views: np.ndarray,
+    start: SuperquadricFit | None,
+    neighbours: tuple[np.ndarray, np.ndarray] | None,
+) -> SuperquadricFit:
+    """``fit_superquadric`` of checked points ``pts`` already in the fit's units (a union's
+    parts, ``union_fit``), every length there too."""
     _, _, spread = principal_frame(pts)
     size = max(spread[0], 1e-12)
     if spread[1] < 1e-6 * size:

@@ -44,14 +44,18 @@ from scipy.spatial import cKDTree
 from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.fitting.cloud_neighbours import CloudNeighbours
+from semsafe.geometry.fitting.cloud_units import CloudUnits
 from semsafe.geometry.fitting.plane_hypotheses import best_supported_plane
 from semsafe.geometry.fitting.single_fit import (
+    MAX_FIT_POINTS,
+    MIN_THICKNESS,
     NEIGHBOURS,
     TIE_TOLERANCE,
     SuperquadricFit,
     checked_points,
-    fit_superquadric,
+    fit_in_units,
     principal_frame,
+    validate_viewpoints,
 )
 from semsafe.geometry.shapes.superquadric import Superquadric
 
@@ -113,33 +117,65 @@ def fit_union(
     split_ratio: float = 0.7,
     viewpoints: np.ndarray | None = None,
 ) -> UnionFit:
-    """Fit a union of at most ``max_parts`` superquadrics to ``points`` (N, 3) [m];
-    ``measured`` and ``viewpoints`` as in ``fit_superquadric``."""
+    """Fit a union of at most ``max_parts`` superquadrics to ``points`` (N, 3), in the fit's own
+    units (``cloud_units``: scale-free), in the points' units; ``measured`` and ``viewpoints``
+    as in ``fit_superquadric``."""
     if not (isinstance(max_parts, int) and max_parts >= 1):
         raise InvalidInputError(f"max_parts must be a positive integer, got {max_parts!r}")
     pts = checked_points(points)
+    views = validate_viewpoints(viewpoints)
+    units = CloudUnits.of(pts)
+    union = _fit_union_in_units(
+        units.to_fit(pts), max_parts, seed, min_gain, min_points, measured, split_ratio, units.to_fit(views)
+    )
+    return UnionFit(tuple(units.fit_to_cloud(part) for part in union.parts), union.labels)
+
+
+def _fit_union_in_units(
+    pts: np.ndarray,
+    max_parts: int,
+    seed: int,
+    min_gain: float,
+    min_points: int,
+    measured: bool,
+    split_ratio: float,
+    viewpoints: np.ndarray,
+) -> UnionFit:
+    """``fit_union`` of checked points already in the fit's units."""
     if max_parts == 1:
         return _single(pts, seed, measured, viewpoints)
     cloud = CloudNeighbours(pts)
     everything = np.arange(len(pts))
-    first = fit_superquadric(
-        pts, seed, measured=measured, viewpoints=viewpoints, neighbours=cloud.within(everything, NEIGHBOURS)
+    first = fit_in_units(
+        pts,
+        seed,
+        MAX_FIT_POINTS,
+        MIN_THICKNESS,
+        None,
+        measured,
+        viewpoints,
+        None,
+        cloud.within(everything, NEIGHBOURS),
     )
     parts = [(everything, first)]
 
-    def fit_part(idx: np.ndarray, **options) -> SuperquadricFit:
+    def fit_part(
+        idx: np.ndarray, max_fit_points: int = MAX_FIT_POINTS, start: SuperquadricFit | None = None
+    ) -> SuperquadricFit:
         """Fit ``pts[idx]``, already free of isolated outliers: a point at a cut between two
         parts may look isolated within its part, yet it belongs to the object and must stay
-        covered. ``options`` go to ``fit_superquadric`` (``max_fit_points``, ``start``)."""
+        covered. ``max_fit_points`` and ``start`` as in ``fit_superquadric``."""
         no_outliers = np.zeros(len(idx), dtype=bool)
-        return fit_superquadric(
+        return fit_in_units(
             pts[idx],
             seed,
-            outliers=no_outliers,
-            measured=measured,
-            viewpoints=viewpoints,
-            neighbours=cloud.within(idx, NEIGHBOURS),
-            **options,
+            max_fit_points,
+            MIN_THICKNESS,
+            no_outliers,
+            measured,
+            viewpoints,
+            start,
+            cloud.within(idx, NEIGHBOURS),
         )
 
     done: list[tuple[np.ndarray, SuperquadricFit]] = []
@@ -205,7 +241,7 @@ def load_kernels() -> None:
 
 def _single(pts: np.ndarray, seed: int, measured: bool, viewpoints: np.ndarray | None) -> UnionFit:
     """A union of one part: the single fit."""
-    fit = fit_superquadric(pts, seed, measured=measured, viewpoints=viewpoints)
+    fit = fit_in_units(pts, seed, MAX_FIT_POINTS, MIN_THICKNESS, None, measured, viewpoints, None, None)
     labels = np.where(fit.inliers, 0, -1)
     return UnionFit((fit,), labels)
 
