@@ -8,6 +8,7 @@ and the wall time of the whole map."""
 from __future__ import annotations
 
 import argparse
+import logging
 import time
 from pathlib import Path
 
@@ -20,6 +21,8 @@ from semsafe.geometry.fitting.union_fit import load_kernels
 from semsafe.geometry.pointcloud_io import load_points
 from semsafe.geometry.rotations import matrix_to_rpy
 from semsafe.world.envelope_regions import envelope_region
+
+log = logging.getLogger(__name__)
 
 
 def _clouds(source: str) -> list[tuple[str, np.ndarray]]:
@@ -64,6 +67,7 @@ def _cloud_doc(cloud: CloudEnvelope) -> dict:
         "points": cloud.points,
         "fitted_points": cloud.fitted_points,
         "grounded": cloud.grounded,
+        "unseen_ends": cloud.unseen,
     }
 
 
@@ -100,6 +104,12 @@ def run_fit(args: argparse.Namespace) -> int:
     """Fit the cloud, or every object of a map folder, and print the envelopes. The compiled
     kernels are loaded first (``load_kernels``), so ``fit_ms`` times the fit alone."""
     clouds = _clouds(args.points)
+    if args.viewpoint is None:
+        log.warning(
+            "no --viewpoint: the cloud is taken as seen from all round, so its envelope holds the points "
+            "and only the fit's guess of their unseen side; give the cameras' positions to hold the space "
+            "no camera saw"
+        )
     load_kernels()
     single = not Path(args.points).is_dir()
     t0 = time.perf_counter()

@@ -143,7 +143,9 @@ def _add_fit(p: argparse.ArgumentParser) -> None:
         nargs=3,
         action="append",
         metavar=("X", "Y", "Z"),
-        help="a camera position [m] the points were seen from (repeat for several; default: all round)",
+        help="a camera position [m] the points were seen from (repeat for several): the envelope then "
+        "holds the space behind the points that no camera saw (default: seen from all round, with a "
+        "warning)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON document")
 

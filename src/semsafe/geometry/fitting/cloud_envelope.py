@@ -3,14 +3,20 @@
 A fused map cloud has 5,000-20,000 points per object; the union fit (``fit_union``) needs
 about 2,000 to find the parts and costs more than linearly in the points. So the fit sees a
 seeded random subsample of at most ``fit_points`` (with, for an object resting on a support,
-its unseen foot filled in down to the support, ``grounded``), and afterwards every envelope is
-grown (``grown_to_contain``, every scale by the same delta) until the union holds
+its unseen foot filled in down to the support, ``grounded``), and, when the cameras' positions
+are known, up to half as many far ends of the space behind the visible surface that no camera
+saw (``unseen_space``: what the object may fill), and afterwards every envelope is grown
+(``grown_to_contain``, every scale by the same delta) until the union holds
 
 * every dense point of the full cloud (not isolated by ``sparse_outliers`` over the full
   cloud): a point the subsample missed, or one of the noise tail the fit's inflation rule
   leaves out, gets to the part whose fitted surface passes nearest;
 * for a grounded object, its filled-in foot down to the support: the bottom is never seen,
-  and without this the envelope could stop a noise margin short of the table top.
+  and without this the envelope could stop a noise margin short of the table top;
+* every far end of the unseen space: with the visible point it starts from, the segment
+  between them (convex parts), so the envelope holds the object whenever ``unseen_space``'s
+  guarantee holds. Without viewpoints the unseen side is only what the fit's size prior gives
+  it, and ``unseen`` says so (-1).
 
 The result reports the fit's time and the coverage of the full cloud's dense points (1.0,
 unless an envelope could not grow: then the figure says so). ``fit_clouds`` fits a whole map,
@@ -26,8 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from semsafe.geometry.fitting.hull_enclosure import enclosing_superquadric
 from semsafe.geometry.fitting.single_fit import grown_to_contain, sparse_outliers
 from semsafe.geometry.fitting.union_fit import UnionFit, fit_union, inside_union
+from semsafe.geometry.fitting.unseen_space import unseen_ends
 from semsafe.geometry.shapes.superquadric import Superquadric
 
 FIT_POINTS = 2000
@@ -45,6 +53,8 @@ class CloudEnvelope:
         coverage: Fraction of the full cloud's dense points inside the envelopes.
         fit_s: Wall time of the whole fit [s].
         grounded: Whether a foot was filled in down to the support.
+        unseen: Far ends of the unseen space held (``unseen_space``), -1 when no viewpoints
+            were given (the unseen side is then only what the fit's size prior gives it).
     """
 
     envelopes: tuple[Superquadric, ...]
@@ -54,6 +64,7 @@ class CloudEnvelope:
     coverage: float
     fit_s: float
     grounded: bool
+    unseen: int = -1
 
     def summary(self) -> dict:
         """The provenance entry: parts, points, coverage and time."""
@@ -64,6 +75,7 @@ class CloudEnvelope:
             "coverage": round(self.coverage, 6),
             "fit_ms": round(1e3 * self.fit_s, 1),
             "grounded": self.grounded,
+            "unseen_ends": self.unseen,
         }
 
 
@@ -82,20 +94,25 @@ def fit_cloud(
     pts = np.asarray(points, dtype=float)
     rng = np.random.default_rng(seed)
     sample = pts if len(pts) <= fit_points else pts[rng.choice(len(pts), fit_points, replace=False)]
-    fitted = sample if support_z is None else grounded(sample, support_z)
-    foot = fitted[len(sample) :]
-    union = fit_union(fitted, max_parts, seed, viewpoints=viewpoints)
+    grounded_sample = sample if support_z is None else grounded(sample, support_z)
+    foot = grounded_sample[len(sample) :]
+    union = fit_union(grounded_sample, max_parts, seed, viewpoints=viewpoints)
     dense = pts[~sparse_outliers(pts)]
     envelopes = _holding(union, np.vstack([dense, foot]))
+    hidden = np.zeros((0, 3))
+    if viewpoints is not None:
+        hidden, source = unseen_ends(dense, viewpoints, support_z, seed=seed)
+        envelopes = _with_unseen_space(union, envelopes, dense, foot, hidden, source)
     inside = inside_union(envelopes, dense)
     return CloudEnvelope(
         tuple(envelopes),
         union,
         len(pts),
-        len(fitted),
+        len(grounded_sample),
         float(inside.mean()) if len(dense) else 1.0,
         time.perf_counter() - t0,
         len(foot) > 0,
+        len(hidden) if viewpoints is not None else -1,
     )
 
 
@@ -121,10 +138,12 @@ def fit_clouds(
         return [futures[k].result() for k in range(len(clouds))]
 
 
-def _holding(union: UnionFit, points: np.ndarray) -> list[Superquadric]:
-    """The union's envelopes, each grown to hold the ``points`` (M, 3) outside all of them whose
-    nearest fitted surface is its part's."""
-    envelopes = list(union.envelopes)
+def _holding(
+    union: UnionFit, points: np.ndarray, envelopes: list[Superquadric] | None = None
+) -> list[Superquadric]:
+    """The union's envelopes (or ``envelopes``, one per part), each grown to hold the ``points``
+    (M, 3) outside all of them whose nearest fitted surface is its part's."""
+    envelopes = list(union.envelopes if envelopes is None else envelopes)
     outside = points[~inside_union(envelopes, points)]
     if len(outside) == 0:
         return envelopes
@@ -135,6 +154,38 @@ def _holding(union: UnionFit, points: np.ndarray) -> list[Superquadric]:
         if len(mine):
             envelopes[k] = grown_to_contain(env, mine, np.maximum(distances[nearest == k, k], 1e-4))
     return envelopes
+
+
+def _with_unseen_space(
+    union: UnionFit,
+    envelopes: list[Superquadric],
+    dense: np.ndarray,
+    foot: np.ndarray,
+    hidden: np.ndarray,
+    source: np.ndarray,
+) -> list[Superquadric]:
+    """The envelopes grown over the unseen space: every dense point goes to the part whose
+    fitted surface passes nearest, every far end ``hidden`` (M, 3) to the part of its seen
+    point ``dense[source]``; a part with far ends becomes the smallest of a few superquadrics
+    that hold the convex hull of its points, foot and far ends (``hull_enclosure``). Last, every
+    point is held as in ``_holding``."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    distances = np.stack([np.abs(part.distances(dense)) for part in union.parts], axis=1)
+    nearest = np.argmin(distances, axis=1)
+    foot_part = np.argmin(np.stack([np.abs(p.distances(foot)) for p in union.parts], axis=1), axis=1)
+    grown = list(envelopes)
+    for k in range(len(envelopes)):
+        ends = hidden[nearest[source] == k]
+        if len(ends) == 0:
+            continue
+        cloud = np.vstack([dense[nearest == k], foot[foot_part == k], ends])
+        try:
+            hull = ConvexHull(cloud)
+        except QhullError:  # flat or too few points: the growth below still holds them
+            continue
+        grown[k] = enclosing_superquadric(cloud[hull.vertices], union.parts[k].fitted)
+    return _holding(union, np.vstack([dense, foot, hidden]), grown)
 
 
 def grounded(

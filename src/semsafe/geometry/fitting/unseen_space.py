@@ -1,0 +1,177 @@
+"""The unseen space behind an object's visible surface: what its envelope must hold besides it.
+
+A camera at v that sees the point p of an object's cloud does not see the space behind it, the
+ray p + t r, r = (p - v) / |p - v|, t > 0. The object may fill that space as far as nothing
+known rules out:
+
+- the support: the ray ends where it meets the surface the object rests on (z = ``support_z``);
+- free space another camera saw through: a point of the ray that lies in front of (nearer than
+  ``tolerance`` to) a point that camera v' saw of this object in the same direction, as seen
+  from v', is empty (a direction in which v' saw no point of the object tells nothing: another
+  object, or the image border, may hide the object there);
+- the depth prior: an object reaches, horizontally, at most DEPTH_PRIOR times the depth of what
+  v sees of it (its extent along the line of sight, horizontally) behind its visible surface.
+  From above a camera sees a resting box's, cylinder's or book's whole top, and a sphere from
+  its front to where its top turns away (1.57 r of its 2 r from 35 degrees up, 1.27 of the
+  prior's 1.5); a low object meets the support first.
+
+``unseen_ends`` gives, for every seen point (at most ``max_rays`` per camera), the far end of
+the ray segment from it that no such rule cuts (at the first of RAY_SAMPLES points along it
+that is free: the object may reach up to it); a convex envelope that holds the point and
+that end holds the whole segment (``cloud_envelope``). A point counts as seen by v when it is
+the nearest to v in its direction (a cell of ``cell_factor`` point spacings at its distance),
+within ``tolerance``.
+
+Guarantee: every point of the object lies inside an envelope that holds the cloud and these
+ends whenever no other object hides part of it from the cameras and it reaches no farther behind
+its visible surface than the depth prior.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.ndimage import minimum_filter
+from scipy.spatial import cKDTree
+
+DEPTH_PRIOR = 1.5
+"""Largest horizontal depth behind the visible surface, in depths of the seen part (module doc)."""
+RAY_SAMPLES = 12
+"""Points per ray at which free space is looked up."""
+MAX_CAMERAS = 12
+"""Viewpoints that cast and carve (``_spread``): more add little but time."""
+
+
+class _CameraView:
+    """A camera's z-buffer of a cloud: the nearest distance seen in every direction cell.
+
+    Directions are pinhole coordinates (u, w) on the plane at unit distance along the camera's
+    mean direction to the cloud; cells are ``cell`` wide there."""
+
+    def __init__(self, viewpoint: np.ndarray, points: np.ndarray, cell: float) -> None:
+        self.viewpoint = viewpoint
+        axis = points.mean(axis=0) - viewpoint
+        self.axis = axis / np.linalg.norm(axis)
+        helper = np.array([0.0, 0.0, 1.0]) if abs(self.axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        e1 = np.cross(self.axis, helper)
+        self.e1 = e1 / np.linalg.norm(e1)
+        self.e2 = np.cross(self.axis, self.e1)
+        self.cell = cell
+        ij, depth, ahead = self._cells(points)
+        self.origin = ij[ahead].min(axis=0) if ahead.any() else np.zeros(2, dtype=np.int64)
+        shape = (ij[ahead].max(axis=0) - self.origin + 1) if ahead.any() else np.ones(2, dtype=np.int64)
+        nearest = np.full(tuple(shape), np.inf)
+        local = ij[ahead] - self.origin
+        np.minimum.at(nearest, (local[:, 0], local[:, 1]), depth[ahead])
+        self.nearest = nearest
+        self.point_depth = np.where(ahead, depth, np.inf)
+        self.point_nearest = np.full(len(points), np.inf)
+        self.point_nearest[ahead] = nearest[local[:, 0], local[:, 1]]
+        # a neighbour's nearest point bounds the free space of a cell (so one empty cell in a
+        # sparse cloud is no hole to see through)
+        self.surface = minimum_filter(nearest, size=3, mode="constant", cval=np.inf)
+
+    def _cells(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        d = points - self.viewpoint
+        along = d @ self.axis
+        ahead = along > 1e-9
+        safe = np.where(ahead, along, 1.0)
+        ij = np.floor(np.column_stack([d @ self.e1, d @ self.e2]) / safe[:, None] / self.cell).astype(
+            np.int64
+        )
+        return ij, np.linalg.norm(d, axis=1), ahead
+
+    def seen(self, tolerance: float) -> np.ndarray:
+        """Mask of the cloud's points nearest to the camera in their cell, within ``tolerance``."""
+        return self.point_depth <= self.point_nearest + tolerance
+
+    def sees_through(self, points: np.ndarray, tolerance: float) -> np.ndarray:
+        """Mask of ``points`` (M, 3) that lie in front of the surface the camera saw there."""
+        ij, depth, ahead = self._cells(points)
+        local = ij - self.origin
+        inside = ahead & np.all((local >= 0) & (local < np.array(self.surface.shape)), axis=1)
+        surface = np.full(len(points), -np.inf)
+        surface[inside] = self.surface[local[inside, 0], local[inside, 1]]
+        return depth < surface - tolerance
+
+
+def _seen_depth(points: np.ndarray, axis: np.ndarray) -> float:
+    """The 1 ... 99 % extent [m] of ``points`` (N, 3) along the horizontal part of the line of
+    sight ``axis`` (3,); for a camera looking straight down, the largest horizontal extent."""
+    horizontal = axis[:2] / max(float(np.linalg.norm(axis[:2])), 1e-12)
+    if np.linalg.norm(axis[:2]) < 1e-3:
+        angles = np.linspace(0.0, np.pi, 36, endpoint=False)
+        directions = np.stack([np.cos(angles), np.sin(angles)])
+    else:
+        directions = horizontal[:, None]
+    lo, hi = np.percentile(points[:, :2] @ directions, [1.0, 99.0], axis=0)
+    return float(np.max(hi - lo))
+
+
+def _spread(viewpoints: np.ndarray, k: int) -> np.ndarray:
+    """At most ``k`` of ``viewpoints`` (V, 3), spread out: the first, then each time the one
+    farthest from those taken (a sweep of 60 views looks from about a dozen directions)."""
+    chosen = [0]
+    gap = np.linalg.norm(viewpoints - viewpoints[0], axis=1)
+    while len(chosen) < min(k, len(viewpoints)) and gap.max() > 0.0:
+        chosen.append(int(np.argmax(gap)))
+        gap = np.minimum(gap, np.linalg.norm(viewpoints - viewpoints[chosen[-1]], axis=1))
+    return viewpoints[chosen]
+
+
+def unseen_ends(
+    points: np.ndarray,
+    viewpoints: np.ndarray,
+    support_z: float | None = None,
+    tolerance: float | None = None,
+    cell_factor: float = 2.0,
+    max_rays: int = 400,
+    seed: int = 0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(far ends (M, 3), the index (M,) into ``points`` of the seen point each starts from) of
+    the unseen ray segments behind the cloud ``points`` (N, 3) seen from ``viewpoints`` (V, 3),
+    in the cloud's units (module doc). ``tolerance`` defaults to three point spacings (the
+    median nearest-neighbour distance)."""
+    pts = np.asarray(points, dtype=float)
+    views = np.asarray(viewpoints, dtype=float).reshape(-1, 3)
+    if len(pts) < 2 or len(views) == 0:
+        return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    gaps = cKDTree(pts).query(pts, 2)[0][:, 1]
+    if not np.any(gaps > 0.0):
+        return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    spacing = float(np.median(gaps[gaps > 0.0]))  # duplicates (two views of one point) aside
+    tol = 3.0 * spacing if tolerance is None else tolerance
+    rng = np.random.default_rng(seed)
+    cameras = []
+    for v in _spread(views, MAX_CAMERAS):
+        distance = float(np.median(np.linalg.norm(pts - v, axis=1)))
+        cameras.append(_CameraView(v, pts, cell_factor * spacing / distance))
+    ends, sources = [], []
+    for k, cam in enumerate(cameras):
+        seen = np.flatnonzero(cam.seen(tol))
+        if len(seen) == 0:
+            continue
+        if len(seen) > max_rays:
+            seen = rng.choice(seen, max_rays, replace=False)
+        p = pts[seen]
+        rays = p - cam.viewpoint
+        rays /= np.linalg.norm(rays, axis=1, keepdims=True)
+        horizontal = np.linalg.norm(rays[:, :2], axis=1)
+        reach = DEPTH_PRIOR * _seen_depth(pts[cam.seen(tol)], cam.axis) / np.maximum(horizontal, 1e-6)
+        if support_z is not None:
+            down = rays[:, 2] < -1e-9
+            to_support = np.where(down, (p[:, 2] - support_z) / np.where(down, -rays[:, 2], 1.0), np.inf)
+            reach = np.minimum(reach, np.maximum(to_support, 0.0))
+        t = reach[:, None] * (np.arange(1, RAY_SAMPLES + 1) / RAY_SAMPLES)[None, :]
+        samples = p[:, None, :] + t[:, :, None] * rays[:, None, :]
+        free = np.zeros(t.shape, dtype=bool)
+        for j, other in enumerate(cameras):
+            if j != k:
+                free |= other.sees_through(samples.reshape(-1, 3), tol).reshape(t.shape)
+        # the segment ends at the first free sample (the object may reach up to it), else at
+        # the last one
+        last = np.where(free.any(axis=1), np.argmax(free, axis=1), RAY_SAMPLES - 1)
+        ends.append(samples[np.arange(len(p)), last])
+        sources.append(seen)
+    if not ends:
+        return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    return np.vstack(ends), np.concatenate(sources)

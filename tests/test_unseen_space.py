@@ -1,0 +1,58 @@
+"""Envelopes from one camera hold what it cannot see: the unseen space behind the visible
+surface (bounded by the table, free space other cameras saw through and the depth prior), on
+seeded single-view clouds of resting objects; without viewpoints the fit says so."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from semsafe.geometry.fitting.cloud_envelope import fit_cloud
+from semsafe.geometry.fitting.union_fit import inside_union
+from semsafe.geometry.fitting.unseen_space import unseen_ends
+from semsafe.geometry.shapes.primitives import Primitive
+from semsafe.geometry.shapes.single_view import KINDS, single_view_case
+from semsafe.geometry.shapes.surface_sampling import camera_facing, sample_surface
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("noise", [0.001, 0.003])
+def test_a_one_camera_envelope_holds_the_whole_object(kind, noise):
+    """The envelope holds >= 99.9 % of the true surface above the table, the unseen side too."""
+    case = single_view_case(kind, noise, seed=11)
+    fit = fit_cloud(case.cloud, 4, 0, viewpoints=case.camera, support_z=0.0)
+    assert fit.unseen > 0
+    assert inside_union(list(fit.envelopes), case.truth).mean() >= 0.999
+
+
+def test_the_unseen_space_ends_at_the_table_and_where_another_camera_sees_through():
+    """A box seen from the front only: its rays run on behind it, never below the table. Add a
+    camera behind it: that camera sees the back face, so the rays stop within the tolerance of
+    it."""
+    rng = np.random.default_rng(0)
+    box = Primitive("box", (0.1, 0.1, 0.1), np.array([0.0, 0.0, 0.05]), np.eye(3))
+    front, back = np.array([[0.6, 0.0, 0.5]]), np.array([[-0.6, 0.0, 0.5]])
+    surface, normals = sample_surface(box, 20_000, rng)
+    above = surface[:, 2] > 1e-3
+    seen_front = surface[above & camera_facing(surface, normals, front)]
+    seen_back = surface[above & camera_facing(surface, normals, back)]
+    alone, _ = unseen_ends(seen_front, front, support_z=0.0)
+    assert alone[:, 2].min() >= -1e-9 and alone[:, 0].min() < -0.05 - 0.02  # beyond the back face
+    both = np.vstack([seen_front, seen_back])
+    carved, source = unseen_ends(both, np.vstack([front, back]), support_z=0.0)
+    spacing = 3 * np.median(np.linalg.norm(np.diff(np.sort(both[:, 0])), axis=0))
+    from_front = np.linalg.norm(both[source] - front, axis=1) < np.linalg.norm(both[source] - back, axis=1)
+    assert carved[from_front, 0].min() > -0.05 - 0.1 / 12 - 0.02 - spacing
+
+
+def test_without_viewpoints_the_unseen_side_is_reported_unknown(tmp_path, caplog):
+    """No viewpoints: the fit holds only the cloud (``unseen`` is -1) and ``semsafe fit`` warns."""
+    from semsafe.cli.main import main
+
+    case = single_view_case("box", 0.001, seed=3)
+    assert fit_cloud(case.cloud, 1, 0).unseen == -1
+    path = tmp_path / "box.npy"
+    np.save(path, case.cloud)
+    with caplog.at_level("WARNING"):
+        assert main(["fit", str(path), "--max-parts", "1"]) == 0
+    assert any("no --viewpoint" in r.getMessage() for r in caplog.records)
