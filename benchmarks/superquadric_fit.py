@@ -25,19 +25,23 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from semsafe.geometry.fitting.cloud_envelope import fit_cloud
 from semsafe.geometry.fitting.single_fit import grown_to_contain
-from semsafe.geometry.fitting.union_fit import fit_union, load_kernels
+from semsafe.geometry.fitting.union_fit import fit_union, inside_union, load_kernels
 from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.shapes.primitives import Primitive
+from semsafe.geometry.shapes.single_view import KINDS, single_view_case
 from semsafe.geometry.shapes.superquadric import Superquadric
-from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_union
+from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_union
 
 DENSE = 40_000
+SCALES = (0.01, 0.1, 10.0, 100.0)
 CAMERAS = np.array([[0.0, -0.6, 0.8], [0.6, -0.6, 0.6], [-0.6, -0.4, 0.7]])
 
 
@@ -70,24 +74,246 @@ def pose_and_size_error(fitted: np.ndarray, true: np.ndarray, frame: np.ndarray)
     return float(np.linalg.norm(centres[0] - centres[1])), float(np.abs(halves[0] - halves[1]).max())
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--seeds", type=int, default=3)
-    parser.add_argument("--first-seed", type=int, default=0)
-    parser.add_argument("--shapes", nargs="+", help="names of the shapes to run (default: all)")
-    parser.add_argument("--noise", nargs="+", type=float, default=[1.0, 2.0, 5.0], help="noise std [mm]")
-    parser.add_argument(
-        "--repeats", type=int, default=1, help="time every fit this many times and keep the fastest"
+def _outside_mm(
+    envelopes: list[Superquadric], truth: np.ndarray, rng: np.random.Generator
+) -> tuple[float, float]:
+    """(coverage, farthest distance [mm] outside) of the true surface samples ``truth`` against
+    the union of ``envelopes`` (the distance to dense samples of their surfaces)."""
+    inside = inside_union(envelopes, truth)
+    if inside.all():
+        return 1.0, 0.0
+    surface = np.vstack([sample_superquadric(e, 40_000, rng)[0] for e in envelopes])
+    return float(inside.mean()), 1e3 * float(cKDTree(surface).query(truth[~inside])[0].max())
+
+
+def single_view_table(args: argparse.Namespace) -> None:
+    """One camera, resting objects (module doc): the envelope told the camera (the unseen space
+    held) against the same fit not told it."""
+    print(
+        f"{'kind':17s} {'noise':>5s} {'':>5s} {'worst coverage [%]':>18s} {'worst outside [mm]':>18s} "
+        f"{'volume median':>13s} {'max':>6s} {'misses':>6s}"
     )
-    args = parser.parse_args()
-    if args.repeats < 1:
-        parser.error(f"--repeats must be at least 1, got {args.repeats}")
+    totals = {True: [], False: []}
+    for kind in KINDS:
+        for noise in (0.001, 0.003):
+            for told in (True, False):
+                rows = []
+                for seed in range(args.first_seed, args.first_seed + args.seeds):
+                    case = single_view_case(kind, noise, seed)
+                    fit = fit_cloud(case.cloud, 4, seed, case.camera if told else None, support_z=0.0)
+                    coverage, outside = _outside_mm(
+                        list(fit.envelopes), case.truth, np.random.default_rng(seed)
+                    )
+                    rows.append((coverage, outside, sum(e.volume() for e in fit.envelopes) / case.volume))
+                totals[told] += rows
+                misses = sum(c < 0.999 or o > 1.0 for c, o, _ in rows)
+                volumes = [v for *_, v in rows]
+                print(
+                    f"{kind:17s} {noise * 1e3:3.0f}mm {'told' if told else 'blind':>5s} "
+                    f"{100 * min(c for c, *_ in rows):18.2f} {max(o for _, o, _ in rows):18.1f} "
+                    f"{np.median(volumes):13.2f} {max(volumes):6.2f} {misses:6d}"
+                )
+    for told, rows in totals.items():
+        volumes = [v for *_, v in rows]
+        misses = sum(c < 0.999 or o > 1.0 for c, o, _ in rows)
+        print(
+            f"{'told the camera' if told else 'not told'}: {misses} of {len(rows)} envelopes miss (< 99.9 % "
+            f"of the true surface or > 1 mm outside); volume / solid median {np.median(volumes):.2f}, "
+            f"max {max(volumes):.2f} (summed over parts)"
+        )
+
+
+def scale_table(args: argparse.Namespace) -> None:
+    """The same one-camera cloud (and camera) scaled by s: the largest deviation of the fit from
+    the metric fit scaled by s, relative to the shape's size."""
+    print(f"{'shape':10s} " + " ".join(f"{f'x{s:g}':>10s}" for s in SCALES))
+    camera = CAMERAS[:1]
+    for name in ("box", "ellipsoid", "L bracket", "laptop"):
+        rng = np.random.default_rng(args.first_seed)
+        parts = shapes(rng)[name]
+        surface, normals = sample_union(parts, DENSE // len(parts), rng)
+        seen = surface[camera_facing(surface, normals, camera)]
+        cloud = corrupt(seen[rng.choice(len(seen), 2000, replace=False)], 0.002, 0.07, rng)
+        max_parts = 4 if len(parts) > 1 else 1
+        metric = fit_union(cloud, max_parts, 0, viewpoints=camera)
+        size = max(p.envelope.scale.max() for p in metric.parts)
+        cells = []
+        for scale in SCALES:
+            scaled = fit_union(cloud * scale, max_parts, 0, viewpoints=camera * scale)
+            if len(scaled.parts) != len(metric.parts):
+                cells.append(f"{len(scaled.parts)} parts")
+                continue
+            deviation = max(
+                float(
+                    np.abs(
+                        np.r_[a.envelope.center, a.envelope.scale] / scale
+                        - np.r_[b.envelope.center, b.envelope.scale]
+                    ).max()
+                )
+                for a, b in zip(scaled.parts, metric.parts, strict=True)
+            )
+            cells.append(f"{deviation / size:.1e}")
+        print(f"{name:10s} " + " ".join(f"{c:>10s}" for c in cells))
+
+
+def union_shapes() -> dict[str, list[Primitive]]:
+    """Multi-part solids with a known truth: an L bracket, a T, a mug with a handle, a chair and
+    a laptop."""
+    eye = np.eye(3)
+    base = shapes(np.random.default_rng(0))
+    return {
+        "L bracket": base["L bracket"],
+        "T": [
+            Primitive("box", (0.3, 0.05, 0.05), np.array([0.0, 0, 0.275]), eye),
+            Primitive("box", (0.05, 0.05, 0.25), np.array([0.0, 0, 0.125]), eye),
+        ],
+        "mug": [
+            Primitive("cylinder", (0.04, 0.1), np.array([0.0, 0, 0.05]), eye),
+            Primitive("box", (0.035, 0.012, 0.012), np.array([0.055, 0, 0.085]), eye),
+            Primitive("box", (0.035, 0.012, 0.012), np.array([0.055, 0, 0.025]), eye),
+            Primitive("box", (0.012, 0.012, 0.072), np.array([0.072, 0, 0.055]), eye),
+        ],
+        "chair": [
+            Primitive("box", (0.4, 0.4, 0.04), np.array([0.0, 0, 0.45]), eye),
+            *[
+                Primitive("box", (0.04, 0.04, 0.43), np.array([x, y, 0.215]), eye)
+                for x in (-0.18, 0.18)
+                for y in (-0.18, 0.18)
+            ],
+            Primitive("box", (0.4, 0.04, 0.4), np.array([0.0, 0.18, 0.67]), eye),
+        ],
+        "laptop": base["laptop"],
+    }
+
+
+def _hierarchical_ems(checkout: Path, cloud: np.ndarray) -> list[Superquadric]:
+    """Hierarchical EMS on ``cloud``: the published Python code (``hierarchical_ems`` of the
+    checkout's ``Python/tests/multiquadric_test.py``, read as it is from that file, whose script
+    part loads its authors' own files and a viewer, and ``EMS_recovery`` of ``Python/src``, its
+    viewer's imports stubbed); its
+    clustering radius 4 point spacings and its rescaling on (its defaults, 1.7 and off, are for its
+    own clouds' units)."""
+    import ast
+    import sys
+    import types
+
+    from sklearn.cluster import DBSCAN
+
+    for name in ("mayavi", "plyfile"):  # its viewer and file reader, which the fit does not use
+        sys.modules.setdefault(name, types.ModuleType(name))
+    sys.modules["mayavi"].mlab = None
+    np.int = int  # the alias its code uses, which NumPy 1.24 removed
+    if str(checkout / "Python/src") not in sys.path:
+        sys.path.insert(0, str(checkout / "Python/src"))
+    from EMS.EMS_recovery import EMS_recovery
+
+    source = (checkout / "Python/tests/multiquadric_test.py").read_text()
+    function = next(
+        node for node in ast.parse(source).body if isinstance(node, ast.FunctionDef) and node.name == "hierarchical_ems"
+    )
+    namespace = {"np": np, "EMS_recovery": EMS_recovery, "DBSCAN": DBSCAN, "print": lambda *a, **k: None}
+    exec(compile(ast.Module([function], []), "multiquadric_test.py", "exec"), namespace)
+    spacing = float(np.median(cKDTree(cloud).query(cloud, 2)[0][:, 1]))
+    _, _, quadrics = namespace["hierarchical_ems"](cloud, Eps=4 * spacing, Rescale=True)
+    return [
+        Superquadric(q.translation, q.RotM, np.maximum(q.scale, 1e-6), np.clip(q.shape, 0.02, 2.0))
+        for q in quadrics
+    ]
+
+
+def _outside_hull(
+    parts: list[Superquadric], cloud: np.ndarray, margin: float, rng: np.random.Generator
+) -> float:
+    """Fraction of the union's volume outside the cloud's convex hull grown by ``margin`` [m]
+    (Monte Carlo, 200,000 samples in the union's bounding box)."""
+    from scipy.spatial import ConvexHull
+
+    from semsafe.geometry.shapes.support_function import support
+
+    eye = np.vstack([np.eye(3), -np.eye(3)])
+    h = np.array([support(p, eye) for p in parts])
+    lo, hi = (-h[:, 3:]).min(axis=0), h[:, :3].max(axis=0)
+    samples = rng.uniform(lo, hi, (200_000, 3))
+    samples = samples[inside_union(parts, samples)]
+    hull = ConvexHull(cloud)
+    outside = np.any(samples @ hull.equations[:, :3].T + hull.equations[:, 3] > margin, axis=1)
+    return float(outside.mean()) if len(samples) else 0.0
+
+
+def union_table(args: argparse.Namespace) -> None:
+    """Multi-part solids seen all round (2,000 points, 1 mm noise): parts, mean distance of the
+    cloud to the fitted union's surface, and the fraction of the union's volume (fitted, and
+    envelopes) outside the cloud's hull grown by 5 mm; hierarchical EMS beside with ``--ems``."""
+    print(
+        f"{'shape':10s} {'method':>6s} {'parts':>5s} {'mean distance [mm]':>18s} {'outside hull [%]':>16s} "
+        f"{'envelopes outside [%]':>21s} {'fit [ms]':>8s}"
+    )
+    for name, parts in union_shapes().items():
+        rng = np.random.default_rng(args.first_seed)
+        surface, _ = sample_union(parts, DENSE // len(parts), rng)
+        cloud = corrupt(surface[rng.choice(len(surface), 2000, replace=False)], 0.001, 0.0, rng)
+        methods = {"semsafe": lambda c: fit_union(c, 8, args.first_seed)}
+        if args.ems:
+            methods["EMS"] = lambda c: _hierarchical_ems(args.ems, c)
+        for method, fit in methods.items():
+            t0 = time.perf_counter()
+            result = fit(cloud)
+            fit_ms = (time.perf_counter() - t0) * 1e3
+            fitted = [p.fitted for p in result.parts] if method == "semsafe" else result
+            envelopes = [p.envelope for p in result.parts] if method == "semsafe" else None
+            boundary = sample_union(fitted, DENSE // len(fitted), rng)[0]
+            distance = 1e3 * float(cKDTree(boundary).query(cloud)[0].mean())
+            outside = 100 * _outside_hull(fitted, cloud, 0.005, rng)
+            env_outside = f"{100 * _outside_hull(envelopes, cloud, 0.005, rng):.1f}" if envelopes else "-"
+            print(
+                f"{name:10s} {method:>6s} {len(fitted):5d} {distance:18.2f} {outside:16.1f} "
+                f"{env_outside:>21s} {fit_ms:8.0f}"
+            )
+
+
+def region_table(args: argparse.Namespace) -> None:
+    """The regions of the fitted envelopes of three shipped scenes' objects (``--geometry
+    fitted``), every envelope part and relation: region volume over the exact region's (the
+    registry's rule on the part, ``world.region_volume``) and the region's parts."""
+    from semsafe.geometry.shapes.fitted_part import FittedPart
+    from semsafe.sim.perceived_geometry import fitted_safety_map
+    from semsafe.sim.scenes import SCENE_DIR
+    from semsafe.world.region_volume import exact_region_volume, union_volume
+    from semsafe.world.relation_envelopes import relation_envelopes
+    from semsafe.world.relations import RELATIONS
+    from semsafe.world.scene import load_scene
+
+    ratios: dict[str, list[float]] = {r: [] for r in RELATIONS}
+    counts: dict[str, list[int]] = {r: [] for r in RELATIONS}
+    for scene_name in ("balloons_paper_towel_knife", "laptop_books_cup_of_water", "cluttered_desk"):
+        scene = load_scene(SCENE_DIR / f"{scene_name}.yaml")
+        for obj in fitted_safety_map(scene).objects:
+            for part in obj.parts:
+                for rel in RELATIONS:
+                    exact = exact_region_volume(part.superquadric, rel, scene.workspace, cell=0.004)
+                    if exact <= 0.0:
+                        continue
+                    regions = relation_envelopes([FittedPart(part.superquadric)], rel, scene.workspace)
+                    ratios[rel].append(union_volume([r.superquadric for r in regions], cell=0.006) / exact)
+                    counts[rel].append(len(regions))
+    print(f"{'relation':12s} {'regions':>7s} {'volume / exact median':>21s} {'max':>6s} {'parts each':>10s}")
+    for rel in RELATIONS:
+        if ratios[rel]:
+            print(
+                f"{rel:12s} {len(ratios[rel]):7d} {np.median(ratios[rel]):21.2f} {max(ratios[rel]):6.2f} "
+                f"{np.mean(counts[rel]):10.2f}"
+            )
+    every = [x for r in ratios.values() for x in r]
+    print(f"all: {len(every)} regions, volume / exact median {np.median(every):.2f}, max {max(every):.2f}")
+
+
+def recovery_table(args: argparse.Namespace) -> None:
+    """The recovery table (module doc)."""
     print(
         f"{'shape':10s} {'noise':>6s} {'view':>8s} {'parts':>5s} {'centre [mm]':>11s} {'size [mm]':>9s} "
         f"{'chamfer [mm]':>13s} {'worst':>6s} {'coverage [%]':>13s} {'overhead [%]':>13s} {'floor [%]':>10s} "
         f"{'fit [ms]':>9s}"
     )
-    load_kernels()
     for name in args.shapes or shapes(np.random.default_rng(0)):
         for noise in np.array(args.noise) * 1e-3:
             for partial in (False, True):
@@ -141,6 +367,43 @@ def main() -> None:
                     f"{r[1]:11.2f} {r[2]:9.2f} {r[3]:13.2f} {worst_chamfer:6.2f} {worst_cov:13.2f} "
                     f"{r[5]:13.1f} {'-' if np.isnan(r[6]) else f'{r[6]:.1f}':>10s} {r[7]:9.1f}"
                 )
+
+
+TABLES = {
+    "single-view": single_view_table,
+    "scale": scale_table,
+    "union": union_table,
+    "region": region_table,
+    "recovery": recovery_table,
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument(
+        "--tables", nargs="+", choices=TABLES, default=["single-view", "scale", "union", "region"]
+    )
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--first-seed", type=int, default=0)
+    parser.add_argument("--shapes", nargs="+", help="recovery: names of the shapes to run (default: all)")
+    parser.add_argument(
+        "--noise", nargs="+", type=float, default=[1.0, 2.0, 5.0], help="recovery: noise std [mm]"
+    )
+    parser.add_argument(
+        "--repeats", type=int, default=1, help="recovery: time every fit this many times and keep the fastest"
+    )
+    parser.add_argument(
+        "--ems",
+        type=Path,
+        help="union: a checkout of EMS (github.com/bmlklwx/EMS-superquadric_fitting) to run beside",
+    )
+    args = parser.parse_args()
+    if args.repeats < 1:
+        parser.error(f"--repeats must be at least 1, got {args.repeats}")
+    load_kernels()
+    for name in args.tables:
+        print(f"\n== {name} ==")
+        TABLES[name](args)
 
 
 if __name__ == "__main__":

@@ -4,7 +4,8 @@ Each object's outer surface (its parts' faces that no other part buries) is samp
 points facing one of ``CAMERAS`` (a sweep around the front and over the table) are kept,
 Gaussian noise and outliers are added (no occlusion: a face is seen when its normal faces a
 camera, so faces resting on the table are never seen), and a union of superquadrics is fitted
-(``fit_union``, told the camera positions).
+(``fit_cloud``, told the camera positions and the table top, so that the envelopes hold the
+space behind the points that no camera saw).
 Each semantic region is built in closed form from the object's envelopes
 (``envelope_regions``), not from the partial cloud: the envelopes cover the unseen sides as
 well, so the regions do too. The filter then sees only these fitted envelopes;
@@ -17,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.geometry.fitting.union_fit import fit_union
+from semsafe.geometry.fitting.cloud_envelope import fit_cloud
 from semsafe.geometry.shapes.fitted_part import FittedPart
 from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_union
 from semsafe.world.relation_envelopes import relation_envelopes
@@ -35,6 +36,10 @@ CAMERAS = np.array(
         [1.0, 0.0, 0.15],  # low passes of the hand-held sweep
     ]
 )
+
+
+TABLE_Z = 0.0
+"""[m] The table top of every scene file."""
 
 
 @dataclass(frozen=True)
@@ -64,8 +69,8 @@ def fitted_safety_map(scene: Scene, perception: Perception | None = None) -> Saf
     objects = []
     for o in scene.objects:
         cloud = observed_cloud(o, p, rng)
-        union = fit_union(cloud, p.max_parts, p.seed, viewpoints=CAMERAS)
-        parts = tuple(FittedPart(e) for e in union.envelopes)
+        fit = fit_cloud(cloud, p.max_parts, p.seed, viewpoints=CAMERAS, support_z=TABLE_Z)
+        parts = tuple(FittedPart(e) for e in fit.envelopes)
         objects.append(GuardedObject(o.name, o.name, "scene", 1.0, parts, cloud, len(cloud)))
     by_name = {o.name: o.parts for o in objects}
     ideal = safety_map_from_scene(scene)
