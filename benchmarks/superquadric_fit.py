@@ -186,13 +186,13 @@ def union_shapes() -> dict[str, list[Primitive]]:
     }
 
 
-def _hierarchical_ems(checkout: Path, cloud: np.ndarray) -> list[Superquadric]:
+def _hierarchical_ems(checkout: Path, cloud: np.ndarray, own_units: bool = False) -> list[Superquadric]:
     """Hierarchical EMS on ``cloud``: the published Python code (``hierarchical_ems`` of the
     checkout's ``Python/tests/multiquadric_test.py``, read as it is from that file, whose script
     part loads its authors' own files and a viewer, and ``EMS_recovery`` of ``Python/src``, its
     viewer's imports stubbed); its
     clustering radius 4 point spacings and its rescaling on (its defaults, 1.7 and off, are for its
-    own clouds' units)."""
+    own clouds' units, and are kept for those: ``own_units``)."""
     import ast
     import sys
     import types
@@ -209,12 +209,15 @@ def _hierarchical_ems(checkout: Path, cloud: np.ndarray) -> list[Superquadric]:
 
     source = (checkout / "Python/tests/multiquadric_test.py").read_text()
     function = next(
-        node for node in ast.parse(source).body if isinstance(node, ast.FunctionDef) and node.name == "hierarchical_ems"
+        node
+        for node in ast.parse(source).body
+        if isinstance(node, ast.FunctionDef) and node.name == "hierarchical_ems"
     )
     namespace = {"np": np, "EMS_recovery": EMS_recovery, "DBSCAN": DBSCAN, "print": lambda *a, **k: None}
     exec(compile(ast.Module([function], []), "multiquadric_test.py", "exec"), namespace)
     spacing = float(np.median(cKDTree(cloud).query(cloud, 2)[0][:, 1]))
-    _, _, quadrics = namespace["hierarchical_ems"](cloud, Eps=4 * spacing, Rescale=True)
+    options = {} if own_units else {"Eps": 4 * spacing, "Rescale": True}
+    _, _, quadrics = namespace["hierarchical_ems"](cloud, **options)
     return [
         Superquadric(q.translation, q.RotM, np.maximum(q.scale, 1e-6), np.clip(q.shape, 0.02, 2.0))
         for q in quadrics
@@ -243,18 +246,31 @@ def _outside_hull(
 def union_table(args: argparse.Namespace) -> None:
     """Multi-part solids seen all round (2,000 points, 1 mm noise): parts, mean distance of the
     cloud to the fitted union's surface, and the fraction of the union's volume (fitted, and
-    envelopes) outside the cloud's hull grown by 5 mm; hierarchical EMS beside with ``--ems``."""
+    envelopes) outside the cloud's hull grown by 5 mm; with ``--ems``, hierarchical EMS beside,
+    and EMS's own clouds (cat, dog, turtle; distances and margin as if each were 30 cm long)."""
     print(
         f"{'shape':10s} {'method':>6s} {'parts':>5s} {'mean distance [mm]':>18s} {'outside hull [%]':>16s} "
         f"{'envelopes outside [%]':>21s} {'fit [ms]':>8s}"
     )
+    clouds = {}
     for name, parts in union_shapes().items():
         rng = np.random.default_rng(args.first_seed)
         surface, _ = sample_union(parts, DENSE // len(parts), rng)
-        cloud = corrupt(surface[rng.choice(len(surface), 2000, replace=False)], 0.001, 0.0, rng)
+        clouds[name] = corrupt(surface[rng.choice(len(surface), 2000, replace=False)], 0.001, 0.0, rng)
+    if args.ems:  # EMS's own multi-part clouds, in its own units
+        from semsafe.geometry.pointcloud_io import load_points
+
+        for name in ("cat", "dog", "turtle"):
+            clouds[name] = load_points(
+                args.ems / f"MATLAB/example_scripts/data/multi_superquadrics/{name}.ply"
+            )
+    for name, cloud in clouds.items():
+        rng = np.random.default_rng(args.first_seed)
+        own = name in ("cat", "dog", "turtle")
+        margin = 0.005 if not own else 0.005 * float(np.ptp(cloud, axis=0).max()) / 0.3
         methods = {"semsafe": lambda c: fit_union(c, 8, args.first_seed)}
         if args.ems:
-            methods["EMS"] = lambda c: _hierarchical_ems(args.ems, c)
+            methods["EMS"] = lambda c, own=own: _hierarchical_ems(args.ems, c, own)
         for method, fit in methods.items():
             t0 = time.perf_counter()
             result = fit(cloud)
@@ -263,8 +279,9 @@ def union_table(args: argparse.Namespace) -> None:
             envelopes = [p.envelope for p in result.parts] if method == "semsafe" else None
             boundary = sample_union(fitted, DENSE // len(fitted), rng)[0]
             distance = 1e3 * float(cKDTree(boundary).query(cloud)[0].mean())
-            outside = 100 * _outside_hull(fitted, cloud, 0.005, rng)
-            env_outside = f"{100 * _outside_hull(envelopes, cloud, 0.005, rng):.1f}" if envelopes else "-"
+            distance *= 1.0 if not own else 0.3 / float(np.ptp(cloud, axis=0).max())  # at 30 cm
+            outside = 100 * _outside_hull(fitted, cloud, margin, rng)
+            env_outside = f"{100 * _outside_hull(envelopes, cloud, margin, rng):.1f}" if envelopes else "-"
             print(
                 f"{name:10s} {method:>6s} {len(fitted):5d} {distance:18.2f} {outside:16.1f} "
                 f"{env_outside:>21s} {fit_ms:8.0f}"

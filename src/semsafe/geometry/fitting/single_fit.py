@@ -74,7 +74,7 @@ from semsafe.geometry.fitting.plate_distance import PLATE_EPS1, plate_normals
 from semsafe.geometry.fitting.residuals import packed_from_parameters
 from semsafe.geometry.shapes.superquadric import EPSILON_MAX, EPSILON_MIN, Superquadric, gauge_rows
 
-EPS_BOUNDS = (0.05, 2.0)
+EPS_BOUNDS = (0.05, 1.9)
 SCREEN_ITERATIONS = 5
 REFINED_STARTS = 2
 REFINE_ITERATIONS = 30
