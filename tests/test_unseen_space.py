@@ -26,10 +26,10 @@ def test_a_one_camera_envelope_holds_the_whole_object(kind, noise):
 
 
 def test_the_unseen_space_ends_at_the_table_and_where_another_camera_sees_through():
-    """A 10 cm box seen from the front only: its rays run on behind it, never below the table.
-    Add a camera behind it: no ray ends in the space between that camera and the back face it
-    sees (beyond the tolerance and one ray sample), while the table behind the box, which that
-    camera sees past the box, stays unknown."""
+    """A 10 cm box seen from the front only: its rays run on behind it, down to the table and
+    never below it. Add a camera behind it: it sees the back face and, around the box, the space
+    beyond it, so every ray of either camera ends within 2 cm (a ray sample and the tolerance)
+    of the face it runs into."""
     rng = np.random.default_rng(0)
     box = Primitive("box", (0.1, 0.1, 0.1), np.array([0.0, 0.0, 0.05]), np.eye(3))
     front, back = np.array([[0.6, 0.0, 0.5]]), np.array([[-0.6, 0.0, 0.5]])
@@ -38,15 +38,12 @@ def test_the_unseen_space_ends_at_the_table_and_where_another_camera_sees_throug
     seen_front = surface[above & camera_facing(surface, normals, front)]
     seen_back = surface[above & camera_facing(surface, normals, back)]
     alone, _ = unseen_ends(seen_front, front, support_z=0.0)
-    assert alone[:, 2].min() >= -1e-9 and alone[:, 0].min() < -0.05 - 0.05  # well beyond the back face
+    assert alone[:, 2].min() >= -1e-9 and alone[:, 0].min() < -0.05 - 0.1  # far beyond the back face
     both = np.vstack([seen_front, seen_back])
     ends, source = unseen_ends(both, np.vstack([front, back]), support_z=0.0)
     from_front = np.linalg.norm(both[source] - front, axis=1) < np.linalg.norm(both[source] - back, axis=1)
-    behind = ends[from_front & (ends[:, 0] < -0.05 - 0.03)]
-    # where the back camera's line of sight through each end meets the back face's plane
-    t = (-0.05 - back[0, 0]) / (behind[:, 0] - back[0, 0])
-    z_hit = back[0, 2] + t * (behind[:, 2] - back[0, 2])
-    assert len(behind) and np.all(z_hit < 0.01)  # each is hidden by the table, not seen through
+    assert from_front.any() and (~from_front).any()
+    assert ends[from_front, 0].min() > -0.05 - 0.02 and ends[~from_front, 0].max() < 0.05 + 0.02
 
 
 def test_without_viewpoints_the_unseen_side_is_reported_unknown(tmp_path, caplog):

@@ -5,15 +5,18 @@ ray p + t r, r = (p - v) / |p - v|, t > 0. The object may fill that space as far
 known rules out:
 
 - the support: the ray ends where it meets the surface the object rests on (z = ``support_z``);
-- free space another camera saw through: a point of the ray that lies in front of (nearer than
-  ``tolerance`` to) a point that camera v' saw of this object in the same direction, as seen
-  from v', is empty (a direction in which v' saw no point of the object tells nothing: another
-  object, or the image border, may hide the object there);
+- free space another camera saw through: a point of the ray is empty when, seen from another
+  camera v', it lies in front of (by more than ``tolerance``) the nearest point v' saw of this
+  object in that direction, or when v' saw no point of it in that direction although the
+  direction lies near the object's silhouette (within SILHOUETTE_BORDER of its size on every
+  side, where the camera is taken to see: no image border cuts it there), v' having seen past
+  the object there. Farther from the silhouette nothing is known (the image may end there);
 - the depth prior: an object reaches, horizontally, at most DEPTH_PRIOR times the depth of what
   v sees of it (its extent along the line of sight, horizontally) behind its visible surface.
   From above a camera sees a resting box's, cylinder's or book's whole top, and a sphere from
   its front to where its top turns away (1.57 r of its 2 r from 35 degrees up, 1.27 of the
-  prior's 1.5); a low object meets the support first.
+  prior's 1.5); a low object meets the support first. A ray steeper than 60 degrees reaches
+  as far as one at 60 degrees.
 
 ``unseen_ends`` gives, for every seen point (at most ``max_rays`` per camera), the far end of
 the ray segment from it that no such rule cuts (at the first of RAY_SAMPLES points along it
@@ -23,7 +26,8 @@ the nearest to v in its direction (a cell of ``cell_factor`` point spacings at i
 within ``tolerance``.
 
 Guarantee: every point of the object lies inside an envelope that holds the cloud and these
-ends whenever no other object hides part of it from the cameras and it reaches no farther behind
+ends whenever no other object hides part of it from the cameras, every camera sees the space
+around it (no image border within the silhouette's border), and it reaches no farther behind
 its visible surface than the depth prior.
 """
 
@@ -37,6 +41,10 @@ DEPTH_PRIOR = 1.5
 """Largest horizontal depth behind the visible surface, in depths of the seen part (module doc)."""
 RAY_SAMPLES = 12
 """Points per ray at which free space is looked up."""
+MIN_HORIZONTAL = 0.5
+"""A ray steeper than 60 degrees reaches as far as one at 60 degrees (the prior is horizontal)."""
+SILHOUETTE_BORDER = 1
+"""Border around a camera's view of the object, in its sizes, where empty directions are free."""
 MAX_CAMERAS = 12
 """Viewpoints that cast and carve (``_spread``): more add little but time."""
 
@@ -57,8 +65,11 @@ class _CameraView:
         self.e2 = np.cross(self.axis, self.e1)
         self.cell = cell
         ij, depth, ahead = self._cells(points)
-        self.origin = ij[ahead].min(axis=0) if ahead.any() else np.zeros(2, dtype=np.int64)
-        shape = (ij[ahead].max(axis=0) - self.origin + 1) if ahead.any() else np.ones(2, dtype=np.int64)
+        lo = ij[ahead].min(axis=0) if ahead.any() else np.zeros(2, dtype=np.int64)
+        hi = ij[ahead].max(axis=0) if ahead.any() else np.zeros(2, dtype=np.int64)
+        border = (hi - lo + 1) * SILHOUETTE_BORDER  # empty cells there: the camera saw past the object
+        self.origin = lo - border
+        shape = hi - lo + 1 + 2 * border
         nearest = np.full(tuple(shape), np.inf)
         local = ij[ahead] - self.origin
         np.minimum.at(nearest, (local[:, 0], local[:, 1]), depth[ahead])
@@ -91,7 +102,7 @@ class _CameraView:
         inside = ahead & np.all((local >= 0) & (local < np.array(self.surface.shape)), axis=1)
         surface = np.full(len(points), -np.inf)
         surface[inside] = self.surface[local[inside, 0], local[inside, 1]]
-        return depth < surface - tolerance
+        return depth < surface - tolerance  # an empty cell's surface is at infinity
 
 
 def _seen_depth(points: np.ndarray, axis: np.ndarray) -> float:
@@ -155,8 +166,8 @@ def unseen_ends(
         p = pts[seen]
         rays = p - cam.viewpoint
         rays /= np.linalg.norm(rays, axis=1, keepdims=True)
-        horizontal = np.linalg.norm(rays[:, :2], axis=1)
-        reach = DEPTH_PRIOR * _seen_depth(pts[cam.seen(tol)], cam.axis) / np.maximum(horizontal, 1e-6)
+        horizontal = np.maximum(np.linalg.norm(rays[:, :2], axis=1), MIN_HORIZONTAL)
+        reach = DEPTH_PRIOR * _seen_depth(pts[cam.seen(tol)], cam.axis) / horizontal
         if support_z is not None:
             down = rays[:, 2] < -1e-9
             to_support = np.where(down, (p[:, 2] - support_z) / np.where(down, -rays[:, 2], 1.0), np.inf)
