@@ -57,3 +57,21 @@ def test_without_viewpoints_the_unseen_side_is_reported_unknown(tmp_path, caplog
     with caplog.at_level("WARNING"):
         assert main(["fit", str(path), "--max-parts", "1"]) == 0
     assert any("no --viewpoint" in r.getMessage() for r in caplog.records)
+
+
+def test_the_hull_enclosure_holds_every_vertex_in_less_than_its_bounding_box():
+    """Random convex point sets (a wedge behind a box, a sphere's cap with a tail): the
+    enclosure holds every point, and is no larger than the upright bounding box's enclosure."""
+    from semsafe.geometry.fitting.hull_enclosure import enclosing_superquadric
+    from semsafe.geometry.shapes.superquadric import Superquadric
+
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        points = rng.uniform(-1, 1, (300, 3)) * rng.uniform(0.02, 0.2, 3)
+        points = points[points[:, 0] + points[:, 2] < 0.1]  # cut: not a box
+        guess = Superquadric(points.mean(axis=0), np.eye(3), np.full(3, 0.05), np.array([1.0, 1.0]))
+        sq = enclosing_superquadric(points, guess)
+        assert np.all(sq.gauge(points)[0] <= 1.0)
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        box = Superquadric.enclosing_box((lo + hi) / 2, np.eye(3), (hi - lo) / 2, 0.02)
+        assert sq.volume() <= box.volume() * 1.001

@@ -9,8 +9,9 @@ holds every vertex: the gauge is homogeneous, so t = max over vertices of F(v; c
 A convex superquadric that holds the vertices holds the hull. Rotations tried: the part's own
 fit, the hull's principal axes, and the frames upright (z up) turned to either's heading, each
 with its axes cycled; exponents: the fit's and SHAPE_CANDIDATES. The REFINED smallest are then
-refined with centre and scales free (the least volume holding every vertex, by SLSQP), and the
-smallest of all wins, scaled to hold every vertex.
+refined with centre and scales free (the least volume holding every vertex, by SLSQP), with
+the smallest upright one, and the smallest of all wins, scaled to hold every vertex, unless an
+upright one is within UPRIGHT_PREFERENCE of it.
 """
 
 from __future__ import annotations
@@ -19,6 +20,9 @@ import numpy as np
 
 from semsafe.geometry.shapes.superquadric import EPSILON_MIN, Superquadric
 
+UPRIGHT_PREFERENCE = 1.2
+"""An upright candidate wins unless another is smaller by more than this factor: a tilted
+envelope's columns and rings are up to twice its exact regions, an upright one's 1.05."""
 REFINED = 3
 """The smallest candidates refined with their scales free (``_refined``)."""
 SHAPE_CANDIDATES = (
@@ -63,8 +67,17 @@ def enclosing_superquadric(vertices: np.ndarray, fitted: Superquadric) -> Superq
         for eps in shapes:
             candidates.append(_holding(Superquadric(centre, rotation, half, np.array(eps)), vertices))
     candidates.sort(key=lambda sq: sq.volume())
-    refined = [_holding(_refined(sq, vertices), vertices) for sq in candidates[:REFINED]]
-    return min(candidates[:1] + refined, key=lambda sq: sq.volume())
+    upright = [sq for sq in candidates if _is_upright(sq)]
+    refined = [_holding(_refined(sq, vertices), vertices) for sq in candidates[:REFINED] + upright[:1]]
+    best = min(candidates[:1] + refined, key=lambda sq: sq.volume())
+    best_upright = min((sq for sq in refined + upright[:1] if _is_upright(sq)), key=lambda sq: sq.volume())
+    return best_upright if best_upright.volume() <= UPRIGHT_PREFERENCE * best.volume() else best
+
+
+def _is_upright(sq: Superquadric) -> bool:
+    """Whether one of ``sq``'s axes is vertical (its regions are then prisms of its own
+    cross-section, ``world.envelope_regions``)."""
+    return bool(np.abs(sq.rotation[2]).max() > 1.0 - 1e-9)
 
 
 def _holding(sq: Superquadric, vertices: np.ndarray) -> Superquadric:
