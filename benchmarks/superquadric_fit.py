@@ -202,7 +202,7 @@ def _hierarchical_ems(checkout: Path, cloud: np.ndarray, own_units: bool = False
     for name in ("mayavi", "plyfile"):  # its viewer and file reader, which the fit does not use
         sys.modules.setdefault(name, types.ModuleType(name))
     sys.modules["mayavi"].mlab = None
-    int = int  # the alias its code uses, which NumPy 1.24 removed
+    setattr(np, "int", int)  # noqa: B010 -- the alias its code uses, which NumPy 1.24 removed
     if str(checkout / "Python/src") not in sys.path:
         sys.path.insert(0, str(checkout / "Python/src"))
     from EMS.EMS_recovery import EMS_recovery
