@@ -4,9 +4,11 @@ Renders the 17-object ``cluttered_desk`` (60 views, sensor noise), maps it with 
 segmenter (``semsafe map``), then fits every object's fused cloud (``fit_clouds``: a
 2,000-point subsample, the envelopes grown to hold every dense point of the full cloud and,
 resting on the table at z = 0, the filled-in foot), with one worker process and with one per
-core. Per object: points, parts, fit time, coverage of the full cloud's dense points, whether
-the foot was filled in, and the gap between the envelope's lowest point and the table top
-(negative: it reaches into the table by that much). Then the total wall time per worker count.
+core, each not told and told the cameras' positions (then the envelopes hold the unseen space,
+``unseen_space``). Per object: points, parts, fit time, coverage of the full cloud's dense
+points, whether the foot was filled in, and the gap between the envelope's lowest point and the
+table top (negative: it reaches into the table by that much). Then the total wall time per
+worker count.
 
 Run: python benchmarks/map_fit.py [--scene FILE] [--views N] [--work DIR]
 """
@@ -25,6 +27,7 @@ from semsafe.cli.main import main as semsafe
 from semsafe.geometry.fitting.cloud_envelope import fit_clouds
 from semsafe.geometry.fitting.union_fit import load_kernels
 from semsafe.geometry.shapes.superquadric import Superquadric
+from semsafe.perception.frame_folder import iter_frames
 from semsafe.perception.object_map import load_map
 
 SCENES = Path(__file__).resolve().parents[1] / "src/semsafe/sim/scenes"
@@ -56,12 +59,14 @@ def main() -> None:
         print(f"rendered and mapped in {time.perf_counter() - t0:.1f} s ({work})")
     objects = load_map(map_dir).objects
     clouds = [o.points for o in objects]
+    viewpoints = np.array([f.T_world_camera[:3, 3] for f in iter_frames(frames)]) if frames.exists() else None
     load_kernels()
-    for workers in sorted({1, os.cpu_count() or 1}):
+    for views, workers in [(v, w) for v in (None, viewpoints) for w in sorted({1, os.cpu_count() or 1})]:
         t0 = time.perf_counter()
-        fits = fit_clouds(clouds, max_parts=4, seed=0, support_z=0.0, workers=workers)
+        fits = fit_clouds(clouds, max_parts=4, seed=0, viewpoints=views, support_z=0.0, workers=workers)
         wall = time.perf_counter() - t0
-        print(f"\n{workers} worker(s): {len(fits)} objects in {wall:.2f} s wall")
+        told = "not told the cameras" if views is None else f"told the {len(views)} cameras (unseen space)"
+        print(f"\n{workers} worker(s), {told}: {len(fits)} objects in {wall:.2f} s wall")
         print(
             f"{'object':14s} {'points':>7s} {'parts':>5s} {'fit [ms]':>9s} {'coverage':>9s} {'foot':>5s} "
             f"{'lowest [mm]':>11s}"

@@ -28,8 +28,8 @@ def test_a_one_camera_envelope_holds_the_whole_object(kind, noise):
 def test_the_unseen_space_ends_at_the_table_and_where_another_camera_sees_through():
     """A 10 cm box seen from the front only: its rays run on behind it, down to the table and
     never below it. Add a camera behind it: it sees the back face and, around the box, the space
-    beyond it, so every ray of either camera ends within 2 cm (a ray sample and the tolerance)
-    of the face it runs into."""
+    beyond it, so every ray of either camera ends within 3 cm (a ray sample, an eighth of its
+    reach, and the tolerance) of the face it runs into."""
     rng = np.random.default_rng(0)
     box = Primitive("box", (0.1, 0.1, 0.1), np.array([0.0, 0.0, 0.05]), np.eye(3))
     front, back = np.array([[0.6, 0.0, 0.5]]), np.array([[-0.6, 0.0, 0.5]])
@@ -43,7 +43,7 @@ def test_the_unseen_space_ends_at_the_table_and_where_another_camera_sees_throug
     ends, source = unseen_ends(both, np.vstack([front, back]), support_z=0.0)
     from_front = np.linalg.norm(both[source] - front, axis=1) < np.linalg.norm(both[source] - back, axis=1)
     assert from_front.any() and (~from_front).any()
-    assert ends[from_front, 0].min() > -0.05 - 0.02 and ends[~from_front, 0].max() < 0.05 + 0.02
+    assert ends[from_front, 0].min() > -0.05 - 0.03 and ends[~from_front, 0].max() < 0.05 + 0.03
 
 
 def test_without_viewpoints_the_unseen_side_is_reported_unknown(tmp_path, caplog):

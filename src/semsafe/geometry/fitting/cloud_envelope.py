@@ -101,8 +101,9 @@ def fit_cloud(
     envelopes = _holding(union, np.vstack([dense, foot]))
     hidden = np.zeros((0, 3))
     if viewpoints is not None:
-        hidden, source = unseen_ends(dense, viewpoints, support_z, seed=seed)
-        envelopes = _with_unseen_space(union, envelopes, dense, foot, hidden, source)
+        seen = sample[~sparse_outliers(sample)]  # rays and z-buffers from the subsample: the cost
+        hidden, source = unseen_ends(seen, viewpoints, support_z, seed=seed)
+        envelopes = _with_unseen_space(union, envelopes, seen, foot, hidden, source, dense)
     inside = inside_union(envelopes, dense)
     return CloudEnvelope(
         tuple(envelopes),
@@ -163,12 +164,14 @@ def _with_unseen_space(
     foot: np.ndarray,
     hidden: np.ndarray,
     source: np.ndarray,
+    everything: np.ndarray,
 ) -> list[Superquadric]:
-    """The envelopes grown over the unseen space: every dense point goes to the part whose
-    fitted surface passes nearest, every far end ``hidden`` (M, 3) to the part of its seen
-    point ``dense[source]``; a part with far ends becomes the smallest of a few superquadrics
-    that hold the convex hull of its points, foot and far ends (``hull_enclosure``). Last, every
-    point is held as in ``_holding``."""
+    """The envelopes grown over the unseen space: every point of ``dense`` (the rays' points)
+    goes to the part whose fitted surface passes nearest, every far end ``hidden`` (M, 3) to the
+    part of its seen point ``dense[source]``; a part with far ends becomes the smallest of a few
+    superquadrics that hold the convex hull of its points, foot and far ends
+    (``hull_enclosure``). Last, every point of ``everything`` (the whole cloud's dense points),
+    the foot and the far ends is held as in ``_holding``."""
     from scipy.spatial import ConvexHull, QhullError
 
     distances = np.stack([np.abs(part.distances(dense)) for part in union.parts], axis=1)
@@ -185,7 +188,7 @@ def _with_unseen_space(
         except QhullError:  # flat or too few points: the growth below still holds them
             continue
         grown[k] = enclosing_superquadric(cloud[hull.vertices], union.parts[k].fitted)
-    return _holding(union, np.vstack([dense, foot, hidden]), grown)
+    return _holding(union, np.vstack([everything, foot, hidden]), grown)
 
 
 def grounded(

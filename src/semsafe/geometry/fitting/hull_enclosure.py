@@ -8,10 +8,10 @@ bounding box in R as centre c and half extents a, and scales a about c by the sm
 holds every vertex: the gauge is homogeneous, so t = max over vertices of F(v; c, R, a, eps).
 A convex superquadric that holds the vertices holds the hull. Rotations tried: the part's own
 fit, the hull's principal axes, and the frames upright (z up) turned to either's heading, each
-with its axes cycled; exponents: the fit's and SHAPE_CANDIDATES. The REFINED smallest are then
-refined with centre and scales free (the least volume holding every vertex, by SLSQP), with
-the smallest upright one, and the smallest of all wins, scaled to hold every vertex, unless an
-upright one is within UPRIGHT_PREFERENCE of it.
+with its axes cycled; exponents: the fit's and SHAPE_CANDIDATES. The smallest wins, unless an
+upright one is within UPRIGHT_PREFERENCE of it. (Refining the best few with centre and scales
+free, by SLSQP, took a single-view median volume from 3.43 to 3.34 times the solid's at a
+fifth of a map's fit time: not kept.)
 """
 
 from __future__ import annotations
@@ -23,8 +23,6 @@ from semsafe.geometry.shapes.superquadric import EPSILON_MIN, Superquadric
 UPRIGHT_PREFERENCE = 1.2
 """An upright candidate wins unless another is smaller by more than this factor: a tilted
 envelope's columns and rings are up to twice its exact regions, an upright one's 1.05."""
-REFINED = 3
-"""The smallest candidates refined with their scales free (``_refined``)."""
 SHAPE_CANDIDATES = (
     (EPSILON_MIN, EPSILON_MIN),
     (EPSILON_MIN, 1.0),
@@ -59,18 +57,17 @@ def enclosing_superquadric(vertices: np.ndarray, fitted: Superquadric) -> Superq
     doc); ``fitted`` is the part's own fit, whose rotation and exponents are candidates."""
     shapes = {tuple(np.round(fitted.epsilon, 6)), *SHAPE_CANDIDATES}
     candidates = []
-    for rotation in _rotations(fitted.rotation, vertices):
+    for k, rotation in enumerate(_rotations(fitted.rotation, vertices)):
         local = vertices @ rotation
         lo, hi = local.min(axis=0), local.max(axis=0)
         centre = rotation @ ((lo + hi) / 2.0)
         half = np.maximum((hi - lo) / 2.0, 1e-9 * float(np.max(hi - lo)) + 1e-300)
         for eps in shapes:
+            if eps[0] == eps[1] and k % 3:  # equal exponents: cycling the axes changes nothing
+                continue
             candidates.append(_holding(Superquadric(centre, rotation, half, np.array(eps)), vertices))
-    candidates.sort(key=lambda sq: sq.volume())
-    upright = [sq for sq in candidates if _is_upright(sq)]
-    refined = [_holding(_refined(sq, vertices), vertices) for sq in candidates[:REFINED] + upright[:1]]
-    best = min(candidates[:1] + refined, key=lambda sq: sq.volume())
-    best_upright = min((sq for sq in refined + upright[:1] if _is_upright(sq)), key=lambda sq: sq.volume())
+    best = min(candidates, key=lambda sq: sq.volume())
+    best_upright = min((sq for sq in candidates if _is_upright(sq)), key=lambda sq: sq.volume())
     return best_upright if best_upright.volume() <= UPRIGHT_PREFERENCE * best.volume() else best
 
 
@@ -84,24 +81,3 @@ def _holding(sq: Superquadric, vertices: np.ndarray) -> Superquadric:
     """``sq`` scaled about its centre by the largest gauge of ``vertices``: it holds them all."""
     t = float(sq.gauge(vertices)[0].max()) * (1.0 + 1e-9)
     return Superquadric(sq.center, sq.rotation, sq.scale * t, sq.epsilon)
-
-
-def _refined(sq: Superquadric, vertices: np.ndarray) -> Superquadric:
-    """``sq`` with centre and scales moved to the least volume that keeps every vertex inside
-    (SLSQP from ``sq``; its rotation and exponents fixed): the scales need not grow alike."""
-    from scipy.optimize import minimize
-
-    size = float(sq.scale.max())
-
-    def shape(x: np.ndarray) -> Superquadric:
-        return Superquadric(sq.center + size * x[:3], sq.rotation, sq.scale * np.exp(x[3:]), sq.epsilon)
-
-    result = minimize(
-        lambda x: float(np.sum(x[3:])),
-        np.zeros(6),
-        jac=lambda x: np.r_[np.zeros(3), np.ones(3)],
-        method="SLSQP",
-        constraints=[{"type": "ineq", "fun": lambda x: 1.0 - shape(x).gauge(vertices)[0]}],
-        options={"maxiter": 30},
-    )
-    return shape(result.x) if np.all(np.isfinite(result.x)) else sq

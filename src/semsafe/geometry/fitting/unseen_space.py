@@ -39,13 +39,13 @@ from scipy.spatial import cKDTree
 
 DEPTH_PRIOR = 1.5
 """Largest horizontal depth behind the visible surface, in depths of the seen part (module doc)."""
-RAY_SAMPLES = 12
+RAY_SAMPLES = 8
 """Points per ray at which free space is looked up."""
 MIN_HORIZONTAL = 0.5
 """A ray steeper than 60 degrees reaches as far as one at 60 degrees (the prior is horizontal)."""
 SILHOUETTE_BORDER = 1
 """Border around a camera's view of the object, in its sizes, where empty directions are free."""
-MAX_CAMERAS = 12
+MAX_CAMERAS = 6
 """Viewpoints that cast and carve (``_spread``): more add little but time."""
 
 
@@ -120,7 +120,7 @@ def _seen_depth(points: np.ndarray, axis: np.ndarray) -> float:
 
 def _spread(viewpoints: np.ndarray, k: int) -> np.ndarray:
     """At most ``k`` of ``viewpoints`` (V, 3), spread out: the first, then each time the one
-    farthest from those taken (a sweep of 60 views looks from about a dozen directions)."""
+    farthest from those taken (a sweep of 60 views looks from a few directions)."""
     chosen = [0]
     gap = np.linalg.norm(viewpoints - viewpoints[0], axis=1)
     while len(chosen) < min(k, len(viewpoints)) and gap.max() > 0.0:
@@ -135,7 +135,7 @@ def unseen_ends(
     support_z: float | None = None,
     tolerance: float | None = None,
     cell_factor: float = 2.0,
-    max_rays: int = 400,
+    max_rays: int = 250,
     seed: int = 0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(far ends (M, 3), the index (M,) into ``points`` of the seen point each starts from) of
