@@ -28,7 +28,8 @@ within ``tolerance``.
 Guarantee: every point of the object lies inside an envelope that holds the cloud and these
 ends whenever no other object hides part of it from the cameras, every camera sees the space
 around it (no image border within the silhouette's border), and it reaches no farther behind
-its visible surface than the depth prior.
+its visible surface than the depth prior; up to the spacing of the rays (``max_rays`` seeded
+seen points per camera), which the convex hull of their ends bridges.
 """
 
 from __future__ import annotations
