@@ -33,12 +33,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from semsafe.geometry.fitting.hull_enclosure import enclosing_superquadric
-from semsafe.geometry.fitting.single_fit import grown_to_contain, sparse_outliers
+from semsafe.geometry.fitting.single_fit import grown_to_contain, nearest_neighbours, sparse_outliers
 from semsafe.geometry.fitting.union_fit import UnionFit, fit_union, inside_union
 from semsafe.geometry.fitting.unseen_space import unseen_ends
 from semsafe.geometry.shapes.superquadric import Superquadric
 
 FIT_POINTS = 2000
+EDGE_SPACINGS = 1.0
+"""Point spacings by which the hull over the unseen space is grown (``_with_unseen_space``)."""
 
 
 @dataclass(frozen=True)
@@ -169,9 +171,9 @@ def _with_unseen_space(
     """The envelopes grown over the unseen space: every point of ``dense`` (the rays' points)
     goes to the part whose fitted surface passes nearest, every far end ``hidden`` (M, 3) to the
     part of its seen point ``dense[source]``; a part with far ends becomes the smallest of a few
-    superquadrics that hold the convex hull of its points, foot and far ends
-    (``hull_enclosure``). Last, every point of ``everything`` (the whole cloud's dense points),
-    the foot and the far ends is held as in ``_holding``."""
+    superquadrics that hold the convex hull of its points, foot and far ends, grown by
+    EDGE_SPACINGS point spacings (``hull_enclosure``). Last, every point of ``everything`` (the
+    whole cloud's dense points), the foot and the far ends is held as in ``_holding``."""
     from scipy.spatial import ConvexHull, QhullError
 
     distances = np.stack([np.abs(part.distances(dense)) for part in union.parts], axis=1)
@@ -187,7 +189,13 @@ def _with_unseen_space(
             hull = ConvexHull(cloud)
         except QhullError:  # flat or too few points: the growth below still holds them
             continue
-        grown[k] = enclosing_superquadric(cloud[hull.vertices], union.parts[k].fitted)
+        # past a face seen edge-on the outermost points stop up to a point spacing short of the
+        # true edge: the hull's vertices move out from its centre by EDGE_SPACINGS spacings
+        vertices = cloud[hull.vertices]
+        spacing = float(np.median(nearest_neighbours(dense[nearest == k], 1)[0]))
+        out = vertices - vertices.mean(axis=0)
+        out /= np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-12)
+        grown[k] = enclosing_superquadric(vertices + EDGE_SPACINGS * spacing * out, union.parts[k].fitted)
     return _holding(union, np.vstack([everything, foot, hidden]), grown)
 
 
