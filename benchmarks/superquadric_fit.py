@@ -231,11 +231,9 @@ def _outside_hull(
     (Monte Carlo, 200,000 samples in the union's bounding box)."""
     from scipy.spatial import ConvexHull
 
-    from semsafe.geometry.shapes.support_function import support
+    from semsafe.geometry.shapes.support_function import bounds
 
-    eye = np.vstack([np.eye(3), -np.eye(3)])
-    h = np.array([support(p, eye) for p in parts])
-    lo, hi = (-h[:, 3:]).min(axis=0), h[:, :3].max(axis=0)
+    lo, hi = bounds(parts)
     samples = rng.uniform(lo, hi, (200_000, 3))
     samples = samples[inside_union(parts, samples)]
     hull = ConvexHull(cloud)

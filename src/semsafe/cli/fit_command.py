@@ -73,13 +73,13 @@ def _cloud_doc(cloud: CloudEnvelope) -> dict:
 
 def _relation_doc(cloud: CloudEnvelope, args: argparse.Namespace) -> dict:
     """The region of ``--relation`` to the cloud's envelopes, in closed form (``envelope_regions``);
-    ``fit_ms`` is the cloud's fit plus the regions'."""
+    ``coverage`` is that of the envelopes it is built from, ``fit_ms`` the cloud's fit plus the
+    regions'. (A region holds its exact region by construction: it has no overhead to report.)"""
     t0 = time.perf_counter()
     regions = [r for e in cloud.envelopes for r in envelope_region(e, args.relation)]
     doc = {
         "superquadrics": _superquadrics(regions),
         "coverage": cloud.coverage,
-        "volume_overhead": 0.0,
         "fit_ms": 1e3 * (cloud.fit_s + time.perf_counter() - t0),
         "points": cloud.points,
     }
@@ -89,9 +89,10 @@ def _relation_doc(cloud: CloudEnvelope, args: argparse.Namespace) -> dict:
 
 
 def _print(doc: dict) -> None:
+    overhead = f", volume overhead {100 * doc['volume_overhead']:.1f} %" if "volume_overhead" in doc else ""
     print(
         f"{len(doc['superquadrics'])} superquadric(s) from {doc['points']} points in {doc['fit_ms']:.1f} ms; "
-        f"coverage {100 * doc['coverage']:.2f} %, volume overhead {100 * doc['volume_overhead']:.1f} %"
+        f"coverage {100 * doc['coverage']:.2f} %{overhead}"
     )
     for k, sq in enumerate(doc["superquadrics"]):
         centre, scale = np.round(sq["center"], 4).tolist(), np.round(sq["scale"], 4).tolist()

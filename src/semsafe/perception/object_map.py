@@ -126,7 +126,7 @@ def load_map(path: str | Path) -> ObjectMap:
             with np.load(path) as data:
                 index = json.loads(str(data["index"]))
                 arrays = [(data[f"points_{k}"], data[f"colors_{k}"]) for k in range(len(index["objects"]))]
-            for (pts, _), entry in zip(arrays, index["objects"], strict=False):
+            for (pts, _), entry in zip(arrays, index["objects"], strict=True):
                 if warning := implausible_extent(pts):
                     log.warning("%s, object %s: %s", path, entry.get("name"), warning)
         else:

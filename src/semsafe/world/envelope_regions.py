@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import gammaln
 
-from semsafe.geometry.shapes.superquadric import EPSILON_MIN, Superquadric
+from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.geometry.shapes.support_function import contact, support
 from semsafe.world.relations import MIN_REGION_THICKNESS, RelationParameters, frame_rotation, relation
 
@@ -53,7 +53,7 @@ def envelope_region(
 ) -> list[Superquadric]:
     """The parts of the forbidden region of ``relation_name`` to ``envelope`` (module doc): none
     when it is empty (``under`` an envelope resting on the table), two for a column that is
-    clearly smaller as E plus the prism beyond E's silhouette (``_column``)."""
+    clearly smaller as E plus the prism beyond E's silhouette (COLUMN_SAVING)."""
     rel = relation(relation_name)
     p = params or RelationParameters()
     margin = p.value(rel)
@@ -168,4 +168,4 @@ def _superellipse(
     gauge = m * np.sum((x / m[:, None]) ** (2.0 / eps), axis=1) ** (eps / 2.0)
     half = half * max(1.0, float(gauge.max()))
     area = 4.0 * float(np.prod(half)) * np.exp(2.0 * gammaln(1.0 + eps / 2.0) - gammaln(1.0 + eps))
-    return axes @ centre_local, axes, half, area, max(eps, EPSILON_MIN)
+    return axes @ centre_local, axes, half, area, eps

@@ -19,14 +19,14 @@ import numpy as np
 from scipy.ndimage import maximum_filter
 
 from semsafe.geometry.shapes.superquadric import Superquadric
-from semsafe.geometry.shapes.support_function import support
+from semsafe.geometry.shapes.support_function import bounds, support
 from semsafe.world.relations import MIN_REGION_THICKNESS, RelationParameters, frame_rotation, relation
 
 
 def _occupancy(sq: Superquadric, frame: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
     """(cells (I, J, K) bool inside ``sq``, lower corner (3,) [m] in frame coordinates)."""
-    h = support(sq, np.vstack([frame.T, -frame.T]))
-    lo, hi = -h[3:] - cell, h[:3] + cell
+    lo, hi = bounds([sq], frame)
+    lo, hi = lo - cell, hi + cell
     axes = [np.arange(a + cell / 2, b, cell) for a, b in zip(lo, hi, strict=True)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     inside = sq.gauge(grid.reshape(-1, 3) @ frame.T)[0] <= 1.0
@@ -71,9 +71,7 @@ def union_volume(parts: list[Superquadric], cell: float = 0.002) -> float:
     their bounding box (0 for none)."""
     if not parts:
         return 0.0
-    eye = np.vstack([np.eye(3), -np.eye(3)])
-    h = np.array([support(sq, eye) for sq in parts])
-    lo, hi = (-h[:, 3:]).min(axis=0), h[:, :3].max(axis=0)
+    lo, hi = bounds(parts)
     axes = [np.arange(a + cell / 2, b, cell) for a, b in zip(lo, hi, strict=True)]
     total = 0
     for x in axes[0]:  # one slab of cells at a time: a column region has millions of them

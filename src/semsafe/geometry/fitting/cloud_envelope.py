@@ -176,15 +176,15 @@ def _with_unseen_space(
     whole cloud's dense points), the foot and the far ends is held as in ``_holding``."""
     from scipy.spatial import ConvexHull, QhullError
 
-    distances = np.stack([np.abs(part.distances(dense)) for part in union.parts], axis=1)
-    nearest = np.argmin(distances, axis=1)
+    nearest = np.argmin(np.stack([np.abs(part.distances(dense)) for part in union.parts], axis=1), axis=1)
     foot_part = np.argmin(np.stack([np.abs(p.distances(foot)) for p in union.parts], axis=1), axis=1)
     grown = list(envelopes)
     for k in range(len(envelopes)):
         ends = hidden[nearest[source] == k]
         if len(ends) == 0:
             continue
-        cloud = np.vstack([dense[nearest == k], foot[foot_part == k], ends])
+        points = dense[nearest == k]
+        cloud = np.vstack([points, foot[foot_part == k], ends])
         try:
             hull = ConvexHull(cloud)
         except QhullError:  # flat or too few points: the growth below still holds them
@@ -192,7 +192,7 @@ def _with_unseen_space(
         # past a face seen edge-on the outermost points stop up to a point spacing short of the
         # true edge: the hull's vertices move out from its centre by EDGE_SPACINGS spacings
         vertices = cloud[hull.vertices]
-        spacing = float(np.median(nearest_neighbours(dense[nearest == k], 1)[0]))
+        spacing = float(np.median(nearest_neighbours(points, 1)[0]))
         out = vertices - vertices.mean(axis=0)
         out /= np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-12)
         grown[k] = enclosing_superquadric(vertices + EDGE_SPACINGS * spacing * out, union.parts[k].fitted)

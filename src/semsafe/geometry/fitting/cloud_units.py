@@ -36,9 +36,9 @@ class CloudUnits:
         radius = float(np.sqrt(np.mean(np.sum((points - origin) ** 2, axis=1))))
         return CloudUnits(origin, REFERENCE_RADIUS / radius if radius > 0.0 else 1.0)
 
-    def to_fit(self, points: np.ndarray | None) -> np.ndarray | None:
-        """Points (N, 3) in the fit's units (None stays None)."""
-        return None if points is None else (np.asarray(points, dtype=float) - self.origin) * self.factor
+    def to_fit(self, points: np.ndarray) -> np.ndarray:
+        """Points (N, 3) in the fit's units."""
+        return (np.asarray(points, dtype=float) - self.origin) * self.factor
 
     def superquadric_to_fit(self, sq: Superquadric) -> Superquadric:
         """``sq`` in the fit's units."""

@@ -65,7 +65,7 @@ def enclosing_superquadric(vertices: np.ndarray, fitted: Superquadric) -> Superq
         for eps in shapes:
             if eps[0] == eps[1] and k % 3:  # equal exponents: cycling the axes changes nothing
                 continue
-            candidates.append(_holding(Superquadric(centre, rotation, half, np.array(eps)), vertices))
+            candidates.append(_scaled_to_hold(Superquadric(centre, rotation, half, np.array(eps)), vertices))
     best = min(candidates, key=lambda sq: sq.volume())
     best_upright = min((sq for sq in candidates if _is_upright(sq)), key=lambda sq: sq.volume())
     return best_upright if best_upright.volume() <= UPRIGHT_PREFERENCE * best.volume() else best
@@ -77,7 +77,7 @@ def _is_upright(sq: Superquadric) -> bool:
     return bool(np.abs(sq.rotation[2]).max() > 1.0 - 1e-9)
 
 
-def _holding(sq: Superquadric, vertices: np.ndarray) -> Superquadric:
+def _scaled_to_hold(sq: Superquadric, vertices: np.ndarray) -> Superquadric:
     """``sq`` scaled about its centre by the largest gauge of ``vertices``: it holds them all."""
     t = float(sq.gauge(vertices)[0].max()) * (1.0 + 1e-9)
     return Superquadric(sq.center, sq.rotation, sq.scale * t, sq.epsilon)

@@ -36,7 +36,8 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.ndimage import minimum_filter
-from scipy.spatial import cKDTree
+
+from semsafe.geometry.fitting.single_fit import nearest_neighbours
 
 DEPTH_PRIOR = 1.5
 """Largest horizontal depth behind the visible surface, in depths of the seen part (module doc)."""
@@ -74,7 +75,6 @@ class _CameraView:
         nearest = np.full(tuple(shape), np.inf)
         local = ij[ahead] - self.origin
         np.minimum.at(nearest, (local[:, 0], local[:, 1]), depth[ahead])
-        self.nearest = nearest
         self.point_depth = np.where(ahead, depth, np.inf)
         self.point_nearest = np.full(len(points), np.inf)
         self.point_nearest[ahead] = nearest[local[:, 0], local[:, 1]]
@@ -147,7 +147,7 @@ def unseen_ends(
     views = np.asarray(viewpoints, dtype=float).reshape(-1, 3)
     if len(pts) < 2 or len(views) == 0:
         return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
-    gaps = cKDTree(pts).query(pts, 2)[0][:, 1]
+    gaps = nearest_neighbours(pts, 1)[0][:, 0]
     if not np.any(gaps > 0.0):
         return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
     spacing = float(np.median(gaps[gaps > 0.0]))  # duplicates (two views of one point) aside
@@ -159,7 +159,8 @@ def unseen_ends(
         cameras.append(_CameraView(v, pts, cell_factor * spacing / distance))
     ends, sources = [], []
     for k, cam in enumerate(cameras):
-        seen = np.flatnonzero(cam.seen(tol))
+        seen_mask = cam.seen(tol)
+        seen = np.flatnonzero(seen_mask)
         if len(seen) == 0:
             continue
         if len(seen) > max_rays:
@@ -168,7 +169,7 @@ def unseen_ends(
         rays = p - cam.viewpoint
         rays /= np.linalg.norm(rays, axis=1, keepdims=True)
         horizontal = np.maximum(np.linalg.norm(rays[:, :2], axis=1), MIN_HORIZONTAL)
-        reach = DEPTH_PRIOR * _seen_depth(pts[cam.seen(tol)], cam.axis) / horizontal
+        reach = DEPTH_PRIOR * _seen_depth(pts[seen_mask], cam.axis) / horizontal
         if support_z is not None:
             down = rays[:, 2] < -1e-9
             to_support = np.where(down, (p[:, 2] - support_z) / np.where(down, -rays[:, 2], 1.0), np.inf)

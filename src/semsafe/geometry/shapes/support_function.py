@@ -56,6 +56,14 @@ def contact(sq: Superquadric, directions: np.ndarray) -> np.ndarray:
     return sq.center + (x * sq.scale) @ sq.rotation.T
 
 
+def bounds(parts: list[Superquadric], frame: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(lo (3,), hi (3,)) [m]: the exact bounding box of the union of ``parts`` in the
+    coordinates of ``frame`` (3, 3; columns its axes; the world's by default)."""
+    axes = np.eye(3) if frame is None else np.asarray(frame, dtype=float)
+    h = np.array([support(sq, np.vstack([axes.T, -axes.T])) for sq in parts])
+    return (-h[:, 3:]).min(axis=0), h[:, :3].max(axis=0)
+
+
 def support(sq: Superquadric, directions: np.ndarray) -> np.ndarray:
     """h(u) (K,) [m] of ``sq`` for every row u of ``directions`` (K, 3) (module doc; u need not
     be a unit vector: h is positively homogeneous in u)."""
