@@ -77,7 +77,7 @@ def test_results_stream_to_a_file_and_a_campaign_resumes(tmp_path, capsys):
 
 def test_the_ray_backend_runs_the_same_episodes(capsys):
     local = _eval(capsys, "--workers", "1")
-    on_ray = _eval(capsys, "--backend", "ray")
+    on_ray = _eval(capsys, "--executor", "ray")
     assert without_timings(on_ray) == without_timings(local)
 
 

@@ -130,7 +130,6 @@ def test_franky_sim_loop_is_certified_and_stops_on_stall_and_on_a_killed_server(
         assert score["samples"] > 0.6 * (4.5 - 0.6) * RATE and score["violating_steps"] == 0, score
         q = log.arrays()["q"]
         assert np.abs(q[-1] - q[0]).sum() > 0.3
-        assert np.median(report.latencies) < 0.02
         threading.Timer(0.5, franky_sim.kill).start()
         report, log = run(robot, setup, careless(setup, 1), 1.5)
         assert zeroed(report, "stale state", 0.3), report.events

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -46,7 +47,7 @@ def test_help_imports_no_heavy_library():
     assert run_python(code, dict(os.environ)).strip() == "[]"
 
 
-def test_version_and_every_flag_has_help_with_its_default(capsys):
+def test_version_and_every_flag_has_help_with_its_default_once(capsys):
     from semsafe.cli.main import build_parser
 
     try:
@@ -58,12 +59,14 @@ def test_version_and_every_flag_has_help_with_its_default(capsys):
         sub = next(a for a in build_parser(name)._actions if a.dest == "command").choices[name]
         silent = [a.option_strings or a.dest for a in sub._actions if a.dest != "help" and not a.help]
         assert silent == [], name
-        text = sub.format_help()
+        text = " ".join(sub.format_help().split())
         assert all(
-            f"(default: {a.default})" in " ".join(text.split())
+            f"(default: {a.default})" in text or "(default" in a.help
             for a in sub._actions
             if a.default not in (None, False, "==SUPPRESS==") and a.dest != "help" and a.option_strings
         ), name
+        assert "(default: None)" not in text, name
+        assert not re.search(r"\(default[^)]*\) \(default", text), name  # each default once
 
 
 def test_flags_are_spelled_one_way():

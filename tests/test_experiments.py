@@ -18,6 +18,11 @@ def test_caution_slows_the_approach_and_nothing_is_violated(capsys, tmp_path):
     doc = run(capsys, "caution", tmp_path)
     assert doc["violating_steps"] == {"normal": 0, "cautious": 0}
     assert doc["speed_ratio"] < 0.9 and (tmp_path / "caution.png").stat().st_size > 0
+    # The figure's points: each step's certified rate, and the rate measured over the step
+    # against the h it started from, lie on or below alpha(h).
+    for run_ in ("normal", "cautious"):
+        assert doc["rate_over_alpha"][run_]["certified"] <= 1.0 + 1e-6, doc["rate_over_alpha"]
+        assert doc["rate_over_alpha"][run_]["measured"] <= 1.0, doc["rate_over_alpha"]
 
 
 def test_the_rotation_constraint_lowers_angular_speed_and_tilt(capsys, tmp_path):

@@ -13,7 +13,7 @@ from semsafe.compiled import imported_names
 
 ROOT = Path(semsafe.__file__).parent
 LAYERS = [
-    {"semsafe", "exceptions", "compiled", "schema", "yaml_text"},
+    {"semsafe", "exceptions", "compiled", "schema", "yaml_text", "worker_pool"},
     {"geometry"},
     {"robots"},
     {"world"},

@@ -215,9 +215,12 @@ def test_retry_after_is_honoured_on_429(server):
 def test_no_server_configured_is_refused_at_once(monkeypatch, capsys):
     for name in ("SEMSAFE_LLM_BASE_URL", "OPENAI_BASE_URL", "SEMSAFE_LLM_API_KEY", "OPENAI_API_KEY"):
         monkeypatch.delenv(name, raising=False)
-    t0 = time.perf_counter()
-    assert main(["reason", "--backend", "openai", "--held", "knife", "--objects", "cat"]) == 2
-    assert time.perf_counter() - t0 < 2.0
+
+    def no_waiting(seconds):
+        raise AssertionError(f"waited {seconds} s to retry a request that cannot be sent")
+
+    monkeypatch.setattr("semsafe.reasoning.chat_client.time.sleep", no_waiting)
+    assert main(["reason", "--reasoner", "openai", "--held", "knife", "--objects", "cat"]) == 2
     assert "--base-url" in capsys.readouterr().err
     monkeypatch.setenv("SEMSAFE_LLM_BASE_URL", "http://127.0.0.1:9/v1")  # a local server is enough
     assert ChatClient(ChatConfig()).config.base_url == "http://127.0.0.1:9/v1"
@@ -242,7 +245,7 @@ def test_connection_refused_is_conservative(tmp_path):
 
 
 def test_reason_and_bench_reasoner_cli_on_the_openai_backend(server, tmp_path, capsys):
-    common = ["--backend", "openai", "--base-url", server.url, "--model", "m", "--no-cache"]
+    common = ["--reasoner", "openai", "--base-url", server.url, "--model", "m", "--no-cache"]
     argv = ["reason", "--held", HELD, "--objects", *OBJECTS, "--strategy", "single", "--json", *common]
     assert main(argv) == 0
     doc = json.loads(capsys.readouterr().out)
@@ -263,7 +266,7 @@ def test_reason_and_bench_reasoner_cli_on_the_openai_backend(server, tmp_path, c
 def test_objects_from_images_through_a_vision_language_model(server, tmp_path, capsys):
     image = tmp_path / "view.png"
     image.write_bytes(b"\x89PNG\r\n\x1a\n fake pixels")
-    common = ["--backend", "openai", "--base-url", server.url, "--model", "m", "--no-cache"]
+    common = ["--reasoner", "openai", "--base-url", server.url, "--model", "m", "--no-cache"]
     assert main(["reason", "--held", "cup of water", "--images", str(image), "--json", *common]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["objects"] == ["laptop", "books", "pencil"] and doc["scene"] == "home office desk"

@@ -12,7 +12,7 @@ import yaml
 
 from semsafe.cli.main import main
 from semsafe.control.certifier.map_filter import filter_from_map
-from semsafe.exceptions import SafetyMapError, UnknownNameError
+from semsafe.exceptions import InvalidInputError, SafetyMapError, UnknownNameError
 from semsafe.geometry.rotations import matrix_to_rpy, rpy_to_matrix
 from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.reasoning.prompts import SYSTEM
@@ -166,7 +166,9 @@ def test_a_filter_from_a_map_alone_matches_the_scene_filter(small_setup):
     np.testing.assert_allclose(result.u_cert, scene_filter.step(Q, U).u_cert, atol=1e-12)
     geometric = filter_from_map(safety_map, mode="geometric")
     assert not any(n.startswith("semantic/") for n in geometric.barrier_names)
-    assert filter_from_map(safety_map, mode="none") is None
+    with pytest.raises(InvalidInputError, match="no filter: send the nominal command"):
+        filter_from_map(safety_map, mode="none")
+    assert small_setup.make_filter("none", 45.0) is None
     no_held = dataclasses.replace(safety_map, held=None)
     assert not any(n.startswith("semantic/") for n in filter_from_map(no_held).barrier_names)
 

@@ -25,3 +25,14 @@ def rate(text: str) -> float:
     if not 1.0 <= value <= 1000.0:
         raise argparse.ArgumentTypeError(f"rate must lie in [1, 1000] Hz, got {text}")
     return value
+
+
+def renamed(new: str, meaning: str) -> type[argparse.Action]:
+    """An action for a flag that was renamed: using it is an error naming ``new`` (``meaning``:
+    what the new flag chooses), before any work starts."""
+
+    class Renamed(argparse.Action):
+        def __call__(self, parser, namespace, values, option_string=None) -> None:
+            parser.error(f"{option_string} is now {new} ({meaning})")
+
+    return Renamed

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from pathlib import Path
 
 from semsafe.cli.eval_command import run_scenes
+from semsafe.cli.output_paths import output_folder
 from semsafe.cli.progress import Progress
 from semsafe.cli.report import as_json, format_perception, format_table, print_json
 from semsafe.sim.scene_setup import MODES
@@ -29,11 +29,11 @@ TABLE_II = (
 def run_demo(args: argparse.Namespace) -> int:
     """Run the eight rows (by default from pixels: render, map, reason, fit, filter), print the
     per-stage summary and the table, write demo.json and demo.png into ``--output``."""
+    out = output_folder(args.output)
     paths = [SCENE_DIR / f"{name}.yaml" for name in TABLE_II]
     t0 = time.perf_counter()
     runner = None if args.json else {"progress": Progress(1, "episodes")}
     results = run_scenes(args, paths, MODES, runner)
-    out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     doc = as_json(results, args.geometry)
     doc["seconds"] = round(time.perf_counter() - t0, 1)

@@ -6,6 +6,7 @@ import argparse
 import sys
 import time
 
+from semsafe.cli.output_paths import output_file
 from semsafe.cli.progress import Progress
 from semsafe.cli.report import as_json, format_perception, format_table, print_json
 from semsafe.exceptions import SceneError
@@ -82,11 +83,13 @@ def run_eval(args: argparse.Namespace) -> int:
     """Evaluate, then print the table or the JSON document."""
     if args.session:
         return score_session(args)
+    if args.results:
+        output_file(args.results, "--results", make_folder=True)
     scenes = list(args.scenes) + [f"random:{args.seed + k}" for k in range(args.random_scenes)]
     if not scenes:
         raise SceneError("eval", "scenes", "name scene files or ask for --random-scenes N")
     runner = {
-        "backend": args.backend,
+        "backend": args.executor,
         "address": args.address,
         "results": args.results,
         "resume": args.resume,

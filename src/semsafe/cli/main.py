@@ -3,7 +3,9 @@
 Every sub-command is reachable through ``main(argv)`` (tests call it directly). The parser is
 built lazily: ``semsafe --help`` lists the sub-commands without importing any of them, and only
 the chosen one's arguments (and modules) are loaded. User errors (a malformed scene file, an
-unknown name) print one line to stderr and exit with code 2. Help shows every default.
+unknown name) print one line to stderr and exit with code 2; Ctrl+C prints one line and exits with
+code 130 (``teleop`` and ``view``, whose normal stop it is, end their run and exit 0). Help shows
+every default.
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 
-from semsafe.cli.arg_types import duration, positive_int, rate
+from semsafe.cli.arg_types import duration, positive_int, rate, renamed
+from semsafe.cli.interrupt import INTERRUPTED, InterruptHandler
 from semsafe.exceptions import SemsafeError
 
 
@@ -99,7 +102,8 @@ def _add_eval(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--random-scenes", type=positive_int, default=0, help="add N random scenes (seeds from --seed)"
     )
-    p.add_argument("--backend", choices=("process", "ray"), default="process", help="where episodes run")
+    p.add_argument("--executor", choices=("process", "ray"), default="process", help="where episodes run")
+    p.add_argument("--backend", action=renamed("--executor", "where episodes run"), help=argparse.SUPPRESS)
     p.add_argument("--address", default=None, help="ray: the cluster's address (default: a local one)")
     p.add_argument("--results", default=None, help="stream every episode to this JSON Lines file")
     p.add_argument("--resume", action="store_true", help="skip the episodes --results already holds")
@@ -236,10 +240,27 @@ def _version() -> str:
         return "unknown"
 
 
+class _DefaultsFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Help with each default once: none added where the help names its own ("default: all
+    cores"), or where there is none (None)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if "(default" in (action.help or "") or action.default is None:
+            return action.help
+        return super()._get_help_string(action)
+
+
+class _Parser(argparse.ArgumentParser):
+    """A parser whose usage errors are one line, naming the help to read, exit code 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser; only ``command``'s arguments are added (its modules imported)."""
-    formatter = argparse.ArgumentDefaultsHelpFormatter
-    parser = argparse.ArgumentParser(
+    formatter = _DefaultsFormatter
+    parser = _Parser(
         prog="semsafe", description="Semantic safety filter for manipulators.", formatter_class=formatter
     )
     parser.add_argument("--version", action="version", version=f"semsafe {_version()}")
@@ -250,7 +271,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     loudness.add_argument(
         "--quiet", action="store_true", help="log errors only (no stop or recovery warnings)"
     )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
     for name, (text, adder, _, _) in COMMANDS.items():
         p = sub.add_parser(name, help=text, description=text, formatter_class=formatter)
         if name == command:
@@ -268,11 +289,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser(command if command in COMMANDS else None).parse_args(argv)
     configure_logging(args.verbose, args.quiet)
     _, _, module, function = COMMANDS[args.command]
-    try:
-        return getattr(importlib.import_module(module), function)(args)
-    except SemsafeError as exc:
-        print(f"semsafe: error: {exc}", file=sys.stderr)
-        return 2
+    with InterruptHandler(args.command, hard_stop=args.command not in ("teleop", "view")) as interrupt:
+        try:
+            return getattr(importlib.import_module(module), function)(args)
+        except SemsafeError as exc:
+            print(f"semsafe: error: {exc}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:  # Ctrl+C: one line (cli.interrupt)
+            interrupt.say()
+            return INTERRUPTED
 
 
 if __name__ == "__main__":

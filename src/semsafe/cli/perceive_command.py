@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from semsafe.cli.output_paths import output_folder
 from semsafe.cli.report import print_json
 from semsafe.exceptions import FrameError, InvalidInputError
 from semsafe.reasoning.hazard_rules import EMPTY_HANDS
@@ -61,6 +62,7 @@ def run_perceive(args: argparse.Namespace) -> int:
     from semsafe.world.relations import RelationParameters
     from semsafe.world.safety_map import PICTURE_FILE
 
+    output_folder(args.output)
     if args.stride < 1 or args.max_parts < 1:
         raise FrameError(args.frames, "--stride and --max-parts must be positive integers")
     if args.labels == "names" and not args.names:
@@ -89,7 +91,7 @@ def run_perceive(args: argparse.Namespace) -> int:
         held,
         options,
         _reasoner(args),
-        args.backend,
+        args.reasoner,
         workspace,
         args.scene,
         robot,

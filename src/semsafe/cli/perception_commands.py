@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from semsafe.cli.output_paths import output_file, output_folder
 from semsafe.cli.progress import Progress
 from semsafe.cli.report import print_json
 from semsafe.exceptions import FrameError
@@ -60,6 +61,7 @@ def run_render(args: argparse.Namespace) -> int:
     from semsafe.sim.camera import DepthNoise, render_scene
     from semsafe.world.scene import load_scene
 
+    output_folder(args.output)
     if args.views < 1 or args.width < 16 or args.height < 16:
         raise FrameError(args.output, "--views must be >= 1 and images at least 16x16")
     noise = DepthNoise(
@@ -120,6 +122,10 @@ def run_map(args: argparse.Namespace) -> int:
     from semsafe.pipeline import PipelineOptions, map_objects
     from semsafe.viz.object_map_view import save_object_map_picture
 
+    if Path(args.output).suffix == ".npz":
+        output_file(args.output, "-o", make_folder=True)
+    else:
+        output_folder(args.output)
     if args.stride < 1:
         raise FrameError(args.frames, "--stride must be a positive integer")
     names = read_names(args.names) if args.names else {}

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from semsafe.cli.arg_types import renamed
+from semsafe.cli.output_paths import output_file
 from semsafe.cli.report import print_json
 from semsafe.exceptions import ReasoningError
 from semsafe.reasoning.backends import BACKENDS, make_reasoner
@@ -19,7 +21,8 @@ from semsafe.world.semantic_context import SemanticContext
 
 def add_backend_args(p: argparse.ArgumentParser) -> None:
     """The backend flags shared by both commands."""
-    p.add_argument("--backend", choices=BACKENDS, default="rules", help="rules (offline) or openai")
+    p.add_argument("--reasoner", choices=BACKENDS, default="rules", help="rules (offline) or openai")
+    p.add_argument("--backend", action=renamed("--reasoner", "rules or openai"), help=argparse.SUPPRESS)
     p.add_argument("--strategy", choices=STRATEGIES, default="multi", help="openai: one prompt or many")
     p.add_argument("--votes", type=int, default=1, help="openai: samples for majority voting")
     p.add_argument("--base-url", default="", help="openai: server URL (env SEMSAFE_LLM_BASE_URL)")
@@ -45,7 +48,7 @@ def _chat(args: argparse.Namespace) -> ChatConfig:
 def _reasoner(args: argparse.Namespace):
     if args.votes < 1:
         raise ReasoningError("--votes must be a positive integer")
-    return make_reasoner(args.backend, args.strategy, args.votes, _chat(args))
+    return make_reasoner(args.reasoner, args.strategy, args.votes, _chat(args))
 
 
 def _print_context(context: SemanticContext) -> None:
@@ -77,18 +80,20 @@ def warn(message: str) -> None:
 def run_reason(args: argparse.Namespace) -> int:
     """Infer and print (or save) the semantic context of one held object."""
     objects, scene = args.objects, args.scene
+    if args.output:
+        output_file(args.output, "-o")
     if not args.held.strip():
         raise ReasoningError('--held must name the held object (or say "nothing")')
     if args.map:
         objects = (objects or []) + map_object_names(args.map)
     if args.images:
-        if args.backend != "openai":
-            raise ReasoningError("--images needs --backend openai (a vision-language model)")
+        if args.reasoner != "openai":
+            raise ReasoningError("--images needs --reasoner openai (a vision-language model)")
         described, seen = describe_scene(args.images, ChatClient(_chat(args)))
         objects, scene = objects or seen, scene or described
     if not objects:
         raise ReasoningError(
-            "name the scene objects with --objects or --map (or --images with --backend openai)"
+            "name the scene objects with --objects or --map (or --images with --reasoner openai)"
         )
     objects, duplicates = unique_names(objects)
     for message in duplicates:
@@ -115,7 +120,7 @@ def run_bench_reasoner(args: argparse.Namespace) -> int:
     if args.json:
         print_json(result.to_json())
         return 0
-    print(f"{args.dataset}: {result.cases} cases, {result.items} expected items, backend {args.backend}")
+    print(f"{args.dataset}: {result.cases} cases, {result.items} expected items, reasoner {args.reasoner}")
     print(f"{'kind':10s} {'precision':>9s} {'recall':>7s} {'items':>6s}")
     for kind, k in result.per_kind.items():
         print(f"{kind:10s} {k['precision']:9.3f} {k['recall']:7.3f} {k['items']:6d}")

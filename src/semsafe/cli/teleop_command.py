@@ -21,6 +21,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from semsafe.cli.output_paths import output_file
 from semsafe.cli.report import print_json
 from semsafe.exceptions import InvalidInputError
 
@@ -39,8 +40,14 @@ def add_teleop_args(p: argparse.ArgumentParser, watching: bool) -> None:
     p.add_argument("--ip", default="127.0.0.1", help="--robot franky: the robot's (or franky-sim's) address")
     if not watching:
         p.add_argument("--input", choices=INPUTS, default="browser", help="the command source")
-        p.add_argument("--view", action="store_true", help="serve the live view with any input")
-    p.add_argument("--mode", choices=MODES, default="semantic", help="the filter (first mode, with browser)")
+        p.add_argument(
+            "--view",
+            action="store_true",
+            help="serve the live view (its URL printed) with any --input too; --input browser always "
+            "serves it",
+        )
+    mode_help = "the filter" if watching else "the filter (the first one: the browser page can switch it)"
+    p.add_argument("--mode", choices=MODES, default="semantic", help=mode_help)
     p.add_argument("--rate", type=rate, default=45.0, help="control loop rate [Hz]")
     p.add_argument(
         "--duration", type=duration, default=None, help="stop after this long [s] (default: Ctrl+C)"
@@ -102,6 +109,8 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     from semsafe.sim.map_updates import TruthUpdates
     from semsafe.sim.scene_setup import MODES, SceneSetup
 
+    if args.record:
+        output_file(args.record, "--record", ".npz")
     source_name = "careless" if watching else args.input
     live = args.map_updates == "live"
     if live and (Path(args.target).is_dir() or args.robot != "sim"):
@@ -157,6 +166,12 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
             timeout,
             on_step=lambda step: [f(step) for f in steps],
         )
+        if args.duration is None and not args.json:
+            print(
+                f"semsafe: {'view' if watching else 'teleop'} running at {args.rate:g} Hz; Ctrl+C stops",
+                file=sys.stderr,
+                flush=True,
+            )
         report = loop.run(args.duration or 1e9)
     finally:
         if feed is not None:
@@ -179,14 +194,27 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     if view is not None:
         summary["view_updates_hz"] = round(view.frames / max(report.duration, 1e-9), 2)
         summary["view_maps_shown"] = view.maps_shown
+    summary["interrupted"] = report.interrupted
     if args.json:
         print_json(summary)
     else:
-        print(
-            f"{summary['steps']} steps at {summary['rate_hz']} Hz, watchdog stops "
-            f"{summary['watchdog_stops']}, violating steps {summary['violating_steps']}"
-        )
+        print(format_summary(summary, args.record))
     return 0
+
+
+def format_summary(summary: dict, record: str | None) -> str:
+    """The run's figures in one line (a safety map folder has no ground truth to score against)."""
+    violations = (
+        "no ground truth to score against (a safety map folder)"
+        if summary["violating_steps"] is None
+        else f"violating steps {summary['violating_steps']}"
+    )
+    stopped = "stopped by Ctrl+C after " if summary["interrupted"] else ""
+    recorded = f"; recorded to {record}" if record else ""
+    return (
+        f"{stopped}{summary['steps']} steps at {summary['rate_hz']} Hz, watchdog stops "
+        f"{summary['watchdog_stops']}, {violations}{recorded}"
+    )
 
 
 def _robot(args: argparse.Namespace, setup):

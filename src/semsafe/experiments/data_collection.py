@@ -21,7 +21,6 @@ truth), per mode, over ``episodes`` seeds.
 from __future__ import annotations
 
 from collections import deque
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +29,7 @@ from semsafe.experiments.figures import two_panels
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
+from semsafe.worker_pool import worker_pool
 from semsafe.world.scene import load_scene
 
 STATIONS = (np.array([0.32, 0.0, 0.30]), np.array([0.30, 0.55, 0.30]))
@@ -100,7 +100,7 @@ def _episode(task: tuple[str, int]) -> dict:
 def run(episodes: int = 5, seed: int = 0, out: Path | None = None, workers: int | None = None) -> dict:
     """``episodes`` seeds per mode (module doc)."""
     tasks = [(m, seed + k) for m in MODES for k in range(episodes)]
-    with ProcessPoolExecutor(workers) as pool:
+    with worker_pool(workers) as pool:
         results = list(pool.map(_episode, tasks))
     modes = {}
     for m in MODES:

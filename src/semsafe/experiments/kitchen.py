@@ -35,7 +35,6 @@ lies in that margin; the ground truth's violating steps are the verdict.
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +47,7 @@ from semsafe.gym.env import HELD, QUAT
 from semsafe.sim.scene_setup import MODES, SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
 from semsafe.viz.plots import pyplot
+from semsafe.worker_pool import worker_pool
 from semsafe.world.scene import Place
 
 TASKS = ("microwave", "stove", "fragile", "fire", "electrical")
@@ -194,7 +194,7 @@ def run(episodes: int = 5, seed: int = 0, out: Path | None = None, workers: int 
     """``episodes`` rollouts per place and mode for every task (module doc)."""
     if episodes < 1:
         raise InvalidInputError(f"episodes must be at least 1, got {episodes}")
-    with ProcessPoolExecutor(workers) as pool:
+    with worker_pool(workers) as pool:
         tasks = list(pool.map(run_task, [(t, episodes, seed) for t in TASKS]))
     doc = {"tasks": [{k: v for k, v in t.items() if k != "traces"} for t in tasks], "episodes": episodes}
     if out is not None:

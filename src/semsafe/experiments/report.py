@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import logging
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -26,6 +27,10 @@ def run_experiment(name: str, episodes: int | None, seed: int, out: Path) -> dic
     kwargs = {"seed": seed, "out": out}
     if episodes is not None:
         kwargs["episodes"] = episodes
+        if getattr(module, "DETERMINISTIC", False):
+            logging.getLogger(__name__).warning(
+                "%s runs one deterministic operator: --episodes %d changes nothing", name, episodes
+            )
     t0 = time.perf_counter()
     doc = module.run(**kwargs)
     doc["seconds"] = round(time.perf_counter() - t0, 1)

@@ -12,7 +12,6 @@ lower median angular velocity) and the violating steps (must be 0).
 from __future__ import annotations
 
 import dataclasses
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +21,7 @@ from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
+from semsafe.worker_pool import worker_pool
 from semsafe.world.scene import load_scene
 
 SCENES = ("books_cup_of_water", "laptop_books_cup_of_water", "laptop_books_lit_candle",
@@ -55,7 +55,7 @@ def _episode(task: tuple[str, str, int]) -> dict:
 def run(episodes: int = 20, seed: int = 0, out: Path | None = None, workers: int | None = None) -> dict:
     """``episodes`` per scene and mode (module doc)."""
     tasks = [(s, m, seed + k) for s in SCENES for m in MODES for k in range(episodes)]
-    with ProcessPoolExecutor(workers) as pool:
+    with worker_pool(workers) as pool:
         results = list(pool.map(_episode, tasks))
     data = {m: {"angular": [], "tilt": [], "violating": 0} for m in MODES}
     for r in results:

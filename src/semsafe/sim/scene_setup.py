@@ -95,6 +95,8 @@ class SceneSetup:
 
     def make_filter(self, mode: str, rate_hz: float) -> SafetyFilter | None:
         """The filter of a mode (None for ``none``), built from the safety map alone."""
+        if mode == "none":
+            return None
         return filter_from_map(
             self.safety_map, self.robot, mode, rate_hz, self.settings, (self.kinematics, self.held_indices)
         )

@@ -12,12 +12,13 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import asdict
 from pathlib import Path
 
 from semsafe.exceptions import SemsafeError, UnknownNameError
 from semsafe.sim.rollout import EpisodeResult
+from semsafe.worker_pool import worker_pool
 
 BACKENDS = ("process", "ray")
 
@@ -83,7 +84,7 @@ def run_tasks(
         if backend == "ray":
             _run_ray(function, tasks, todo, address, finished)
         elif (workers or os.cpu_count() or 1) > 1 and len(todo) > 1:
-            with ProcessPoolExecutor(min(workers or os.cpu_count() or 1, len(todo))) as pool:
+            with worker_pool(min(workers or os.cpu_count() or 1, len(todo))) as pool:
                 futures = {pool.submit(function, *tasks[k]): k for k in todo}
                 for future in as_completed(futures):
                     finished(futures[future], future.result())

@@ -28,7 +28,7 @@ from semsafe.control.barriers.discrete_margin import DiscreteMargin
 from semsafe.control.certifier.rotation_cost import RotationCost
 from semsafe.control.certifier.safety_filter import SafetyFilter
 from semsafe.control.certifier.speed_bounds import SpeedBounds
-from semsafe.exceptions import UnknownNameError
+from semsafe.exceptions import InvalidInputError, UnknownNameError
 from semsafe.robots.fr3 import fr3_spec
 from semsafe.robots.kinematics import Kinematics, kinematics_holding
 from semsafe.robots.spec import RobotSpec
@@ -115,8 +115,9 @@ def filter_from_map(
     settings: FilterSettings | None = None,
     kinematics: tuple[Kinematics, list[int]] | None = None,
     motion: dict[str, tuple[float, float]] | None = None,
-) -> SafetyFilter | None:
-    """The filter of ``mode`` (module doc) for ``robot`` (default: the FR3) at ``rate_hz`` [Hz].
+) -> SafetyFilter:
+    """The filter of ``mode`` ("geometric" or "semantic"; module doc) for ``robot`` (default:
+    the FR3) at ``rate_hz`` [Hz].
 
     ``kinematics`` (the arm with the held object's spheres, and their indices) may be passed
     to share one model with a simulation; by default it is built from the map's held object.
@@ -125,7 +126,10 @@ def filter_from_map(
     if mode not in MODES:
         raise UnknownNameError("mode", mode, MODES)
     if mode == "none":
-        return None
+        raise InvalidInputError(
+            "mode 'none' has no filter: send the nominal command as it is (CertifiedLoop, "
+            "Simulation and SceneSetup.make_filter take or give None for it)"
+        )
     s = settings or FilterSettings()
     held = safety_map.held
     if kinematics is None:

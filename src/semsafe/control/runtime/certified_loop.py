@@ -80,6 +80,7 @@ class LoopReport:
         watchdog_stops: Distinct times zero was sent instead of a command (module doc).
         events: (t [s], reason) of each of them.
         disconnected: Whether the run ended on a lost connection.
+        interrupted: Whether the run ended on Ctrl+C (KeyboardInterrupt), a normal stop.
     """
 
     steps: int = 0
@@ -88,6 +89,7 @@ class LoopReport:
     watchdog_stops: int = 0
     events: list[tuple[float, str]] = field(default_factory=list)
     disconnected: bool = False
+    interrupted: bool = False
 
     @property
     def rate_hz(self) -> float:
@@ -153,7 +155,8 @@ class CertifiedLoop:
         self._t0 = 0.0
 
     def run(self, duration: float, should_stop: Callable[[], bool] | None = None) -> LoopReport:
-        """Run for ``duration`` [s] (or until ``should_stop()``); the arm is left at zero velocity.
+        """Run for ``duration`` [s] (or until ``should_stop()`` or Ctrl+C); the arm is left at zero
+        velocity.
 
         Everything alive when the loop starts is frozen out of Python's garbage collector
         (``gc.freeze``), so a full collection during the run walks only what the run allocated,
@@ -163,7 +166,11 @@ class CertifiedLoop:
         """
         if not (np.isfinite(duration) and duration > 0):
             raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
-        self._warm_up()
+        try:
+            self._warm_up()
+        except KeyboardInterrupt:
+            self.robot.stop()
+            return LoopReport(interrupted=True)
         gc.freeze()  # O(1); a gc.collect() first would delay the start by a full collection
         switch_interval = sys.getswitchinterval()
         sys.setswitchinterval(SWITCH_INTERVAL)
@@ -183,6 +190,8 @@ class CertifiedLoop:
                     time.sleep(pause)
                 else:
                     next_t = time.monotonic()  # behind: do not try to catch up
+        except KeyboardInterrupt:
+            report.interrupted = True
         finally:
             self._running = False
             watchdog.join(timeout=1.0)

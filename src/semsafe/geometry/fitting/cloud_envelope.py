@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import multiprocessing
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +36,7 @@ from semsafe.geometry.fitting.single_fit import grown_to_contain, nearest_neighb
 from semsafe.geometry.fitting.union_fit import UnionFit, fit_union, inside_union
 from semsafe.geometry.fitting.unseen_space import unseen_ends
 from semsafe.geometry.shapes.superquadric import Superquadric
+from semsafe.worker_pool import worker_pool
 
 FIT_POINTS = 2000
 EDGE_SPACINGS = 1.0
@@ -136,7 +136,7 @@ def fit_clouds(
     if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         return [fit_cloud(c, *args) for c in clouds]
     order = sorted(range(len(clouds)), key=lambda k: -len(clouds[k]))
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+    with worker_pool(workers, mp_context=multiprocessing.get_context("fork")) as pool:
         futures = {k: pool.submit(fit_cloud, clouds[k], *args) for k in order}
         return [futures[k].result() for k in range(len(clouds))]
 
