@@ -298,6 +298,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         except KeyboardInterrupt:  # Ctrl+C: one line (cli.interrupt)
             interrupt.say()
             return INTERRUPTED
+        except Exception:
+            if interrupt.pressed:  # raised by the interrupt (numba's loader turns it into SystemError)
+                interrupt.say()
+                return INTERRUPTED
+            raise
 
 
 if __name__ == "__main__":

@@ -19,20 +19,21 @@ def _nearest_existing(path: Path) -> Path:
     return path
 
 
-def _creatable_folder(folder: Path, flag: str) -> None:
-    """Raise unless ``folder`` is a writable folder or can be created as one."""
+def _creatable_folder(folder: Path, flag: str, named: Path) -> None:
+    """Raise unless ``folder`` is a writable folder or can be created as one; the error names
+    ``named``, the path given to ``flag``."""
     base = _nearest_existing(folder)
     if not base.is_dir():
-        what = "is a file, not a folder" if base == folder.absolute() else f"cannot be made: {base} is a file"
-        raise InvalidInputError(f"{flag} {folder}: {what}")
+        what = "is a file, not a folder" if base == named.absolute() else f"cannot be made: {base} is a file"
+        raise InvalidInputError(f"{flag} {named}: {what}")
     if not os.access(base, os.W_OK | os.X_OK):
-        raise InvalidInputError(f"{flag} {folder}: {base} is not writable")
+        raise InvalidInputError(f"{flag} {named}: {base} is not writable")
 
 
 def output_folder(path: str | os.PathLike, flag: str = "-o") -> Path:
     """``path`` as a folder to write into (made later, by the command), or InvalidInputError."""
     folder = Path(path)
-    _creatable_folder(folder, flag)
+    _creatable_folder(folder, flag, folder)
     return folder
 
 
@@ -47,7 +48,7 @@ def output_file(
     if file.is_dir():
         raise InvalidInputError(f"{flag} {file}: is a folder, not a file")
     if make_folder:
-        _creatable_folder(file.parent, flag)
+        _creatable_folder(file.parent, flag, file)
     elif not file.parent.is_dir():
         raise InvalidInputError(f"{flag} {file}: the folder {file.parent} does not exist")
     if not os.access(file if file.exists() else file.parent, os.W_OK):

@@ -155,6 +155,12 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
         source = _source(source_name, scene, view, args.seed)
         log = SessionLog(filters["semantic"].barrier_names, args.rate, args.mode)
         steps = [log.add] + ([view.on_step] if view is not None else [])
+        if args.duration is None and not args.json:
+            steps.append(
+                _announce_once(
+                    f"semsafe: {'view' if watching else 'teleop'} running at {args.rate:g} Hz; Ctrl+C stops"
+                )
+            )
         if hasattr(robot, "scene_time"):
             steps.append(lambda step: scene_times.append(robot.scene_time(step.reading.stamp)))
         loop = CertifiedLoop(
@@ -166,12 +172,6 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
             timeout,
             on_step=lambda step: [f(step) for f in steps],
         )
-        if args.duration is None and not args.json:
-            print(
-                f"semsafe: {'view' if watching else 'teleop'} running at {args.rate:g} Hz; Ctrl+C stops",
-                file=sys.stderr,
-                flush=True,
-            )
         report = loop.run(args.duration or 1e9)
     finally:
         if feed is not None:
@@ -215,6 +215,18 @@ def format_summary(summary: dict, record: str | None) -> str:
         f"{stopped}{summary['steps']} steps at {summary['rate_hz']} Hz, watchdog stops "
         f"{summary['watchdog_stops']}, {violations}{recorded}"
     )
+
+
+def _announce_once(line: str):
+    """An ``on_step`` callback printing ``line`` to stderr at the first step (the loop runs)."""
+    said = []
+
+    def announce(step) -> None:
+        if not said:
+            said.append(True)
+            print(line, file=sys.stderr, flush=True)
+
+    return announce
 
 
 def _robot(args: argparse.Namespace, setup):
