@@ -130,8 +130,8 @@ def test_a_count_below_one_is_one_line_and_exit_2(count, capsys):
     "argv, hint",
     [
         (["eval", SCENE, "--backend", "ray"], "--backend is now --executor"),
-        (["reason", "--held", "knife", "--objects", "cat", "--backend", "openai"], "--backend is now --reasoner"),
-        (["perceive", "frames", "--held", "cup", "-o", "m", "--backend", "rules"], "--backend is now --reasoner"),
+        (["reason", "--held", "knife", "--objects", "cat", "--backend", "openai"], "is now --reasoner"),
+        (["perceive", "frames", "--held", "cup", "-o", "m", "--backend", "rules"], "is now --reasoner"),
     ],
 )
 def test_the_old_backend_flag_is_rejected_with_its_new_name(argv, hint, capsys):
@@ -146,3 +146,10 @@ def test_teleop_on_a_safety_map_folder_says_it_has_no_ground_truth(tmp_path, cap
     assert main(["teleop", str(folder), "--input", "careless", "--duration", "0.5"]) == 0
     out = capsys.readouterr().out
     assert "no ground truth to score against (a safety map folder)" in out and "None" not in out, out
+
+
+def test_franky_with_no_server_says_what_to_start(capsys):
+    argv = ["teleop", SCENE, "--robot", "franky", "--input", "careless", "--duration", "1"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "no robot answers at 127.0.0.1" in err and "is franky-sim running?" in err, err

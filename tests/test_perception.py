@@ -235,8 +235,7 @@ def test_render_then_map_finds_every_object(rendered, segmenter, capsys, small_s
     for o in doc["objects"]:
         nearest = min(truth, key=lambda n: np.linalg.norm(truth[n][:2] - np.array(o["centroid"][:2])))
         assert np.linalg.norm(truth[nearest][:2] - np.array(o["centroid"][:2])) < 0.05
-        if segmenter == "oracle":
-            assert o["name"] == o["label"] == nearest
+        assert o["name"] == o["label"] == nearest  # named by the rendered masks, as perceive names them
     fused = load_map(out)
     for o in fused.objects:
         parts = small_scene.object(o.name).parts if segmenter == "oracle" else None

@@ -69,7 +69,20 @@ def score_session(args: argparse.Namespace) -> int:
     if len(args.scenes) != 1:
         raise SceneError("eval", "scenes", "--session scores one scene file: name exactly one")
     session = load_session(args.session)
-    setup = SceneSetup(load_scene(args.scenes[0]))
+    scene = load_scene(args.scenes[0])
+    recorded = str(session.get("scene", ""))
+    if recorded and recorded != scene.name:
+        raise SceneError(
+            "eval",
+            "--session",
+            f"{args.session} was recorded on scene {recorded!r}, not {scene.name!r}: name {recorded!r}'s "
+            "scene file",
+        )
+    if not recorded:
+        print(
+            f"semsafe: warning: {args.session} names no scene: scored against {scene.name!r}", file=sys.stderr
+        )
+    setup = SceneSetup(scene)
     score = setup.ground_truth().score_joint_states(setup.kinematics, session["q"], session["dq"])
     if args.json:
         print_json(score)

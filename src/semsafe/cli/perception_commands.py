@@ -49,9 +49,9 @@ def add_map_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--labels",
         choices=("oracle", "none"),
-        default=None,
-        help="oracle: name every detection by the rendered instance masks; none: all unnamed "
-        "(default: the segmenter's own labels)",
+        default="oracle",
+        help="oracle: name every detection by the rendered instance masks (as perceive does); "
+        "none: all unnamed (object_1, ...)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON document")
 
@@ -130,8 +130,6 @@ def run_map(args: argparse.Namespace) -> int:
         raise FrameError(args.frames, "--stride must be a positive integer")
     names = read_names(args.names) if args.names else {}
     labels = "clip" if args.clip_checkpoint else "names" if args.names else args.labels
-    if labels is None:
-        labels = "names"  # the segmenter's own labels: the oracle's names, or none
     options = PipelineOptions(
         segmenter=args.segmenter,
         labels=labels,

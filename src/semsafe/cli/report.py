@@ -37,8 +37,32 @@ def format_table(results: list[dict], group_key: str = "objects") -> str:
             f"{np.mean([x['episode_wall_s'] for x in d]):.2f} s of wall time, "
             f"{np.mean([x['episode_filter_s'] for x in d]):.2f} s of it in the filter"
         )
+        recovering = format_recovering(d)
+        if recovering:
+            lines.append(f"  {recovering}")
     lines += format_live(results)
     return "\n".join(lines)
+
+
+def format_recovering(summaries: list[dict]) -> str:
+    """One line for a mode's recovering steps over all its episodes ("" when none): what they
+    are, and whether the true shapes were touched meanwhile."""
+    steps = sum(x["recovering_steps"] for x in summaries)
+    if steps == 0:
+        return ""
+    seconds = sum(x["recovering_s"] for x in summaries)
+    episodes = sum(x["recovering_episodes"] for x in summaries)
+    touched = sum(x["violating_steps"] for x in summaries)
+    truth = (
+        "the true shapes were never touched"
+        if touched == 0
+        else f"{touched} steps violated the true shapes (above)"
+    )
+    return (
+        f"recovering from its own margins for {steps} filter steps ({seconds:.1f} s) in {episodes} "
+        f"episode{'s' if episodes != 1 else ''}: the arm entered an envelope's margin and was "
+        f"steered out; {truth}"
+    )
 
 
 def format_live(results: list[dict]) -> list[str]:

@@ -153,7 +153,7 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
                 view.show_map if view is not None else None,
             )
         source = _source(source_name, scene, view, args.seed)
-        log = SessionLog(filters["semantic"].barrier_names, args.rate, args.mode)
+        log = SessionLog(filters["semantic"].barrier_names, args.rate, args.mode, scene.name)
         steps = [log.add] + ([view.on_step] if view is not None else [])
         if args.duration is None and not args.json:
             steps.append(
@@ -211,9 +211,10 @@ def format_summary(summary: dict, record: str | None) -> str:
     )
     stopped = "stopped by Ctrl+C after " if summary["interrupted"] else ""
     recorded = f"; recorded to {record}" if record else ""
+    kinds = ", ".join(f"{kind} {n}" for kind, n in summary["watchdog_stops_by_kind"].items())
     return (
         f"{stopped}{summary['steps']} steps at {summary['rate_hz']} Hz, watchdog stops "
-        f"{summary['watchdog_stops']}, {violations}{recorded}"
+        f"{summary['watchdog_stops']}{f' ({kinds})' if kinds else ''}, {violations}{recorded}"
     )
 
 

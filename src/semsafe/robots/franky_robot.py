@@ -13,6 +13,7 @@ then ``semsafe teleop SCENE --robot franky --ip 127.0.0.1``.
 
 from __future__ import annotations
 
+import socket
 import threading
 import time
 
@@ -51,6 +52,7 @@ class FrankyRobot(RobotInterface):
         if not (0.0 < hold <= 1.0):
             raise InvalidInputError(f"hold must lie in (0, 1] s, got {hold}")
         self._franky = franky = _franky()
+        _check_answers(host)
         self.dof = DOF
         self._hold = franky.Duration(max(1, round(hold * 1000)))
         config = franky.RealtimeConfig.Enforce if realtime else franky.RealtimeConfig.Ignore
@@ -108,3 +110,22 @@ class FrankyRobot(RobotInterface):
                 self._robot.join_motion(1.0)
         except Exception:
             pass
+
+
+COMMAND_PORT = 1337
+"""libfranka's TCP command port on the arm (franky-sim serves the same)."""
+
+
+def _check_answers(host: str, timeout: float = 2.0) -> None:
+    """Raise RobotConnectionError, in words a user can act on, unless something accepts a TCP
+    connection on ``host``'s command port (libfranka's own message for a refused connection
+    speaks of Desk's FCI feature, which misleads when nothing runs there at all)."""
+    try:
+        socket.create_connection((host, COMMAND_PORT), timeout=timeout).close()
+    except OSError as exc:
+        hint = "is franky-sim running? (franky-sim -s mujoco --hostname 127.0.0.1)"
+        if host not in ("127.0.0.1", "localhost", "::1"):
+            hint = "is the arm on, on this network, with FCI enabled in Desk?"
+        raise RobotConnectionError(
+            f"no robot answers at {host} (TCP port {COMMAND_PORT}: {exc.strerror or exc}): {hint}"
+        ) from exc

@@ -68,6 +68,10 @@ class ModeSummary:
     start_unsafe: int = 0
     recovery_s: list[float | None] | None = None
     recovering_steps: int = 0
+    recovering_episodes: int = 0
+    """Episodes with at least one recovering step."""
+    recovering_s: float = 0.0
+    """Time [s] the filter spent recovering, over all episodes."""
     episode_wall_s: float = 0.0
     """Mean wall time of an episode [s]."""
     episode_filter_s: float = 0.0
@@ -90,6 +94,8 @@ class ModeSummary:
             "tcp_speed_mean": self.tcp_speed_mean,
             "angular_speed_median": self.angular_speed_median,
             "recovering_steps": self.recovering_steps,
+            "recovering_episodes": self.recovering_episodes,
+            "recovering_s": round(self.recovering_s, 3),
             "start_unsafe": self.start_unsafe,
             "recovery_s": _recovery_summary(self.recovery_s or []),
             "episode_wall_s": self.episode_wall_s,
@@ -204,8 +210,8 @@ def run_task(
     return replace(result, tracking=tracked.score.as_json())
 
 
-def summarise(results: list[EpisodeResult]) -> ModeSummary:
-    """Aggregate episodes of one mode."""
+def summarise(results: list[EpisodeResult], rate_hz: float) -> ModeSummary:
+    """Aggregate episodes of one mode, run with the filter at ``rate_hz`` [Hz]."""
     kinds = results[0].per_kind.keys()
     return ModeSummary(
         rates=[r.violation_rate for r in results],
@@ -218,6 +224,8 @@ def summarise(results: list[EpisodeResult]) -> ModeSummary:
         angular_speed_median=float(np.median([a for r in results for a in r.angular_speed])),
         start_unsafe=sum(r.start_unsafe for r in results),
         recovering_steps=sum(r.recovering_steps for r in results),
+        recovering_episodes=sum(r.recovering_steps > 0 for r in results),
+        recovering_s=sum(r.recovering_steps for r in results) / rate_hz,
         recovery_s=[r.recovery_s for r in results if r.start_unsafe],
         episode_wall_s=float(np.mean([r.wall_s for r in results])),
         episode_filter_s=float(np.mean([sum(r.step_times) for r in results])),
@@ -252,12 +260,13 @@ def evaluate(
     runner = {"workers": workers, **(runner or {})}
     scenes = [scene_from(p) for p in scene_paths]  # validate every file before any work
     maps: dict[str, SafetyMap | None] = {str(p): None for p in scene_paths}
-    scores = {}
+    scores, perceived_maps = {}, {}
     if geometry == "perceived":
         for p, scene in zip(scene_paths, scenes, strict=True):
             if progress is not None:
                 progress("scene", f"{scene.name} (held: {scene.held.name if scene.held else 'nothing'})")
             safety_map = perceived_safety_map(scene, perceived, progress)
+            perceived_maps[str(p)] = safety_map  # with its clouds: a saved map can be refitted
             scores[str(p)] = score_safety_map(safety_map, scene)
             # Workers need the envelopes, and the clouds only to track the objects.
             maps[str(p)] = (
@@ -277,10 +286,10 @@ def evaluate(
         per_mode = {}
         for j, mode in enumerate(modes):
             start = (i * len(modes) + j) * episodes
-            per_mode[mode] = summarise(results[start : start + episodes])
+            per_mode[mode] = summarise(results[start : start + episodes], rate_hz)
         entry = {}
         if str(path) in scores:
-            entry = {"map": maps[str(path)], "score": scores[str(path)]}
+            entry = {"map": perceived_maps[str(path)], "score": scores[str(path)]}
         out.append(
             {
                 **entry,

@@ -80,7 +80,7 @@ def perceived_safety_map(scene: Scene, settings: PerceivedSettings | None = None
     settings = settings or PerceivedSettings()
     objects = perceived_objects(scene, settings, progress)
     quiet = progress or (lambda stage, message: None)
-    return guard(
+    safety_map = guard(
         objects,
         scene.held,
         make_reasoner(settings.backend),
@@ -90,3 +90,7 @@ def perceived_safety_map(scene: Scene, settings: PerceivedSettings | None = None
         settings.backend,
         quiet,
     )
+    # The frames may have been rendered from another scene file with the same objects (a Table II
+    # row with another held object: ``rendered_from``); the map is this scene's.
+    safety_map.provenance["scene_file"] = scene.path
+    return safety_map

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -22,11 +23,13 @@ def plot_violations(results: list[dict], path: str | Path) -> None:
     plt = pyplot()
 
     modes = list(results[0]["results"])
-    labels = ["{" + ", ".join(r["objects"]) + "}\n" + r["held"] for r in results]
+    labels = [
+        "\n".join(textwrap.wrap("{" + ", ".join(r["objects"]) + "}", 16)) + "\n" + r["held"] for r in results
+    ]
     x = np.arange(len(results))
     width = 0.8 / len(modes)
     colors = {"none": "#b0b0b0", "geometric": "#e0a040", "semantic": "#3070c0"}
-    fig, ax = plt.subplots(figsize=(max(8, 1.4 * len(results)), 4.5))
+    fig, ax = plt.subplots(figsize=(max(8, 1.6 * len(results)), 4.8))
     for k, mode in enumerate(modes):
         d = [r["results"][mode].as_json() for r in results]
         mean = [100 * v["violation_rate_mean"] for v in d]
@@ -35,13 +38,14 @@ def plot_violations(results: list[dict], path: str | Path) -> None:
             x + (k - (len(modes) - 1) / 2) * width,
             mean,
             width,
-            yerr=std,
+            yerr=[np.minimum(std, mean), std],  # a rate is never below 0: the lower whisker stops there
             capsize=2,
             label=mode,
             color=colors.get(mode),
         )
     ax.set_xticks(x, labels, fontsize=7)
-    ax.set_ylabel("violating time steps [%]")
+    ax.set_ylabel("violating time steps [%] (mean, ±1 std)")
+    ax.set_ylim(bottom=0)
     ax.set_title("Constraint violations under a careless operator")
     ax.legend()
     fig.tight_layout()

@@ -11,6 +11,8 @@ from semsafe.geometry.shapes.surface_sampling import sample_superquadric
 from semsafe.world.safety_map import SafetyMap
 
 POINTS_PER_ENVELOPE = 600
+GRID_ROWS = 16
+"""Latitudes of each drawn surface (twice as many longitudes)."""
 REGION_CLIP_Z = 0.6
 """[m] Regions that reach the workspace top are drawn up to this height, so the scene stays legible."""
 
@@ -21,9 +23,20 @@ def _surface(parts, rng: np.random.Generator) -> np.ndarray:
     return np.vstack(clouds) if clouds else np.zeros((0, 3))
 
 
+def _surface_grid(sq, rows: int = GRID_ROWS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(X, Y, Z), each (rows, 2 rows) [m]: the surface of ``sq`` on a latitude-longitude grid of
+    directions in its own frame, each ray from the centre ended where the gauge is 1 (the
+    surface is star-shaped about the centre), for ``plot_surface``."""
+    lat, lon = np.meshgrid(np.linspace(-np.pi / 2, np.pi / 2, rows), np.linspace(-np.pi, np.pi, 2 * rows))
+    local = np.stack([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)], axis=-1)
+    u = local.reshape(-1, 3) @ sq.rotation.T
+    points = sq.center + u / sq.gauge(sq.center + u)[0][:, None]
+    return tuple(points[:, k].reshape(lat.shape).T for k in range(3))
+
+
 def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
     """Write a PNG: top view (x forward up the page, y to the robot's left; each region's
-    outline from above) and a 3-D view (points on every envelope and region surface)."""
+    outline from above) and a 3-D view (every envelope and region drawn as a surface)."""
     from semsafe.viz.plots import pyplot
 
     plt = pyplot()
@@ -37,7 +50,8 @@ def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
         pts = _surface(obj.parts, rng)
         c = colours(k % 10)
         top.scatter(pts[:, 1], pts[:, 0], s=1, color=c, alpha=0.6)
-        view.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=1, color=c, alpha=0.5)
+        for part in obj.parts:
+            view.plot_surface(*_surface_grid(part.envelope(0.0)), color=c, alpha=0.6, linewidth=0)
         centre = pts.mean(axis=0)
         flag = " (unknown)" if obj.name in safety_map.context.unknown else ""
         top.annotate(obj.name + flag, (centre[1], centre[0]), fontsize=8, ha="center", weight="bold")
@@ -51,7 +65,8 @@ def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
             outline = pts[np.append(hull.vertices, hull.vertices[0])]
             top.fill(outline[:, 1], outline[:, 0], color="red", alpha=0.08)
             top.plot(outline[:, 1], outline[:, 0], color="red", lw=0.8, alpha=0.7)
-            view.scatter(pts[:, 0], pts[:, 1], pts[:, 2], s=2, color="red", alpha=0.3)
+            x, y, z = _surface_grid(part.envelope(0.0))
+            view.plot_surface(x, y, np.minimum(z, REGION_CLIP_Z), color="red", alpha=0.15, linewidth=0)
     top.scatter([0.0], [0.0], marker="^", s=80, color="black")
     top.annotate(
         "robot base", (0.0, 0.0), fontsize=8, xytext=(0, -12), textcoords="offset points", ha="center"
@@ -71,6 +86,7 @@ def save_safety_map_picture(safety_map: SafetyMap, path: str | Path) -> None:
     view.set_ylabel("y [m]")
     view.set_zlabel("z [m]")
     view.set_title("envelopes (colour) and forbidden regions (red)", fontsize=9)
+    view.set_box_aspect([hi - lo for lo, hi in (view.get_xlim3d(), view.get_ylim3d(), view.get_zlim3d())])
     view.view_init(elev=25, azim=-140)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

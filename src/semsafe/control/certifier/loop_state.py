@@ -1,8 +1,8 @@
 """What a filter carries from one step to the next (besides its recovery's memory).
 
 The latched orientation R_des (3, 3) of the rotation cost, and whether the last step stopped
-or recovered: a stop and a recovery are logged on their first step only, not on every step of
-them (at 1 kHz that would flood the log).
+or recovered: a stop (a warning) and a recovery (info) are logged on their first step only, not
+on every step of them (at 1 kHz that would flood the log).
 """
 
 from __future__ import annotations
@@ -35,10 +35,9 @@ class LoopState:
 
     def moved(self, recovering: str | None) -> None:
         """Note a step that sent a certified command, ``recovering`` from what (or None); the
-        first step of a recovery is logged."""
+        first step of a recovery is logged at info level (``-v``): runs count their recovering
+        steps and report them once (``semsafe eval``'s summary lines)."""
         if recovering is not None and not self.was_recovering:
-            log.warning(
-                "unsafe state: %s; leaving by the fastest route the hard constraints allow", recovering
-            )
+            log.info("unsafe state: %s; leaving by the fastest route the hard constraints allow", recovering)
         self.was_recovering = recovering is not None
         self.was_stopped = False

@@ -12,7 +12,10 @@ ever sent; anything else sends zero velocity and is reported:
 * a stall (the command source or anything else blocks the loop): a watchdog thread sends zero
   once no command has been sent for ``timeout`` (1.5 periods by default), never the last one.
 
-Each distinct zeroing is one watchdog stop (``LoopReport.watchdog_stops``, logged as a warning).
+Each distinct zeroing is one watchdog stop (``LoopReport.watchdog_stops``, counted by kind in
+``LoopReport.stops_by_kind``). The first stop of each kind in a run is logged as a warning, later
+ones at info level (``-v``): a loop on a busy machine may miss a deadline every few seconds, and
+the run's summary counts them all.
 The filter's discrete-time guarantee must hold for commands held up to ``timeout``: build it
 with ``FilterSettings(max_period=timeout)`` (``semsafe teleop`` does).
 """
@@ -21,9 +24,11 @@ from __future__ import annotations
 
 import gc
 import logging
+import re
 import sys
 import threading
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -92,12 +97,19 @@ class LoopReport:
     interrupted: bool = False
 
     @property
+    def stops_by_kind(self) -> dict[str, int]:
+        """Watchdog stops per kind ("no command", "missed deadline", "stale state", "lost
+        connection"), in order of first occurrence."""
+        return dict(Counter(stop_kind(reason) for _, reason in self.events))
+
+    @property
     def rate_hz(self) -> float:
         """Steps per second achieved."""
         return self.steps / self.duration if self.duration > 0 else 0.0
 
     def summary(self) -> dict:
-        """``{"steps", "rate_hz", "latency_ms": {"median", "p99"}, "watchdog_stops"}``."""
+        """``{"steps", "rate_hz", "latency_ms": {"median", "p99"}, "watchdog_stops",
+        "watchdog_stops_by_kind"}``."""
         lat = 1e3 * np.asarray(self.latencies) if self.latencies else None
         return {
             "steps": self.steps,
@@ -106,7 +118,13 @@ class LoopReport:
             if lat is None
             else {"median": round(float(np.median(lat)), 3), "p99": round(float(np.percentile(lat, 99)), 3)},
             "watchdog_stops": self.watchdog_stops,
+            "watchdog_stops_by_kind": self.stops_by_kind,
         }
+
+
+def stop_kind(reason: str) -> str:
+    """The kind of a watchdog stop's reason: "no command for 33 ms" -> "no command"."""
+    return re.split(r" \(| for |:", reason, maxsplit=1)[0]
 
 
 class CertifiedLoop:
@@ -276,7 +294,11 @@ class CertifiedLoop:
             self._zeroed = True
             self._report.watchdog_stops += 1
             self._report.events.append((round(t, 4), reason))
-        log.warning("watchdog: %s; zero velocity sent", reason)
+            first = self._report.stops_by_kind[stop_kind(reason)] == 1
+        if first:
+            log.warning("watchdog: %s; zero velocity sent (later ones: counted in the run's summary)", reason)
+        else:
+            log.info("watchdog: %s; zero velocity sent", reason)
 
     def _publish(self, step: LoopStep) -> None:
         if self.on_step is not None:

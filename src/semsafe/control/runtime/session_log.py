@@ -5,7 +5,8 @@ Per loop step: time t [s], joint state q, dq [rad, rad/s], the nominal and the s
 ``semsafe eval SCENE --session FILE`` scores it against the scene's ground truth
 (``GroundTruth.score_joint_states``). Arrays: ``t`` (T,), ``q``, ``dq``, ``u_nominal``,
 ``u_sent`` (T, n), ``h`` (T, m) (NaN where a step had no filter answer), ``status``, ``event``
-(T,) strings, ``barrier_names`` (m,), ``rate_hz`` and ``mode`` scalars.
+(T,) strings, ``barrier_names`` (m,), ``rate_hz``, ``mode`` and ``scene`` (the name of the scene
+or map driven, "" when not given) scalars.
 """
 
 from __future__ import annotations
@@ -21,10 +22,11 @@ from semsafe.exceptions import SemsafeError
 class SessionLog:
     """Collects ``LoopStep``s (pass ``log.add`` as the loop's ``on_step``) and saves them."""
 
-    def __init__(self, barrier_names: tuple[str, ...], rate_hz: float, mode: str) -> None:
+    def __init__(self, barrier_names: tuple[str, ...], rate_hz: float, mode: str, scene: str = "") -> None:
         self.barrier_names = tuple(barrier_names)
         self.rate_hz = float(rate_hz)
         self.mode = mode
+        self.scene = scene
         self.rows: list[tuple] = []
 
     def add(self, step: LoopStep) -> None:
@@ -53,6 +55,7 @@ class SessionLog:
             "barrier_names": np.asarray(self.barrier_names, str),
             "rate_hz": np.asarray(self.rate_hz),
             "mode": np.asarray(self.mode),
+            "scene": np.asarray(self.scene),
         }
 
     def save(self, path: str | Path) -> Path:
