@@ -228,6 +228,29 @@ def kernel(func=None, **options):
     return dispatcher
 
 
+def package_key() -> str:
+    """SHA-256 (hex) of every semsafe source file, numba's version and this machine's CPU: it
+    changes whenever any kernel's cache key may (``warm-up`` markers are named by it)."""
+    digests = b"".join(_file_digest(f) for f in sorted(PACKAGE_ROOT.rglob("*.py")))
+    from llvmlite import binding
+
+    machine = f"{numba.__version__} {binding.get_host_cpu_name()}".encode()
+    return hashlib.sha256(digests + machine).hexdigest()
+
+
+def cache_folder() -> Path:
+    """A folder beside the package's kernel caches (``NUMBA_CACHE_DIR``, else the package's
+    ``__pycache__`` if writable, else numba's user-wide folder), for markers about them."""
+    if config.CACHE_DIR:
+        return Path(config.CACHE_DIR)
+    own = PACKAGE_ROOT / "__pycache__"
+    if os.access(own if own.exists() else PACKAGE_ROOT, os.W_OK):
+        return own
+    from numba.misc.appdirs import AppDirs
+
+    return Path(AppDirs(appname="numba", appauthor=False).user_cache_dir)
+
+
 def entry_point(dispatcher, *args):
     """The machine code of kernel ``dispatcher`` for the types of ``args`` (compiled or loaded
     now), to call with arguments of exactly those types: numba's type dispatch is skipped, which

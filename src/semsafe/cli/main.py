@@ -231,6 +231,11 @@ COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], str, s
 }  # fmt: skip
 
 
+COMPILING = ("demo", "eval", "fit", "bench", "perceive", "teleop", "experiments", "view")
+"""Commands that fit or filter: their first run after an install or an edit compiles every
+kernel up front (``kernel_warmup``)."""
+
+
 def _version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -291,6 +296,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     _, _, module, function = COMMANDS[args.command]
     with InterruptHandler(args.command, hard_stop=args.command not in ("teleop", "view")) as interrupt:
         try:
+            if args.command in COMPILING:
+                from semsafe.cli.kernel_warmup import ensure_compiled
+
+                ensure_compiled(quiet=args.quiet or getattr(args, "json", False))
             return getattr(importlib.import_module(module), function)(args)
         except SemsafeError as exc:
             print(f"semsafe: error: {exc}", file=sys.stderr)
