@@ -8,11 +8,13 @@ import time
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from headless_chromium import screenshot
 from semsafe.control.certifier.map_filter import FilterSettings
 from semsafe.control.runtime.certified_loop import CertifiedLoop, LoopStep
 from semsafe.control.runtime.session_log import SessionLog
+from semsafe.robots.fr3 import TCP_OFFSET
 from semsafe.robots.interface import JointReading
 from semsafe.sim.scene_setup import MODES, SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
@@ -54,8 +56,12 @@ def dominant(image: np.ndarray, channel: int, over: tuple[int, int]) -> int:
     return int((lead[0] & lead[1]).sum())
 
 
-def robot_pixels(image: np.ndarray) -> int:
-    return dominant(image, 2, (20, 15))
+def arm_pixels(image: np.ndarray) -> int:
+    """Pixels of the FR3's dark grey joint covers (51, 51, 51) in the 3-D view's middle (the
+    panels' dark text kept out)."""
+    h, w, _ = image.shape
+    middle = image[h // 5 :, w // 4 : 3 * w // 4].astype(int)
+    return int((np.abs(middle - 51) < 20).all(axis=-1).sum())
 
 
 def safe_region_pixels(image: np.ndarray) -> int:
@@ -63,8 +69,8 @@ def safe_region_pixels(image: np.ndarray) -> int:
 
 
 def drawn(image: np.ndarray) -> bool:
-    """The scene has faded in: both colours are there (the test's thresholds)."""
-    return robot_pixels(image) > 1000 and safe_region_pixels(image) > 1000
+    """The scene has faded in: the arm and the safe region are there (the test's thresholds)."""
+    return arm_pixels(image) > 100 and safe_region_pixels(image) > 1000
 
 
 def test_chromium_draws_the_robot_and_the_regions(setup):
@@ -81,9 +87,26 @@ def test_chromium_draws_the_robot_and_the_regions(setup):
     finally:
         view.close()
     assert image.std() > 10  # not a blank canvas
-    assert robot_pixels(image) > 1000  # the robot's blue spheres
+    assert arm_pixels(image) > 100  # the FR3's meshes (franky-sim's), not its collision spheres
     assert safe_region_pixels(image) > 1000  # the green (safe) region over the books
     assert view.frames > 0
+
+
+def test_the_drawn_arm_is_where_the_kinematics_put_it(setup):
+    view = view_of(setup, {"semantic": None})
+    try:
+        q = setup.start_q + np.array([0.3, -0.2, 0.1, 0.2, -0.3, 0.2, 0.4])
+        state = setup.kinematics.compute(q)
+        view._draw(LoopStep(0.0, JointReading(q, np.zeros(7), 0.0), state, np.zeros(7), None, np.zeros(7)))
+        hand = next(k for k, m in enumerate(view._arm.meshes) if m.body == "hand")
+        R = Rotation.from_quat(np.roll(np.asarray(view._links[hand].wxyz, float), -1)).as_matrix()
+        tcp = np.asarray(view._links[hand].position) + R @ [0.0, 0.0, TCP_OFFSET]
+        np.testing.assert_allclose(tcp, state.p_tcp, atol=1e-6)  # the hand's mesh holds the TCP
+        held = view._spheres["held"].batched_positions
+        np.testing.assert_allclose(held, state.p_spheres[setup.held_indices], atol=1e-6)
+        assert view._spheres["spheres"].visible is False  # behind the toggle
+    finally:
+        view.close()
 
 
 def test_the_robot_follows_the_target_and_stops_at_the_laptop_region(setup):

@@ -3,13 +3,15 @@
 viser is in the default install. A viser server (http://HOST:PORT) shows the table, every
 object's envelopes (a toggle adds the scene's true shapes beside them), the held object's
 forbidden regions, coloured by how close the held object is (green: safe, h >= ``NEAR``;
-orange: near; red: a row of the region is active in the filter's QP or violated), and the
-robot's collision spheres (the held object's in magenta), updated ``VIEW_HZ`` times a second
-from the latest loop step; a live map's updates (``show_map``) redraw the envelopes and
-regions. A panel shows the filter's status (ok, recovering, stopped and why), its step time,
-the nominal against the certified TCP speed and the active constraints with their barrier
-values. With ``teleop``, a gizmo is the TCP's target pose (drag it, or call ``set_target``),
-jog buttons move it by ``JOG`` m, and a dropdown picks the filter mode.
+orange: near; red: a row of the region is active in the filter's QP or violated), the FR3's
+meshes at the measured joint positions (``arm_meshes``, with franky-sim installed; the robot's
+collision spheres behind a toggle) and the held object's spheres (magenta), updated
+``VIEW_HZ`` times a second from the latest loop step; a live map's updates (``show_map``)
+redraw the envelopes and regions. A panel shows the filter's status (ok, recovering, stopped
+and why), its step time, the nominal against the certified TCP speed and the active
+constraints with their barrier values. With ``teleop``, a gizmo is the TCP's target pose (drag
+it, or call ``set_target``), jog buttons move it by ``JOG`` m, and a dropdown picks the filter
+mode.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from semsafe.control.certifier.safety_filter import SafetyFilter
 from semsafe.control.runtime.certified_loop import LoopStep
 from semsafe.exceptions import SemsafeError
 from semsafe.robots.kinematics import Kinematics, KinematicsState
+from semsafe.viz.arm_meshes import arm_meshes
 from semsafe.viz.superquadric_mesh import merged, superquadric_mesh
 from semsafe.viz.twist_shaping import TwistShaper
 from semsafe.world.safety_map import SafetyMap
@@ -111,22 +114,28 @@ class LiveView:
         self.maps_shown = 0
         """Maps drawn so far (1 + the live map's updates)."""
         self._show_map(safety_map)
-        unit = _icosphere()
-        radii = kinematics.radii
-        colours = np.array([HELD if i in held else ROBOT for i in range(len(radii))], np.uint8)
-        self._robot = scn.add_batched_meshes_simple(
-            "/robot",
-            unit[0],
-            unit[1],
-            batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(radii), 1)),
-            batched_positions=np.zeros((len(radii), 3)),
-            batched_scales=np.asarray(radii, float),
-            batched_colors=colours,
-        )
+        self._arm = arm_meshes(kinematics.spec.name)
+        self._links = [
+            scn.add_mesh_simple(f"/arm/{k} {m.body}", m.vertices, m.faces, color=m.colour)
+            for k, m in enumerate(self._arm.meshes if self._arm else [])
+        ]
+        radii = np.asarray(kinematics.radii, float)
+        self._held = np.array([i in held for i in range(len(radii))])
+        self._spheres = {
+            part: self._add_spheres(f"/{part}", radii[mask], colour)
+            for part, mask, colour in (("held", self._held, HELD), ("spheres", ~self._held, ROBOT))
+            if mask.any()
+        }
         gui = self.server.gui
         self._panel = gui.add_markdown("waiting for the first step")
         show_true = gui.add_checkbox("true shapes", False, disabled=scene is None)
         show_true.on_update(lambda _: self._show_true(show_true.value))
+        if "spheres" in self._spheres:  # without meshes the spheres are the arm: always shown
+            show_spheres = gui.add_checkbox(
+                "collision spheres", self._arm is None, disabled=self._arm is None
+            )
+            show_spheres.on_update(lambda _: setattr(self._spheres["spheres"], "visible", show_spheres.value))
+            self._spheres["spheres"].visible = show_spheres.value
         self._gizmo = None
         if modes:
             pick = gui.add_dropdown("filter", modes, initial_value=mode)
@@ -202,6 +211,19 @@ class LiveView:
                 )
         return handles
 
+    def _add_spheres(self, name: str, radii: np.ndarray, colour: tuple[int, int, int]):
+        """Spheres of ``radii`` (S,) [m] in one batched mesh, placed by ``_draw``."""
+        unit = _icosphere()
+        return self.server.scene.add_batched_meshes_simple(
+            name,
+            unit[0],
+            unit[1],
+            batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(radii), 1)),
+            batched_positions=np.zeros((len(radii), 3)),
+            batched_scales=radii,
+            batched_colors=np.tile(np.array(colour, np.uint8), (len(radii), 1)),
+        )
+
     def _show_true(self, visible: bool) -> None:
         for handle in self._true:
             handle.visible = visible
@@ -253,7 +275,11 @@ class LiveView:
 
     def _draw(self, step: LoopStep) -> None:
         state = step.state
-        self._robot.batched_positions = state.p_spheres
+        for part, handle in self._spheres.items():
+            handle.batched_positions = state.p_spheres[self._held if part == "held" else ~self._held]
+        if self._arm is not None:
+            for handle, p, wxyz in zip(self._links, *self._arm.poses(step.reading.q), strict=True):
+                handle.position, handle.wxyz = p, wxyz
         result = step.result
         h = np.zeros(0)
         if self.semantic is not None:
