@@ -134,3 +134,21 @@ def test_bench_on_a_generated_tabletop_reports_max_and_daqps_own_solve(capsys):
     assert doc["daqp_solve_us"] == doc["solvers"]["daqp"]["solve_us"]
     ratio = doc["step_us"]["median"] / doc["daqp_solve_us"]["median"]
     assert doc["step_over_daqp_solve"] == pytest.approx(ratio, rel=0.01)
+
+
+def test_recoveries_are_one_line_per_mode_not_a_warning_each_and_the_same_every_run(capsys):
+    """Issue 32: the demo printed 66-105 'unsafe state' warnings beside a 0.00 % table."""
+    scene = str(SCENE_DIR / "balloons_paper_towel_knife.yaml")
+    runs = []
+    for _ in range(2):
+        assert main(["eval", scene, "--modes", "semantic", "--episodes", "5", "--duration", "5"]) == 0
+        runs.append(capsys.readouterr())
+    out, err = runs[0]
+    assert "unsafe state" not in err and "WARNING" not in err, err
+    line = next(x for x in out.splitlines() if "recovering from its own margins" in x)
+    assert "the true shapes and constraints were never violated" in line, line
+
+    def figures(text):  # every line but the wall times
+        return [x for x in text.splitlines() if "of wall time" not in x]
+
+    assert figures(runs[1].out) == figures(out)  # same seed, same figures and lines

@@ -54,9 +54,9 @@ def format_recovering(summaries: list[dict]) -> str:
     episodes = sum(x["recovering_episodes"] for x in summaries)
     touched = sum(x["violating_steps"] for x in summaries)
     truth = (
-        "the true shapes were never touched"
+        "the true shapes and constraints were never violated"
         if touched == 0
-        else f"{touched} steps violated the true shapes (above)"
+        else f"{touched} physics steps violated the true constraints (the table above)"
     )
     return (
         f"recovering from its own margins for {steps} filter steps ({seconds:.1f} s) in {episodes} "
