@@ -9,7 +9,9 @@ version and CPU (``compiled.package_key``) is in the cache folder, it compiles t
 the filter's kernels in two processes side by side (one per group, so both cores work), says
 so, prints the elapsed time every PROGRESS_S, and leaves the marker. A warm cache costs one
 hash of the sources (about 20 ms). A group that fails is only reported: its kernels then
-compile on first use, as without this module.
+compile on first use, as without this module. ``pip install .`` runs it while it builds the
+wheel (``setup.py``), so an installed semsafe starts with its kernels compiled; an editable
+install, or another numba, compiles them at the first command instead.
 """
 
 from __future__ import annotations
