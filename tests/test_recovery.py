@@ -44,11 +44,12 @@ def test_an_unsafe_start_recovers_sideways_within_the_target(case, caplog):
     scene = load_scene(SCENE_DIR / f"{scene_name}.yaml")
     setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(start)))
     filt = setup.make_filter("semantic", 45.0)
-    with caplog.at_level(logging.WARNING, logger="semsafe.control.certifier.safety_filter"):
+    with caplog.at_level(logging.INFO, logger="semsafe.control.certifier.loop_state"):
         first = filt.step(setup.start_q, np.zeros(7))
     assert first.status is FilterStatus.RECOVERING and not first.status.stopped
     assert f"semantic/{region}/above" in first.detail and np.abs(first.u_cert).max() > 0.05
-    assert any("unsafe state" in r.message for r in caplog.records)
+    # logged once, at info: runs count recoveries and report them in one line (issue 32)
+    assert [r.levelname for r in caplog.records if "unsafe state" in r.message] == ["INFO"]
     result = Simulation(setup).run(
         lambda t, p, R: np.zeros(6), setup.make_filter("semantic", 45.0), 45.0, 3.0
     )
@@ -84,13 +85,16 @@ def test_eval_reports_unsafe_starts_and_time_to_safe(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["scenes"][0]["results"]["semantic"]["recovery_s"] is None
 
 
-def test_recoveries_are_logged_and_quiet_silences_them(tmp_path, capsys):
+def test_recoveries_are_summed_up_logged_with_v_and_quiet_silences_them(tmp_path, capsys):
     text = (SCENE_DIR / "laptop_books_cup_of_water.yaml").read_text()
     path = tmp_path / "unsafe.yaml"
     path.write_text(text + f"\nstart_q: {ABOVE_THE_LAPTOP}\n")
     argv = ["eval", str(path), "--modes", "semantic", "--episodes", "1", "--duration", "1", "--workers", "1"]
     assert main(argv) == 0
-    assert "semsafe: WARNING: unsafe state: recovering from semantic/laptop/above" in capsys.readouterr().err
+    out, err = capsys.readouterr()
+    assert "unsafe state" not in err and "recovering from its own margins for " in out
+    assert main(["-v", *argv]) == 0
+    assert "semsafe: INFO: unsafe state: recovering from semantic/laptop/above" in capsys.readouterr().err
     assert main(["--quiet", *argv]) == 0
     assert "unsafe state" not in capsys.readouterr().err
 
