@@ -8,6 +8,7 @@ import pytest
 
 from semsafe.cli.main import main
 from semsafe.sim.scenes import SCENE_DIR
+from semsafe.world.safety_map import load_safety_map
 
 
 def test_eval_json_document(capsys):
@@ -89,6 +90,13 @@ def test_demo_runs_the_chain_from_pixels_and_writes_json_plot_and_maps(tmp_path,
         assert scene["results"]["semantic"]["violating_steps"] == 0, scene["scene"]
     assert (out / "demo.png").stat().st_size > 10_000
     assert (out / "maps" / "laptop_books_cup_of_water" / "safety_map.yaml").is_file()
+    knife = out / "maps" / "balloons_paper_towel_knife"
+    # the map names its own scene file (its frames were rendered for the cup-of-water row), and
+    # keeps its clouds, so that it can be refitted
+    assert load_safety_map(knife).provenance["scene_file"].endswith("balloons_paper_towel_knife.yaml")
+    capsys.readouterr()
+    assert main(["fit", str(knife), "--json"]) == 0
+    assert set(json.loads(capsys.readouterr().out)["objects"]) == {"paper towel", "balloons_1", "balloons_2"}
 
 
 def test_bench_json(capsys):
@@ -152,3 +160,12 @@ def test_recoveries_are_one_line_per_mode_not_a_warning_each_and_the_same_every_
         return [x for x in text.splitlines() if "of wall time" not in x]
 
     assert figures(runs[1].out) == figures(out)  # same seed, same figures and lines
+
+
+def test_a_session_is_not_scored_against_another_scene(tmp_path, capsys):
+    from semsafe.control.runtime.session_log import SessionLog
+
+    session = SessionLog(("x",), 45.0, "semantic", "laptop_books_cup_of_water").save(tmp_path / "run.npz")
+    assert main(["eval", str(SCENE_DIR / "books_cup_of_water.yaml"), "--session", str(session)]) == 2
+    err = capsys.readouterr().err
+    assert "was recorded on scene 'laptop_books_cup_of_water', not 'books_cup_of_water'" in err, err
