@@ -26,7 +26,9 @@ class BuildPyWithKernels(build_py):
         if os.environ.get("SEMSAFE_NO_PRECOMPILE") or getattr(self, "editable_mode", False):
             return  # an editable install runs the sources in place: their caches fill on first use
         env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-        env["PYTHONPATH"] = os.path.abspath(self.build_lib)
+        # pip's isolated build environment is reached through PYTHONPATH too: keep it, after ours
+        paths = [os.path.abspath(self.build_lib), env.get("PYTHONPATH")]
+        env["PYTHONPATH"] = os.pathsep.join(p for p in paths if p)
         if subprocess.run([sys.executable, "-c", COMPILE], env=env, check=False).returncode != 0:
             print("semsafe: kernels not compiled at install; they compile on first use", file=sys.stderr)
 
