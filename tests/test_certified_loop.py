@@ -136,3 +136,29 @@ def test_franky_sim_loop_is_certified_and_stops_on_stall_and_on_a_killed_server(
         assert all(np.all(r[4] == 0) for r in log.rows if r[7])
     finally:
         robot.close()
+
+
+def interrupting(source, at, wrapped):
+    """The source, raising at ``at`` s Ctrl+C's KeyboardInterrupt, wrapped in a SystemError as
+    numba's kernel loader wraps it (``wrapped``), or a SystemError of its own (not wrapped)."""
+
+    def interrupted(t, state):
+        if t >= at:
+            if not wrapped:
+                raise SystemError("a fault of its own")
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as exc:
+                raise SystemError("returned a result with an exception set") from exc
+        return source(t, state)
+
+    return interrupted
+
+
+def test_ctrl_c_inside_a_kernel_load_ends_the_run_as_ctrl_c_and_other_faults_still_raise(setup):
+    with Recording(setup) as robot:
+        report, _ = run(robot, setup, interrupting(careless(setup), 0.5, True), 3.0)
+        assert report.interrupted and report.duration < 3.0  # it ended there, not at its 3 s
+        assert np.all(robot.commanded() == 0.0)  # the arm was left at zero velocity
+        with pytest.raises(SystemError, match="a fault of its own"):
+            run(robot, setup, interrupting(careless(setup), 0.5, False), 3.0)

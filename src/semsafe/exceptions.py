@@ -1,4 +1,4 @@
-"""Exceptions of semsafe: one root, one subclass per failure."""
+"""Exceptions of semsafe: one root, one subclass per failure; and how to tell Ctrl+C's."""
 
 from __future__ import annotations
 
@@ -106,3 +106,13 @@ class FrameError(SemsafeError):
 
 class RobotConnectionError(SemsafeError):
     """A robot (real or simulated) cannot be reached, or refused a command."""
+
+
+def interrupted_by_ctrl_c(exc: BaseException | None) -> bool:
+    """Whether ``exc`` is Ctrl+C's KeyboardInterrupt, or was caused by one: numba's loader turns
+    a KeyboardInterrupt raised while it loads a cached kernel into a SystemError."""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False

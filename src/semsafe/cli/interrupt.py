@@ -5,11 +5,11 @@ terminate their workers, ``worker_pool``) and ``main`` prints one line. That exc
 lost (raised inside a ``__del__`` or a callback, Python prints "Exception ignored" and goes on)
 or wait on a long C call (a render), so the first SIGINT also arms a timer: if the process still
 runs GRACE_S later, it terminates its worker processes, prints the line and exits 130 at once.
-A second Ctrl+C exits at once. Any exception raised after Ctrl+C counts as the interrupt:
-numba's loader turns a KeyboardInterrupt raised while it loads a cached kernel into a
-SystemError. For ``teleop`` and ``view`` Ctrl+C is the normal stop (the loop ends, the summary
-is printed and the ``--record`` file written): no timer is armed, and a second Ctrl+C still
-exits at once.
+A second Ctrl+C exits at once. A SystemError caused by the KeyboardInterrupt counts as it:
+numba's loader turns a KeyboardInterrupt raised while it loads a cached kernel into one
+(``exceptions.interrupted_by_ctrl_c``). For ``teleop`` and ``view`` Ctrl+C is the normal stop
+(the loop ends, the summary is printed and the ``--record`` file written): no timer is armed,
+and a second Ctrl+C still exits at once.
 """
 
 from __future__ import annotations
@@ -44,11 +44,6 @@ class InterruptHandler:
     def __exit__(self, *exc) -> None:
         if self._previous is not None:
             signal.signal(signal.SIGINT, self._previous)
-
-    @property
-    def pressed(self) -> bool:
-        """Whether Ctrl+C was pressed."""
-        return self._pressed > 0
 
     def say(self) -> None:
         """Print the one line, once."""

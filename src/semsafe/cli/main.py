@@ -19,7 +19,7 @@ from collections.abc import Callable, Sequence
 
 from semsafe.cli.arg_types import duration, positive_int, rate, renamed
 from semsafe.cli.interrupt import INTERRUPTED, InterruptHandler
-from semsafe.exceptions import SemsafeError
+from semsafe.exceptions import SemsafeError, interrupted_by_ctrl_c
 
 
 def configure_logging(verbose: int, quiet: bool) -> None:
@@ -307,8 +307,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         except KeyboardInterrupt:  # Ctrl+C: one line (cli.interrupt)
             interrupt.say()
             return INTERRUPTED
-        except Exception:
-            if interrupt.pressed:  # raised by the interrupt (numba's loader turns it into SystemError)
+        except SystemError as exc:
+            if interrupted_by_ctrl_c(exc):
                 interrupt.say()
                 return INTERRUPTED
             raise

@@ -36,7 +36,7 @@ import numpy as np
 
 from semsafe.control.certifier.safety_filter import FilterResult, SafetyFilter
 from semsafe.control.runtime.diff_ik import DifferentialIK
-from semsafe.exceptions import InvalidInputError, RobotConnectionError
+from semsafe.exceptions import InvalidInputError, RobotConnectionError, interrupted_by_ctrl_c
 from semsafe.robots.interface import JointReading, RobotInterface
 from semsafe.robots.kinematics import Kinematics, KinematicsState
 
@@ -186,7 +186,9 @@ class CertifiedLoop:
             raise InvalidInputError(f"duration must be a positive number of seconds, got {duration}")
         try:
             self._warm_up()
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, SystemError) as exc:
+            if not interrupted_by_ctrl_c(exc):
+                raise
             self.robot.stop()
             return LoopReport(interrupted=True)
         gc.freeze()  # O(1); a gc.collect() first would delay the start by a full collection
@@ -208,7 +210,9 @@ class CertifiedLoop:
                     time.sleep(pause)
                 else:
                     next_t = time.monotonic()  # behind: do not try to catch up
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, SystemError) as exc:
+            if not interrupted_by_ctrl_c(exc):
+                raise
             report.interrupted = True
         finally:
             self._running = False
