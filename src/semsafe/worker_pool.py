@@ -17,14 +17,15 @@ from contextlib import contextmanager
 from multiprocessing.context import BaseContext
 
 
-def _ignore_sigint() -> None:
+def ignore_sigint() -> None:
+    """In a child process: leave Ctrl+C to the parent, which terminates its children."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextmanager
 def worker_pool(workers: int, mp_context: BaseContext | None = None) -> Iterator[ProcessPoolExecutor]:
     """A pool of ``workers`` processes (module doc); ``mp_context`` as in ``ProcessPoolExecutor``."""
-    pool = ProcessPoolExecutor(workers, mp_context=mp_context, initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(workers, mp_context=mp_context, initializer=ignore_sigint)
     try:
         yield pool
     except BaseException:

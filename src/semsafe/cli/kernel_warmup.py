@@ -17,11 +17,11 @@ install, or another numba, compiles them at the first command instead.
 from __future__ import annotations
 
 import multiprocessing
-import signal
 import sys
 import time
 
 from semsafe.compiled import cache_folder, package_key
+from semsafe.worker_pool import ignore_sigint
 
 PROGRESS_S = 5.0
 """[s] Longest silence while compiling."""
@@ -60,7 +60,7 @@ GROUPS = {"fit": _fit_kernels, "filter": _filter_kernels}
 
 def _compile(name: str) -> None:
     """Run one group in a child process; Ctrl+C is the parent's to handle (it terminates us)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    ignore_sigint()
     GROUPS[name]()
 
 

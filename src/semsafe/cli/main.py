@@ -304,14 +304,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         except SemsafeError as exc:
             print(f"semsafe: error: {exc}", file=sys.stderr)
             return 2
-        except KeyboardInterrupt:  # Ctrl+C: one line (cli.interrupt)
+        except (KeyboardInterrupt, SystemError) as exc:  # Ctrl+C: one line (cli.interrupt)
+            if not interrupted_by_ctrl_c(exc):
+                raise
             interrupt.say()
             return INTERRUPTED
-        except SystemError as exc:
-            if interrupted_by_ctrl_c(exc):
-                interrupt.say()
-                return INTERRUPTED
-            raise
 
 
 if __name__ == "__main__":
