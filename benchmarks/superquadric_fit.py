@@ -38,7 +38,13 @@ from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.geometry.shapes.single_view import KINDS, single_view_case
 from semsafe.geometry.shapes.superquadric import Superquadric
-from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_superquadric, sample_union
+from semsafe.geometry.shapes.surface_sampling import (
+    camera_facing,
+    corrupt,
+    even_subsample,
+    sample_superquadric,
+    sample_union,
+)
 
 DENSE = 40_000
 SCALES = (0.01, 0.1, 10.0, 100.0)
@@ -254,7 +260,7 @@ def union_table(args: argparse.Namespace) -> None:
     for name, parts in union_shapes().items():
         rng = np.random.default_rng(args.first_seed)
         surface, _ = sample_union(parts, DENSE // len(parts), rng)
-        clouds[name] = corrupt(surface[rng.choice(len(surface), 2000, replace=False)], 0.001, 0.0, rng)
+        clouds[name] = corrupt(even_subsample(surface, 2000, 0.003, rng), 0.001, 0.0, rng)
     if args.ems:  # EMS's own multi-part clouds, in its own units
         from semsafe.geometry.pointcloud_io import load_points
 

@@ -343,31 +343,6 @@ def test_surface_noise_reads_the_sensor_noise_off_a_curved_cloud(noise):
     assert len(fit_union(cloud, max_parts=4).parts) == 1
 
 
-def test_a_split_within_the_rms_noise_of_the_best_wins_by_its_smaller_volume():
-    """Candidate splits whose pooled RMS differs by less than 1 / sqrt(2 n) are a tie that the
-    smaller union settles; a clearly better RMS wins whatever its volume."""
-    from dataclasses import replace
-
-    from semsafe.geometry.fitting.union_fit import _best_split
-
-    rng = np.random.default_rng(0)
-    sq = Superquadric(np.zeros(3), np.eye(3), np.array([0.1, 0.06, 0.04]), np.array([0.5, 0.5]))
-    fit = fit_superquadric(corrupt(sample_superquadric(sq, 500, rng)[0], 0.001, 0.0, rng))
-    idx = np.arange(len(fit.inliers))
-
-    def split(rms: float, grow: float) -> list:
-        bigger = replace(fit.envelope, scale=fit.envelope.scale * grow)
-        return [(idx, replace(fit, rms=rms, envelope=bigger))] * 2
-
-    n = 2 * int(fit.inliers.sum())
-    tie = 1.0 / np.sqrt(2 * n)
-    small, large = split(0.0020 * (1 + 0.5 * tie), 1.0), split(0.0020, 1.2)
-    assert _best_split([large, small], n)[1] is small
-    clearly_better = split(0.0020 * (1 - 2 * tie), 1.2)
-    assert _best_split([small, clearly_better], n)[1] is clearly_better
-    assert _best_split([], n) == (np.inf, None)
-
-
 def test_neighbours_within_a_subset_are_the_subsets_own():
     """One query of the cloud gives every subset's k nearest neighbours, as a tree of the
     subset finds them (``cloud_neighbours``), also where the subset is too thin for the list."""

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.geometry.fitting.hull_enclosure import enclosing_superquadric
+from semsafe.geometry.fitting.hull_enclosure import enclosing_grown_hull
 from semsafe.geometry.fitting.single_fit import grown_to_contain, nearest_neighbours, sparse_outliers
 from semsafe.geometry.fitting.union_fit import UnionFit, fit_union, inside_union
 from semsafe.geometry.fitting.unseen_space import unseen_ends
@@ -174,8 +174,6 @@ def _with_unseen_space(
     superquadrics that hold the convex hull of its points, foot and far ends, grown by
     EDGE_SPACINGS point spacings (``hull_enclosure``). Last, every point of ``everything`` (the
     whole cloud's dense points), the foot and the far ends is held as in ``_holding``."""
-    from scipy.spatial import ConvexHull, QhullError
-
     nearest = np.argmin(np.stack([np.abs(part.distances(dense)) for part in union.parts], axis=1), axis=1)
     foot_part = np.argmin(np.stack([np.abs(p.distances(foot)) for p in union.parts], axis=1), axis=1)
     grown = list(envelopes)
@@ -185,17 +183,10 @@ def _with_unseen_space(
             continue
         points = dense[nearest == k]
         cloud = np.vstack([points, foot[foot_part == k], ends])
-        try:
-            hull = ConvexHull(cloud)
-        except QhullError:  # flat or too few points: the growth below still holds them
-            continue
-        # past a face seen edge-on the outermost points stop up to a point spacing short of the
-        # true edge: the hull's vertices move out from its centre by EDGE_SPACINGS spacings
-        vertices = cloud[hull.vertices]
         spacing = float(np.median(nearest_neighbours(points, 1)[0]))
-        out = vertices - vertices.mean(axis=0)
-        out /= np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-12)
-        grown[k] = enclosing_superquadric(vertices + EDGE_SPACINGS * spacing * out, union.parts[k].fitted)
+        enclosure = enclosing_grown_hull(cloud, union.parts[k].fitted, EDGE_SPACINGS * spacing)
+        if enclosure is not None:  # flat or too few points: the growth below still holds them
+            grown[k] = enclosure
     return _holding(union, np.vstack([everything, foot, hidden]), grown)
 
 

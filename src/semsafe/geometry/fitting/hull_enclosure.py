@@ -71,6 +71,22 @@ def enclosing_superquadric(vertices: np.ndarray, fitted: Superquadric) -> Superq
     return best_upright if best_upright.volume() <= UPRIGHT_PREFERENCE * best.volume() else best
 
 
+def enclosing_grown_hull(points: np.ndarray, fitted: Superquadric, grow: float) -> Superquadric | None:
+    """``enclosing_superquadric`` of the convex hull of ``points`` (M, 3) with its vertices moved
+    out from their centre by ``grow`` [m]: past a face seen edge-on, and where two parts of a
+    union meet, the outermost points stop up to a point spacing short of the true edge. None
+    when the points span no volume (flat, or too few)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        vertices = points[ConvexHull(points).vertices]
+    except QhullError:
+        return None
+    out = vertices - vertices.mean(axis=0)
+    out /= np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-12)
+    return enclosing_superquadric(vertices + grow * out, fitted)
+
+
 def _is_upright(sq: Superquadric) -> bool:
     """Whether one of ``sq``'s axes is vertical (its regions are then prisms of its own
     cross-section, ``world.envelope_regions``)."""

@@ -1,35 +1,43 @@
-"""Unions of superquadrics for non-convex clouds (a laptop's base and screen, an L bracket).
+"""Unions of superquadrics for non-convex clouds (a laptop's base and screen, a cat's legs).
 
-Recursive splitting by fit residual: one superquadric is fitted (isolated outliers are dropped
-once, by this first fit); while fewer than ``max_parts`` parts exist, the part that fits its
-points worst (largest inlier RMS residual) is tried in two, unless its RMS residual is within
-NOISE_RATIO of the cloud's own noise (``surface_noise``: no split fits better than the sensor
-measures; single shapes read 1.0-1.5, a laptop or an L bracket fitted whole 1.6-6).
+Hierarchical splitting, as hierarchical EMS does it, guided by the fit's own misfit: one
+superquadric is fitted (isolated outliers are dropped once, by this first fit); while fewer
+than ``max_parts`` parts exist, the part that fits its points worst (largest inlier RMS
+residual) is tried in two or more, unless its RMS residual is within NOISE_RATIO of the
+cloud's own noise (``surface_noise``: no split fits better than the sensor measures; single
+shapes read 1.0-1.5, a laptop or an L bracket fitted whole 1.6-6).
 
-Candidate splits are seeded k-means, the dominant RANSAC plane (inliers vs rest) and the best
+Candidate splits: seeded k-means, the dominant RANSAC plane (inliers vs rest), the best
 ``CUT_CANDIDATES`` planar cuts across the world and principal axes (ranked by the summed
-bounding-box volume of the halves). Both halves of every candidate are fitted, given one
-round of nearest-surface reassignment (``_reassigned``) and refitted. Among the candidates
-whose two envelopes together take at least ``min_gain`` less volume than the parent's, the
-smallest pooled RMS residual wins, or, among those within that RMS's own relative standard
-error 1 / sqrt(2 n) of it (n points: a difference the noise can make), the smallest summed
-envelope volume; a split into plates only wins over one with a solid part when its RMS is
-within the single fit's TIE_TOLERANCE (``_best_split``). It is kept when its
-misfit, sqrt(rms^2 - noise^2), is below ``split_ratio`` times the parent's (the parent did not
-follow the points: a fit that follows them is not improved by a split beyond the noise);
-otherwise the part is
-final. The number of parts is thereby chosen by the data, bounded by ``max_parts``.
+bounding-box volume of the halves), and EMS's own split (``_split_misfits``): the core one
+superquadric explains, found by trimming, and the connected clusters of the points it does
+not (legs, a head, a tail). Every part of every candidate is fitted, given one round of
+nearest-surface reassignment (``_reassigned``) and refitted. A candidate is scored by the RMS
+distance of the part's points to the boundary of the union of its parts' surfaces
+(``union_distances``: a point buried inside another part is as far from the union as it lies
+deep, so parts that swallow each other's points do not score as well as they fit their
+own). Among candidates whose envelopes take at most MAX_GROWTH more volume than the parent's,
+the smallest score wins, or, among those within its relative standard error 1 / sqrt(2 n) of
+it (n points: a difference the noise can make), the smallest summed envelope volume; a split
+into plates only wins over one with a solid part when its score is within the single fit's
+TIE_TOLERANCE (``_best_split``). It is kept when its misfit, sqrt(rms^2 - noise^2), is below
+``split_ratio`` times the parent's, measured the same way; otherwise the part is final. The
+number of parts is thereby chosen by the data, bounded by ``max_parts``.
 
-Two final rounds of reassignment let the parts run on to their true ends where they meet.
-A part refitted after reassignment, or with the shared points below, is refined from its
-previous fit (``fit_superquadric``'s ``start``) instead of searched from scratch. (The figures
-behind these choices: ``docs/benchmarks/superquadric_fit.md``.)
-Last, every part of a split cloud is refitted on its points plus the other parts' points that
-lie on its surface run on (``_shared``: the arms of an L bracket through its corner, a
-laptop's screen down to its base), on a subsample of FINAL_FIT_POINTS instead of 300: a
-part's extent is set by the few points on its narrow faces (a screen's 1 cm edges), and 300
-of 1,000 points left its outline millimetres short (the laptop's screen edges outside its
-envelope). Each part keeps the conservative envelope of ``fit_superquadric``.
+Then parts that do not pay for themselves are merged away (``_without_redundant``: without
+them the cloud lies as near the union, within the standard error), two rounds of
+reassignment let the parts run on to their true ends where they meet, and every part of a
+split cloud is refitted on its points plus the other parts' points that lie on its surface
+run on (``_shared``: the arms of an L bracket through its corner, a laptop's screen down to
+its base), on a subsample of FINAL_FIT_POINTS instead of 300 (a part's extent is set by the
+few points on its narrow faces), where that keeps the cloud as near the union
+(``_run_on_where_it_fits``: a cat's leg run on into its body would bury the body). A part
+refitted after reassignment is refined from its previous fit (``fit_superquadric``'s
+``start``) instead of searched from scratch. Last, a part's envelope is the smaller of the
+conservative envelope of ``fit_superquadric`` and the enclosure of its inliers' convex hull
+grown by the point spacing (``_hull_bounded``), which keeps the union near the cloud's hull.
+(The figures behind these choices: ``docs/benchmarks/superquadric_fit.md`` and
+``benchmarks/superquadric_fit.py --tables union``.)
 """
 
 from __future__ import annotations
@@ -39,14 +47,18 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.cluster.vq import kmeans2
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.fitting.cloud_neighbours import CloudNeighbours
 from semsafe.geometry.fitting.cloud_units import CloudUnits
+from semsafe.geometry.fitting.hull_enclosure import enclosing_grown_hull
 from semsafe.geometry.fitting.plane_hypotheses import best_supported_plane
 from semsafe.geometry.fitting.single_fit import (
+    BAND_SIGMAS,
     MAX_FIT_POINTS,
     MIN_THICKNESS,
     NEIGHBOURS,
@@ -54,17 +66,25 @@ from semsafe.geometry.fitting.single_fit import (
     SuperquadricFit,
     checked_points,
     fit_in_units,
+    grown_to_contain,
     principal_frame,
     validate_viewpoints,
 )
 from semsafe.geometry.shapes.superquadric import Superquadric
 
+Part = tuple[np.ndarray, SuperquadricFit]
+"""A part of a union being fitted: the indices of its points in the cloud, and their fit."""
 CUT_CANDIDATES = 2
 REASSIGN_ROUNDS = 2
 FINAL_FIT_POINTS = 1000
 NOISE_RATIO = 1.5
 SHARED_SIGMAS = 2.0
 RUN_ON_RATIO = 0.5
+SPLIT_RATIO = 0.95
+MAX_GROWTH = 0.2
+CORE_ROUNDS = 2
+CORE_QUANTILE = 0.6
+LINK_SPACINGS = 2.5
 NOISE_NEIGHBOURS = 16
 """Points of a patch in ``surface_noise`` (each point and its 15 nearest others)."""
 
@@ -107,14 +127,25 @@ def inside_union(envelopes: Sequence[Superquadric], points: np.ndarray, toleranc
     return inside
 
 
+def union_distances(points: np.ndarray, fits: Sequence[SuperquadricFit]) -> np.ndarray:
+    """Distances (N,) [m] of ``points`` (N, 3) to the boundary of the union of the ``fits``'
+    surfaces, from each fit's residual d_k (``distances``, negative inside): a point outside
+    every part is min_k |d_k| from the boundary; one inside some parts must leave each of
+    them, so it is max_k -d_k (the deepest) from it (a point of a cat's leg buried in the
+    superquadric of its body is as far from the union's surface as it lies deep in the body)."""
+    d = np.stack([f.distances(points) for f in fits], axis=1)
+    depth = np.max(-d, axis=1)
+    return np.where(depth > 0.0, depth, np.min(np.abs(d), axis=1))
+
+
 def fit_union(
     points: np.ndarray,
     max_parts: int = 4,
     seed: int = 0,
-    min_gain: float = 0.2,
+    max_growth: float = MAX_GROWTH,
     min_points: int = 30,
     measured: bool = True,
-    split_ratio: float = 0.7,
+    split_ratio: float = SPLIT_RATIO,
     viewpoints: np.ndarray | None = None,
 ) -> UnionFit:
     """Fit a union of at most ``max_parts`` superquadrics to ``points`` (N, 3), in the fit's own
@@ -126,7 +157,7 @@ def fit_union(
     views = validate_viewpoints(viewpoints)
     units = CloudUnits.of(pts)
     union = _fit_union_in_units(
-        units.to_fit(pts), max_parts, seed, min_gain, min_points, measured, split_ratio, units.to_fit(views)
+        units.to_fit(pts), max_parts, seed, max_growth, min_points, measured, split_ratio, units.to_fit(views)
     )
     return UnionFit(tuple(units.fit_to_cloud(part) for part in union.parts), union.labels)
 
@@ -135,7 +166,7 @@ def _fit_union_in_units(
     pts: np.ndarray,
     max_parts: int,
     seed: int,
-    min_gain: float,
+    max_growth: float,
     min_points: int,
     measured: bool,
     split_ratio: float,
@@ -197,28 +228,35 @@ def _fit_union_in_units(
             (c for c in _split_cuts(pts, kept, min_points) if c is not None),
             key=lambda c: sum(_box_volume(pts[k]) for k in c),
         )
+        budget = max_parts - len(parts) - len(done)
         candidates = [
             c
-            for c in (_split_kmeans(pts, kept, seed, min_points), _split_plane(pts, kept, seed, min_points))
+            for c in (
+                _split_kmeans(pts, kept, seed, min_points),
+                _split_plane(pts, kept, seed, min_points),
+                _split_misfits(pts, kept, fit, fit_part, cloud, noise, min_points, budget),
+            )
             if c is not None
         ] + cuts[:CUT_CANDIDATES]
         fitted = [
             _reassigned(pts, [(c, fit_part(c)) for c in children], fit_part, min_points)
             for children in candidates
         ]
-        smaller = [f for f in fitted if _volume(f) <= (1.0 - min_gain) * fit.envelope.volume()]
-        rms, best = _best_split(smaller, len(kept))
-        if best is None or misfit(rms) > split_ratio * misfit(fit.rms):
+        eligible = [f for f in fitted if _volume(f) <= (1.0 + max_growth) * fit.envelope.volume()]
+        rms, best = _best_split(pts[kept], eligible)
+        if best is None or misfit(rms) > split_ratio * misfit(_union_rms(pts[kept], [(kept, fit)])):
             done.append((idx, fit))
             continue
         parts.extend(best)
-    parts += done
+    parts = _without_redundant(pts, parts + done, fit_part)
     for _ in range(REASSIGN_ROUNDS):
         parts = _reassigned(pts, parts, fit_part, min_points)
     if len(parts) > 1:
+        parts = _run_on_where_it_fits(pts, parts, _shared(pts, parts, cloud), fit_part)
+        spacing = float(np.median(cloud.within(dense, 1)[0]))
         parts = [
-            (idx, fit_part(idx, max_fit_points=FINAL_FIT_POINTS, start=fit))
-            for idx, (_, fit) in zip(_shared(pts, parts, cloud), parts, strict=True)
+            (idx, _hull_bounded(pts[np.union1d(idx[fit.inliers], np.setdiff1d(seam, idx))], fit, spacing))
+            for (idx, fit), seam in zip(parts, _shared(pts, parts, cloud, doubled=False), strict=True)
         ]
     labels = np.full(len(pts), -1)
     for k, (idx, fit) in enumerate(parts):
@@ -276,7 +314,8 @@ def _reassigned(
     passes nearest, by the residual each part's fit used (one round of a hard-assignment EM
     fit): a cut through the corner where two parts meet gives each part a piece of the other;
     reassigned, the parts run on to their true ends and overlap there. A part left with fewer
-    than ``min_points`` keeps its old fit."""
+    than ``min_points`` keeps its old points, refitted with the ones it gained (the others
+    have given them up: no point is left to no part)."""
     if len(parts) < 2:
         return parts
     members = np.unique(np.concatenate([idx[~fit.isolated] for idx, fit in parts]))
@@ -285,7 +324,9 @@ def _reassigned(
     refitted = []
     for k, (idx, fit) in enumerate(parts):
         own = members[nearest == k]
-        if len(own) >= min_points and not np.array_equal(own, np.sort(idx[~fit.isolated])):
+        if len(own) < min_points:
+            own = np.union1d(own, idx[~fit.isolated])
+        if not np.array_equal(own, np.sort(idx[~fit.isolated])):
             refitted.append((own, fit_part(own, start=fit)))
         else:
             refitted.append((idx, fit))
@@ -293,10 +334,11 @@ def _reassigned(
 
 
 def _shared(
-    points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]], cloud: CloudNeighbours
+    points: np.ndarray, parts: list[Part], cloud: CloudNeighbours, doubled: bool = True
 ) -> list[np.ndarray]:
     """Every part's point indices, with the points of the others that lie on its surface run
-    on (``_run_on``), within SHARED_SIGMAS of its noise. Where two parts meet, the faces there
+    on (``_run_on``; ``doubled`` False: every scale grown by the point spacing only, the seam
+    where its last points stop), within SHARED_SIGMAS of its noise. Where two parts meet, the faces there
     lie on both: the corner block of an L bracket belongs to either arm, and reassignment gives
     it to one, so the other arm stops at the seam and the block's unseen bottom is left to the
     first arm's end, which only the last points seen on its sides bound. Refitted with the
@@ -305,10 +347,88 @@ def _shared(
     spacing = float(np.median(cloud.within(members, 1)[0][:, 0]))
     shared = []
     for idx, fit in parts:
-        run_on = replace(fit, fitted=_run_on(fit.fitted, spacing))
+        sq = fit.fitted
+        grown = (
+            _run_on(sq, spacing)
+            if doubled
+            else Superquadric(sq.center, sq.rotation, sq.scale + spacing, sq.epsilon)
+        )
+        run_on = replace(fit, fitted=grown)
         near = members[np.abs(run_on.distances(points[members])) <= SHARED_SIGMAS * fit.sigma]
         shared.append(np.union1d(idx, near))
     return shared
+
+
+def _without_redundant(
+    points: np.ndarray,
+    parts: list[tuple[np.ndarray, SuperquadricFit]],
+    fit_part: Callable[..., SuperquadricFit],
+) -> list[tuple[np.ndarray, SuperquadricFit]]:
+    """``parts`` without those that do not pay for themselves, smallest first: a part whose
+    removal keeps the RMS distance of the cloud to the union within its relative standard
+    error 1 / sqrt(2 N) of what it was (its points lie on the others' surfaces, or inside
+    them) is dropped, and each of its points goes to the part whose surface passes nearest,
+    refitted with them (its envelope then holds them)."""
+    members = points[np.unique(np.concatenate([idx for idx, _ in parts]))]
+    tolerance = 1.0 + 1.0 / np.sqrt(2.0 * len(members))
+    for idx in sorted((idx for idx, _ in parts), key=len):
+        if len(parts) == 1:
+            break
+        rest = [part for part in parts if part[0] is not idx]
+        if _union_rms(members, rest) > tolerance * _union_rms(members, parts):
+            continue
+        nearest = np.argmin(np.stack([np.abs(f.distances(points[idx])) for _, f in rest], axis=1), axis=1)
+        parts = [
+            (own, fit)
+            if not (nearest == j).any()
+            else (mine := np.union1d(own, idx[nearest == j]), fit_part(mine, start=fit))
+            for j, (own, fit) in enumerate(rest)
+        ]
+    return parts
+
+
+def _run_on_where_it_fits(
+    points: np.ndarray,
+    parts: list[Part],
+    shared: list[np.ndarray],
+    fit_part: Callable[..., SuperquadricFit],
+) -> list[Part]:
+    """``parts``, each refitted on its points and those of the others it runs on to
+    (``shared``, from ``_shared``; on FINAL_FIT_POINTS): the refit replaces the part where it
+    keeps the RMS distance of the cloud to the union within its relative standard error
+    1 / sqrt(2 N) of what it was (an arm runs on through the corner block of an L bracket
+    without changing the union's surface), and not where it does not (a cat's leg run on into
+    its body would bury the body's points)."""
+    members = points[np.unique(np.concatenate([idx for idx, _ in parts]))]
+    tolerance = 1.0 + 1.0 / np.sqrt(2.0 * len(members))
+    for k, (_, fit) in enumerate(list(parts)):
+        run_on = fit_part(shared[k], max_fit_points=FINAL_FIT_POINTS, start=fit)
+        trial = [*parts[:k], (shared[k], run_on), *parts[k + 1 :]]
+        if _union_rms(members, trial) <= tolerance * _union_rms(members, parts):
+            parts = trial
+    return parts
+
+
+def _hull_bounded(points: np.ndarray, fit: SuperquadricFit, spacing: float) -> SuperquadricFit:
+    """``fit`` of a union's part with an envelope that holds ``points`` (N, 3) (its inliers and
+    the others' points at its seams, where its own last points stop up to a spacing short of
+    the part it meets): the smaller of its envelope grown to hold them and the smallest
+    candidate superquadric that holds their convex hull grown by the cloud's point ``spacing``
+    [m] (``hull_enclosure.enclosing_grown_hull``). A part whose surface does not follow its
+    points (a cat's head as one superquadric) grows its envelope on every side to hold the
+    worst of them, out of the cloud's hull, while the enclosure of their hull stays near it."""
+    outside = points[fit.envelope.gauge(points)[0] > 1.0]
+    envelope = fit.envelope
+    if len(outside):
+        envelope = grown_to_contain(envelope, outside, np.full(len(outside), spacing))
+    enclosure = enclosing_grown_hull(points, fit.fitted, spacing)
+    if enclosure is not None and enclosure.volume() < envelope.volume():
+        envelope = enclosure
+    if envelope is fit.envelope:
+        return fit
+    return replace(
+        fit, envelope=envelope, coverage=1.0, volume_overhead=envelope.volume() / fit.fitted.volume() - 1.0
+    )
 
 
 def _run_on(sq: Superquadric, spacing: float) -> Superquadric:
@@ -324,22 +444,24 @@ def _run_on(sq: Superquadric, spacing: float) -> Superquadric:
     return Superquadric(sq.center, sq.rotation, scale, sq.epsilon)
 
 
-def _pooled_rms(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
-    """RMS residual [m] over the inliers of all ``fits``."""
-    sq = sum(f.rms**2 * f.inliers.sum() for _, f in fits)
-    return float(np.sqrt(sq / max(sum(f.inliers.sum() for _, f in fits), 1)))
-
-
 def _volume(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
     return sum(f.envelope.volume() for _, f in fits)
 
 
+def _union_rms(points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
+    """RMS [m] over ``points`` (N, 3) of their distance to the union of the ``parts``' surfaces
+    (``union_distances``)."""
+    return float(np.sqrt(np.mean(union_distances(points, [f for _, f in parts]) ** 2)))
+
+
 def _best_split(
-    splits: list[list[tuple[np.ndarray, SuperquadricFit]]], n_points: int
+    points: np.ndarray, splits: list[list[tuple[np.ndarray, SuperquadricFit]]]
 ) -> tuple[float, list[tuple[np.ndarray, SuperquadricFit]] | None]:
-    """(pooled RMS [m], split) of the candidate ``splits`` of a part of ``n_points`` points with
-    the smallest pooled RMS, or of the smallest envelope volume among those within the RMS's
-    own relative standard error, 1 / sqrt(2 n), of it (a difference the noise can make: then
+    """(union RMS [m], split) of the candidate ``splits`` of a part's ``points`` (N, 3) with the
+    smallest RMS distance of those points to the union of the split's surfaces
+    (``union_distances``: a part buried in another does not fit the points there, however
+    well it fits its own), or of the smallest envelope volume among those within the RMS's
+    own relative standard error, 1 / sqrt(2 N), of it (a difference the noise can make: then
     the smallest union consistent with the points wins, as the size prior settles a single
     fit); (inf, None) without candidates. A split into plates only (a laptop's base and
     screen) within TIE_TOLERANCE of that RMS, the single fit's own tolerance for a near-tie,
@@ -348,17 +470,17 @@ def _best_split(
     large, and the plate fits the data as well as the fit can tell."""
     if not splits:
         return np.inf, None
-    pooled = [_pooled_rms(f) for f in splits]
-    near = [k for k, r in enumerate(pooled) if r <= (1.0 + 1.0 / np.sqrt(2.0 * n_points)) * min(pooled)]
+    rms = [_union_rms(points, f) for f in splits]
+    near = [k for k, r in enumerate(rms) if r <= (1.0 + 1.0 / np.sqrt(2.0 * len(points))) * min(rms)]
     best = min(near, key=lambda k: _volume(splits[k]))
     plates = [
         k
-        for k, r in enumerate(pooled)
-        if all(f.plate for _, f in splits[k]) and r <= (1.0 + TIE_TOLERANCE) * min(pooled)
+        for k, r in enumerate(rms)
+        if all(f.plate for _, f in splits[k]) and r <= (1.0 + TIE_TOLERANCE) * min(rms)
     ]
     if plates and not all(f.plate for _, f in splits[best]):
         best = min(plates, key=lambda k: _volume(splits[k]))
-    return pooled[best], splits[best]
+    return rms[best], splits[best]
 
 
 @kernel
@@ -404,6 +526,47 @@ def _usable(points: np.ndarray, children: list[np.ndarray], min_points: int) -> 
     if any(_collinear(points[c]) for c in children):
         return None
     return children
+
+
+def _split_misfits(
+    points: np.ndarray,
+    idx: np.ndarray,
+    fit: SuperquadricFit,
+    fit_part: Callable[..., SuperquadricFit],
+    cloud: CloudNeighbours,
+    noise: float,
+    min_points: int,
+    budget: int,
+) -> list[np.ndarray] | None:
+    """The split hierarchical EMS makes: a core that one superquadric explains, and the
+    connected clusters of the points it does not (a cat's legs, head and tail off its body).
+    The core is found by trimming: the fit is refitted CORE_ROUNDS times on the points within
+    the CORE_QUANTILE of its residuals; the points more than BAND_SIGMAS core sigmas (at least
+    the noise) off the core's surface are the misfits, joined into clusters by links shorter
+    than LINK_SPACINGS point spacings. At most ``budget`` - 1 clusters of ``min_points`` or
+    more become parts (the largest); the rest stay with the core."""
+    if len(idx) < 2 * min_points or budget < 2:
+        return None
+    d = np.abs(fit.distances(points[idx]))
+    for _ in range(CORE_ROUNDS):
+        core = idx[d <= np.quantile(d, CORE_QUANTILE)]
+        fit = fit_part(core, start=fit)
+        d = np.abs(fit.distances(points[idx]))
+    misfit = d > BAND_SIGMAS * max(fit.sigma, noise)
+    if misfit.sum() < min_points:
+        return None
+    spacing = float(np.median(cloud.within(idx, 1)[0][:, 0]))
+    off = idx[misfit]
+    pairs = cKDTree(points[off]).query_pairs(LINK_SPACINGS * spacing, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(off), len(off)))
+    _, label = connected_components(graph, directed=False)
+    sizes = np.bincount(label)
+    kept = [k for k in np.argsort(-sizes)[: budget - 1] if sizes[k] >= min_points]
+    if not kept:
+        return None
+    clusters = [off[label == k] for k in kept]
+    rest = np.setdiff1d(idx, np.concatenate(clusters))
+    return _usable(points, [rest, *clusters], min_points)
 
 
 def _split_kmeans(points: np.ndarray, idx: np.ndarray, seed: int, min_points: int) -> list[np.ndarray] | None:

@@ -99,6 +99,19 @@ def sample_union(
     return np.vstack(points), np.vstack(normals)
 
 
+def even_subsample(points: np.ndarray, n: int, cell: float, rng: np.random.Generator) -> np.ndarray:
+    """``n`` of ``points`` (N, 3) [m] (all, if fewer) spread evenly over the surface they sample:
+    one random point per occupied cubic cell of side ``cell`` [m], then ``n`` of those at
+    random, as a voxel filter leaves a sensor's cloud. ``sample_union`` samples every part
+    with the same count, so a mug's small handle is many times denser than its body; an even
+    subsample has the density of a measured cloud."""
+    keys = np.floor(np.asarray(points) / cell).astype(np.int64)
+    order = rng.permutation(len(points))
+    _, first = np.unique(keys[order], axis=0, return_index=True)
+    kept = order[first]
+    return points[kept if len(kept) <= n else rng.choice(kept, n, replace=False)]
+
+
 def _depth_inside(part: Primitive | Superquadric, points: np.ndarray) -> np.ndarray:
     """A positive number for points strictly inside ``part``, <= 0 outside or on it."""
     if isinstance(part, Primitive):
