@@ -106,6 +106,7 @@ def fit_cloud(
         seen = sample[~sparse_outliers(sample)]  # rays and z-buffers from the subsample: the cost
         hidden, source = unseen_ends(seen, viewpoints, support_z, seed=seed)
         envelopes = _with_unseen_space(union, envelopes, seen, foot, hidden, source, dense)
+        envelopes = _one_if_smaller(union, envelopes, np.vstack([dense, foot, hidden]))
     inside = inside_union(envelopes, dense)
     return CloudEnvelope(
         tuple(envelopes),
@@ -188,6 +189,23 @@ def _with_unseen_space(
         if enclosure is not None:  # flat or too few points: the growth below still holds them
             grown[k] = enclosure
     return _holding(union, np.vstack([everything, foot, hidden]), grown)
+
+
+def _one_if_smaller(union: UnionFit, envelopes: list[Superquadric], held: np.ndarray) -> list[Superquadric]:
+    """``envelopes``, or one superquadric for the whole object where it takes less volume than
+    their sum: the enclosure of the convex hull of every point ``held`` (M, 3) (the dense cloud,
+    the foot and the far ends of the unseen space), grown by EDGE_SPACINGS point spacings. Seen
+    from one side, a convex object can be split by its misfits (a rim, the noise of a partial
+    view), and the unseen space behind every part then makes each part as deep as the object:
+    one envelope holds it in less."""
+    if len(envelopes) < 2:
+        return envelopes
+    spacing = float(np.median(nearest_neighbours(held, 1)[0]))
+    largest = max(union.parts, key=lambda part: part.inliers.sum())
+    one = enclosing_grown_hull(held, largest.fitted, EDGE_SPACINGS * spacing)
+    if one is None or one.volume() >= sum(e.volume() for e in envelopes):
+        return envelopes
+    return [one]
 
 
 def grounded(
