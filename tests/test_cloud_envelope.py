@@ -12,7 +12,13 @@ from semsafe.geometry.fitting.single_fit import sparse_outliers
 from semsafe.geometry.fitting.union_fit import fit_union
 from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.shapes.primitives import Primitive
-from semsafe.geometry.shapes.surface_sampling import camera_facing, corrupt, sample_surface, sample_union
+from semsafe.geometry.shapes.surface_sampling import (
+    camera_facing,
+    corrupt,
+    sample_superquadric,
+    sample_surface,
+    sample_union,
+)
 
 
 def _inside_any(envelopes, points: np.ndarray) -> np.ndarray:
@@ -102,3 +108,29 @@ def test_a_map_fitted_in_two_processes_is_the_map_fitted_in_one():
         for ea, eb in zip(a.envelopes, b.envelopes, strict=True):
             np.testing.assert_array_equal(ea.scale, eb.scale)
             np.testing.assert_array_equal(ea.center, eb.center)
+
+
+def test_one_envelope_replaces_the_parts_only_where_it_takes_less_volume():
+    """Two overlapping halves of a ball (their summed volume counts the overlap twice) give way to
+    one envelope holding every point; an L bracket's two arms, whose hull is mostly empty, stay."""
+    from semsafe.geometry.fitting.cloud_envelope import _one_if_smaller
+    from semsafe.geometry.shapes.superquadric import Superquadric
+
+    rng = np.random.default_rng(0)
+    ball = Superquadric(np.zeros(3), np.eye(3), np.full(3, 0.05), np.ones(2))
+    points = corrupt(sample_superquadric(ball, 2000, rng)[0], 0.001, 0.0, rng)
+    union = fit_union(points, max_parts=1)
+    halves = [
+        Superquadric(np.array([x, 0.0, 0.0]), np.eye(3), np.full(3, 0.052), np.ones(2)) for x in (-0.01, 0.01)
+    ]
+    one = _one_if_smaller(union, halves, points)
+    assert len(one) == 1 and one[0].volume() < sum(h.volume() for h in halves)
+    assert np.all(one[0].gauge(points)[0] <= 1.0 + 1e-9)
+    arms = [
+        Primitive("box", (0.3, 0.05, 0.05), np.array([0.15, 0, 0.025]), np.eye(3)),
+        Primitive("box", (0.05, 0.05, 0.25), np.array([0.025, 0, 0.175]), np.eye(3)),
+    ]
+    surface = corrupt(sample_union(arms, 3000, rng)[0], 0.001, 0.0, rng)
+    bracket = fit_union(surface, max_parts=4)
+    assert len(bracket.parts) >= 2
+    assert _one_if_smaller(bracket, bracket.envelopes, surface) == bracket.envelopes

@@ -397,15 +397,21 @@ def _run_on_where_it_fits(
     (``shared``, from ``_shared``; on FINAL_FIT_POINTS): the refit replaces the part where it
     keeps the RMS distance of the cloud to the union within its relative standard error
     1 / sqrt(2 N) of what it was (an arm runs on through the corner block of an L bracket
-    without changing the union's surface), and not where it does not (a cat's leg run on into
-    its body would bury the body's points)."""
+    without changing the union's surface); where it does not (a cat's leg run on into its body
+    would bury the body's points), the part is refitted on its own points, on as many."""
     members = points[np.unique(np.concatenate([idx for idx, _ in parts]))]
     tolerance = 1.0 + 1.0 / np.sqrt(2.0 * len(members))
-    for k, (_, fit) in enumerate(list(parts)):
+    for k, (idx, fit) in enumerate(list(parts)):
         run_on = fit_part(shared[k], max_fit_points=FINAL_FIT_POINTS, start=fit)
         trial = [*parts[:k], (shared[k], run_on), *parts[k + 1 :]]
         if _union_rms(members, trial) <= tolerance * _union_rms(members, parts):
             parts = trial
+        else:  # refitted on its own points, on as many as the run-on refit
+            parts = [
+                *parts[:k],
+                (idx, fit_part(idx, max_fit_points=FINAL_FIT_POINTS, start=fit)),
+                *parts[k + 1 :],
+            ]
     return parts
 
 
