@@ -33,7 +33,7 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.geometry.fitting.cloud_envelope import fit_cloud
 from semsafe.geometry.fitting.single_fit import grown_to_contain
-from semsafe.geometry.fitting.union_fit import fit_union, inside_union, load_kernels
+from semsafe.geometry.fitting.union_fit import fit_union, inside_union, load_kernels, outside_hull_fraction
 from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.geometry.shapes.single_view import KINDS, single_view_case
@@ -230,23 +230,6 @@ def _hierarchical_ems(checkout: Path, cloud: np.ndarray, own_units: bool = False
     ]
 
 
-def _outside_hull(
-    parts: list[Superquadric], cloud: np.ndarray, margin: float, rng: np.random.Generator
-) -> float:
-    """Fraction of the union's volume outside the cloud's convex hull grown by ``margin`` [m]
-    (Monte Carlo, 200,000 samples in the union's bounding box)."""
-    from scipy.spatial import ConvexHull
-
-    from semsafe.geometry.shapes.support_function import bounds
-
-    lo, hi = bounds(parts)
-    samples = rng.uniform(lo, hi, (200_000, 3))
-    samples = samples[inside_union(parts, samples)]
-    hull = ConvexHull(cloud)
-    outside = np.any(samples @ hull.equations[:, :3].T + hull.equations[:, 3] > margin, axis=1)
-    return float(outside.mean()) if len(samples) else 0.0
-
-
 def union_table(args: argparse.Namespace) -> None:
     """Multi-part solids seen all round (2,000 points, 1 mm noise): parts, mean distance of the
     cloud to the fitted union's surface, and the fraction of the union's volume (fitted, and
@@ -284,8 +267,10 @@ def union_table(args: argparse.Namespace) -> None:
             boundary = sample_union(fitted, DENSE // len(fitted), rng)[0]
             distance = 1e3 * float(cKDTree(boundary).query(cloud)[0].mean())
             distance *= 1.0 if not own else 0.3 / float(np.ptp(cloud, axis=0).max())  # at 30 cm
-            outside = 100 * _outside_hull(fitted, cloud, margin, rng)
-            env_outside = f"{100 * _outside_hull(envelopes, cloud, margin, rng):.1f}" if envelopes else "-"
+            outside = 100 * outside_hull_fraction(fitted, cloud, margin, rng)
+            env_outside = (
+                f"{100 * outside_hull_fraction(envelopes, cloud, margin, rng):.1f}" if envelopes else "-"
+            )
             print(
                 f"{name:10s} {method:>6s} {len(fitted):5d} {distance:18.2f} {outside:16.1f} "
                 f"{env_outside:>21s} {fit_ms:8.0f}"

@@ -6,13 +6,12 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from scipy.spatial import ConvexHull, cKDTree
+from scipy.spatial import cKDTree
 
 from semsafe.geometry.fitting.single_fit import fit_superquadric
-from semsafe.geometry.fitting.union_fit import _best_split, fit_union, inside_union, union_distances
+from semsafe.geometry.fitting.union_fit import _best_split, fit_union, outside_hull_fraction, union_distances
 from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.geometry.shapes.superquadric import Superquadric
-from semsafe.geometry.shapes.support_function import bounds
 from semsafe.geometry.shapes.surface_sampling import (
     corrupt,
     even_subsample,
@@ -92,15 +91,6 @@ def _mean_distance(union, cloud: np.ndarray, rng: np.random.Generator) -> float:
     return float(cKDTree(boundary).query(cloud)[0].mean())
 
 
-def _outside_hull(envelopes, cloud: np.ndarray, margin: float, rng: np.random.Generator) -> float:
-    """Fraction of the union of ``envelopes``' volume outside the cloud's hull grown by ``margin``."""
-    lo, hi = bounds(envelopes)
-    samples = rng.uniform(lo, hi, (200_000, 3))
-    samples = samples[inside_union(envelopes, samples)]
-    hull = ConvexHull(cloud)
-    return float(np.any(samples @ hull.equations[:, :3].T + hull.equations[:, 3] > margin, axis=1).mean())
-
-
 def test_a_chair_union_splits_off_its_legs_and_back():
     """A chair (seat, four legs, back) seen all round: the earlier split rules kept it as one
     superquadric 22 mm from its points on average; the union splits it into at least three parts
@@ -124,4 +114,4 @@ def test_a_mug_union_follows_its_handle_and_stays_inside_its_hull():
     assert len(union.parts) >= 2
     assert _mean_distance(union, cloud, rng) < 0.002
     assert union.coverage(surface) >= 0.999
-    assert _outside_hull(union.envelopes, cloud, 0.005, rng) <= 0.10
+    assert outside_hull_fraction(union.envelopes, cloud, 0.005, rng) <= 0.10

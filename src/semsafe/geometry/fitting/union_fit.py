@@ -49,7 +49,7 @@ import numpy as np
 from scipy.cluster.vq import kmeans2
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, cKDTree
 
 from semsafe.compiled import kernel
 from semsafe.exceptions import InvalidInputError
@@ -71,6 +71,7 @@ from semsafe.geometry.fitting.single_fit import (
     validate_viewpoints,
 )
 from semsafe.geometry.shapes.superquadric import Superquadric
+from semsafe.geometry.shapes.support_function import bounds
 
 Part = tuple[np.ndarray, SuperquadricFit]
 """A part of a union being fitted: the indices of its points in the cloud, and their fit."""
@@ -125,6 +126,24 @@ def inside_union(envelopes: Sequence[Superquadric], points: np.ndarray, toleranc
     for env in envelopes:
         inside |= env.gauge(points)[0] <= 1.0 + tolerance
     return inside
+
+
+def outside_hull_fraction(
+    envelopes: Sequence[Superquadric],
+    cloud: np.ndarray,
+    margin: float,
+    rng: np.random.Generator,
+    samples: int = 200_000,
+) -> float:
+    """Fraction of the volume of the union of ``envelopes`` outside the convex hull of ``cloud``
+    (N, 3) grown by ``margin`` [m]: Monte Carlo, ``samples`` uniform in the union's bounding box
+    (the measure of ``benchmarks/superquadric_fit.py``'s union table)."""
+    lo, hi = bounds(list(envelopes))
+    inside = rng.uniform(lo, hi, (samples, 3))
+    inside = inside[inside_union(envelopes, inside)]
+    hull = ConvexHull(cloud)
+    outside = np.any(inside @ hull.equations[:, :3].T + hull.equations[:, 3] > margin, axis=1)
+    return float(outside.mean()) if len(inside) else 0.0
 
 
 def union_distances(points: np.ndarray, fits: Sequence[SuperquadricFit]) -> np.ndarray:
@@ -360,22 +379,19 @@ def _shared(
 
 
 def _without_redundant(
-    points: np.ndarray,
-    parts: list[tuple[np.ndarray, SuperquadricFit]],
-    fit_part: Callable[..., SuperquadricFit],
-) -> list[tuple[np.ndarray, SuperquadricFit]]:
+    points: np.ndarray, parts: list[Part], fit_part: Callable[..., SuperquadricFit]
+) -> list[Part]:
     """``parts`` without those that do not pay for themselves, smallest first: a part whose
     removal keeps the RMS distance of the cloud to the union within its relative standard
     error 1 / sqrt(2 N) of what it was (its points lie on the others' surfaces, or inside
     them) is dropped, and each of its points goes to the part whose surface passes nearest,
     refitted with them (its envelope then holds them)."""
     members = points[np.unique(np.concatenate([idx for idx, _ in parts]))]
-    tolerance = 1.0 + 1.0 / np.sqrt(2.0 * len(members))
     for idx in sorted((idx for idx, _ in parts), key=len):
         if len(parts) == 1:
             break
         rest = [part for part in parts if part[0] is not idx]
-        if _union_rms(members, rest) > tolerance * _union_rms(members, parts):
+        if not _as_near(members, rest, parts):
             continue
         nearest = np.argmin(np.stack([np.abs(f.distances(points[idx])) for _, f in rest], axis=1), axis=1)
         parts = [
@@ -400,11 +416,10 @@ def _run_on_where_it_fits(
     without changing the union's surface); where it does not (a cat's leg run on into its body
     would bury the body's points), the part is refitted on its own points, on as many."""
     members = points[np.unique(np.concatenate([idx for idx, _ in parts]))]
-    tolerance = 1.0 + 1.0 / np.sqrt(2.0 * len(members))
     for k, (idx, fit) in enumerate(list(parts)):
         run_on = fit_part(shared[k], max_fit_points=FINAL_FIT_POINTS, start=fit)
         trial = [*parts[:k], (shared[k], run_on), *parts[k + 1 :]]
-        if _union_rms(members, trial) <= tolerance * _union_rms(members, parts):
+        if _as_near(members, trial, parts):
             parts = trial
         else:  # refitted on its own points, on as many as the run-on refit
             parts = [
@@ -454,10 +469,17 @@ def _volume(fits: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
     return sum(f.envelope.volume() for _, f in fits)
 
 
-def _union_rms(points: np.ndarray, parts: list[tuple[np.ndarray, SuperquadricFit]]) -> float:
+def _union_rms(points: np.ndarray, parts: list[Part]) -> float:
     """RMS [m] over ``points`` (N, 3) of their distance to the union of the ``parts``' surfaces
     (``union_distances``)."""
     return float(np.sqrt(np.mean(union_distances(points, [f for _, f in parts]) ** 2)))
+
+
+def _as_near(points: np.ndarray, trial: list[Part], parts: list[Part]) -> bool:
+    """Whether ``points`` (N, 3) lie as near the union of ``trial`` as of ``parts``: its RMS
+    distance (``_union_rms``) within the RMS's relative standard error 1 / sqrt(2 N) of theirs,
+    a difference the noise can make."""
+    return _union_rms(points, trial) <= (1.0 + 1.0 / np.sqrt(2.0 * len(points))) * _union_rms(points, parts)
 
 
 def _best_split(
