@@ -220,9 +220,14 @@ def _intrinsics(gl_cam, width: int, height: int) -> np.ndarray:
 
 
 def _camera_pose(gl_cam) -> np.ndarray:
-    """T_world_camera in the computer-vision frame (x right, y down, z forward)."""
+    """T_world_camera in the computer-vision frame (x right, y down, z forward). MuJoCo's
+    camera axes are float32, orthonormal to ~1e-7; they are made orthonormal in float64 (Gram-
+    Schmidt, forward kept) so that the pose is a rotation a quaternion (``/tf``) holds exactly."""
     forward = np.array(gl_cam.forward, float)
+    forward /= np.linalg.norm(forward)
     up = np.array(gl_cam.up, float)
+    up -= (up @ forward) * forward
+    up /= np.linalg.norm(up)
     right = np.cross(forward, up)
     T = np.eye(4)
     T[:3, 0], T[:3, 1], T[:3, 2] = right, -up, forward
