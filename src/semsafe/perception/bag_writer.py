@@ -47,7 +47,7 @@ class _Messages:
         self.types = self.store.types
 
     def header(self, t: float, frame_id: str, seq: int = 0):
-        sec, nanosec = divmod(int(round(t * 1e9)), 10**9)
+        sec, nanosec = divmod(round(t * 1e9), 10**9)
         stamp = self.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec)
         extra = {"seq": seq} if self.ros1 else {}
         return self.types["std_msgs/msg/Header"](stamp=stamp, frame_id=frame_id, **extra)
@@ -58,8 +58,12 @@ class _Messages:
     def camera_info(self, header, K: np.ndarray, height: int, width: int):
         P = np.hstack([K, np.zeros((3, 1))]).reshape(-1)
         names = ("D", "K", "R", "P") if self.ros1 else ("d", "k", "r", "p")
-        arrays = dict(zip(names, (np.zeros(5), K.reshape(-1).astype(float), np.eye(3).reshape(-1), P), strict=True))
-        roi = self.types["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False)
+        arrays = dict(
+            zip(names, (np.zeros(5), K.reshape(-1).astype(float), np.eye(3).reshape(-1), P), strict=True)
+        )
+        roi = self.types["sensor_msgs/msg/RegionOfInterest"](
+            x_offset=0, y_offset=0, height=0, width=0, do_rectify=False
+        )
         return self.types["sensor_msgs/msg/CameraInfo"](
             header=header, height=height, width=width, distortion_model="plumb_bob",
             binning_x=0, binning_y=0, roi=roi, **arrays,
@@ -125,7 +129,7 @@ def write_bag(
         def put(topic: str, msg, t: float) -> None:
             if topic not in conns:
                 conns[topic] = writer.add_connection(topic, msg.__msgtype__, typestore=m.store)
-            writer.write(conns[topic], int(round(t * 1e9)), m.serialize(msg))
+            writer.write(conns[topic], round(t * 1e9), m.serialize(msg))
 
         for i, f in enumerate(frames):
             t = f.time if f.time is not None else i / rate

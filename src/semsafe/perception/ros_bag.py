@@ -56,7 +56,9 @@ def stamp_seconds(header) -> float:
 
 def _matrix_field(msg, lower: str) -> np.ndarray:
     """A CameraInfo array field: ``k`` in ROS 2, ``K`` in ROS 1."""
-    return np.asarray(getattr(msg, lower, None) if hasattr(msg, lower) else getattr(msg, lower.upper()), float)
+    return np.asarray(
+        getattr(msg, lower, None) if hasattr(msg, lower) else getattr(msg, lower.upper()), float
+    )
 
 
 def _is_depth_topic(topic: str) -> bool:
@@ -92,24 +94,34 @@ class BagSource:
             what = "depth" if depth else "colour"
             if given is not None:
                 if types.get(given) not in IMAGE_TYPES:
-                    raise FrameError(given, f"no {what} image topic {given!r} in the bag; image topics: {listing}")
+                    raise FrameError(
+                        given, f"no {what} image topic {given!r} in the bag; image topics: {listing}"
+                    )
                 return given
             found = [t for t in images if _is_depth_topic(t) == depth]
             if len(found) != 1:
                 flag = "--depth-topic" if depth else "--color-topic"
                 raise FrameError(
-                    str(self.path), f"{len(found)} {what} image topics, name one with {flag}; image topics: {listing}"
+                    str(self.path),
+                    f"{len(found)} {what} image topics, name one with {flag}; image topics: {listing}",
                 )
             return found[0]
 
-        self.color_topic, self.depth_topic = pick(self.options.color_topic, False), pick(self.options.depth_topic, True)
+        self.color_topic, self.depth_topic = (
+            pick(self.options.color_topic, False),
+            pick(self.options.depth_topic, True),
+        )
         infos = [t for t, m in types.items() if m == "sensor_msgs/msg/CameraInfo"]
-        candidates = [namespace(self.depth_topic) + "/camera_info", namespace(self.color_topic) + "/camera_info"]
+        candidates = [
+            namespace(self.depth_topic) + "/camera_info",
+            namespace(self.color_topic) + "/camera_info",
+        ]
         self.info_topic = next((t for t in candidates if t in infos), infos[0] if len(infos) == 1 else None)
         if self.info_topic is None:
             raise FrameError(
-                str(self.path), f"no CameraInfo for {self.depth_topic} (looked for {candidates[0]}); "
-                f"CameraInfo topics: {', '.join(infos) or 'none'}"
+                str(self.path),
+                f"no CameraInfo for {self.depth_topic} (looked for {candidates[0]}); "
+                f"CameraInfo topics: {', '.join(infos) or 'none'}",
             )
         mask = namespace(self.color_topic) + MASK_SUFFIX
         self.mask_topic = mask if types.get(mask) == "sensor_msgs/msg/Image" else None
@@ -168,7 +180,9 @@ class BagSource:
 
     def _tf_pose(self, camera_frame: str, t: float, q: np.ndarray | None) -> np.ndarray:
         if not self.tf.frames:
-            raise FrameError(str(self.path), "no camera poses: the bag has no /tf or /tf_static (or give --hand-eye)")
+            raise FrameError(
+                str(self.path), "no camera poses: the bag has no /tf or /tf_static (or give --hand-eye)"
+            )
         base = self.options.base_frame or self.tf.root_of(camera_frame)
         return self.tf.lookup(base, camera_frame, t)
 
@@ -176,7 +190,9 @@ class BagSource:
         from semsafe.perception.wrist_camera import flange_pose
 
         if q is None:
-            raise FrameError(f"t = {t:.3f} s", "no /joint_states at this frame's time for the wrist camera's pose")
+            raise FrameError(
+                f"t = {t:.3f} s", "no /joint_states at this frame's time for the wrist camera's pose"
+            )
         robot = self.options.robot or (self.robot_info or {}).get("robot", "fr3")
         return flange_pose(robot, q) @ self.options.hand_eye
 
@@ -216,7 +232,7 @@ class BagSource:
                 else:
                     (colors if topic == self.color_topic else depths).append((t, msg))
                 while colors:
-                    tc, c = colors[0]
+                    tc, _c = colors[0]
                     while depths and depths[0][0] < tc - tol:
                         depths.popleft()
                     seen = depths and depths[-1][0] >= tc and last_mask >= tc

@@ -35,14 +35,21 @@ def _pixels(msg, frame: str) -> np.ndarray:
         "32FC1": ("f4", 1),
     }.get(enc, (None, 0))
     if dtype is None:
-        raise FrameError(frame, f"image encoding {enc!r} is not read; known: {COLOR_ENCODINGS + DEPTH_ENCODINGS}")
+        raise FrameError(
+            frame, f"image encoding {enc!r} is not read; known: {COLOR_ENCODINGS + DEPTH_ENCODINGS}"
+        )
     dt = np.dtype(dtype).newbyteorder(">" if msg.is_bigendian else "<")
     row = msg.width * channels * dt.itemsize
     data = np.asarray(msg.data, dtype=np.uint8)
     if msg.step < row or data.size < msg.step * msg.height:
         raise FrameError(frame, f"image data holds {data.size} bytes, {msg.height} rows of {row} expected")
     rows = data[: msg.step * msg.height].reshape(msg.height, msg.step)[:, :row]
-    return np.ascontiguousarray(rows).view(dt).reshape(msg.height, msg.width, channels).astype(dt.newbyteorder("="))
+    return (
+        np.ascontiguousarray(rows)
+        .view(dt)
+        .reshape(msg.height, msg.width, channels)
+        .astype(dt.newbyteorder("="))
+    )
 
 
 def color_from_message(msg, frame: str) -> np.ndarray:
@@ -66,8 +73,10 @@ def depth_from_message(msg, frame: str) -> np.ndarray:
     """(H, W) float32 depth [m] of a raw or ``compressedDepth`` message."""
     if hasattr(msg, "format"):
         raw = np.asarray(msg.data, np.uint8).tobytes()
-        if "compressedDepth" not in msg.format or "16UC1" not in msg.format and "mono16" not in msg.format:
-            raise FrameError(frame, f"compressed depth {msg.format!r} is not read; known: 16UC1 compressedDepth png")
+        if "compressedDepth" not in msg.format or ("16UC1" not in msg.format and "mono16" not in msg.format):
+            raise FrameError(
+                frame, f"compressed depth {msg.format!r} is not read; known: 16UC1 compressedDepth png"
+            )
         try:
             with Image.open(io.BytesIO(raw[12:])) as img:
                 mm = np.asarray(img)
@@ -90,7 +99,9 @@ def ids_from_message(msg, frame: str) -> np.ndarray:
 def image_fields(array: np.ndarray, encoding: str) -> dict:
     """The ``sensor_msgs/Image`` fields (height, width, encoding, is_bigendian, step, data) of
     an (H, W[, C]) array in ``encoding`` (rgb8, 16UC1 or 32FC1), little-endian."""
-    a = np.ascontiguousarray(array, dtype={"rgb8": "<u1", "16UC1": "<u2", "mono16": "<u2", "32FC1": "<f4"}[encoding])
+    a = np.ascontiguousarray(
+        array, dtype={"rgb8": "<u1", "16UC1": "<u2", "mono16": "<u2", "32FC1": "<f4"}[encoding]
+    )
     h, w = a.shape[:2]
     return {
         "height": h,

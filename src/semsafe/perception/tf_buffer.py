@@ -45,12 +45,16 @@ class TransformBuffer:
         """One T_parent_child sample at time t [s] (any t for a static edge)."""
         parent, child = parent.lstrip("/"), child.lstrip("/")
         if self._parent.get(child, parent) != parent:
-            raise FrameError("/tf", f"frame {child!r} has two parents, {self._parent[child]!r} and {parent!r}")
+            raise FrameError(
+                "/tf", f"frame {child!r} has two parents, {self._parent[child]!r} and {parent!r}"
+            )
         self._parent[child] = parent
         if static:
             self._static[child] = transform_matrix(translation, quaternion_xyzw)
         else:
-            self._samples[child].append((t, np.asarray(translation, float), np.asarray(quaternion_xyzw, float)))
+            self._samples[child].append(
+                (t, np.asarray(translation, float), np.asarray(quaternion_xyzw, float))
+            )
             self._series.pop(child, None)
 
     def _edge(self, child: str, t: float) -> np.ndarray:
@@ -102,7 +106,9 @@ class TransformBuffer:
         known = self.frames
         for name in (target, source):
             if name not in known:
-                raise FrameError("/tf", f"no frame {name!r} in /tf or /tf_static; frames: {', '.join(known) or 'none'}")
+                raise FrameError(
+                    "/tf", f"no frame {name!r} in /tf or /tf_static; frames: {', '.join(known) or 'none'}"
+                )
         up, down = self._to_root(source), self._to_root(target)
         common = next((f for f in up if f in down), None)
         if common is None:
