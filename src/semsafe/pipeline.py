@@ -13,7 +13,7 @@ it holds; the scene is only seen.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
@@ -91,7 +91,7 @@ def _quiet(stage: str, message: str) -> None:
 
 
 def map_objects(
-    frames: Sequence[RGBDFrame],
+    frames: Iterable[RGBDFrame],
     options: PipelineOptions,
     robot: RobotSpec | None = None,
     held_in_frames: HeldObject | None = None,
@@ -100,14 +100,27 @@ def map_objects(
 ) -> tuple[ObjectMap, dict]:
     """Frames -> object map with unique names; the robot's pixels (and those of the object it
     held in the frames) removed first; ``on_frame`` gets the count of frames fused so far.
-    Returns the map and its provenance."""
+    ``frames`` may be a stream (a ``FrameSource``): each is fused and let go. Returns the map
+    and its provenance."""
+    object_map, provenance, _ = _map_frames(frames, options, robot, held_in_frames, progress, on_frame)
+    return object_map, provenance
+
+
+def _map_frames(frames, options, robot, held_in_frames, progress, on_frame):
+    """``map_objects``, and the camera positions (F, 3) [m] of the frames."""
     t0 = time.perf_counter()
     kin, _ = kinematics_holding(
         robot or fr3_spec(),
         held_in_frames.shape if held_in_frames else None,
         held_in_frames.size if held_in_frames else (),
     )
-    frames = [without_robot(f, kin, options.robot_margin) for f in frames]
+    viewpoints, with_joints = [], []
+
+    def masked(frame: RGBDFrame) -> RGBDFrame:
+        viewpoints.append(frame.T_world_camera[:3, 3])
+        with_joints.append(frame.q_robot is not None)
+        return without_robot(frame, kin, options.robot_margin)
+
     segmenter = make_segmenter(options.segmenter, options.sam_checkpoint)
     params, labeller = FusionParameters(), None
     if options.labels == "oracle":
@@ -120,7 +133,7 @@ def map_objects(
     elif options.labels == "none":
         segmenter = Unlabelled(segmenter)
     # names: the user's names replace the segmenter's labels (or object_k) after fusion
-    object_map, fps = build_map(frames, segmenter, params, on_frame)
+    object_map, fps = build_map(map(masked, frames), segmenter, params, on_frame)
     if labeller is not None:
         labeller.label(object_map)
     if options.labels == "names":
@@ -131,17 +144,17 @@ def map_objects(
     for w in warnings:
         progress("map", f"warning: {w}")
     seconds = time.perf_counter() - t0
-    progress("map", f"{len(object_map.objects)} objects from {len(frames)} frames in {seconds:.1f} s")
+    progress("map", f"{len(object_map.objects)} objects from {len(viewpoints)} frames in {seconds:.1f} s")
     provenance = {
-        "frames": len(frames),
+        "frames": len(viewpoints),
         "segmenter": options.segmenter,
         "labeller": options.labels,
-        "robot_pixels_removed": any(f.q_robot is not None for f in frames),
+        "robot_pixels_removed": any(with_joints),
         "frames_per_second": round(fps, 2),
         "warnings": warnings,
         "seconds": {"map": round(seconds, 3)},
     }
-    return object_map, provenance
+    return object_map, provenance, np.array(viewpoints).reshape(-1, 3)
 
 
 def fit_objects(
@@ -235,7 +248,7 @@ def guard(
 
 
 def perceive_objects(
-    frames: Sequence[RGBDFrame],
+    frames: Iterable[RGBDFrame],
     options: PipelineOptions,
     robot: RobotSpec | None = None,
     held_in_frames: HeldObject | None = None,
@@ -243,9 +256,10 @@ def perceive_objects(
 ) -> PerceivedObjects:
     """Frames -> objects with envelopes (``map_objects``, then ``fit_objects`` told the
     cameras' positions), with the provenance of both stages."""
-    object_map, provenance = map_objects(frames, options, robot, held_in_frames, progress)
-    viewpoints = np.array([f.T_world_camera[:3, 3] for f in frames]) if frames else None
-    perceived = fit_objects(object_map, viewpoints, options, options.labels, progress)
+    object_map, provenance, viewpoints = _map_frames(frames, options, robot, held_in_frames, progress, None)
+    perceived = fit_objects(
+        object_map, viewpoints if len(viewpoints) else None, options, options.labels, progress
+    )
     perceived.provenance = {
         **provenance,
         **perceived.provenance,
@@ -256,7 +270,7 @@ def perceive_objects(
 
 
 def perceive(
-    frames: Sequence[RGBDFrame],
+    frames: Iterable[RGBDFrame],
     held: HeldObject | None,
     options: PipelineOptions | None = None,
     reasoner: Reasoner | None = None,

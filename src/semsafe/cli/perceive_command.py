@@ -15,11 +15,12 @@ from semsafe.world.scene import HeldObject, parse_held
 
 def add_perceive_args(p: argparse.ArgumentParser) -> None:
     from semsafe.cli.reason_command import add_backend_args
+    from semsafe.cli.source_args import add_source_args
     from semsafe.geometry.shapes.primitives import SHAPES
     from semsafe.perception.segmentation import SEGMENTERS
     from semsafe.pipeline import LABELLERS
 
-    p.add_argument("frames", help="frames folder (semsafe, Replica or ScanNet layout)")
+    add_source_args(p)
     p.add_argument("-o", "--output", required=True, help="safety map folder to write")
     p.add_argument("--held", required=True, help='the held object, e.g. "cup of water" ("nothing")')
     p.add_argument("--held-shape", choices=SHAPES, default=None, help="default: robot.json's, else cylinder")
@@ -32,7 +33,6 @@ def add_perceive_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--names", default=None, help='--labels names: JSON {"object or label": "name"}')
     p.add_argument("--clip-checkpoint", default=None, help="--labels clip: local OpenCLIP weights file")
     p.add_argument("--clip-model", default="ViT-B-32", help="OpenCLIP architecture of --clip-checkpoint")
-    p.add_argument("--stride", type=int, default=1, help="use every N-th frame")
     p.add_argument("--scene", default="", help='scene description for the reasoner, e.g. "home office desk"')
     p.add_argument("--max-parts", type=int, default=4, help="largest number of superquadrics per envelope")
     p.add_argument("--z-top", type=float, default=1.2, help="workspace top [m] (relation regions end there)")
@@ -54,21 +54,21 @@ def _held(args: argparse.Namespace, in_frames: HeldObject | None) -> HeldObject 
 def run_perceive(args: argparse.Namespace) -> int:
     """Run the pipeline on the frames and write the safety map (``semsafe.pipeline``)."""
     from semsafe.cli.eval_command import stage_printer
-    from semsafe.cli.perception_commands import frames_robot, read_names
+    from semsafe.cli.perception_commands import read_names
     from semsafe.cli.reason_command import _reasoner
-    from semsafe.perception.frame_folder import load_frames
+    from semsafe.cli.source_args import open_frames, source_warnings
     from semsafe.pipeline import PipelineOptions, perceive
     from semsafe.viz.safety_map_view import save_safety_map_picture
     from semsafe.world.relations import RelationParameters
     from semsafe.world.safety_map import PICTURE_FILE
 
     output_folder(args.output)
-    if args.stride < 1 or args.max_parts < 1:
-        raise FrameError(args.frames, "--stride and --max-parts must be positive integers")
+    if args.max_parts < 1:
+        raise FrameError(args.frames, "--max-parts must be a positive integer")
     if args.labels == "names" and not args.names:
         raise FrameError("--names", "--labels names needs --names names.json")
     names = read_names(args.names) if args.labels == "names" else {}
-    robot, in_frames = frames_robot(args.frames)
+    source, robot, in_frames = open_frames(args)
     held = _held(args, in_frames)
     try:
         workspace = RelationParameters(z_top=args.z_top, z_bottom=args.z_bottom)
@@ -84,10 +84,10 @@ def run_perceive(args: argparse.Namespace) -> int:
         max_parts=args.max_parts,
         table_z=args.z_bottom,
     )
-    frames = load_frames(args.frames, args.stride)
     show = stage_printer(True)
+    show("frames", source.description)
     safety_map = perceive(
-        frames,
+        source,
         held,
         options,
         _reasoner(args),
@@ -99,6 +99,9 @@ def run_perceive(args: argparse.Namespace) -> int:
         show,
     )
     safety_map.provenance["frames_folder"] = str(args.frames)
+    safety_map.provenance["frame_source"] = source.description
+    for warning in source_warnings(source):
+        print(f"semsafe: warning: {warning}", file=sys.stderr)
     path = safety_map.save(args.output)
     save_safety_map_picture(safety_map, Path(args.output) / PICTURE_FILE)
     ctx = safety_map.context

@@ -15,7 +15,18 @@ from semsafe.exceptions import FrameError
 
 def add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", help="scene YAML file")
-    p.add_argument("-o", "--output", required=True, help="frames folder to write (semsafe layout)")
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="frames to write: a folder, a rosbag2 folder (mcap, sqlite3) or a .bag",
+    )
+    p.add_argument(
+        "--format",
+        choices=("folder", "mcap", "sqlite3", "ros1", "tum"),
+        default="folder",
+        help="folder: semsafe's layout; mcap/sqlite3: a ROS 2 bag; ros1: a ROS 1 .bag; tum: TUM RGB-D",
+    )
     p.add_argument("--views", type=int, default=60, help="camera poses of the hand-held sweep")
     p.add_argument("--width", type=int, default=640, help="image width [px]")
     p.add_argument("--height", type=int, default=480, help="image height [px]")
@@ -32,13 +43,13 @@ def add_render_args(p: argparse.ArgumentParser) -> None:
 
 
 def add_map_args(p: argparse.ArgumentParser) -> None:
+    from semsafe.cli.source_args import add_source_args
     from semsafe.perception.segmentation import SEGMENTERS
 
-    p.add_argument("frames", help="frames folder (semsafe, Replica or ScanNet layout)")
+    add_source_args(p)
     p.add_argument("-o", "--output", required=True, help="map to write: a folder, or a file ending in .npz")
     p.add_argument("--segmenter", choices=SEGMENTERS, default="tabletop", help="how frames become objects")
     p.add_argument("--sam-checkpoint", default=None, help="Segment Anything checkpoint file (sam)")
-    p.add_argument("--stride", type=int, default=1, help="use every N-th frame")
     p.add_argument("--names", default=None, help='JSON {"object or label": "name"} to rename objects')
     p.add_argument(
         "--clip-checkpoint",
@@ -57,11 +68,19 @@ def add_map_args(p: argparse.ArgumentParser) -> None:
 
 
 def run_render(args: argparse.Namespace) -> int:
+    from semsafe.perception.bag_writer import write_bag
     from semsafe.perception.frame_folder import save_frames
+    from semsafe.perception.tum_rgbd import write_tum
     from semsafe.sim.camera import DepthNoise, render_scene
+    from semsafe.sim.scene_setup import SceneSetup
     from semsafe.world.scene import load_scene
 
-    output_folder(args.output)
+    if args.format in ("mcap", "sqlite3", "ros1") and Path(args.output).exists():
+        raise FrameError(args.output, "exists already: a bag is written to a new path")
+    if args.format == "ros1":
+        output_file(args.output, "-o", ".bag", make_folder=True)
+    else:
+        output_folder(args.output)
     if args.views < 1 or args.width < 16 or args.height < 16:
         raise FrameError(args.output, "--views must be >= 1 and images at least 16x16")
     noise = DepthNoise(
@@ -87,8 +106,17 @@ def run_render(args: argparse.Namespace) -> int:
             if held is None
             else {"name": held.name, "shape": held.shape, "size": list(held.size)},
         }
-    save_frames(args.output, frames, robot=robot)
-    print(f"wrote {len(frames)} frames ({args.width}x{args.height}) to {args.output}")
+    if args.format == "folder":
+        save_frames(args.output, frames, robot=robot)
+    elif args.format == "tum":
+        write_tum(args.output, frames, robot)
+    else:
+        names = list(SceneSetup(scene).robot.joints) if frames and frames[0].q_robot is not None else None
+        if names is not None and len(names) != len(frames[0].q_robot):
+            names = None
+        Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+        write_bag(args.output, frames, args.format, robot, names)
+    print(f"wrote {len(frames)} frames ({args.width}x{args.height}) to {args.output} ({args.format})")
     return 0
 
 
@@ -103,22 +131,10 @@ def read_names(path: str) -> dict[str, str]:
     return {str(k): str(v) for k, v in names.items()}
 
 
-def frames_robot(folder: str):
-    """(robot spec, held object or None) the frames' ``robot.json`` records (default: the FR3,
-    holding nothing)."""
-    from semsafe.perception.frame_folder import load_robot_info
-    from semsafe.robots.loader import resolve_robot
-    from semsafe.world.scene import parse_held
-
-    info = load_robot_info(folder) or {}
-    robot = resolve_robot(info.get("robot", "fr3"))
-    return robot, parse_held(info.get("held"), "robot.json")
-
-
 def run_map(args: argparse.Namespace) -> int:
     """Frames -> object map (``pipeline.map_objects``: the robot's pixels removed, segmented,
     fused, labelled, uniquely named)."""
-    from semsafe.perception.frame_folder import load_frames
+    from semsafe.cli.source_args import open_frames, source_warnings
     from semsafe.pipeline import PipelineOptions, map_objects
     from semsafe.viz.object_map_view import save_object_map_picture
 
@@ -126,8 +142,6 @@ def run_map(args: argparse.Namespace) -> int:
         output_file(args.output, "-o", make_folder=True)
     else:
         output_folder(args.output)
-    if args.stride < 1:
-        raise FrameError(args.frames, "--stride must be a positive integer")
     names = read_names(args.names) if args.names else {}
     labels = "clip" if args.clip_checkpoint else "names" if args.names else args.labels
     options = PipelineOptions(
@@ -138,11 +152,10 @@ def run_map(args: argparse.Namespace) -> int:
         clip_model=args.clip_model,
         sam_checkpoint=args.sam_checkpoint,
     )
-    robot, held_in_frames = frames_robot(args.frames)
-    frames = load_frames(args.frames, args.stride)
-    on_frame = Progress(len(frames), "frames mapped", enabled=not args.json)
-    object_map, provenance = map_objects(frames, options, robot, held_in_frames, on_frame=on_frame)
-    for warning in provenance["warnings"]:
+    source, robot, held_in_frames = open_frames(args)
+    on_frame = Progress(getattr(source, "expected_frames", None) or 0, "frames mapped", enabled=not args.json)
+    object_map, provenance = map_objects(source, options, robot, held_in_frames, on_frame=on_frame)
+    for warning in provenance["warnings"] + source_warnings(source):
         print(f"semsafe: warning: {warning}", file=sys.stderr)
     fps = provenance["frames_per_second"]
     out = Path(args.output)

@@ -33,7 +33,7 @@ COLOR, DEPTH = "/camera/color", "/camera/aligned_depth_to_color"
 WORLD_FRAME, CAMERA_FRAME = "world", "camera_color_optical_frame"
 
 
-class _Messages:
+class RosMessages:
     """Message builders of one typestore (ROS 1 headers carry a ``seq``)."""
 
     def __init__(self, ros1: bool) -> None:
@@ -94,7 +94,7 @@ class _Messages:
         return self.store.serialize_cdr(msg, msg.__msgtype__)
 
 
-def _open_writer(path: Path, storage: str):
+def open_writer(path: Path, storage: str):
     if storage == "ros1":
         from rosbags.rosbag1 import Writer
 
@@ -121,9 +121,9 @@ def write_bag(
     path = Path(path)
     if path.exists():
         raise FrameError(str(path), "exists already: a bag is written to a new path")
-    m = _Messages(storage == "ros1")
+    m = RosMessages(storage == "ros1")
     count, labels = 0, {}
-    with _open_writer(path, storage) as writer:
+    with open_writer(path, storage) as writer:
         conns: dict[str, object] = {}
 
         def put(topic: str, msg, t: float) -> None:

@@ -38,6 +38,8 @@ class FrameSource(Protocol):
 
     description: str
     robot_info: dict | None
+    expected_frames: int | None
+    """How many frames the source will give, where it knows (progress bars), else None."""
 
     def __iter__(self) -> Iterator[RGBDFrame]: ...
 
@@ -66,6 +68,11 @@ class SourceOptions:
         if not (self.pair_tolerance >= 0):
             raise FrameError("source", "the pairing tolerance must be >= 0 s")
 
+    def expected(self, available: int) -> int:
+        """How many of ``available`` frames ``stride`` and ``max_frames`` keep."""
+        kept = -(-available // self.stride)
+        return kept if self.max_frames is None else min(kept, self.max_frames)
+
     def kept(self, items: Iterator) -> Iterator:
         """Every ``stride``-th of ``items``, at most ``max_frames`` of them."""
         stop = None if self.max_frames is None else self.max_frames * self.stride
@@ -81,6 +88,9 @@ class FolderSource:
         self.folder, self.options = Path(folder), options
         self.description = f"{detect_layout(folder)} frames {folder}"
         self.robot_info = load_robot_info(folder)
+        images = self.folder / ("results" if (self.folder / "results").is_dir() else "color")
+        count = sum(1 for p in images.iterdir() if not p.name.startswith("depth")) if images.is_dir() else 0
+        self.expected_frames = options.expected(count)
 
     def __iter__(self) -> Iterator[RGBDFrame]:
         from semsafe.perception.frame_folder import iter_frames

@@ -78,7 +78,7 @@ class BagSource:
             with self._open() as reader:
                 self._choose_topics(reader)
                 self._read_small_messages(reader)
-        except (AnyReaderError, OSError, ValueError, KeyError) as exc:
+        except (AnyReaderError, OSError) as exc:
             raise FrameError(str(path), f"not a readable ROS bag: {exc}") from exc
         kind = "ROS 1 bag" if self.path.suffix == ".bag" else "ROS 2 bag"
         self.description = f"{kind} {path} ({self.color_topic} + {self.depth_topic})"
@@ -125,7 +125,8 @@ class BagSource:
             )
         mask = namespace(self.color_topic) + MASK_SUFFIX
         self.mask_topic = mask if types.get(mask) == "sensor_msgs/msg/Image" else None
-        self._types = types
+        count = sum(c.msgcount for c in reader.connections if c.topic == self.color_topic)
+        self.expected_frames = self.options.expected(count)
 
     def _read_small_messages(self, reader) -> None:
         wanted = {"/tf", "/tf_static", "/joint_states", RECORDING_TOPIC, self.info_topic}
@@ -151,14 +152,17 @@ class BagSource:
                 joint_times.append(stamp_seconds(msg.header))
                 joint_positions.append(np.asarray(msg.position, float))
             elif conn.topic == RECORDING_TOPIC:
-                info = json.loads(msg.data)
+                try:
+                    info = json.loads(msg.data)
+                except ValueError as exc:
+                    raise FrameError(RECORDING_TOPIC, f"not a JSON document: {exc}") from exc
                 self.robot_info = {"robot": info.get("robot", "fr3"), "held": info.get("held")}
                 self.labels = {int(k): str(v) for k, v in info.get("labels", {}).items()}
         if len({len(q) for q in joint_positions}) > 1:
             raise FrameError("/joint_states", "joint state messages name different numbers of joints")
         order = np.argsort(joint_times, kind="stable")
         self.joint_times = np.asarray(joint_times)[order]
-        self.joint_positions = np.asarray(joint_positions).reshape(len(joint_times), -1)[order]
+        self.joint_positions = np.array(joint_positions, float)[order] if joint_times else np.zeros((0, 0))
         if self.options.hand_eye is not None and not len(self.joint_times):
             raise FrameError(str(self.path), "--hand-eye needs /joint_states in the bag; it has none")
         self._camera_pose = self._wrist_pose if self.options.hand_eye is not None else self._tf_pose
