@@ -18,7 +18,6 @@ do. semsafe's copies add ``masks/`` (16-bit instance ids, named as the colour im
 from __future__ import annotations
 
 import json
-import re
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
