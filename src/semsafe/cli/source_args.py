@@ -39,21 +39,32 @@ def add_source_args(p: argparse.ArgumentParser) -> None:
         help="wrist camera: T_flange_camera (semsafe calibrate's JSON, or a 4x4 text matrix [m]); "
         "poses then come from the joint states",
     )
+    g.add_argument(
+        "--camera-pose",
+        default=None,
+        metavar="FILE",
+        help='live camera: its fixed T_world_camera (a 4x4 text matrix [m], or JSON {"T_world_camera"})',
+    )
 
 
-def read_hand_eye(path: str) -> np.ndarray:
-    """T_flange_camera (4, 4) of ``--hand-eye``: ``semsafe calibrate``'s JSON ({"T_flange_camera"})
-    or a 4x4 text matrix, a rigid transform."""
+def read_transform(path: str, key: str, flag: str) -> np.ndarray:
+    """A rigid transform (4, 4) [m] from a JSON file ({key: 4x4}, as ``semsafe calibrate``
+    writes) or a 4x4 text matrix."""
     try:
         text = Path(path).read_text()
-        T = np.array(
-            json.loads(text)["T_flange_camera"] if text.lstrip().startswith("{") else np.loadtxt(path)
-        )
+        T = np.array(json.loads(text)[key] if text.lstrip().startswith("{") else np.loadtxt(path), float)
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise FrameError(path, f"--hand-eye must hold a 4x4 T_flange_camera: {exc}") from exc
-    R = T[:3, :3] if T.shape == (4, 4) else np.zeros((3, 3))
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)) or not np.allclose(R @ R.T, np.eye(3), atol=1e-6):
-        raise FrameError(path, "--hand-eye must hold a finite 4x4 rigid transform")
+        raise FrameError(path, f"{flag} must hold a 4x4 {key}: {exc}") from exc
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise FrameError(path, f"{flag} must hold a finite 4x4 {key}")
+    R = T[:3, :3]
+    rigid = (
+        np.allclose(R @ R.T, np.eye(3), atol=1e-6)
+        and np.allclose(T[3], [0, 0, 0, 1])
+        and np.linalg.det(R) > 0
+    )
+    if not rigid:
+        raise FrameError(path, f"{flag} must hold a rigid transform {key} (a rotation and a translation)")
     return T
 
 
@@ -70,7 +81,10 @@ def open_frames(args: argparse.Namespace):
         depth_topic=args.depth_topic,
         base_frame=args.base_frame,
         camera_frame=args.camera_frame,
-        hand_eye=read_hand_eye(args.hand_eye) if args.hand_eye else None,
+        hand_eye=read_transform(args.hand_eye, "T_flange_camera", "--hand-eye") if args.hand_eye else None,
+        camera_pose=read_transform(args.camera_pose, "T_world_camera", "--camera-pose")
+        if args.camera_pose
+        else None,
         stride=args.stride,
         max_frames=args.max_frames,
     )

@@ -48,7 +48,8 @@ class FrameSource(Protocol):
 class SourceOptions:
     """How to read a source. Topics and frames are found automatically where a bag has one
     colour and one depth stream; ``hand_eye`` T_flange_camera (4, 4) [m] makes poses come from
-    the robot's joint states (a wrist camera) instead of ``/tf``; ``stride`` keeps every N-th
+    the robot's joint states (a wrist camera) instead of ``/tf``; ``camera_pose`` T_world_camera
+    (4, 4) places a fixed live camera; ``stride`` keeps every N-th
     frame and ``max_frames`` ends the source after that many (None: all); colour and depth
     pair when their stamps differ by at most ``pair_tolerance`` [s]."""
 
@@ -57,6 +58,7 @@ class SourceOptions:
     base_frame: str | None = None
     camera_frame: str | None = None
     hand_eye: np.ndarray | None = None
+    camera_pose: np.ndarray | None = None
     robot: str | None = None
     stride: int = 1
     max_frames: int | None = None
