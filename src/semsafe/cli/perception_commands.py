@@ -27,7 +27,14 @@ def add_render_args(p: argparse.ArgumentParser) -> None:
         default="folder",
         help="folder: semsafe's layout; mcap/sqlite3: a ROS 2 bag; ros1: a ROS 1 .bag; tum: TUM RGB-D",
     )
-    p.add_argument("--views", type=int, default=60, help="camera poses of the hand-held sweep")
+    p.add_argument("--views", type=int, default=60, help="camera poses of the sweep")
+    p.add_argument(
+        "--wrist",
+        choices=("desk", "board"),
+        default=None,
+        help="a camera on the robot's wrist instead of a hand-held one: views across the desk, or of a "
+        "ChArUco board on the table (for semsafe calibrate)",
+    )
     p.add_argument("--width", type=int, default=640, help="image width [px]")
     p.add_argument("--height", type=int, default=480, help="image height [px]")
     p.add_argument("--seed", type=int, default=0, help="seed of the camera poses and the depth noise")
@@ -35,6 +42,9 @@ def add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sigma0", type=float, default=0.0012, help="depth noise at z0 = 0.4 m [m]")
     p.add_argument("--sigma-k", type=float, default=0.0019, help="quadratic growth of the noise [m/m^2]")
     p.add_argument("--edge-dropout", type=float, default=0.5, help="fraction of depth-edge pixels missing")
+    from semsafe.cli.calibrate_command import add_board_args
+
+    add_board_args(p)
     p.add_argument(
         "--hide-robot",
         action="store_true",
@@ -87,16 +97,25 @@ def run_render(args: argparse.Namespace) -> int:
         enabled=not args.no_noise, sigma_0=args.sigma0, k=args.sigma_k, edge_dropout=args.edge_dropout
     )
     scene = load_scene(args.scene)
-    frames = render_scene(
-        scene,
-        args.views,
-        args.width,
-        args.height,
-        noise,
-        args.seed,
-        not args.hide_robot,
-        Progress(args.views, "frames rendered"),
-    )
+    if args.wrist is not None:
+        from semsafe.cli.calibrate_command import board_from
+        from semsafe.sim.wrist_sweep import render_wrist_sweep
+
+        board = board_from(args) if args.wrist == "board" else None
+        frames = render_wrist_sweep(
+            scene, args.wrist, args.views, args.width, args.height, noise, args.seed, board
+        )
+    else:
+        frames = render_scene(
+            scene,
+            args.views,
+            args.width,
+            args.height,
+            noise,
+            args.seed,
+            not args.hide_robot,
+            Progress(args.views, "frames rendered"),
+        )
     robot = None
     if not args.hide_robot:
         held = scene.held

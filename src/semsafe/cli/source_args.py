@@ -36,7 +36,7 @@ def add_source_args(p: argparse.ArgumentParser) -> None:
         "--hand-eye",
         default=None,
         metavar="FILE",
-        help="wrist camera: T_flange_camera (semsafe calibrate's JSON, or a 4x4 text matrix [m]); "
+        help="wrist camera: T_tcp_camera (semsafe calibrate's JSON, or a 4x4 text matrix [m]); "
         "poses then come from the joint states",
     )
     g.add_argument(
@@ -81,7 +81,7 @@ def open_frames(args: argparse.Namespace):
         depth_topic=args.depth_topic,
         base_frame=args.base_frame,
         camera_frame=args.camera_frame,
-        hand_eye=read_transform(args.hand_eye, "T_flange_camera", "--hand-eye") if args.hand_eye else None,
+        hand_eye=read_transform(args.hand_eye, "T_tcp_camera", "--hand-eye") if args.hand_eye else None,
         camera_pose=read_transform(args.camera_pose, "T_world_camera", "--camera-pose")
         if args.camera_pose
         else None,

@@ -11,6 +11,7 @@ reads back without being told a topic:
     /tf                                           world -> camera_color_optical_frame per frame
     /joint_states                                 the robot's joints (where frames have them)
     /semsafe/recording                            std_msgs/String JSON {"robot", "held", "labels"}
+                                                  (ROS 1; ROS 2: the metadata's custom_data)
 
 Every message of a frame carries the frame's stamp: its ``time`` [s], or index / ``rate``.
 """
@@ -148,6 +149,9 @@ def write_bag(
             labels.update(f.labels)
             count += 1
         if robot_info is not None or labels:
-            doc = {**(robot_info or {}), "labels": {str(k): v for k, v in sorted(labels.items())}}
-            put("/semsafe/recording", m.string(json.dumps(doc)), 0.0)
+            doc = json.dumps({**(robot_info or {}), "labels": {str(k): v for k, v in sorted(labels.items())}})
+            if storage == "ros1":
+                put("/semsafe/recording", m.string(doc), 0.0)
+            else:
+                writer.set_custom_data("semsafe.recording", doc)
     return count

@@ -47,9 +47,9 @@ class FrameSource(Protocol):
 @dataclass(frozen=True)
 class SourceOptions:
     """How to read a source. Topics and frames are found automatically where a bag has one
-    colour and one depth stream; ``hand_eye`` T_flange_camera (4, 4) [m] makes poses come from
-    the robot's joint states (a wrist camera) instead of ``/tf``; ``camera_pose`` T_world_camera
-    (4, 4) places a fixed live camera; ``stride`` keeps every N-th
+    colour and one depth stream; ``hand_eye`` T_tcp_camera (4, 4) [m] (a wrist camera) makes
+    every pose the TCP pose at the frame's joints times it, not the recorded pose or ``/tf``;
+    ``camera_pose`` T_world_camera (4, 4) places a fixed live camera; ``stride`` keeps every N-th
     frame and ``max_frames`` ends the source after that many (None: all); colour and depth
     pair when their stamps differ by at most ``pair_tolerance`` [s]."""
 
@@ -96,8 +96,10 @@ class FolderSource:
 
     def __iter__(self) -> Iterator[RGBDFrame]:
         from semsafe.perception.frame_folder import iter_frames
+        from semsafe.perception.wrist_camera import on_wrist
 
-        return islice(iter_frames(self.folder, self.options.stride), self.options.max_frames)
+        frames = islice(iter_frames(self.folder, self.options.stride), self.options.max_frames)
+        return on_wrist(frames, self.robot_info, self.options)
 
 
 def open_source(spec: str, options: SourceOptions | None = None) -> FrameSource:

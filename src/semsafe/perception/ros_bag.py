@@ -9,20 +9,22 @@ A frame is a colour image paired with the depth image nearest in header stamp (w
 - T_world_camera, the transform base_frame <- camera frame at the stamp from ``/tf`` and
   ``/tf_static`` (``tf_buffer``), the camera frame being the depth header's ``frame_id`` (or
   ``--camera-frame``) and base_frame ``--base-frame`` (default: the root of its tree); with a
-  hand-eye transform X = T_flange_camera instead T_base_flange(q(t)) @ X, q(t) the
+  hand-eye transform X = T_tcp_camera instead T_base_tcp(q(t)) @ X, q(t) the
   ``/joint_states`` at the stamp through the robot's kinematics (a camera on the wrist);
 - ``q_robot``, the joint states at the stamp (interpolated), for self-masking;
-- semsafe's own recordings add ``<namespace>/instance_ids`` (16UC1 instance masks) and
-  ``/semsafe/recording`` (a ``std_msgs/String`` JSON {"robot", "held", "labels"}).
+- semsafe's own recordings add ``<namespace>/instance_ids`` (16UC1 instance masks) and a JSON
+  {"robot", "held", "labels"}: in a ROS 2 bag's metadata (``custom_data``, key
+  ``semsafe.recording``), in a ROS 1 bag on ``/semsafe/recording`` (``std_msgs/String``).
 
-The bag is read twice: once for the small messages (transforms, camera info, joint states),
-then streaming the images, so memory holds a few frames whatever the bag's length. Topics are
+The bag is read in one pass, in time order, so memory holds a few frames whatever its length:
+a frame waits only until the transforms (or joint states) that pose it have come. Topics are
 found when the bag has one colour and one depth stream; otherwise, and for every missing
 topic or transform, a ``FrameError`` names what the bag has.
 """
 
 from __future__ import annotations
 
+import bisect
 import json
 from collections import deque
 from collections.abc import Iterator
@@ -38,6 +40,11 @@ from semsafe.perception.tf_buffer import TransformBuffer
 
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
 RECORDING_TOPIC = "/semsafe/recording"
+RECORDING_KEY = "semsafe.recording"
+FLUSH = object()
+WAIT = 1.0
+"""[s] The longest a paired frame waits for the transforms and joint states that pose it."""
+"""The end of the stream (``BagSource._paired``)."""
 MASK_SUFFIX = "/instance_ids"
 
 
@@ -77,14 +84,13 @@ class BagSource:
         try:
             with self._open() as reader:
                 self._choose_topics(reader)
-                self._read_small_messages(reader)
+                self._read_recording_info(reader)
         except (AnyReaderError, OSError) as exc:
             raise FrameError(str(path), f"not a readable ROS bag: {exc}") from exc
         kind = "ROS 1 bag" if self.path.suffix == ".bag" else "ROS 2 bag"
         self.description = f"{kind} {path} ({self.color_topic} + {self.depth_topic})"
         self.unpaired = 0
 
-    # -- pass 1 -----------------------------------------------------------------------------
     def _choose_topics(self, reader) -> None:
         types = {c.topic: c.msgtype for c in reader.connections}
         images = sorted(t for t, m in types.items() if m in IMAGE_TYPES and not t.endswith(MASK_SUFFIX))
@@ -127,54 +133,107 @@ class BagSource:
         self.mask_topic = mask if types.get(mask) == "sensor_msgs/msg/Image" else None
         count = sum(c.msgcount for c in reader.connections if c.topic == self.color_topic)
         self.expected_frames = self.options.expected(count)
-
-    def _read_small_messages(self, reader) -> None:
-        wanted = {"/tf", "/tf_static", "/joint_states", RECORDING_TOPIC, self.info_topic}
-        self.tf = TransformBuffer(tolerance=max(self.options.pair_tolerance, 0.05))
-        self.K, self.robot_info, self.labels = None, None, {}
-        joint_times, joint_positions = [], []
-        for conn, _, raw in reader.messages([c for c in reader.connections if c.topic in wanted]):
-            msg = reader.deserialize(raw, conn.msgtype)
-            if conn.topic in ("/tf", "/tf_static"):
-                for tr in msg.transforms:
-                    r, p = tr.transform.rotation, tr.transform.translation
-                    self.tf.add(
-                        tr.header.frame_id,
-                        tr.child_frame_id,
-                        stamp_seconds(tr.header),
-                        (p.x, p.y, p.z),
-                        (r.x, r.y, r.z, r.w),
-                        conn.topic == "/tf_static",
-                    )
-            elif conn.topic == self.info_topic and self.K is None:
-                self.K = _matrix_field(msg, "k").reshape(3, 3)
-            elif conn.topic == "/joint_states":
-                joint_times.append(stamp_seconds(msg.header))
-                joint_positions.append(np.asarray(msg.position, float))
-            elif conn.topic == RECORDING_TOPIC:
-                try:
-                    info = json.loads(msg.data)
-                except ValueError as exc:
-                    raise FrameError(RECORDING_TOPIC, f"not a JSON document: {exc}") from exc
-                self.robot_info = {"robot": info.get("robot", "fr3"), "held": info.get("held")}
-                self.labels = {int(k): str(v) for k, v in info.get("labels", {}).items()}
-        if len({len(q) for q in joint_positions}) > 1:
-            raise FrameError("/joint_states", "joint state messages name different numbers of joints")
-        order = np.argsort(joint_times, kind="stable")
-        self.joint_times = np.asarray(joint_times)[order]
-        self.joint_positions = np.array(joint_positions, float)[order] if joint_times else np.zeros((0, 0))
-        if self.options.hand_eye is not None and not len(self.joint_times):
+        self.topics = {t for t in (self.color_topic, self.depth_topic, self.mask_topic, self.info_topic) if t}
+        self.topics |= {t for t in ("/tf", "/tf_static", "/joint_states") if t in types}
+        if self.options.hand_eye is not None and "/joint_states" not in types:
             raise FrameError(str(self.path), "--hand-eye needs /joint_states in the bag; it has none")
-        self._camera_pose = self._wrist_pose if self.options.hand_eye is not None else self._tf_pose
+        if self.options.hand_eye is None and "/tf" not in types and "/tf_static" not in types:
+            raise FrameError(
+                str(self.path), "no camera poses: the bag has no /tf or /tf_static (or give --hand-eye)"
+            )
 
-    # -- per frame --------------------------------------------------------------------------
+    def _read_recording_info(self, reader) -> None:
+        """semsafe's recording info: a ROS 2 bag's metadata ``custom_data``, or the topic (read
+        alone: ROS 1 and SQLite index messages by topic)."""
+        self.robot_info, self.labels = None, {}
+        metadata = getattr(getattr(reader.readers[0], "storage", None), "metadata", None)  # ROS 2 only
+        custom = getattr(metadata, "custom", None) or {}
+        text = custom.get(RECORDING_KEY)
+        if text is None:
+            conns = [c for c in reader.connections if c.topic == RECORDING_TOPIC]
+            for conn, _, raw in reader.messages(conns) if conns else ():
+                text = reader.deserialize(raw, conn.msgtype).data
+        if text is None:
+            return
+        try:
+            info = json.loads(text)
+        except ValueError as exc:
+            raise FrameError(RECORDING_TOPIC, f"not a JSON document: {exc}") from exc
+        self.robot_info = {"robot": info.get("robot", "fr3"), "held": info.get("held")}
+        self.labels = {int(k): str(v) for k, v in info.get("labels", {}).items()}
+
+    # -- the stream -------------------------------------------------------------------------
+    def __iter__(self) -> Iterator[RGBDFrame]:
+        """One pass over the bag (module doc): transforms, joint states and camera info are
+        taken as they come; a paired frame waits until ``/tf`` (or, on the wrist,
+        ``/joint_states``) has reached its stamp, so its pose is interpolated, not guessed."""
+        self.unpaired = 0
+        self.tf = TransformBuffer(tolerance=max(self.options.pair_tolerance, 0.05))
+        self.K, self.joint_times, self.joint_positions = None, [], []
+        waiting: deque = deque()
+        index = 0
+        with self._open() as reader:
+            conns = [c for c in reader.connections if c.topic in self.topics]
+            pairs = self._paired(
+                (c.topic, reader.deserialize(raw, c.msgtype)) for c, _, raw in reader.messages(conns)
+            )
+            for item in pairs:
+                if item is not None and item is not FLUSH:
+                    if index % self.options.stride == 0:
+                        waiting.append((index, item))
+                    index += 1
+                newest = stamp_seconds(waiting[-1][1][0].header) if waiting else -np.inf
+                while waiting and (
+                    item is FLUSH or self._posable(stamp_seconds(waiting[0][1][0].header), newest)
+                ):
+                    i, msgs = waiting.popleft()
+                    yield self._frame(i, *msgs)
+                    if (
+                        self.options.max_frames is not None
+                        and i // self.options.stride + 1 >= self.options.max_frames
+                    ):
+                        return
+
+    def _posable(self, t: float, newest: float) -> bool:
+        """Whether the streams that pose a frame at t (``/tf``, ``/joint_states``) have reached
+        t, or the newest frame is ``WAIT`` past it (those streams have stopped)."""
+        if newest > t + WAIT:
+            return True
+        joints = "/joint_states" not in self.topics or (self.joint_times and self.joint_times[-1] >= t)
+        tf = self.options.hand_eye is not None or "/tf" not in self.topics or self.tf.latest >= t
+        return bool(joints and tf)
+
+    def _take(self, topic: str, msg) -> None:
+        """A small message into the stream's state."""
+        if topic in ("/tf", "/tf_static"):
+            for tr in msg.transforms:
+                r, p = tr.transform.rotation, tr.transform.translation
+                self.tf.add(
+                    tr.header.frame_id,
+                    tr.child_frame_id,
+                    stamp_seconds(tr.header),
+                    (p.x, p.y, p.z),
+                    (r.x, r.y, r.z, r.w),
+                    topic == "/tf_static",
+                )
+        elif topic == self.info_topic:
+            self.K = _matrix_field(msg, "k").reshape(3, 3)
+        elif topic == "/joint_states":
+            q = np.asarray(msg.position, float)
+            if self.joint_positions and len(q) != len(self.joint_positions[-1]):
+                raise FrameError("/joint_states", "joint state messages name different numbers of joints")
+            t = stamp_seconds(msg.header)
+            k = bisect.bisect_left(self.joint_times, t)
+            self.joint_times.insert(k, t)
+            self.joint_positions.insert(k, q)
+
     def joints_at(self, t: float) -> np.ndarray | None:
         """q (n,) [rad] at t [s], linear between the two joint states around it (exact at a
         sample's stamp); None when the bag has none within the tolerance."""
-        times = self.joint_times
-        if not len(times) or t < times[0] - self.tf.tolerance or t > times[-1] + self.tf.tolerance:
+        times, tol = self.joint_times, self.tf.tolerance
+        if not times or t < times[0] - tol or t > times[-1] + tol:
             return None
-        k = int(np.searchsorted(times, t))
+        k = bisect.bisect_left(times, t)
         if k < len(times) and times[k] == t:
             return self.joint_positions[k].copy()
         if k == 0 or k == len(times):
@@ -182,70 +241,74 @@ class BagSource:
         w = (t - times[k - 1]) / (times[k] - times[k - 1])
         return (1 - w) * self.joint_positions[k - 1] + w * self.joint_positions[k]
 
-    def _tf_pose(self, camera_frame: str, t: float, q: np.ndarray | None) -> np.ndarray:
-        if not self.tf.frames:
-            raise FrameError(
-                str(self.path), "no camera poses: the bag has no /tf or /tf_static (or give --hand-eye)"
-            )
-        base = self.options.base_frame or self.tf.root_of(camera_frame)
-        return self.tf.lookup(base, camera_frame, t)
-
-    def _wrist_pose(self, camera_frame: str, t: float, q: np.ndarray | None) -> np.ndarray:
-        from semsafe.perception.wrist_camera import flange_pose
+    def _pose(self, camera_frame: str, t: float, q: np.ndarray | None) -> np.ndarray:
+        if self.options.hand_eye is None:
+            base = self.options.base_frame or self.tf.root_of(camera_frame)
+            return self.tf.lookup(base, camera_frame, t)
+        from semsafe.perception.wrist_camera import tcp_pose
 
         if q is None:
             raise FrameError(
                 f"t = {t:.3f} s", "no /joint_states at this frame's time for the wrist camera's pose"
             )
         robot = self.options.robot or (self.robot_info or {}).get("robot", "fr3")
-        return flange_pose(robot, q) @ self.options.hand_eye
+        return tcp_pose(robot, q) @ self.options.hand_eye
 
     def _frame(self, index: int, color_msg, depth_msg, mask_msg) -> RGBDFrame:
         name = f"{index:06d}"
         t = stamp_seconds(color_msg.header)
-        camera_frame = self.options.camera_frame or depth_msg.header.frame_id
+        if self.K is None:
+            raise FrameError(
+                name, f"no {self.info_topic} message before this frame: its intrinsics are unknown"
+            )
         q = self.joints_at(t)
         return RGBDFrame(
             name=name,
             color=color_from_message(color_msg, name),
             depth=depth_from_message(depth_msg, name),
             intrinsics=self.K,
-            T_world_camera=self._camera_pose(camera_frame, t, q),
+            T_world_camera=self._pose(self.options.camera_frame or depth_msg.header.frame_id, t, q),
             masks=None if mask_msg is None else ids_from_message(mask_msg, name),
             labels=self.labels if mask_msg is not None else {},
             q_robot=q,
             time=t,
         )
 
-    # -- pass 2 -----------------------------------------------------------------------------
-    def _paired(self) -> Iterator[tuple]:
-        """(colour, depth, mask or None) messages in time order, streaming (module doc)."""
+    def _paired(self, stream) -> Iterator:
+        """Per message: a (colour, depth, mask or None) triple once one is paired, else None;
+        ``FLUSH`` at the end. Small messages go to ``_take``. Colour pairs with the depth image
+        nearest in stamp within the tolerance, decided once a later depth (and mask) has come."""
         tol = self.options.pair_tolerance
         colors: deque = deque()
         depths: deque = deque()
         masks: dict[float, object] = {}
         last_mask = -np.inf if self.mask_topic else np.inf
-        topics = {self.color_topic, self.depth_topic, self.mask_topic}
-        with self._open() as reader:
-            conns = [c for c in reader.connections if c.topic in topics]
-            stream = ((c.topic, reader.deserialize(raw, c.msgtype)) for c, _, raw in reader.messages(conns))
-            for topic, msg in stream:
-                t = stamp_seconds(msg.header)
-                if topic == self.mask_topic:
-                    masks[t], last_mask = msg, max(last_mask, t)
-                else:
-                    (colors if topic == self.color_topic else depths).append((t, msg))
-                while colors:
-                    tc, _c = colors[0]
-                    while depths and depths[0][0] < tc - tol:
-                        depths.popleft()
-                    seen = depths and depths[-1][0] >= tc and last_mask >= tc
-                    decided = seen or colors[-1][0] > tc + max(1.0, 10 * tol)
-                    if not decided:
-                        break
-                    yield from self._emit(colors.popleft(), depths, masks, tol)
+        for topic, msg in stream:
+            if topic not in (self.color_topic, self.depth_topic, self.mask_topic):
+                self._take(topic, msg)
+                yield None
+                continue
+            t = stamp_seconds(msg.header)
+            if topic == self.mask_topic:
+                masks[t], last_mask = msg, max(last_mask, t)
+            else:
+                (colors if topic == self.color_topic else depths).append((t, msg))
+            emitted = False
             while colors:
-                yield from self._emit(colors.popleft(), depths, masks, tol)
+                tc = colors[0][0]
+                while depths and depths[0][0] < tc - tol:
+                    depths.popleft()
+                seen = depths and depths[-1][0] >= tc and last_mask >= tc
+                if not (seen or colors[-1][0] > tc + max(1.0, 10 * tol)):
+                    break
+                for triple in self._emit(colors.popleft(), depths, masks, tol):
+                    emitted = True
+                    yield triple
+            if not emitted:
+                yield None
+        while colors:
+            yield from self._emit(colors.popleft(), depths, masks, tol)
+        yield FLUSH
 
     def _emit(self, color, depths: deque, masks: dict, tol: float) -> Iterator[tuple]:
         tc, c = color
@@ -258,7 +321,3 @@ class BagSource:
         for old in [t for t in masks if t < tc]:
             del masks[old]
         yield c, best[1], masks.pop(tc, None)
-
-    def __iter__(self) -> Iterator[RGBDFrame]:
-        self.unpaired = 0
-        return (self._frame(i, *msgs) for i, msgs in self.options.kept(enumerate(self._paired())))

@@ -10,6 +10,7 @@ nobody published or two frames in separate trees is a ``FrameError`` naming the 
 
 from __future__ import annotations
 
+import bisect
 from collections import defaultdict
 
 import numpy as np
@@ -33,8 +34,10 @@ class TransformBuffer:
         self.tolerance = tolerance
         self._parent: dict[str, str] = {}
         self._static: dict[str, np.ndarray] = {}
-        self._samples: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = defaultdict(list)
-        self._series: dict[str, tuple[np.ndarray, np.ndarray, Slerp | None, np.ndarray]] = {}
+        self._times: dict[str, list[float]] = defaultdict(list)
+        self._samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] = defaultdict(list)
+        self.latest = -np.inf
+        """The latest stamp [s] of any moving edge's sample."""
 
     @property
     def frames(self) -> list[str]:
@@ -51,41 +54,38 @@ class TransformBuffer:
         self._parent[child] = parent
         if static:
             self._static[child] = transform_matrix(translation, quaternion_xyzw)
+            return
+        times = self._times[child]
+        k = bisect.bisect_left(times, t)
+        sample = (np.asarray(translation, float), np.asarray(quaternion_xyzw, float))
+        if k < len(times) and times[k] == t:
+            self._samples[child][k] = sample
         else:
-            self._samples[child].append(
-                (t, np.asarray(translation, float), np.asarray(quaternion_xyzw, float))
-            )
-            self._series.pop(child, None)
+            times.insert(k, t)
+            self._samples[child].insert(k, sample)
+        self.latest = max(self.latest, t)
 
     def _edge(self, child: str, t: float) -> np.ndarray:
         """T_parent_child at t."""
         if child in self._static:
             return self._static[child]
-        if child not in self._series:
-            samples = sorted(self._samples[child], key=lambda s: s[0])
-            times = np.array([s[0] for s in samples])
-            times, first = np.unique(times, return_index=True)
-            trans = np.array([samples[i][1] for i in first])
-            quats = np.array([samples[i][2] for i in first])
-            slerp = Slerp(times, Rotation.from_quat(quats)) if len(times) > 1 else None
-            self._series[child] = (times, trans, slerp, quats)
-        times, trans, slerp, quats = self._series[child]
+        times, samples = self._times[child], self._samples[child]
         if t < times[0] - self.tolerance or t > times[-1] + self.tolerance:
             raise FrameError(
                 "/tf",
                 f"no transform {self._parent[child]!r} -> {child!r} at t = {t:.3f} s: "
                 f"/tf has it from {times[0]:.3f} to {times[-1]:.3f} s",
             )
-        k = int(np.searchsorted(times, t))
+        k = bisect.bisect_left(times, t)
         if k < len(times) and times[k] == t:
-            return transform_matrix(trans[k], quats[k])
-        if slerp is None or t <= times[0] or t >= times[-1]:
-            end = 0 if t <= times[0] else len(times) - 1
-            return transform_matrix(trans[end], quats[end])
+            return transform_matrix(*samples[k])
+        if k == 0 or k == len(times):  # within the tolerance of the first or last sample
+            return transform_matrix(*samples[min(k, len(times) - 1)])
+        (p0, q0), (p1, q1) = samples[k - 1], samples[k]
         w = (t - times[k - 1]) / (times[k] - times[k - 1])
         T = np.eye(4)
-        T[:3, :3] = slerp([t]).as_matrix()[0]
-        T[:3, 3] = (1 - w) * trans[k - 1] + w * trans[k]
+        T[:3, :3] = Slerp([0.0, 1.0], Rotation.from_quat([q0, q1]))([w]).as_matrix()[0]
+        T[:3, 3] = (1 - w) * p0 + w * p1
         return T
 
     def _to_root(self, frame: str) -> list[str]:

@@ -144,8 +144,10 @@ class TumSource:
 
     def __iter__(self) -> Iterator[RGBDFrame]:
         self.skipped = 0
+        from semsafe.perception.wrist_camera import on_wrist
+
         frames = (self._frame(i, *pair) for i, pair in enumerate(self._pairs()))
-        return self.options.kept(f for f in frames if f is not None)
+        return on_wrist(self.options.kept(f for f in frames if f is not None), self.robot_info, self.options)
 
 
 def _joints(path: Path) -> dict[float, np.ndarray]:

@@ -28,6 +28,8 @@ from semsafe.perception.rgbd_frame import RGBDFrame
 from semsafe.world.scene import Scene
 
 HIDDEN_GROUP = 5
+SCENERY = ("table", "charuco_board")
+"""Geoms drawn that are no object (instance 0): the table and a calibration board on it."""
 
 
 @dataclass(frozen=True)
@@ -118,7 +120,8 @@ class Cameras:
         model: The scene's model (``mujoco_scene.build_model``); its geom groups are set so
             that the table, the objects and (``show_robot``) the robot's spheres and held
             object are drawn.
-        poses: (azimuth [deg], elevation [deg], distance [m], look-at (3,) [m]) per camera.
+        poses: (azimuth [deg], elevation [deg], distance [m], look-at (3,) [m]) per camera, or
+            its T_world_camera (4, 4) (x right, y down, z forward; a camera on the wrist).
         shadows: Whether the colour images have shadows and reflections (a tenth of the
             render time without them on a CPU; depth and masks are the same).
     """
@@ -146,7 +149,7 @@ class Cameras:
             name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
             if "/part" in name:
                 self.instance[g] = 1 + names.index(name.split("/part")[0])
-            elif name == "table" or (show_robot and name in robot_geoms):
+            elif name in SCENERY or (show_robot and name in robot_geoms):
                 model.geom_group[g] = 0
             else:
                 model.geom_group[g] = HIDDEN_GROUP
@@ -174,13 +177,18 @@ class Cameras:
         the robot's joint positions ``q_robot`` (None: no robot in view) and the time [s]."""
         import mujoco
 
-        az, el, dist, lookat = self.poses[index]
+        pose = self.poses[index]
         camera = mujoco.MjvCamera()
         camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        camera.lookat[:] = lookat
-        camera.azimuth, camera.elevation, camera.distance = az, el, dist
+        if not isinstance(pose, np.ndarray):
+            az, el, dist, lookat = pose
+            camera.lookat[:] = lookat
+            camera.azimuth, camera.elevation, camera.distance = az, el, dist
         r = self.renderer
         r.update_scene(data, camera, self.option)
+        if isinstance(pose, np.ndarray):  # T_world_camera: both eyes' GL cameras put there
+            for gl in r.scene.camera:
+                gl.pos[:], gl.forward[:], gl.up[:] = pose[:3, 3], pose[:3, 2], -pose[:3, 1]
         r.disable_depth_rendering()
         r.disable_segmentation_rendering()
         color = r.render().copy()

@@ -45,6 +45,11 @@ def _mj_size(shape: str, size: tuple[float, ...]) -> list[float]:
 
 def build_model(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0) -> mujoco.MjModel:
     """Compile the scene with the arm of ``kinematics`` (its MJCF and held-object spheres)."""
+    return build_spec(scene, kinematics, physics_hz).compile()
+
+
+def build_spec(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0) -> mujoco.MjSpec:
+    """``build_model``'s specification, before compiling (to add to it, e.g. a calibration board)."""
     spec = mujoco.MjSpec.from_string(kinematics.spec.mjcf)
     spec.option.timestep = 1.0 / physics_hz
     world = spec.worldbody
@@ -100,7 +105,7 @@ def build_model(scene: Scene, kinematics: Kinematics, physics_hz: float = 1000.0
                 contype=0,
                 conaffinity=0,
             )
-    return spec.compile()
+    return spec
 
 
 ABSENT_Z = -5.0
