@@ -232,3 +232,51 @@ def test_a_live_camera_without_a_pose_or_sdk_is_a_clear_error(monkeypatch, tmp_p
     argv = ["map", "realsense:", "--camera-pose", str(bad), "-o", str(tmp_path / "m")]
     assert main(argv) == 2
     assert "must hold a rigid transform T_world_camera" in capsys.readouterr().err
+
+
+REALSENSE_API = {  # every name realsense_camera calls, class by class
+    "pipeline": ["start", "wait_for_frames", "stop"],
+    "config": ["enable_device", "enable_stream"],
+    "align": ["process"],
+    "composite_frame": ["get_color_frame", "get_depth_frame", "get_timestamp"],
+    "frame": ["get_data", "get_profile"],
+    "stream_profile": ["as_video_stream_profile"],
+    "video_stream_profile": ["get_intrinsics"],
+    "intrinsics": ["fx", "fy", "ppx", "ppy"],
+    "pipeline_profile": ["get_device"],
+    "device": ["first_depth_sensor"],
+    "depth_sensor": ["get_depth_scale"],
+}
+ORBBEC_API = {  # every name orbbec_camera calls, class by class
+    "Pipeline": ["get_stream_profile_list", "start", "stop", "wait_for_frames", "get_camera_param"],
+    "Config": ["enable_stream"],
+    "AlignFilter": ["process"],
+    "StreamProfileList": ["get_default_video_stream_profile"],
+    "FrameSet": ["get_color_frame", "get_depth_frame"],
+    "Frame": ["as_frame_set"],
+    "VideoFrame": ["get_data", "get_format", "get_height", "get_width", "get_timestamp"],
+    "DepthFrame": ["get_depth_scale"],
+    "OBCameraParam": ["rgb_intrinsic"],
+    "OBCameraIntrinsic": ["fx", "fy", "cx", "cy"],
+    "Context": ["query_devices"],
+    "DeviceList": ["get_device_by_serial_number"],
+}
+
+
+@pytest.mark.parametrize(("module", "api"), [("pyrealsense2", REALSENSE_API), ("pyorbbecsdk", ORBBEC_API)])
+def test_the_fakes_stand_for_names_the_real_sdks_have(module, api):
+    """The fake devices above are only as good as their likeness: every class and member the
+    camera sources use exists in the installed SDK (CI installs both)."""
+    sdk = pytest.importorskip(module)
+    missing = [
+        f"{cls}.{name}"
+        for cls, names in api.items()
+        for name in names
+        if not hasattr(getattr(sdk, cls), name)
+    ]
+    assert missing == []
+    if module == "pyrealsense2":
+        assert {sdk.stream.depth, sdk.stream.color, sdk.format.z16, sdk.format.rgb8}
+    else:
+        assert {sdk.OBFormat.RGB, sdk.OBFormat.BGR, sdk.OBFormat.MJPG, sdk.OBStreamType.COLOR_STREAM}
+        assert {sdk.OBSensorType.COLOR_SENSOR, sdk.OBSensorType.DEPTH_SENSOR}

@@ -365,3 +365,25 @@ def test_sam_segmenter_runs_a_local_checkpoint(tmp_path):
         assert d.mask.shape == (40, 100) and not d.mask[:, :10].any() and d.mask.sum() >= 20
     with pytest.raises(SemsafeError, match="not a file"):
         SamSegmenter(str(tmp_path / "missing.pth"))
+
+
+def test_a_frame_that_shows_no_table_is_left_out_not_fatal(rendered):
+    """A wrist camera may look away from the table: that frame is skipped (and named), the
+    others are fused; with no frame showing the table the error stands."""
+    from semsafe.perception.fusion import build_map
+    from semsafe.perception.segmentation import NoTablePlane
+
+    frames = load_frames(rendered / "frames_hidden", stride=4)
+    wall_pose = np.eye(4)
+    wall_pose[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]  # looking along +x: an upright wall
+    wall = RGBDFrame(
+        "wall", frames[0].color, np.ones((240, 320), np.float32), frames[0].intrinsics, wall_pose
+    )
+    segmenter = make_segmenter("tabletop")
+    skipped: list[str] = []
+    with_wall, _ = build_map([wall, *frames], segmenter, skipped=skipped)
+    alone, _ = build_map(frames, segmenter)
+    assert skipped == ["wall"] and with_wall.frames == alone.frames == len(frames)
+    assert [o.label for o in with_wall.objects] == [o.label for o in alone.objects]
+    with pytest.raises(NoTablePlane, match="no table plane found"):
+        build_map([wall], segmenter)

@@ -133,12 +133,18 @@ def _map_frames(frames, options, robot, held_in_frames, progress, on_frame):
     elif options.labels == "none":
         segmenter = Unlabelled(segmenter)
     # names: the user's names replace the segmenter's labels (or object_k) after fusion
-    object_map, fps = build_map(map(masked, frames), segmenter, params, on_frame)
+    without_table: list[str] = []
+    object_map, fps = build_map(map(masked, frames), segmenter, params, on_frame, without_table)
     if labeller is not None:
         labeller.label(object_map)
     if options.labels == "names":
         object_map.rename(options.names)
     names, warnings = unique_names([o.label for o in object_map.objects])
+    if without_table:
+        warnings.append(
+            f"{len(without_table)} of {len(viewpoints)} frames showed no table plane and were left out "
+            f"(first: {without_table[0]})"
+        )
     for o, name in zip(object_map.objects, names, strict=True):
         o.name = name
     for w in warnings:

@@ -87,6 +87,8 @@ def run_render(args: argparse.Namespace) -> int:
 
     if args.format in ("mcap", "sqlite3", "ros1") and Path(args.output).exists():
         raise FrameError(args.output, "exists already: a bag is written to a new path")
+    if args.format in ("mcap", "sqlite3") and Path(args.output).suffix == ".bag":
+        raise FrameError(args.output, "a ROS 2 bag is a folder: name it without .bag (that is ROS 1's file)")
     if args.format == "ros1":
         output_file(args.output, "-o", ".bag", make_folder=True)
     else:

@@ -239,16 +239,28 @@ def build_map(
     segmenter: Segmenter,
     params: FusionParameters | None = None,
     progress: Callable[[int], None] | None = None,
+    skipped: list[str] | None = None,
 ) -> tuple[ObjectMap, float]:
-    """Segment and fuse ``frames``; returns the map and the frames per second achieved."""
+    """Segment and fuse ``frames``; returns the map and the frames per second achieved. A frame
+    in which the segmenter finds no table plane (``NoTablePlane``: the camera looked away from
+    the table) is left out and its name appended to ``skipped``; when every frame is, the error
+    is raised."""
+    from semsafe.perception.segmentation import NoTablePlane
+
     builder = MapBuilder(params)
-    elapsed = 0.0
+    elapsed, last_error, skipped = 0.0, None, skipped if skipped is not None else []
     for k, frame in enumerate(frames):
         t0 = time.perf_counter()
-        builder.add(frame, segmenter.segment(frame))
+        try:
+            builder.add(frame, segmenter.segment(frame))
+        except NoTablePlane as exc:
+            skipped.append(frame.name)
+            last_error = exc
         elapsed += time.perf_counter() - t0
         if progress is not None:
             progress(k + 1)
+    if last_error is not None and builder.frames == 0:
+        raise last_error
     t0 = time.perf_counter()
     result = builder.finish()
     elapsed += time.perf_counter() - t0

@@ -104,6 +104,15 @@ class OracleSegmenter:
         return out
 
 
+PLANES_TRIED = 8
+"""Planes the tabletop segmenter peels off, largest first, looking for a horizontal one (a
+wrist camera facing a monitor and a laptop sees several large upright planes first)."""
+
+
+class NoTablePlane(SemsafeError):
+    """A frame in which the tabletop segmenter finds no horizontal support plane."""
+
+
 @dataclass(frozen=True)
 class TabletopSegmenter:
     """Table-plane removal and Euclidean clustering (module doc); lengths in metres."""
@@ -163,14 +172,14 @@ class TabletopSegmenter:
         """The largest near-horizontal plane, normal pointing up (+z)."""
         sample = points[rng.choice(len(points), min(self.ransac_points, len(points)), replace=False)]
         remaining = sample
-        for _ in range(4):
+        for _ in range(PLANES_TRIED):
             if len(remaining) < 3:
                 break
             normal, d, inliers = ransac_plane(remaining, self.plane_tolerance, rng=rng)
             if abs(normal[2]) >= self.min_up:
                 return (normal, d) if normal[2] > 0 else (-normal, -d)
             remaining = remaining[~inliers]
-        raise SemsafeError("no table plane found: the tabletop segmenter needs a horizontal support surface")
+        raise NoTablePlane("no table plane found: the tabletop segmenter needs a horizontal support surface")
 
 
 class SamSegmenter:

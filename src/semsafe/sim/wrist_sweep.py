@@ -6,7 +6,7 @@ must recover. Each view is a camera pose T_world_camera looking at a point of th
 arm reaches it by inverse kinematics from its home (``reach_pose``: T_world_tcp = T_world_camera
 X^-1); a pose out of reach is drawn again. Two sweeps:
 
-- ``desk``: look-at points across the table and up to 0.4 m above it (x 0.35-0.75 m, y -0.5-
+- ``desk``: look-at points across the table and up to 0.6 m above it (x 0.35-0.75 m, y -0.5-
   0.5 m), the camera 0.55-0.75 m above it, for perceiving a scene;
 - ``board``: views of a ChArUco board lying on the table at (0.5, 0, 0), from 0.35-0.5 m, tilted
   20-45 deg and turned about the optical axis (hand-eye calibration needs rotations about
@@ -55,7 +55,7 @@ def camera_target(kind: str, t: float, rng: np.random.Generator) -> np.ndarray:
     """A camera pose T_world_camera at the fraction ``t`` in [0, 1] of the ``desk`` or ``board``
     sweep (module doc), drawn with ``rng``."""
     if kind == "desk":
-        target = np.array([0.35 + 0.4 * rng.random(), -0.5 + t, 0.4 * rng.random()])
+        target = np.array([0.35 + 0.4 * rng.random(), -0.5 + t, 0.6 * rng.random()])
         eye = np.array([0.15 + 0.1 * rng.random(), 0.6 * target[1], 0.55 + 0.2 * rng.random()])
         return look_at(eye, target, rng.normal(0.0, 5.0))
     azimuth = np.radians(180.0 + 140.0 * (t - 0.5) + rng.normal(0.0, 5.0))
