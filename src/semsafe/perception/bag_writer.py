@@ -26,8 +26,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import FrameError
-from semsafe.perception.rgbd_frame import RGBDFrame
-from semsafe.perception.ros_images import depth_to_millimetres, image_fields
+from semsafe.perception.rgbd_frame import RGBDFrame, depth_units
+from semsafe.perception.ros_images import image_fields
 
 STORAGES = ("mcap", "sqlite3", "ros1")
 COLOR, DEPTH = "/camera/color", "/camera/aligned_depth_to_color"
@@ -138,7 +138,7 @@ def write_bag(
             head = m.header(t, CAMERA_FRAME, i)
             put(f"{COLOR}/image_raw", m.image(head, f.color, "rgb8"), t)
             put(f"{COLOR}/camera_info", m.camera_info(head, f.intrinsics, h, w), t)
-            put(f"{DEPTH}/image_raw", m.image(head, depth_to_millimetres(f.depth), "16UC1"), t)
+            put(f"{DEPTH}/image_raw", m.image(head, depth_units(f.depth, 1000.0), "16UC1"), t)
             put(f"{DEPTH}/camera_info", m.camera_info(head, f.intrinsics, h, w), t)
             if f.masks is not None:
                 put(f"{COLOR}/instance_ids", m.image(head, f.masks.astype(np.uint16), "16UC1"), t)

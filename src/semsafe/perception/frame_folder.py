@@ -35,7 +35,7 @@ import numpy as np
 from PIL import Image
 
 from semsafe.exceptions import FrameError
-from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.perception.rgbd_frame import RGBDFrame, depth_units
 
 LAYOUTS = ("semsafe", "replica", "scannet")
 
@@ -69,7 +69,8 @@ def _matrix(path: Path, shape: tuple[int, int], frame: str) -> np.ndarray:
     return m
 
 
-def _image(path: Path, frame: str, mode: str | None = None) -> np.ndarray:
+def read_image(path: Path, frame: str, mode: str | None = None) -> np.ndarray:
+    """The image at ``path`` as an array (in PIL ``mode`` where given); unreadable: a FrameError."""
     try:
         with Image.open(path) as img:
             return np.asarray(img.convert(mode) if mode else img)
@@ -100,7 +101,7 @@ def _find(folder: Path, stem: str, frame: str, what: str) -> Path:
 
 
 def _depth(path: Path, scale: float, frame: str) -> np.ndarray:
-    raw = _image(path, frame)
+    raw = read_image(path, frame)
     if raw.ndim != 2 or not np.issubdtype(raw.dtype, np.integer):
         raise FrameError(frame, f"{path.name} must be a single-channel 16-bit depth image")
     return (raw.astype(np.float32) / np.float32(scale)).astype(np.float32)
@@ -147,10 +148,10 @@ def iter_frames(folder: str | Path, stride: int = 1) -> Iterator[RGBDFrame]:
         if (root / "joints" / f"{stem}.txt").exists():
             q_robot = np.atleast_1d(_matrix(root / "joints" / f"{stem}.txt", (1, -1), stem).reshape(-1))
         if (root / "masks").is_dir():
-            masks = _image(_find(root / "masks", stem, stem, "mask"), stem).astype(np.int32)
+            masks = read_image(_find(root / "masks", stem, stem, "mask"), stem).astype(np.int32)
         yield RGBDFrame(
             name=stem,
-            color=_image(_find(root / "color", stem, stem, "colour"), stem, "RGB"),
+            color=read_image(_find(root / "color", stem, stem, "colour"), stem, "RGB"),
             depth=_depth(_find(root / "depth", stem, stem, "depth"), scale, stem),
             intrinsics=K,
             T_world_camera=_matrix(pose, (4, 4), stem),
@@ -182,7 +183,7 @@ def _replica(root: Path, stride: int) -> Iterator[RGBDFrame]:
             raise FrameError(stem, "pose in traj.txt is not finite")
         yield RGBDFrame(
             stem,
-            _image(_find(root / "results", f"frame{stem}", stem, "colour"), stem, "RGB"),
+            read_image(_find(root / "results", f"frame{stem}", stem, "colour"), stem, "RGB"),
             _depth(_find(root / "results", f"depth{stem}", stem, "depth"), scale, stem),
             K,
             T,
@@ -193,7 +194,7 @@ def _scannet(root: Path, stride: int) -> Iterator[RGBDFrame]:
     K = _matrix(root / "intrinsic" / "intrinsic_depth.txt", (4, 4), "intrinsic_depth.txt")[:3, :3]
     for stem, _ in _numbered(root / "color", r"(\d+)\.(?:jpg|png)")[::stride]:
         depth = _depth(_find(root / "depth", stem, stem, "depth"), 1000.0, stem)
-        color = _image(_find(root / "color", stem, stem, "colour"), stem, "RGB")
+        color = read_image(_find(root / "color", stem, stem, "colour"), stem, "RGB")
         if color.shape[:2] != depth.shape:
             color = np.asarray(Image.fromarray(color).resize(depth.shape[::-1], Image.BILINEAR))
         pose = root / "pose" / f"{stem}.txt"
@@ -215,10 +216,7 @@ def save_frames(
     labels: dict[int, str] = {}
     for f in frames:
         Image.fromarray(f.color).save(root / "color" / f"{f.name}.png")
-        depth = np.where(f.valid, f.depth, 0.0) * depth_scale
-        Image.fromarray(np.clip(np.round(depth), 0, 65535).astype(np.uint16)).save(
-            root / "depth" / f"{f.name}.png"
-        )
+        Image.fromarray(depth_units(f.depth, depth_scale)).save(root / "depth" / f"{f.name}.png")
         np.savetxt(root / "poses" / f"{f.name}.txt", f.T_world_camera)
         if f.masks is not None:
             (root / "masks").mkdir(exist_ok=True)

@@ -95,3 +95,10 @@ def pixel_grid(shape: tuple[int, int], stride: int) -> np.ndarray:
     grid = np.zeros(shape, dtype=bool)
     grid[::stride, ::stride] = True
     return grid
+
+
+def depth_units(depth: np.ndarray, units_per_metre: float) -> np.ndarray:
+    """(H, W) uint16 depth in ``units_per_metre`` (1000: millimetres, a 16UC1 topic; 5000: TUM)
+    of a depth image [m], rounded, 0 where there is no reading."""
+    valid = np.isfinite(depth) & (depth > 0)
+    return np.clip(np.round(np.where(valid, depth, 0.0) * units_per_metre), 0, 65535).astype(np.uint16)

@@ -111,9 +111,3 @@ def image_fields(array: np.ndarray, encoding: str) -> dict:
         "step": a.nbytes // h,
         "data": a.reshape(-1).view(np.uint8),
     }
-
-
-def depth_to_millimetres(depth: np.ndarray) -> np.ndarray:
-    """(H, W) uint16 [mm] of a depth image [m], 0 where there is no reading (as a 16UC1 topic)."""
-    valid = np.isfinite(depth) & (depth > 0)
-    return np.clip(np.round(np.where(valid, depth, 0.0) * 1000.0), 0, 65535).astype(np.uint16)

@@ -26,9 +26,9 @@ from PIL import Image
 from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import FrameError
-from semsafe.perception.frame_folder import load_robot_info
+from semsafe.perception.frame_folder import load_robot_info, read_image
 from semsafe.perception.frame_source import SourceOptions
-from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.perception.rgbd_frame import RGBDFrame, depth_units
 from semsafe.perception.tf_buffer import TransformBuffer
 
 DEPTH_SCALE = 5000.0
@@ -126,17 +126,17 @@ class TumSource:
         except FrameError:
             self.skipped += 1
             return None
-        raw = _read(self.root / depth, name)
+        raw = read_image(self.root / depth, name)
         if raw.ndim != 2 or not np.issubdtype(raw.dtype, np.integer):
             raise FrameError(name, f"{depth} must be a 16-bit depth image")
         mask = self.root / "masks" / Path(color).name
         return RGBDFrame(
             name=name,
-            color=np.asarray(Image.fromarray(_read(self.root / color, name)).convert("RGB")),
+            color=np.asarray(Image.fromarray(read_image(self.root / color, name)).convert("RGB")),
             depth=raw.astype(np.float32) / np.float32(DEPTH_SCALE),
             intrinsics=self.K,
             T_world_camera=T,
-            masks=_read(mask, name).astype(np.int32) if mask.exists() else None,
+            masks=read_image(mask, name).astype(np.int32) if mask.exists() else None,
             labels=self.labels if mask.exists() else {},
             q_robot=self.joints.get(float(t)),
             time=float(t),
@@ -161,14 +161,6 @@ def _joints(path: Path) -> dict[float, np.ndarray]:
         raise FrameError(path.name, f"must hold 'timestamp q1 ... qn' rows of numbers: {exc}") from exc
 
 
-def _read(path: Path, frame: str) -> np.ndarray:
-    try:
-        with Image.open(path) as img:
-            return np.asarray(img)
-    except OSError as exc:
-        raise FrameError(frame, f"cannot read {path}: {exc}") from exc
-
-
 def write_tum(
     folder: str | Path, frames: Iterable[RGBDFrame], robot_info: dict | None = None, rate: float = 30.0
 ) -> int:
@@ -183,8 +175,7 @@ def write_tum(
         if not rgb:
             np.savetxt(root / "intrinsics.txt", f.intrinsics)
         Image.fromarray(f.color).save(root / "rgb" / f"{stamp}.png")
-        units = np.round(np.where(f.valid, f.depth, 0.0) * DEPTH_SCALE)
-        Image.fromarray(np.clip(units, 0, 65535).astype(np.uint16)).save(root / "depth" / f"{stamp}.png")
+        Image.fromarray(depth_units(f.depth, DEPTH_SCALE)).save(root / "depth" / f"{stamp}.png")
         x, y, z, w = Rotation.from_matrix(f.T_world_camera[:3, :3]).as_quat()
         p = f.T_world_camera[:3, 3]
         rgb.append(f"{stamp} rgb/{stamp}.png")

@@ -29,7 +29,11 @@ def tcp_pose(robot: str, q: np.ndarray) -> np.ndarray:
     """T_world_tcp (4, 4) [m] of ``robot`` (a name or robot file) at joint positions ``q``
     (n,) [rad] (entries beyond the arm's n joints, a gripper's, are ignored)."""
     kin = _kinematics(str(robot))
-    state = kin.compute(np.asarray(q, float)[: kin.dof])
+    return tcp_transform(kin.compute(np.asarray(q, float)[: kin.dof]))
+
+
+def tcp_transform(state) -> np.ndarray:
+    """T_world_tcp (4, 4) of a ``KinematicsState``."""
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = state.R_tcp, state.p_tcp
     return T

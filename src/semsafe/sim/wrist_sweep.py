@@ -6,8 +6,9 @@ must recover. Each view is a camera pose T_world_camera looking at a point of th
 arm reaches it by inverse kinematics from its home (``reach_pose``: T_world_tcp = T_world_camera
 X^-1); a pose out of reach is drawn again. Two sweeps:
 
-- ``desk``: look-at points across the table and up to 0.6 m above it (x 0.35-0.75 m, y -0.5-
-  0.5 m), the camera 0.55-0.75 m above it, for perceiving a scene;
+- ``desk``: look-at points across the table (x 0.2-0.75 m, y -0.6-0.6 m), every other one on
+  the table top (z up to 0.15 m) or above it (0.35-0.6 m), the camera 0.55-0.75 m above the
+  table, for perceiving a scene;
 - ``board``: views of a ChArUco board lying on the table at (0.5, 0, 0), from 0.35-0.5 m, tilted
   20-45 deg and turned about the optical axis (hand-eye calibration needs rotations about
   several axes).
@@ -24,16 +25,12 @@ from scipy.spatial.transform import Rotation
 from semsafe.exceptions import InvalidInputError
 from semsafe.perception.hand_eye import CharucoBoard
 from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.perception.tf_buffer import transform_matrix
 from semsafe.world.scene import Scene
 
-
-def _transform(translation, rotation: Rotation) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = rotation.as_matrix(), translation
-    return T
-
-
-WRIST_MOUNT = _transform([0.06, 0.0, -0.05], Rotation.from_euler("zy", [90.0, 12.0], degrees=True))
+WRIST_MOUNT = transform_matrix(
+    [0.06, 0.0, -0.05], Rotation.from_euler("zy", [90.0, 12.0], degrees=True).as_quat()
+)
 """T_tcp_camera of the simulated wrist camera (module doc)."""
 BOARD_CENTRE = np.array([0.5, 0.0, 0.0])
 ATTEMPTS = 8
@@ -48,15 +45,19 @@ def look_at(eye: np.ndarray, target: np.ndarray, roll_deg: float = 0.0) -> np.nd
     x = np.cross(z, [0.0, 0.0, 1.0])
     x = x / np.linalg.norm(x) if np.linalg.norm(x) > 1e-6 else np.array([0.0, -1.0, 0.0])
     R = np.column_stack([x, np.cross(z, x), z]) @ Rotation.from_euler("z", roll_deg, degrees=True).as_matrix()
-    return _transform(eye, Rotation.from_matrix(R))
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, eye
+    return T
 
 
-def camera_target(kind: str, t: float, rng: np.random.Generator) -> np.ndarray:
+def camera_target(kind: str, t: float, rng: np.random.Generator, high: bool = False) -> np.ndarray:
     """A camera pose T_world_camera at the fraction ``t`` in [0, 1] of the ``desk`` or ``board``
-    sweep (module doc), drawn with ``rng``."""
+    sweep (module doc), drawn with ``rng``; ``high``: a desk view of what stands or floats up to
+    0.6 m above the table, not of the table top."""
     if kind == "desk":
-        target = np.array([0.35 + 0.4 * rng.random(), -0.5 + t, 0.6 * rng.random()])
-        eye = np.array([0.15 + 0.1 * rng.random(), 0.6 * target[1], 0.55 + 0.2 * rng.random()])
+        z = 0.35 + 0.25 * rng.random() if high else 0.15 * rng.random()
+        target = np.array([0.2 + 0.55 * rng.random(), -0.6 + 1.2 * t, z])
+        eye = np.array([0.1 + 0.15 * rng.random(), 0.5 * target[1], 0.55 + 0.2 * rng.random()])
         return look_at(eye, target, rng.normal(0.0, 5.0))
     azimuth = np.radians(180.0 + 140.0 * (t - 0.5) + rng.normal(0.0, 5.0))
     tilt = np.radians(20.0 + 25.0 * rng.random())
@@ -100,6 +101,7 @@ def render_wrist_sweep(
     import mujoco
 
     from semsafe.control.runtime.diff_ik import reach_pose
+    from semsafe.perception.wrist_camera import tcp_transform
     from semsafe.sim.camera import Cameras
     from semsafe.sim.mujoco_scene import build_spec, place_objects
     from semsafe.sim.scene_setup import SceneSetup
@@ -111,16 +113,13 @@ def render_wrist_sweep(
     mount_inv = np.linalg.inv(mount)
     for i in range(views):
         for _ in range(ATTEMPTS):  # a pose drawn again where the arm cannot reach it
-            T_tcp = camera_target(kind, i / max(views - 1, 1), rng) @ mount_inv
+            T_tcp = camera_target(kind, i / max(views - 1, 1), rng, high=i % 2 == 1) @ mount_inv
             try:
                 q = reach_pose(kin, T_tcp[:3, 3], T_tcp[:3, :3], setup.robot.q_home)
             except InvalidInputError:
                 continue
-            state = kin.compute(q)
-            T_reached = np.eye(4)
-            T_reached[:3, :3], T_reached[:3, 3] = state.R_tcp, state.p_tcp
             configurations.append(q)
-            poses.append(T_reached @ mount)
+            poses.append(tcp_transform(kin.compute(q)) @ mount)
             break
         else:
             raise InvalidInputError(f"the arm reaches none of {ATTEMPTS} poses drawn for wrist view {i}")
