@@ -18,6 +18,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import FrameError
+from semsafe.extras import require
 from semsafe.perception.rgbd_frame import RGBDFrame
 
 METHODS = ("park", "tsai", "horaud", "andreff", "daniilidis")
@@ -25,11 +26,7 @@ MIN_VIEWS = 3
 
 
 def _cv2():
-    try:
-        import cv2
-    except ImportError as exc:
-        raise FrameError("calibrate", f"needs OpenCV: pip install 'semsafe[calibration]' ({exc})") from exc
-    return cv2
+    return require("cv2", "calibration", "calibrate")
 
 
 @dataclass(frozen=True)

@@ -11,17 +11,14 @@ import numpy as np
 from PIL import Image
 
 from semsafe.exceptions import FrameError
+from semsafe.extras import require
 from semsafe.perception.live_camera import LiveCamera
 
 TIMEOUT_MS = 5000
 
 
 def _sdk():
-    try:
-        import pyorbbecsdk
-    except ImportError as exc:
-        raise FrameError("orbbec:", f"needs pyorbbecsdk: pip install 'semsafe[orbbec]' ({exc})") from exc
-    return pyorbbecsdk
+    return require("pyorbbecsdk", "orbbec", "orbbec:")
 
 
 class OrbbecSource(LiveCamera):

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from semsafe.exceptions import FrameError
+from semsafe.extras import require
 from semsafe.perception.live_camera import LiveCamera
 
 WIDTH, HEIGHT, FPS = 640, 480, 30
@@ -14,13 +15,7 @@ TIMEOUT_MS = 5000
 
 
 def _sdk():
-    try:
-        import pyrealsense2
-    except ImportError as exc:
-        raise FrameError(
-            "realsense:", f"needs pyrealsense2: pip install 'semsafe[realsense]' ({exc})"
-        ) from exc
-    return pyrealsense2
+    return require("pyrealsense2", "realsense", "realsense:")
 
 
 class RealSenseSource(LiveCamera):
