@@ -14,6 +14,7 @@ from semsafe.compiled import imported_names
 ROOT = Path(semsafe.__file__).parent
 LAYERS = [
     {"semsafe", "exceptions", "compiled", "schema", "yaml_text", "worker_pool"},
+    {"extras"},
     {"geometry"},
     {"robots"},
     {"world"},

@@ -17,8 +17,8 @@ from itertools import count
 import numpy as np
 
 from semsafe.exceptions import FrameError
-from semsafe.perception.frame_source import SourceOptions
 from semsafe.perception.rgbd_frame import RGBDFrame
+from semsafe.perception.source_options import SourceOptions
 
 
 class LiveCamera:

@@ -33,9 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from semsafe.exceptions import FrameError
-from semsafe.perception.frame_source import SourceOptions
 from semsafe.perception.rgbd_frame import RGBDFrame
 from semsafe.perception.ros_images import color_from_message, depth_from_message, ids_from_message
+from semsafe.perception.source_options import SourceOptions
 from semsafe.perception.tf_buffer import TransformBuffer
 
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")

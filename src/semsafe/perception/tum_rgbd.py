@@ -27,8 +27,8 @@ from scipy.spatial.transform import Rotation
 
 from semsafe.exceptions import FrameError
 from semsafe.perception.frame_folder import load_robot_info, read_image
-from semsafe.perception.frame_source import SourceOptions
 from semsafe.perception.rgbd_frame import RGBDFrame, depth_units
+from semsafe.perception.source_options import SourceOptions
 from semsafe.perception.tf_buffer import TransformBuffer
 
 DEPTH_SCALE = 5000.0
