@@ -6,9 +6,9 @@ must recover. Each view is a camera pose T_world_camera looking at a point of th
 arm reaches it by inverse kinematics from its home (``reach_pose``: T_world_tcp = T_world_camera
 X^-1); a pose out of reach is drawn again. Two sweeps:
 
-- ``desk``: look-at points across the table (x 0.2-0.75 m, y -0.6-0.6 m), every other one on
-  the table top (z up to 0.15 m) or above it (0.35-0.6 m), the camera 0.55-0.75 m above the
-  table, for perceiving a scene;
+- ``desk``: look-at points across the table (y -0.6-0.6 m), every other one on the table top
+  (x 0.2-0.75 m, z up to 0.15 m) or above its far half (x 0.55-0.8 m, z 0.3-0.6 m), the
+  camera 0.55-0.75 m above the table, for perceiving a scene;
 - ``board``: views of a ChArUco board lying on the table at (0.5, 0, 0), from 0.35-0.5 m, tilted
   20-45 deg and turned about the optical axis (hand-eye calibration needs rotations about
   several axes).
@@ -55,8 +55,12 @@ def camera_target(kind: str, t: float, rng: np.random.Generator, high: bool = Fa
     sweep (module doc), drawn with ``rng``; ``high``: a desk view of what stands or floats up to
     0.6 m above the table, not of the table top."""
     if kind == "desk":
-        z = 0.35 + 0.25 * rng.random() if high else 0.15 * rng.random()
-        target = np.array([0.2 + 0.55 * rng.random(), -0.6 + 1.2 * t, z])
+        x, z = (
+            (0.55 + 0.25 * rng.random(), 0.3 + 0.3 * rng.random())
+            if high
+            else (0.2 + 0.55 * rng.random(), 0.15 * rng.random())
+        )
+        target = np.array([x, -0.6 + 1.2 * t, z])
         eye = np.array([0.1 + 0.15 * rng.random(), 0.5 * target[1], 0.55 + 0.2 * rng.random()])
         return look_at(eye, target, rng.normal(0.0, 5.0))
     azimuth = np.radians(180.0 + 140.0 * (t - 0.5) + rng.normal(0.0, 5.0))
