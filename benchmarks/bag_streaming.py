@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -31,6 +30,14 @@ SCENE = Path(__file__).resolve().parents[1] / "src/semsafe/sim/scenes/cluttered_
 def _rss_mb() -> float:
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def _peak_mb() -> float:
+    """The process's peak resident memory [MB] (VmHWM: unlike ``ru_maxrss``, not carried over
+    from the parent this process was forked from)."""
+    with open("/proc/self/status") as f:
+        line = next(x for x in f if x.startswith("VmHWM:"))
+    return int(line.split()[1]) / 1024
 
 
 def read(bag: str) -> dict:
@@ -49,7 +56,7 @@ def read(bag: str) -> dict:
         if count % max(total // 10, 1) == 0:
             rss.append(round(_rss_mb(), 1))
     seconds = time.perf_counter() - t1
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    peak = _peak_mb()
     return {
         "frames": count,
         "open_s": round(opened, 2),
