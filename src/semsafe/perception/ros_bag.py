@@ -63,9 +63,7 @@ def stamp_seconds(header) -> float:
 
 def _matrix_field(msg, lower: str) -> np.ndarray:
     """A CameraInfo array field: ``k`` in ROS 2, ``K`` in ROS 1."""
-    return np.asarray(
-        getattr(msg, lower, None) if hasattr(msg, lower) else getattr(msg, lower.upper()), float
-    )
+    return np.asarray(getattr(msg, lower) if hasattr(msg, lower) else getattr(msg, lower.upper()), float)
 
 
 def _is_depth_topic(topic: str) -> bool:
