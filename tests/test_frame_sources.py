@@ -268,6 +268,13 @@ def test_the_transform_tree_chains_static_and_moving_edges():
     np.testing.assert_allclose(tf.lookup("flange", "camera", 7.0)[:3, 3], [0, 0, 0.1])  # static: any time
     with pytest.raises(FrameError, match=r"from 0\.000 to 1\.000 s"):
         tf.lookup("world", "camera", 1.5)
+    for t in (1.5, 2.0, 2.5):
+        tf.add("base", "flange", t, [0, 0, 2 + t], [0, 0, 0, 1], static=False)
+    before = tf.lookup("world", "camera", 1.75)
+    tf.forget(1.6)  # a stream's memory: what no later frame needs goes, the rest looks up the same
+    np.testing.assert_array_equal(tf.lookup("world", "camera", 1.75), before)
+    with pytest.raises(FrameError, match=r"from 1\.500 to 2\.500 s"):
+        tf.lookup("world", "camera", 0.5)
     tf.add("map", "other", 0.0, [0, 0, 0], [0, 0, 0, 1], static=True)
     with pytest.raises(FrameError, match="not connected"):
         tf.lookup("world", "other", 0.0)

@@ -186,11 +186,20 @@ class BagSource:
                 ):
                     i, msgs = waiting.popleft()
                     yield self._frame(i, *msgs)
+                    self._forget_before(stamp_seconds(msgs[0].header) - WAIT)
                     if (
                         self.options.max_frames is not None
                         and i // self.options.stride + 1 >= self.options.max_frames
                     ):
                         return
+
+    def _forget_before(self, t: float) -> None:
+        """Let go of transforms and joint states older than t [s] (the frames still to come are
+        later): memory stays flat however long the bag."""
+        self.tf.forget(t)
+        k = max(bisect.bisect_left(self.joint_times, t) - 1, 0)
+        if k:
+            del self.joint_times[:k], self.joint_positions[:k]
 
     def _posable(self, t: float, newest: float) -> bool:
         """Whether the streams that pose a frame at t (``/tf``, ``/joint_states``) have reached

@@ -65,6 +65,14 @@ class TransformBuffer:
             self._samples[child].insert(k, sample)
         self.latest = max(self.latest, t)
 
+    def forget(self, before: float) -> None:
+        """Drop the moving edges' samples older than ``before`` [s] but the last of them (a
+        stream's memory stays flat; lookups at or after ``before`` are unchanged)."""
+        for child, times in self._times.items():
+            k = max(bisect.bisect_left(times, before) - 1, 0)
+            if k:
+                del times[:k], self._samples[child][:k]
+
     def _edge(self, child: str, t: float) -> np.ndarray:
         """T_parent_child at t."""
         if child in self._static:
