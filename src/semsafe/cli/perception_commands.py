@@ -14,6 +14,8 @@ from semsafe.exceptions import FrameError
 
 
 def add_render_args(p: argparse.ArgumentParser) -> None:
+    from semsafe.perception.bag_writer import STORAGES
+
     p.add_argument("scene", help="scene YAML file")
     p.add_argument(
         "-o",
@@ -23,7 +25,7 @@ def add_render_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--format",
-        choices=("folder", "mcap", "sqlite3", "ros1", "tum"),
+        choices=("folder", *STORAGES, "tum"),
         default="folder",
         help="folder: semsafe's layout; mcap/sqlite3: a ROS 2 bag; ros1: a ROS 1 .bag; tum: TUM RGB-D",
     )
@@ -78,14 +80,14 @@ def add_map_args(p: argparse.ArgumentParser) -> None:
 
 
 def run_render(args: argparse.Namespace) -> int:
-    from semsafe.perception.bag_writer import write_bag
+    from semsafe.perception.bag_writer import STORAGES, write_bag
     from semsafe.perception.frame_folder import save_frames
     from semsafe.perception.tum_rgbd import write_tum
+    from semsafe.robots.loader import resolve_robot
     from semsafe.sim.camera import DepthNoise, render_scene
-    from semsafe.sim.scene_setup import SceneSetup
     from semsafe.world.scene import load_scene
 
-    if args.format in ("mcap", "sqlite3", "ros1") and Path(args.output).exists():
+    if args.format in STORAGES and Path(args.output).exists():
         raise FrameError(args.output, "exists already: a bag is written to a new path")
     if args.format in ("mcap", "sqlite3") and Path(args.output).suffix == ".bag":
         raise FrameError(args.output, "a ROS 2 bag is a folder: name it without .bag (that is ROS 1's file)")
@@ -132,7 +134,7 @@ def run_render(args: argparse.Namespace) -> int:
     elif args.format == "tum":
         write_tum(args.output, frames, robot)
     else:
-        names = list(SceneSetup(scene).robot.joints) if frames and frames[0].q_robot is not None else None
+        names = list(resolve_robot(scene.robot).joints) if frames and frames[0].q_robot is not None else None
         if names is not None and len(names) != len(frames[0].q_robot):
             names = None
         Path(args.output).parent.mkdir(parents=True, exist_ok=True)

@@ -248,18 +248,13 @@ class BagSource:
         w = (t - times[k - 1]) / (times[k] - times[k - 1])
         return (1 - w) * self.joint_positions[k - 1] + w * self.joint_positions[k]
 
-    def _pose(self, camera_frame: str, t: float, q: np.ndarray | None) -> np.ndarray:
+    def _pose(self, name: str, camera_frame: str, t: float, q: np.ndarray | None) -> np.ndarray:
         if self.options.hand_eye is None:
             base = self.options.base_frame or self.tf.root_of(camera_frame)
             return self.tf.lookup(base, camera_frame, t)
-        from semsafe.perception.wrist_camera import tcp_pose
+        from semsafe.perception.wrist_camera import wrist_pose
 
-        if q is None:
-            raise FrameError(
-                f"t = {t:.3f} s", "no /joint_states at this frame's time for the wrist camera's pose"
-            )
-        robot = self.options.robot or (self.robot_info or {}).get("robot", "fr3")
-        return tcp_pose(robot, q) @ self.options.hand_eye
+        return wrist_pose(name, q, self.robot_info, self.options)
 
     def _frame(self, index: int, color_msg, depth_msg, mask_msg) -> RGBDFrame:
         name = f"{index:06d}"
@@ -274,7 +269,7 @@ class BagSource:
             color=color_from_message(color_msg, name),
             depth=depth_from_message(depth_msg, name),
             intrinsics=self.K,
-            T_world_camera=self._pose(self.options.camera_frame or depth_msg.header.frame_id, t, q),
+            T_world_camera=self._pose(name, self.options.camera_frame or depth_msg.header.frame_id, t, q),
             masks=None if mask_msg is None else ids_from_message(mask_msg, name),
             labels=self.labels if mask_msg is not None else {},
             q_robot=q,

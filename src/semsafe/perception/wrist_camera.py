@@ -39,16 +39,19 @@ def tcp_transform(state) -> np.ndarray:
     return T
 
 
+def wrist_pose(name: str, q: np.ndarray | None, robot_info: dict | None, options) -> np.ndarray:
+    """T_world_camera (4, 4) of frame ``name`` at joints ``q``: T_world_tcp(q) @ ``options.hand_eye``,
+    the robot being ``options.robot``, else the one the recording names, else the FR3."""
+    if q is None:
+        raise FrameError(name, "--hand-eye needs the frame's joint positions (joints/ or /joint_states)")
+    robot = options.robot or (robot_info or {}).get("robot", "fr3")
+    return tcp_pose(robot, q) @ options.hand_eye
+
+
 def on_wrist(frames, robot_info: dict | None, options) -> Iterator:
-    """``frames`` as they are, or, given ``options.hand_eye`` X, each posed at
-    T_world_tcp(q_robot) @ X (the robot the recording names, else ``options.robot``, else the FR3)."""
+    """``frames`` as they are, or, given ``options.hand_eye``, each posed by ``wrist_pose``."""
     if options.hand_eye is None:
         yield from frames
         return
-    robot = options.robot or (robot_info or {}).get("robot", "fr3")
     for f in frames:
-        if f.q_robot is None:
-            raise FrameError(
-                f.name, "--hand-eye needs the frame's joint positions (joints/ or /joint_states)"
-            )
-        yield replace(f, T_world_camera=tcp_pose(robot, f.q_robot) @ options.hand_eye)
+        yield replace(f, T_world_camera=wrist_pose(f.name, f.q_robot, robot_info, options))
