@@ -5,6 +5,7 @@ through ``main(argv)``."""
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import replace
 
 import mujoco
@@ -16,6 +17,7 @@ from hypothesis import strategies as st
 from semsafe.cli.main import main
 from semsafe.control.certifier.filter_result import FilterStatus
 from semsafe.control.certifier.live_filter import LiveFilter
+from semsafe.control.runtime.live_map_feed import LiveMapFeed
 from semsafe.exceptions import SceneError
 from semsafe.sim.camera import FIXED_POSES, Cameras
 from semsafe.sim.evaluate import run_task
@@ -24,6 +26,7 @@ from semsafe.sim.mujoco_scene import place_objects
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
+from semsafe.sim.sim_robot import SimRobot
 from semsafe.sim.tracked_updates import TrackedUpdates
 from semsafe.world.safety_map import safety_map_from_scene
 from semsafe.world.scene import parse_scene
@@ -321,6 +324,46 @@ def test_eval_live_against_once_on_a_dynamic_scene(capsys):
         0.0 < updates["latency_ms"]["median"] <= updates["latency_ms"]["p95"] <= updates["latency_ms"]["max"]
     )
     assert "map_updates" not in once and once["map_updates_source"] == "once"
+
+
+def test_the_simulated_scene_starts_moving_with_the_first_command_not_before():
+    """Regression (a loaded machine): the view's set-up took 4 s of the simulated arm's clock,
+    and the laptop had slid under the cup before the first command. The scene's time is 0
+    until the first command, however long the set-up takes."""
+    scene = parse_scene(MOVING)
+    with SimRobot(SceneSetup(scene)) as robot:
+        box = robot.model.geom("box/part0").id
+        at_start = scene.object("box").parts_at(0.0)[0].position
+        time.sleep(1.0)  # longer than the box's motion starts (0.2 s) after
+        assert robot.scene_time() == 0.0 and robot.scene_time(robot.read().stamp) == 0.0
+        with robot._lock:
+            assert np.allclose(robot.data.geom_xpos[box], at_start, atol=1e-9)
+        robot.send_velocity(np.zeros(robot.dof))
+        first = robot.read().stamp
+        while robot.read().stamp <= first + 0.3:
+            time.sleep(0.01)
+        assert robot.scene_time() > 0.3
+        with robot._lock:
+            assert not np.allclose(robot.data.geom_xpos[box], at_start, atol=1e-3)
+
+
+def test_the_live_map_feed_captures_on_its_clock_not_the_wall_s():
+    """A clock that stands still (a simulation not yet started) gets one view, not one per
+    wall period; once it runs, views follow it at once."""
+    clock, seen = [0.0], []
+    first = safety_map_from_scene(parse_scene(MOVING), 0.0)
+    feed = LiveMapFeed(lambda t: seen.append(t) or first, [], lambda: clock[0], period=0.05)
+    try:
+        time.sleep(0.5)
+        assert seen == [0.0]
+        clock[0] = 3.0
+        deadline = time.monotonic() + 30.0
+        while len(seen) < 2 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        time.sleep(0.3)  # the clock stands at 3.0 again: no view is due before 3.05
+    finally:
+        feed.close()
+    assert seen == [0.0, 3.0]
 
 
 def test_view_follows_a_live_map_on_the_simulated_arm(capsys):

@@ -119,8 +119,13 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     timeout = WATCHDOG_PERIODS / args.rate  # the filter's guarantee covers what the watchdog allows
     settings = FilterSettings(max_period=timeout, map_period=1.0 / args.camera_rate)
     setup = SceneSetup(scene, settings, safety_map=safety_map)
-    if live:
-        filters = {m: setup.make_live_filter(m, args.rate, clock=lambda: robot.scene_time()) for m in MODES}
+    if live:  # every map rebuilds each filter's rows: only those of modes the run can pick
+        switchable = not watching and (source_name == "browser" or args.view)
+        picked = MODES if switchable else {args.mode, "semantic"}
+        filters = {
+            m: setup.make_live_filter(m, args.rate, clock=lambda: robot.scene_time()) if m in picked else None
+            for m in MODES
+        }
     else:
         filters = {mode: setup.make_filter(mode, args.rate) for mode in MODES}
     robot = _robot(args, setup)

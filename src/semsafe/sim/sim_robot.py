@@ -7,7 +7,9 @@ The certified loop (``control.runtime.certified_loop``) therefore drives it exac
 it reads the state, certifies, sends, in real time. ``pause`` freezes the physics and its
 state stamps (a robot that stopped talking), for tests of the loop's watchdog. A moving scene's
 objects are placed where they are at every physics step, at the scene's time
-``scene_time()`` [s] (0 when the robot starts).
+``scene_time()`` [s]: 0 until the first command is sent, so the scene's script runs from the
+start of the run whatever the set-up before it took (a view's server, a loaded machine: 4 s
+once, the laptop then already under the cup).
 """
 
 from __future__ import annotations
@@ -46,8 +48,9 @@ class SimRobot(RobotInterface):
         self._lock = threading.Lock()
         self._running = True
         self._paused = False
-        self._stamp = self.started = time.monotonic()
-        """The clock (``time.monotonic``) [s] at the scene's time 0."""
+        self._stamp = time.monotonic()
+        self.started: float | None = None
+        """The clock (``time.monotonic``) [s] at the scene's time 0: the first command's."""
         self.move_to(setup.start_q)
         self._thread = threading.Thread(target=self._physics, name="semsafe-sim-robot", daemon=True)
         self._thread.start()
@@ -55,7 +58,7 @@ class SimRobot(RobotInterface):
     def _physics(self) -> None:
         """Step the physics up to the wall clock, every ``PACE`` s, until closed."""
         dt = self.model.opt.timestep
-        t_sim = self.started
+        t_sim = self._stamp
         scene = self.setup.scene
         while self._running:
             now = time.monotonic()
@@ -64,7 +67,7 @@ class SimRobot(RobotInterface):
                     t_sim = now
                 while t_sim + dt <= now and not self._paused:
                     if scene.dynamic:
-                        place_objects(self.model, self.data, scene, t_sim + dt - self.started)
+                        place_objects(self.model, self.data, scene, self._scene_time(t_sim + dt))
                     mujoco.mj_step(self.model, self.data)
                     t_sim += dt
                     self._stamp = t_sim
@@ -85,6 +88,8 @@ class SimRobot(RobotInterface):
         with self._lock:
             if not self._running:
                 raise RobotConnectionError("the simulated robot is closed")
+            if self.started is None:
+                self.started = time.monotonic()
             self.data.ctrl[:] = u
 
     def stop(self) -> bool:
@@ -93,8 +98,12 @@ class SimRobot(RobotInterface):
         return self._running
 
     def scene_time(self, stamp: float | None = None) -> float:
-        """The scene's time [s] of a reading's ``stamp`` (default: of the latest physics step)."""
-        return (self._stamp if stamp is None else stamp) - self.started
+        """The scene's time [s] of a reading's ``stamp`` (default: of the latest physics step);
+        0 before the first command (module doc)."""
+        return self._scene_time(self._stamp if stamp is None else stamp)
+
+    def _scene_time(self, stamp: float) -> float:
+        return 0.0 if self.started is None else max(0.0, stamp - self.started)
 
     def move_to(self, q: np.ndarray) -> None:
         with self._lock:

@@ -46,7 +46,7 @@ TwistSource = Callable[[float, KinematicsState], np.ndarray]
 WATCHDOG_PERIODS = 1.5
 """The watchdog's default timeout, in loop periods."""
 WATCHDOG_PACE = 0.001
-"""[s] How often the watchdog looks at the time since the last command."""
+"""[s] The watchdog's shortest sleep: it wakes at the deadline of the last command, or this late."""
 SWITCH_INTERVAL = 0.0005
 """[s] The interpreter's thread switch interval while the loop runs (``run``)."""
 
@@ -284,9 +284,11 @@ class CertifiedLoop:
     def _watch(self) -> None:
         """The watchdog thread: zero once no command was sent for ``timeout``."""
         while self._running:
-            if time.monotonic() - self._last_send > self.timeout:
+            left = self._last_send + self.timeout - time.monotonic()
+            if left < 0.0:
                 self._zero(time.monotonic() - self._t0, f"no command for {1e3 * self.timeout:.0f} ms")
-            time.sleep(WATCHDOG_PACE)
+            else:  # asleep until the deadline, not polling: the loop's steps need the interpreter
+                time.sleep(max(left, WATCHDOG_PACE))
 
     def _zero(self, t: float, reason: str) -> None:
         """Send zero velocity; count and log it once per stop (not once per step)."""

@@ -63,7 +63,9 @@ class LiveMapFeed:
         due = self.clock()  # the first view at once: the filters' first map ages from its start
         while not self._stop.wait(max(0.0, due - self.clock())):
             t = self.clock()
-            due = max(due + self.period, t)
+            if t < due:  # a clock slower than the wall's (a simulation not yet started, or behind)
+                continue
+            due = due + self.period if due + self.period > t else t + self.period  # late: no burst
             try:
                 safety_map = self.capture(t)
             except Exception:  # a lost camera: the map ages and the filters grow (module doc)
