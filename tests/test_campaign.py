@@ -82,7 +82,7 @@ def test_the_ray_backend_runs_the_same_episodes(capsys):
 
 
 def test_tabletop_benchmark_scenes_are_seeded_and_start_safe():
-    from semsafe.sim.random_scenes import _start_is_safe, tabletop_scene
+    from semsafe.sim.random_scenes import _acceptable, tabletop_scene
 
     def centres(scene):
         return np.array([o.parts[0].position for o in scene.objects])
@@ -91,4 +91,4 @@ def test_tabletop_benchmark_scenes_are_seeded_and_start_safe():
     assert len(a.objects) == 50 and np.array_equal(centres(a), centres(b))
     assert not np.array_equal(centres(a), centres(tabletop_scene(50, 2)))
     assert len(a.semantic.relations) == 50 and set(a.semantic.caution) == {o.name for o in a.objects}
-    assert _start_is_safe(tabletop_scene(200, 0))
+    assert _acceptable(tabletop_scene(200, 0), safe_start=True)

@@ -39,9 +39,14 @@ def stage_printer(enabled: bool):
 
 
 def run_scenes(
-    args: argparse.Namespace, paths: list, modes: tuple[str, ...], runner: dict | None = None
+    args: argparse.Namespace,
+    paths: list,
+    modes: tuple[str, ...],
+    runner: dict | None = None,
+    failed: list[dict] | None = None,
 ) -> list[dict]:
-    """``evaluate`` with the command line's settings (shared by ``eval`` and ``demo``)."""
+    """``evaluate`` with the command line's settings (shared by ``eval`` and ``demo``);
+    ``failed``: ``evaluate``'s."""
     perceived = args.geometry == "perceived"
     return evaluate(
         paths,
@@ -57,6 +62,7 @@ def run_scenes(
         runner,
         args.map_updates,
         args.camera_rate,
+        failed,
     )
 
 
@@ -109,10 +115,13 @@ def run_eval(args: argparse.Namespace) -> int:
     }
     if not args.json:
         runner["progress"] = Progress(1, "episodes")
-    results = run_scenes(args, scenes, tuple(args.modes), runner)
+    failed: list[dict] = []
+    results = run_scenes(args, scenes, tuple(args.modes), runner, failed)
     if args.json:
-        print_json(as_json(results, args.geometry))
+        print_json(as_json(results, args.geometry, failed))
         return 0
+    for f in failed:
+        print(f"semsafe: {f['scene']}: perception failed, left out: {f['reason']}", file=sys.stderr)
     if args.geometry == "perceived":
         print(format_perception(results) + "\n")
     print(format_table(results, group_key="scene"))

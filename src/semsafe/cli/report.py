@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import Counter
+
 import numpy as np
 
 from semsafe.sim.scene_setup import MODES
@@ -128,11 +130,14 @@ def format_perception(results: list[dict]) -> str:
     return "\n".join(lines + notes)
 
 
-def as_json(results: list[dict], geometry: str = "primitives") -> dict:
+def as_json(results: list[dict], geometry: str = "primitives", failed: list[dict] = ()) -> dict:
     """The document of ``semsafe eval --json``; ``perceived`` scenes add ``perception``,
     ``reasoning`` and ``geometry`` (``PerceptionScore.as_json``), the map's constraints and
-    the time per stage."""
+    the time per stage. ``totals``: over every scene and mode, the frozen episodes, the stops
+    by reason and the scenes with errors in their map (``scene_errors``), and the scenes whose
+    perception failed (``failed_scenes``: scene, path, reason)."""
     scenes = []
+    stops: Counter[str] = Counter()
     for r in results:
         entry = {
             "scene": r["scene"],
@@ -140,7 +145,10 @@ def as_json(results: list[dict], geometry: str = "primitives") -> dict:
             "episodes": r["episodes"],
             "map_updates_source": r.get("map_updates_source", "once"),
             "results": {m: s.as_json() for m, s in r["results"].items()},
+            "scene_errors": r.get("scene_errors", []),
         }
+        for summary in r["results"].values():
+            stops.update(summary.stops_by_reason)
         entry |= {k: r[k] for k in ("map_updates", "tracking") if k in r}
         if "score" in r:
             m = r["map"]
@@ -154,7 +162,14 @@ def as_json(results: list[dict], geometry: str = "primitives") -> dict:
                 "seconds": m.provenance.get("seconds", {}),
             }
         scenes.append(entry)
-    return {"geometry": geometry, "scenes": scenes}
+    totals = {
+        "episodes": sum(r["episodes"] * len(r["results"]) for r in results),
+        "frozen_episodes": sum(s.frozen_episodes for r in results for s in r["results"].values()),
+        "stops_by_reason": dict(stops),
+        "scene_errors": sum(bool(r.get("scene_errors")) for r in results),
+        "failed_scenes": list(failed),
+    }
+    return {"geometry": geometry, "totals": totals, "scenes": scenes}
 
 
 def print_json(doc) -> None:

@@ -20,13 +20,14 @@ from __future__ import annotations
 
 import hashlib
 import pickle
+from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from semsafe.exceptions import SceneError, UnknownNameError
+from semsafe.exceptions import SceneError, SemsafeError, UnknownNameError
 from semsafe.sim.map_updates import MAP_UPDATES, TruthUpdates
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.perceived_map import PerceivedSettings, perceived_safety_map
@@ -63,6 +64,9 @@ class ModeSummary:
     per_kind: dict[str, int]
     stops: int
     filter_steps: int
+    stops_by_reason: dict[str, int] = field(default_factory=dict)
+    frozen_episodes: int = 0
+    """Episodes the filter froze (``rollout``'s module doc)."""
     tcp_speed_mean: float = 0.0
     angular_speed_median: float = 0.0
     start_unsafe: int = 0
@@ -90,6 +94,8 @@ class ModeSummary:
             "steps": self.steps,
             "per_kind": self.per_kind,
             "stops": self.stops,
+            "stops_by_reason": self.stops_by_reason,
+            "frozen_episodes": self.frozen_episodes,
             "filter_steps": self.filter_steps,
             "tcp_speed_mean": self.tcp_speed_mean,
             "angular_speed_median": self.angular_speed_median,
@@ -220,6 +226,8 @@ def summarise(results: list[EpisodeResult], rate_hz: float) -> ModeSummary:
         per_kind={k: sum(r.per_kind[k] for r in results) for k in kinds},
         stops=sum(r.stops for r in results),
         filter_steps=sum(r.filter_steps for r in results),
+        stops_by_reason=dict(sum((Counter(r.stops_by_reason) for r in results), Counter())),
+        frozen_episodes=sum(r.frozen for r in results),
         tcp_speed_mean=float(np.mean([r.tcp_speed_mean for r in results])),
         angular_speed_median=float(np.median([a for r in results for a in r.angular_speed])),
         start_unsafe=sum(r.start_unsafe for r in results),
@@ -247,10 +255,16 @@ def evaluate(
     runner: dict | None = None,
     map_updates: str = "once",
     camera_rate: float = 10.0,
+    failed: list[dict] | None = None,
 ) -> list[dict]:
-    """Per scene: ``{"scene", "episodes", "held", "objects", "results": {mode: ModeSummary}}``,
-    for live maps ``"map_updates"`` and ``"tracking"`` over all its episodes (``live_figures``),
-    and for ``perceived`` geometry ``"map"`` (the SafetyMap) and ``"score"`` (PerceptionScore).
+    """Per scene: ``{"scene", "episodes", "held", "objects", "results": {mode: ModeSummary},
+    "scene_errors"}`` (the filters' reports on the map: ``FixedOverlap.message``), for live
+    maps ``"map_updates"`` and ``"tracking"`` over all its episodes (``live_figures``), and for
+    ``perceived`` geometry ``"map"`` (the SafetyMap) and ``"score"`` (PerceptionScore).
+
+    With ``failed`` (a list), a scene whose perception fails is appended to it as
+    ``{"scene", "path", "reason"}`` and left out while the others run; without, the error
+    ends the call.
 
     A scene is a file path or ``random:SEED`` (``random_scenes``). ``runner`` holds the
     options of ``task_runner.run_tasks`` (backend, address, results file, resume); ``workers``
@@ -262,10 +276,18 @@ def evaluate(
     maps: dict[str, SafetyMap | None] = {str(p): None for p in scene_paths}
     scores, perceived_maps = {}, {}
     if geometry == "perceived":
+        kept = []
         for p, scene in zip(scene_paths, scenes, strict=True):
             if progress is not None:
                 progress("scene", f"{scene.name} (held: {scene.held.name if scene.held else 'nothing'})")
-            safety_map = perceived_safety_map(scene, perceived, progress)
+            try:
+                safety_map = perceived_safety_map(scene, perceived, progress)
+            except SemsafeError as exc:
+                if failed is None:
+                    raise
+                failed.append({"scene": scene.name, "path": str(p), "reason": str(exc)})
+                continue
+            kept.append((p, scene))
             perceived_maps[str(p)] = safety_map  # with its clouds: a saved map can be refitted
             scores[str(p)] = score_safety_map(safety_map, scene)
             # Workers need the envelopes, and the clouds only to track the objects.
@@ -274,6 +296,7 @@ def evaluate(
                 if map_updates == "live"
                 else replace(safety_map, objects=tuple(replace(o, points=None) for o in safety_map.objects))
             )
+        scene_paths, scenes = [p for p, _ in kept], [s for _, s in kept]
     tasks = [
         (str(p), mode, seed + e, rate_hz, duration, geometry, maps[str(p)], map_updates, camera_rate)
         for p in scene_paths
@@ -287,6 +310,7 @@ def evaluate(
         for j, mode in enumerate(modes):
             start = (i * len(modes) + j) * episodes
             per_mode[mode] = summarise(results[start : start + episodes], rate_hz)
+        of_scene = results[i * len(modes) * episodes : (i + 1) * len(modes) * episodes]
         entry = {}
         if str(path) in scores:
             entry = {"map": perceived_maps[str(path)], "score": scores[str(path)]}
@@ -301,7 +325,8 @@ def evaluate(
                 "episodes": episodes,
                 "map_updates_source": map_updates,
                 "results": per_mode,
-                **live_figures(results[i * len(modes) * episodes : (i + 1) * len(modes) * episodes]),
+                "scene_errors": sorted({e for r in of_scene for e in r.scene_errors}),
+                **live_figures(of_scene),
             }
         )
     return out

@@ -5,8 +5,10 @@ primitive with sizes in a range), places them on the table in the FR3's reach (x
 y -0.45 ... 0.45 m, turned about z at random) without their footprints overlapping, and one
 held object from ``HELD``. The ``semantic:`` block is what the offline reasoner infers for those
 names, so the ground truth is a common-sense one. A scene whose start configuration already
-violates a constraint is drawn again (next draw of the same seed's stream). The same seed
-always gives the same scene; its name is ``random_<seed>``.
+violates a constraint, or with an object within ``BASE_CLEARANCE`` of the filter's margin
+around the robot's base (rows no joint can change: ``control.barriers.fixed_spheres``), is
+drawn again (next draw of the same seed's stream). The same seed always gives the same scene;
+its name is ``random_<seed>``.
 """
 
 from __future__ import annotations
@@ -41,6 +43,9 @@ HELD = (
     HeldObject("dry sponge", "box", (0.1, 0.07, 0.03)),
     HeldObject("mug of hot coffee", "cylinder", (0.045, 0.1)),
 )
+BASE_CLEARANCE = 0.03
+"""[m] Room kept between an object and the robot's base beyond the filter's margin, so that a
+fitted or perceived envelope (larger than the primitive) stays clear of it too."""
 FLOATING = frozenset({"balloon"})
 """Kinds placed in the air (a balloon on its string) instead of on the table."""
 
@@ -87,16 +92,23 @@ def random_scene(seed: int, safe_start: bool = True) -> Scene:
             workspace=RelationParameters(),
             path=f"random:{seed}",
         )
-        if not safe_start or _start_is_safe(scene):
+        if _acceptable(scene, safe_start):
             return scene
     raise RuntimeError(f"no random scene with a safe start for seed {seed}")
 
 
-def _start_is_safe(scene: Scene) -> bool:
+def _acceptable(scene: Scene, safe_start: bool) -> bool:
+    """Clear of the robot's base (module doc) and, with ``safe_start``, a start violating nothing."""
+    from semsafe.control.barriers.fixed_spheres import fixed_overlaps
     from semsafe.sim.scene_setup import SceneSetup
 
     setup = SceneSetup(scene)
     kin = setup.kinematics
+    parts = [(o.name, part) for o in scene.objects for part in o.parts]
+    if fixed_overlaps(kin, parts, setup.settings.margin.cartesian + BASE_CLEARANCE):
+        return False
+    if not safe_start:
+        return True
     p = kin.compute(setup.start_q).p_spheres[None]
     return not setup.ground_truth().check(p, setup.start_q[None], np.zeros((1, kin.dof))).any()
 

@@ -9,11 +9,16 @@ and ground truth is checked against them there. With a ``LiveFilter`` and a map 
 (``sim.map_updates``) the world is captured every ``period`` of simulated time at the first
 filter step at or after it; the map reaches the filter after its latency: the source's
 compute time plus the rows' build (``LiveFilter.update``), both measured.
+
+An episode is frozen when the filter stops (u = 0) on more than ``FROZEN_AFTER`` s of
+consecutive filter steps while the operator commands motion: a robot held still for good, not
+a stop it gets out of.
 """
 
 from __future__ import annotations
 
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -29,6 +34,10 @@ from semsafe.sim.mujoco_scene import build_model, place_objects, sphere_geom_ids
 from semsafe.sim.scene_setup import SceneSetup
 
 Operator = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+FROZEN_AFTER = 1.0
+"""[s] Consecutive stopped filter steps, the operator commanding motion, that freeze an episode."""
+COMMANDED = 1e-6
+"""[rad/s] A joint velocity command larger than this (any joint) is commanded motion."""
 
 
 @dataclass
@@ -40,6 +49,10 @@ class EpisodeResult:
         violating_steps: Steps where any constraint was violated.
         per_kind: Violating steps per kind (``VIOLATION_KINDS``).
         stops: Filter steps answered with the stop fallback.
+        stops_by_reason: Those steps per status ("stop: infeasible", ...).
+        frozen: Whether the episode froze (module doc).
+        scene_errors: The filter's reports on its map (``FixedOverlap.message``): rows no
+            joint can satisfy, left out.
         filter_steps: Filter steps taken.
         step_times: Filter step times [s].
         tcp_speed_mean: Mean TCP speed [m/s] (how much the filter let the operator move).
@@ -72,6 +85,9 @@ class EpisodeResult:
     stale_steps: int = 0
     outpaced_steps: int = 0
     tracking: dict | None = None
+    stops_by_reason: dict[str, int] = field(default_factory=dict)
+    frozen: bool = False
+    scene_errors: tuple[str, ...] = ()
 
     @property
     def violation_rate(self) -> float:
@@ -142,6 +158,9 @@ class Simulation:
         buf_t = np.empty(n_max)
         per_kind = np.zeros(4, dtype=int)
         violating = stops = recovering = stale = outpaced = 0
+        reasons: Counter[str] = Counter()
+        stopped_for = 0.0  # [s] of consecutive stopped steps with motion commanded
+        frozen = False
         in_flight: list[tuple[float, object, float]] = []  # (arrival, map, captured at)
         latencies: list[float] = []
         next_capture = 0.0 if updates is None else updates.period
@@ -182,6 +201,13 @@ class Simulation:
                 res = filt.step(q, u_cmd, now) if live else filt.step(q, u_cmd)
                 u = res.u_cert
                 stops += res.status.stopped
+                if res.status.stopped:
+                    reasons[res.status.value] += 1
+                    if np.abs(u_cmd).max() > COMMANDED:
+                        stopped_for += hold * m.opt.timestep
+                        frozen |= stopped_for > FROZEN_AFTER
+                else:
+                    stopped_for = 0.0
                 recovering += res.status is FilterStatus.RECOVERING
                 stale += res.status is FilterStatus.STALE_MAP
                 outpaced += res.status is FilterStatus.OUTPACED
@@ -221,4 +247,7 @@ class Simulation:
             update_latencies=latencies,
             stale_steps=stale,
             outpaced_steps=outpaced,
+            stops_by_reason=dict(reasons),
+            frozen=frozen,
+            scene_errors=() if filt is None else tuple(o.message() for o in filt.constraints.fixed_overlaps),
         )

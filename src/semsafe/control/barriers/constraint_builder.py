@@ -18,7 +18,9 @@ obstacle or region that moves (``speed`` > 0 [m/s], its bound) are of the moving
 (``moving_envelope``); with ``moving_kind`` that kind is there even when empty, so a filter
 whose objects start or stop moving keeps one compiled pass (its tables' types do not change). A
 moving obstacle has no rows with the spheres no joint moves (the robot's base): no command can
-take them out of its way. Semantic rows of regions extruded along z (``above``, ``below``)
+take them out of its way; an obstacle at rest has none either, its rows with them being
+constant: those that cannot hold are reported (``fixed_spheres``, in the set's
+``fixed_overlaps``). Semantic rows of regions extruded along z (``above``, ``below``)
 escape sideways once violated (``envelope``).
 """
 
@@ -28,13 +30,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
-import numpy as np
-
 from semsafe.control.barriers.barrier import Barrier
 from semsafe.control.barriers.class_k import ClassK
 from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.discrete_margin import DiscreteMargin
 from semsafe.control.barriers.envelope import EnvelopeBarriers
+from semsafe.control.barriers.fixed_spheres import fixed_overlaps, fixed_spheres
 from semsafe.control.barriers.kind import BarrierKind
 from semsafe.control.barriers.moving_envelope import MovingEnvelopeBarriers
 from semsafe.control.barriers.self_collision import SelfCollisionBarriers
@@ -136,13 +137,14 @@ def build_constraints(
     def k_of(base: ClassK, careful: bool) -> ClassK:
         return base.caution(gains.caution_weight) if careful else base
 
-    mid = 0.5 * (kinematics.spec.q_min + kinematics.spec.q_max)
-    fixed = np.abs(kinematics.compute(mid).J_spheres).max(axis=(1, 2)) == 0.0
+    fixed = fixed_spheres(kinematics)[0]
+    at_rest = [(ob.name, part) for ob in obstacles if ob.speed <= 0.0 for part in ob.parts]
+    overlaps = fixed_overlaps(kinematics, at_rest, margin.cartesian, envelope)
     idx, envs, rows, ks, speeds = [], [], [], [], []
     for ob in obstacles:
         for p, part in enumerate(ob.parts):
             for s in range(len(spheres)):
-                if ob.speed > 0.0 and fixed[s]:
+                if fixed[s]:  # a constant row: left out, reported if it fails (module doc)
                     continue
                 idx.append(s)
                 speeds.append(ob.speed)
@@ -202,4 +204,4 @@ def build_constraints(
     envelopes.next_round()
     pairs = list(kinematics.self_pairs)
     kinds.append(SelfCollisionBarriers(pairs, radii, margin.pair, names, gains.self_collision))
-    return ConstraintSet(kinds)
+    return ConstraintSet(kinds, overlaps)

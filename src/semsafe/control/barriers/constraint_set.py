@@ -8,6 +8,7 @@ import numpy as np
 
 from semsafe.control.barriers.barrier import Barrier
 from semsafe.control.barriers.class_k import ClassK
+from semsafe.control.barriers.fixed_spheres import FixedOverlap
 from semsafe.control.barriers.kind import BarrierKind
 from semsafe.control.barriers.row_pass import RowArgs, all_rows
 from semsafe.robots.kinematics import KinematicsState
@@ -24,6 +25,8 @@ class ConstraintSet:
     """
 
     kinds: list[BarrierKind]
+    fixed_overlaps: tuple[FixedOverlap, ...] = ()
+    """Rows left out that no joint can satisfy (``fixed_spheres``): reported, not certified."""
     barriers: tuple[Barrier, ...] = field(init=False)
     class_k: tuple[ClassK, ...] = field(init=False)
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from semsafe.control.barriers import fixed_spheres
 from semsafe.control.barriers.constraint_builder import (
     EnvelopeCache,
     FilterGains,
@@ -139,6 +140,7 @@ def filter_from_map(
     kin, _ = kinematics
     semantic = mode == "semantic" and held is not None
     constraints = constraints_from_map(safety_map, kinematics, semantic, s, motion)
+    fixed_spheres.report(constraints.fixed_overlaps)
     rotation = s.rotation if semantic and safety_map.context.rotation == "constrained" else None
     return SafetyFilter(
         kin,
