@@ -133,3 +133,14 @@ def test_random_scenes_keep_clear_of_the_base():
         parts = [(o.name, p) for o in scene.objects for p in o.parts]
         margin = setup.settings.margin.cartesian
         assert fixed_overlaps(setup.kinematics, parts, margin + BASE_CLEARANCE) == (), scene.name
+
+
+def test_random_55501_is_perceived(capsys):
+    """A laptop, a phone, a tissue box, a paper towel, a candle and a balloon: the tabletop
+    segmenter once found no table plane here and ended the campaign."""
+    argv = ["eval", "random:55501", "--geometry", "perceived", "--episodes", "1", "--duration", "1"]
+    assert main([*argv, "--modes", "semantic", "--workers", "1", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["totals"]["failed_scenes"] == []
+    perception = doc["scenes"][0]["perception"]
+    assert perception["matched"] == 6 and perception["missed"] == perception["spurious"] == 0
