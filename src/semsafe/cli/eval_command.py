@@ -104,7 +104,10 @@ def run_eval(args: argparse.Namespace) -> int:
         return score_session(args)
     if args.results:
         output_file(args.results, "--results", make_folder=True)
-    scenes = list(args.scenes) + [f"random:{args.seed + k}" for k in range(args.random_scenes)]
+    if args.moving and not args.random_scenes:
+        raise SceneError("eval", "--moving", "makes the --random-scenes N moving ones: ask for N")
+    kind = "random-moving" if args.moving else "random"
+    scenes = list(args.scenes) + [f"{kind}:{args.seed + k}" for k in range(args.random_scenes)]
     if not scenes:
         raise SceneError("eval", "scenes", "name scene files or ask for --random-scenes N")
     runner = {

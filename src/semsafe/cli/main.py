@@ -98,9 +98,14 @@ def _add_demo(p: argparse.ArgumentParser) -> None:
 def _add_eval(p: argparse.ArgumentParser) -> None:
     from semsafe.sim.scene_setup import MODES
 
-    p.add_argument("scenes", nargs="*", help="scene YAML files (or random:SEED)")
+    p.add_argument("scenes", nargs="*", help="scene YAML files (or random:SEED, random-moving:SEED)")
     p.add_argument(
         "--random-scenes", type=positive_int, default=0, help="add N random scenes (seeds from --seed)"
+    )
+    p.add_argument(
+        "--moving",
+        action="store_true",
+        help="--random-scenes are moving ones: objects slide, appear, a hand reaches in (random-moving:SEED)",
     )
     p.add_argument("--executor", choices=("process", "ray"), default="process", help="where episodes run")
     p.add_argument("--backend", action=renamed("--executor", "where episodes run"), help=argparse.SUPPRESS)

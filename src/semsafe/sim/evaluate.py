@@ -32,6 +32,7 @@ from semsafe.sim.map_updates import MAP_UPDATES, TruthUpdates
 from semsafe.sim.operators import careless_operator
 from semsafe.sim.perceived_map import PerceivedSettings, perceived_safety_map
 from semsafe.sim.perception_score import score_safety_map
+from semsafe.sim.random_moving_scenes import random_moving_scene
 from semsafe.sim.random_scenes import random_scene
 from semsafe.sim.rollout import EpisodeResult, Simulation
 from semsafe.sim.scene_setup import MODES, SceneSetup
@@ -167,14 +168,16 @@ def _task_key(task: tuple) -> list:
 
 
 def scene_from(spec: str | Path) -> Scene:
-    """A scene file, or ``random:SEED`` for ``random_scenes.random_scene(SEED)``."""
+    """A scene file, ``random:SEED`` for ``random_scenes.random_scene(SEED)`` or
+    ``random-moving:SEED`` for ``random_moving_scenes.random_moving_scene(SEED)``."""
     text = str(spec)
-    if text.startswith("random:"):
-        try:
-            seed = int(text.removeprefix("random:"))
-        except ValueError:
-            raise SceneError(text, "", "a random scene is random:SEED with an integer seed") from None
-        return random_scene(seed)
+    for prefix, make in (("random:", random_scene), ("random-moving:", random_moving_scene)):
+        if text.startswith(prefix):
+            try:
+                seed = int(text.removeprefix(prefix))
+            except ValueError:
+                raise SceneError(text, "", f"a random scene is {prefix}SEED with an integer seed") from None
+            return make(seed)
     return load_scene(text)
 
 
