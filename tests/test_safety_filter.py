@@ -3,6 +3,8 @@ caution and rotation behaviour, the discrete-time margin."""
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -103,7 +105,10 @@ def test_bad_input_raises_at_the_boundary_and_stops_in_the_loop(filt, small_setu
         assert np.all(res.u_cert == 0.0)
 
 
-def test_start_inside_an_obstacle_gives_a_documented_stop():
+def test_a_start_inside_an_obstacle_recovers_no_deeper_and_reports_the_base(caplog):
+    """The arm inside a 1.4 m block violates every row of it. Each is held at "no deeper" (u = 0
+    satisfies it), so this is a recovery, not a stop; the base's rows, which no joint can change
+    and which used to make the QP infeasible, are left out and reported once."""
     scene = parse_scene("""
 name: trapped
 objects:
@@ -112,10 +117,20 @@ objects:
 held: null
 """)
     setup = SceneSetup(scene)
-    f = setup.make_filter("geometric", 45.0)
-    res = f.step(setup.start_q, np.ones(7))
-    assert res.status is FilterStatus.STOP_INFEASIBLE
-    assert np.all(res.u_cert == 0.0) and res.h.min() < 0
+    with caplog.at_level(logging.WARNING):
+        f = setup.make_filter("geometric", 45.0)
+    assert [r.message for r in caplog.records if "overlaps the robot's base" in r.message] == [
+        "the block's envelope overlaps the robot's base (link0) by 60.8 cm: move the block or check "
+        "its envelope (those rows are left out; the filter certifies the rest)"
+    ]
+    q = setup.start_q
+    res = f.step(q, np.ones(7))
+    assert res.status is FilterStatus.RECOVERING and res.h.min() < 0
+    h, G = f.constraints.evaluate(f.kinematics.compute(q))
+    violated = h < 0.0
+    assert (
+        violated.sum() > 10 and (G[violated] @ res.u_cert >= -1e-8).all()  # to the QP's tolerance
+    )
 
 
 def test_active_constraints_are_named_when_pushing_into_the_table(small_setup):

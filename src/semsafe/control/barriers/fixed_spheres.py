@@ -13,15 +13,11 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.robots.kinematics import Kinematics
-
-if TYPE_CHECKING:
-    from semsafe.control.barriers.constraint_builder import Enclosable
 
 log = logging.getLogger(__name__)
 _reported: set[str] = set()
@@ -74,11 +70,12 @@ def overlap_depth(envelope: Superquadric, p: np.ndarray) -> float:
 
 def fixed_overlaps(
     kinematics: Kinematics,
-    parts: Iterable[tuple[str, Enclosable]],
+    parts: Iterable[tuple[str, object]],
     margin: float,
-    envelope: Callable[[Enclosable, float], Superquadric] | None = None,
+    envelope: Callable[[object, float], Superquadric] | None = None,
 ) -> tuple[FixedOverlap, ...]:
-    """The deepest overlap per (object, body) of the (object name, part) pairs given, each
+    """The deepest overlap per (object, body) of the (object name, part) pairs given (a part:
+    anything with ``envelope(margin) -> Superquadric``, ``constraint_builder.Enclosable``), each
     part grown by a fixed sphere's radius plus ``margin`` [m] (``envelope(part, grow)``,
     default ``part.envelope(grow)``), with the spheres no joint moves."""
     fixed, centres = fixed_spheres(kinematics)
