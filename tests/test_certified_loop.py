@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 
@@ -112,7 +113,9 @@ def test_a_stale_state_sends_zero(setup):
 def test_franky_sim_loop_is_certified_and_stops_on_stall_and_on_a_killed_server(setup, franky_sim):
     from semsafe.robots.franky_robot import FrankyRobot
 
+    policy = os.sched_getscheduler(0)
     robot = FrankyRobot("127.0.0.1")
+    assert os.sched_getscheduler(0) == policy  # libfranka's real-time priority is not kept
     try:
         robot.move_to(setup.start_q)
         seen: list = []

@@ -7,12 +7,19 @@ brakes by itself even if the loop's own watchdog is gone. ``read`` stamps a stat
 robot's clock (``RobotState.time``) advances: a server that died leaves franky's cached state
 frozen, which the loop sees as stale. Every franky error becomes ``RobotConnectionError``.
 
+Connecting, libfranka gives the calling thread the highest real-time priority (SCHED_FIFO
+99) whenever it may (as root), and every thread and process started from it later inherits it.
+With ``realtime`` (a real FR3 on a real-time kernel) that is kept; without, the thread's own
+policy is restored at once: a test suite run as root had run every test after the FR3
+adapter's at FIFO 99, out of reach of the load beside it.
+
 Try it without a robot: ``franky-sim -s mujoco --hostname 127.0.0.1`` serves a simulated FR3,
 then ``semsafe teleop SCENE --robot franky --ip 127.0.0.1``.
 """
 
 from __future__ import annotations
 
+import os
 import socket
 import threading
 import time
@@ -56,11 +63,15 @@ class FrankyRobot(RobotInterface):
         self.dof = DOF
         self._hold = franky.Duration(max(1, round(hold * 1000)))
         config = franky.RealtimeConfig.Enforce if realtime else franky.RealtimeConfig.Ignore
+        policy, priority = os.sched_getscheduler(0), os.sched_getparam(0)
         try:
             self._robot = franky.Robot(host, realtime_config=config)
             self._robot.relative_dynamics_factor = dynamics_factor
         except Exception as exc:  # franky raises its own exception types, not one root
             raise RobotConnectionError(f"cannot connect to the robot at {host}: {exc}") from exc
+        finally:
+            if not realtime:  # libfranka made this thread real-time if it could (module doc)
+                os.sched_setscheduler(0, policy, priority)
         self._lock = threading.Lock()
         self._robot_time: int | None = None
         self._stamp = time.monotonic()
