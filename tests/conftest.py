@@ -75,3 +75,11 @@ def franky_sim():
     yield proc
     proc.kill()
     proc.wait(10)
+
+
+@pytest.fixture(autouse=True)
+def no_real_time_priority_left():
+    """No test leaves the suite's thread real-time (libfranka makes a connecting thread SCHED_FIFO
+    99 as root): the tests after it would run out of reach of a loaded machine."""
+    yield
+    assert os.sched_getscheduler(0) not in (os.SCHED_FIFO, os.SCHED_RR), "a test left SCHED_FIFO/RR"

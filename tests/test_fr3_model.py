@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import mujoco
 import numpy as np
 import pytest
@@ -52,7 +54,11 @@ def test_the_collision_spheres_cover_the_link_meshes():
 def test_the_tcp_is_frankys_end_effector(franky_sim):
     import franky
 
-    robot = franky.Robot("127.0.0.1", realtime_config=franky.RealtimeConfig.Ignore)
+    from semsafe.robots.franky_robot import thread_scheduling_kept
+
+    with thread_scheduling_kept():  # the suite's later tests stay out of real-time priority
+        robot = franky.Robot("127.0.0.1", realtime_config=franky.RealtimeConfig.Ignore)
+    assert os.sched_getscheduler(0) not in (os.SCHED_FIFO, os.SCHED_RR)
     kin = Kinematics(SPEC)
     for q in CONFIGS[:2]:
         robot.move(franky.JointMotion(q.tolist()))

@@ -19,6 +19,7 @@ then ``semsafe teleop SCENE --robot franky --ip 127.0.0.1``.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import threading
@@ -38,6 +39,18 @@ def _franky():
     except ImportError as exc:
         raise SemsafeError("the FR3 adapter needs franky-control: pip install 'semsafe[franky]'") from exc
     return franky
+
+
+@contextlib.contextmanager
+def thread_scheduling_kept(keep: bool = True):
+    """Restore the calling thread's scheduling policy and priority on exit (``keep``): around a
+    ``franky.Robot(...)``, which makes the thread real-time when it can (module doc)."""
+    policy, priority = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        yield
+    finally:
+        if keep:
+            os.sched_setscheduler(0, policy, priority)
 
 
 class FrankyRobot(RobotInterface):
@@ -63,15 +76,12 @@ class FrankyRobot(RobotInterface):
         self.dof = DOF
         self._hold = franky.Duration(max(1, round(hold * 1000)))
         config = franky.RealtimeConfig.Enforce if realtime else franky.RealtimeConfig.Ignore
-        policy, priority = os.sched_getscheduler(0), os.sched_getparam(0)
         try:
-            self._robot = franky.Robot(host, realtime_config=config)
+            with thread_scheduling_kept(not realtime):
+                self._robot = franky.Robot(host, realtime_config=config)
             self._robot.relative_dynamics_factor = dynamics_factor
         except Exception as exc:  # franky raises its own exception types, not one root
             raise RobotConnectionError(f"cannot connect to the robot at {host}: {exc}") from exc
-        finally:
-            if not realtime:  # libfranka made this thread real-time if it could (module doc)
-                os.sched_setscheduler(0, policy, priority)
         self._lock = threading.Lock()
         self._robot_time: int | None = None
         self._stamp = time.monotonic()
