@@ -10,6 +10,7 @@ import numpy as np
 
 import semsafe.sim.evaluate as evaluate_module
 from semsafe.cli.main import main
+from semsafe.control.barriers import fixed_spheres
 from semsafe.control.barriers.fixed_spheres import fixed_overlaps
 from semsafe.control.certifier.filter_result import FilterResult, FilterStatus
 from semsafe.geometry.shapes.surface_sampling import sample_surface
@@ -38,10 +39,13 @@ semantic:
 REPORT = "the box's envelope overlaps the robot's base (link0) by"
 
 
-def test_an_object_against_the_base_is_reported_once_and_the_filter_still_moves(tmp_path, capsys):
+def test_an_object_against_the_base_is_reported_once_and_the_filter_still_moves(
+    tmp_path, capsys, monkeypatch
+):
     """The box's envelope (grown by the base sphere's radius and the margin) holds a base
     sphere's centre: that row has no gradient, and it used to stop every step of every episode.
     Now it is one line when the filter is built, and the arm moves, certified."""
+    monkeypatch.setattr(fixed_spheres, "_reported", set())  # reported once per process: this test's
     scene = tmp_path / "box_at_the_base.yaml"
     scene.write_text(AGAINST_THE_BASE)
     args = [str(scene), "--episodes", "2", "--modes", "semantic", "--duration", "2", "--workers", "1"]

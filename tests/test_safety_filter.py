@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from semsafe.control.barriers import fixed_spheres
 from semsafe.control.certifier.safety_filter import FilterStatus
 from semsafe.control.qp.qp_problem import QPProblem
 from semsafe.control.qp.qp_solvers import solve_qp
@@ -105,7 +106,7 @@ def test_bad_input_raises_at_the_boundary_and_stops_in_the_loop(filt, small_setu
         assert np.all(res.u_cert == 0.0)
 
 
-def test_a_start_inside_an_obstacle_recovers_no_deeper_and_reports_the_base(caplog):
+def test_a_start_inside_an_obstacle_recovers_no_deeper_and_reports_the_base(caplog, monkeypatch):
     """The arm inside a 1.4 m block violates every row of it. Each is held at "no deeper" (u = 0
     satisfies it), so this is a recovery, not a stop; the base's rows, which no joint can change
     and which used to make the QP infeasible, are left out and reported once."""
@@ -117,7 +118,8 @@ objects:
 held: null
 """)
     setup = SceneSetup(scene)
-    with caplog.at_level(logging.WARNING):
+    monkeypatch.setattr(fixed_spheres, "_reported", set())  # once per process: this test's own
+    with caplog.at_level(logging.WARNING, logger="semsafe"):  # whatever a --quiet run left
         f = setup.make_filter("geometric", 45.0)
     assert [r.message for r in caplog.records if "overlaps the robot's base" in r.message] == [
         "the block's envelope overlaps the robot's base (link0) by 60.8 cm: move the block or check "
