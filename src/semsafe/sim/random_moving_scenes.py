@@ -165,20 +165,7 @@ def random_moving_scene(seed: int) -> Scene:
             description="random tabletop, people moving things",
             path=f"random-moving:{seed}",
         )
-        checked = np.arange(0.0, horizon + SAMPLES, 4 * SAMPLES)
-        if all(_acceptable(_at(scene, float(t)), t == 0.0) for t in checked):
+        checked = np.arange(0.0, horizon + SAMPLES, 4 * SAMPLES).tolist()
+        if _acceptable(scene, True, checked):
             return scene
     raise RuntimeError(f"no random moving scene for seed {seed}")
-
-
-def _at(scene: Scene, t: float) -> Scene:
-    """The scene frozen at time t [s] (its objects present then, where they are then): what
-    ``_acceptable`` checks, at t = 0 for the start and at every time for the base."""
-    objects = tuple(
-        SceneObject(o.name, o.parts_at(t), o.cavity_at(t)) for o in scene.objects if o.motion.is_present(t)
-    )
-    names = {o.name for o in objects}
-    semantic = scene.semantic
-    relations = tuple(r for r in semantic.relations if r[0] in names)
-    caution = tuple(c for c in semantic.caution if c in names)
-    return replace(scene, objects=objects, semantic=replace(semantic, relations=relations, caution=caution))

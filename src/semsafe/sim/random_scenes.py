@@ -13,6 +13,8 @@ its name is ``random_<seed>``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from semsafe.geometry.rotations import rpy_to_matrix
@@ -97,20 +99,24 @@ def random_scene(seed: int, safe_start: bool = True) -> Scene:
     raise RuntimeError(f"no random scene with a safe start for seed {seed}")
 
 
-def _acceptable(scene: Scene, safe_start: bool) -> bool:
-    """Clear of the robot's base (module doc) and, with ``safe_start``, a start violating nothing."""
+def _acceptable(scene: Scene, safe_start: bool, times: Sequence[float] = (0.0,)) -> bool:
+    """Clear of the robot's base (module doc) at every one of ``times`` [s] (a moving scene's
+    objects present then, where they are then) and, with ``safe_start``, a start violating
+    nothing."""
     from semsafe.control.barriers.fixed_spheres import fixed_overlaps
     from semsafe.sim.scene_setup import SceneSetup
 
     setup = SceneSetup(scene)
     kin = setup.kinematics
-    parts = [(o.name, part) for o in scene.objects for part in o.parts]
-    if fixed_overlaps(kin, parts, setup.settings.margin.cartesian + BASE_CLEARANCE):
-        return False
+    grown = setup.settings.margin.cartesian + BASE_CLEARANCE
+    for t in times:
+        parts = [(o.name, p) for o in scene.objects if o.motion.is_present(t) for p in o.parts_at(t)]
+        if fixed_overlaps(kin, parts, grown):
+            return False
     if not safe_start:
         return True
     p = kin.compute(setup.start_q).p_spheres[None]
-    return not setup.ground_truth().check(p, setup.start_q[None], np.zeros((1, kin.dof))).any()
+    return not setup.ground_truth().check(p, setup.start_q[None], np.zeros((1, kin.dof)), np.zeros(1)).any()
 
 
 def tabletop_scene(count: int, seed: int = 0) -> Scene:

@@ -67,7 +67,7 @@ class SimRobot(RobotInterface):
                     t_sim = now
                 while t_sim + dt <= now and not self._paused:
                     if scene.dynamic:
-                        place_objects(self.model, self.data, scene, self._scene_time(t_sim + dt))
+                        place_objects(self.model, self.data, scene, self.scene_time(t_sim + dt))
                     mujoco.mj_step(self.model, self.data)
                     t_sim += dt
                     self._stamp = t_sim
@@ -100,9 +100,7 @@ class SimRobot(RobotInterface):
     def scene_time(self, stamp: float | None = None) -> float:
         """The scene's time [s] of a reading's ``stamp`` (default: of the latest physics step);
         0 before the first command (module doc)."""
-        return self._scene_time(self._stamp if stamp is None else stamp)
-
-    def _scene_time(self, stamp: float) -> float:
+        stamp = self._stamp if stamp is None else stamp
         return 0.0 if self.started is None else max(0.0, stamp - self.started)
 
     def move_to(self, q: np.ndarray) -> None:
