@@ -30,11 +30,20 @@ stayed inside (never safe within 3 s). The way out runs 25 cm through the two co
 OUT_OF_REACH = [-0.1657, 0.1898, -0.6417, -0.8857, 1.0416, 3.2501, 1.611]
 """cluttered_desk: the cup over the power strip with the arm near full stretch: the route's way
 out needs more reach than the arm has, the route stalls and the lead strategy takes over."""
+AMONG_CAUTIOUS = [-1.9191, -0.4089, 1.8387, -1.0914, 0.9015, 3.2333, -0.8925]
+"""cluttered_desk: the cup 0.97 m up over the laptop, the headphones and the desk lamp, the arm
+stretched: every way out skirts the column of a cautious object (8 of the 17 are), and at
+caution's rate (gain 1 instead of 4) it was not safe within 3 s (issue 34)."""
+WRAPPED = [2.3799, -0.1393, -2.1476, -2.2945, -0.5052, 2.9656, -0.8439]
+"""cluttered_desk: the arm wrapped (joints 1 and 3 at +-2.1-2.4 rad), the cup low over the laptop
+and the headphones, the way out past cautious columns: 2.46 s at caution's rate (issue 34)."""
 STARTS = {
     "through-object": ("laptop_books_cup_of_water", ABOVE_THE_LAPTOP, "laptop"),
     "two-parts": ("laptop_books_cup_of_water", IN_TWO_PARTS, "laptop"),
     "walled-in": ("cluttered_desk", WALLED_IN, "headphones"),
     "out-of-reach": ("cluttered_desk", OUT_OF_REACH, "power strip"),
+    "among-cautious": ("cluttered_desk", AMONG_CAUTIOUS, "laptop"),
+    "wrapped": ("cluttered_desk", WRAPPED, "laptop"),
 }
 
 
@@ -60,6 +69,27 @@ def test_an_unsafe_start_recovers_sideways_within_the_target(case, caplog):
         "self": 0,
         "limits": 0,
     }
+
+
+def test_a_recovery_and_only_a_recovery_approaches_cautious_objects_at_the_unscaled_rate():
+    scene = load_scene(SCENE_DIR / "cluttered_desk.yaml")
+    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(AMONG_CAUTIOUS)))
+    filt = setup.make_filter("semantic", 45.0)
+    constraints = filt.constraints
+    caution = np.array([b.caution for b in constraints.barriers])
+    weight = setup.settings.gains.caution_weight
+    assert caution.any() and (~caution).any() and constraints.caution_weight == weight
+    assert np.allclose(constraints.recovery_gains[caution], constraints.gains[caution] / weight)
+    assert np.array_equal(constraints.recovery_gains[~caution], constraints.gains[~caution])
+    for q, recovering in ((setup.start_q, True), (setup.robot.q_home, False)):
+        state = filt.kinematics.compute(q)
+        b = filt.build_problem(q, np.zeros(7))[0].b
+        cautious_b = constraints.rows(state, filt.dt)[2]
+        recovery_b = constraints.rows(state, filt.dt, recovering=True)[2]
+        assert np.array_equal(b, recovery_b if recovering else cautious_b)
+        # the lifted caution makes the way toward a cautious object's boundary faster, only there
+        assert (recovery_b[caution] < cautious_b[caution]).any()
+        assert np.array_equal(recovery_b[~caution], cautious_b[~caution])
 
 
 def test_a_safe_start_is_not_a_recovery(small_setup):

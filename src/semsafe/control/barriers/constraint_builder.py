@@ -204,4 +204,4 @@ def build_constraints(
     envelopes.next_round()
     pairs = list(kinematics.self_pairs)
     kinds.append(SelfCollisionBarriers(pairs, radii, margin.pair, names, gains.self_collision))
-    return ConstraintSet(kinds, overlaps)
+    return ConstraintSet(kinds, overlaps, gains.caution_weight)

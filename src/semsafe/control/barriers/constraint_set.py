@@ -27,16 +27,26 @@ class ConstraintSet:
     kinds: list[BarrierKind]
     fixed_overlaps: tuple[FixedOverlap, ...] = ()
     """Rows left out that no joint can satisfy (``fixed_spheres``): reported, not certified."""
+    caution_weight: float = 1.0
+    """The weight w in (0, 1] that scaled the class-K function of every caution row
+    (``FilterGains.caution_weight``): a recovery's rows use the function unscaled."""
     barriers: tuple[Barrier, ...] = field(init=False)
     class_k: tuple[ClassK, ...] = field(init=False)
 
     def __post_init__(self) -> None:
+        if not 0.0 < self.caution_weight <= 1.0:
+            raise ValueError(f"caution_weight must lie in (0, 1], got {self.caution_weight}")
         self.barriers = tuple(b for kind in self.kinds for b in kind.barriers)
         self.class_k = tuple(k for kind in self.kinds for k in kind.class_k)
         self.gains = np.array([k.gain for k in self.class_k], float)
         """Gain of every row's class-K function (m,)."""
         self.exponents = np.array([k.exponent for k in self.class_k], float)
         """Exponent of every row's class-K function (m,)."""
+        caution = np.array([b.caution for b in self.barriers], bool)
+        self.recovery_gains = np.where(caution, self.gains / self.caution_weight, self.gains)
+        """The gains (m,) of a recovery step: caution rows' unscaled (``Recovery``'s module doc)."""
+        self.has_caution = bool(caution.any())
+        """Whether some row is a caution row (a recovery then has gains of its own)."""
         self.tables = tuple(kind.table for kind in self.kinds)
         """Every kind's parameter table, in row order (what the row pass reads)."""
 
@@ -56,13 +66,16 @@ class ConstraintSet:
         """The tables and class-K functions the row pass reads, for the period dt [s]."""
         return RowArgs(self.tables, self.gains, self.exponents, 1.0 / dt)
 
-    def rows(self, state: KinematicsState, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def rows(
+        self, state: KinematicsState, dt: float, recovering: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """h (m,), dh/dq (m, n) and the right-hand sides b (m,) of every row at ``state``, for
-        the period dt [s] (``row_pass.all_rows``)."""
+        the period dt [s] (``row_pass.all_rows``), with a recovery's gains if ``recovering``."""
         n = state.q.size
         if not self.tables:
             return np.zeros(0), np.zeros((0, n)), np.zeros(0)
-        return all_rows(self.tables, state.p_spheres, state.J_spheres, self.gains, self.exponents, 1.0 / dt)
+        gains = self.recovery_gains if recovering else self.gains
+        return all_rows(self.tables, state.p_spheres, state.J_spheres, gains, self.exponents, 1.0 / dt)
 
     def evaluate(self, state: KinematicsState) -> tuple[np.ndarray, np.ndarray]:
         """h (m,) and dh/dq (m, n) of every row."""

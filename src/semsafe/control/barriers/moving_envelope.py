@@ -25,6 +25,7 @@ update (``live_filter`` reports the step as ``outpaced``).
 from __future__ import annotations
 
 import copy
+import dataclasses
 from typing import NamedTuple
 
 import numpy as np
@@ -85,4 +86,4 @@ def outpaced(constraints: ConstraintSet) -> ConstraintSet:
             params[:, SPEED] = 0.0
             kind.table = kind.table._replace(params=params)
         kinds.append(kind)
-    return ConstraintSet(kinds)
+    return dataclasses.replace(constraints, kinds=kinds)

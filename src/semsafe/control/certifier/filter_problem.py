@@ -144,8 +144,11 @@ class FilterProblem:
 
     def full(self, state: KinematicsState, setup: QPSetup) -> tuple[QPProblem, np.ndarray, tuple | None]:
         """(QP with every row, h (m,), the ellipsoid (c, L^-1, r) or None): the ellipsoid holds
-        the optimum when u = 0 is feasible (``qp.row_reduction``)."""
+        the optimum when u = 0 is feasible (``qp.row_reduction``). In a recovery (a semantic row
+        violated beyond ``SEMANTIC_BAND``) caution rows have their unscaled gains (``recovery``)."""
         h, G, b = self.constraints.rows(state, self.dt)
+        if self.constraints.has_caution and (h[self._semantic] < -SEMANTIC_BAND).any():
+            b = self.constraints.rows(state, self.dt, recovering=True)[2]  # ``Recovery``'s gains
         ellipsoid = None
         if (h.size == 0 or (h.min() >= 0.0 and b.max() <= 0.0)) and setup.zero_in_bounds:
             ellipsoid = (setup.c, setup.L_inv, setup.r)

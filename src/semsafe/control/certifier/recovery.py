@@ -20,6 +20,14 @@ link through an obstacle. So a strategy that makes no progress for ``STALL_TIME`
 remaining length shrinks by less than ``ROUTE_PROGRESS``, or the lead's total violation
 sum(-h_i) by less than ``LEAD_PROGRESS``) hands over to the other (the route is then planned
 anew from where the arm is).
+
+Caution slows the operator's approach to a cautious object (its rows' class-K functions scaled
+by ``FilterGains.caution_weight``); it does not slow a recovery. On a recovery's steps every row
+has its function unscaled (``ConstraintSet.recovery_gains``, applied by ``FilterProblem.full``):
+the way out may skirt a cautious object at its kind's rate, and still enters no region and
+touches nothing, every other row being hard. In the dense desk, where 8 of the 17 objects ask for
+caution, the slowest of 60 unsafe starts took 2.0-3.2 s at caution's rate (one was not out
+within 3 s) and at most 1.27 s unscaled (``benchmarks/recovery.py``).
 """
 
 from __future__ import annotations
