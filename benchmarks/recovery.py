@@ -2,12 +2,14 @@
 
 For every shipped scene whose held object has forbidden regions, random configurations are
 drawn inside the joint limits until ``--per-scene`` of them put the held object inside a
-region (ground truth: the scene file's exact regions) while violating nothing else (no
-collision, no self collision, no table contact, no limit). From each, the semantic filter
+region (ground truth: the scene file's exact regions, at t = 0) while violating nothing else
+(no collision, no self collision, no table contact, no limit). From each, the semantic filter
 runs at ``--rate`` with a zero command (the only motion is the recovery) for ``--duration``
-seconds. Printed per scene and overall: the starts, how many became safe, the time to safe
-(median, 95th percentile, max), the filter's stops and the violations of any other kind on
-the way out (all must be 0), and the time to plan an escape route (``EscapeRoute.plan``).
+seconds; in a scene that moves, a live filter fed the true world every 0.1 s, as ``semsafe
+eval --map-updates live`` runs it (a map of t = 0 would not see what moves into the arm).
+Printed per scene and overall: the starts, how many became safe, the time to safe (median,
+95th percentile, max), the filter's stops and the violations of any other kind on the way out
+(all must be 0), and the time to plan an escape route (``EscapeRoute.plan``).
 
 Run: python benchmarks/recovery.py [--per-scene 30] [--rate 45] [--duration 3] [--seed 0]
 """
@@ -22,10 +24,14 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from semsafe.sim.map_updates import TruthUpdates
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import shipped_scenes
 from semsafe.world.scene import load_scene
+
+LIVE_PERIOD = 0.1
+"""[s] How often a moving scene's live filter gets the true world (``semsafe eval``'s default)."""
 
 
 def unsafe_starts(setup: SceneSetup, count: int, rng: np.random.Generator, tries: int = 200_000) -> list:
@@ -54,10 +60,12 @@ def run_scene(path: str, per_scene: int, rate: float, duration: float, seed: int
         t0 = time.perf_counter()
         route.plan(start_setup.kinematics.compute(q))
         plans.append(time.perf_counter() - t0)
-        sim = Simulation(start_setup)
-        result = sim.run(
-            lambda t, p, R: np.zeros(6), start_setup.make_filter("semantic", rate), rate, duration
-        )
+        sim, hold = Simulation(start_setup), lambda t, p, R: np.zeros(6)
+        if scene.dynamic:
+            live = start_setup.make_live_filter("semantic", rate)
+            result = sim.run(hold, live, rate, duration, updates=TruthUpdates(scene, LIVE_PERIOD))
+        else:
+            result = sim.run(hold, start_setup.make_filter("semantic", rate), rate, duration)
         times.append(result.recovery_s)
         others += sum(v for k, v in result.per_kind.items() if k != "semantic")
         stops += result.stops
