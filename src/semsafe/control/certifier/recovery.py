@@ -26,8 +26,8 @@ by ``FilterGains.caution_weight``); it does not slow a recovery. On a recovery's
 has its function unscaled (``ConstraintSet.recovery_gains``, applied by ``FilterProblem.full``):
 the way out may skirt a cautious object at its kind's rate, and still enters no region and
 touches nothing, every other row being hard. In the dense desk, where 8 of the 17 objects ask for
-caution, the slowest of 60 unsafe starts took 2.0-3.2 s at caution's rate (one was not out
-within 3 s) and at most 1.27 s unscaled (``benchmarks/recovery.py``).
+caution, 5 of 60 random unsafe starts took over 1.5 s at caution's rate and none unscaled (at
+most 1.27 s; 6 and 2 of 60 others, ``benchmarks/recovery.py`` seeds 1 and 2).
 """
 
 from __future__ import annotations
