@@ -147,12 +147,17 @@ class FilterProblem:
         the optimum when u = 0 is feasible (``qp.row_reduction``). In a recovery (a semantic row
         violated beyond ``SEMANTIC_BAND``) caution rows have their unscaled gains (``recovery``)."""
         h, G, b = self.constraints.rows(state, self.dt)
-        if self.constraints.has_caution and (h[self._semantic] < -SEMANTIC_BAND).any():
+        if self.constraints.has_caution and self._recovering(h).any():
             b = self.constraints.rows(state, self.dt, recovering=True)[2]  # ``Recovery``'s gains
         ellipsoid = None
         if (h.size == 0 or (h.min() >= 0.0 and b.max() <= 0.0)) and setup.zero_in_bounds:
             ellipsoid = (setup.c, setup.L_inv, setup.r)
         return QPProblem(setup.H, setup.f, G, b, setup.lb, setup.ub), h, ellipsoid
+
+    def _recovering(self, h: np.ndarray) -> np.ndarray:
+        """Mask (m,) of the rows a recovery leads out of: semantic rows of values ``h`` (m,)
+        violated beyond ``SEMANTIC_BAND``."""
+        return self._semantic & (h < -SEMANTIC_BAND)
 
     def reduced(self, state: KinematicsState, setup: QPSetup) -> int:
         """Rows kept by the reduced pass at a computed state (in ``row_buffers``), or
@@ -180,7 +185,7 @@ class FilterProblem:
                     f"row {name} is not finite",
                 )
             return RowFailure(FilterStatus.STOP_INFEASIBLE, h, f"row {name} has no gradient")
-        recovering = keep[self._semantic[keep] & (h[keep] < -SEMANTIC_BAND)]
+        recovering = keep[self._recovering(h)[keep]]
         soft = self._no_rows
         if recovering.size:
             keep, rows, rhs, soft = self.recovery.rows(state, keep, rows, rhs, h, recovering)
