@@ -117,6 +117,27 @@ def test_mocap_bodies_and_the_ground_truth_follow_the_motion():
         assert flags[0, 1] and not flags[1, 1]
 
 
+def test_a_batch_of_moving_samples_is_judged_as_each_sample_alone():
+    # the ground truth places a moving object once per distinct pose of a batch: grouping the
+    # samples must not change a flag (times at rest, in motion, repeated, before it appears)
+    scene = parse_scene((SCENE_DIR / "moving_laptop_cup_of_water.yaml").read_text())
+    setup = SceneSetup(scene)
+    truth, kin = setup.ground_truth(), setup.kinematics
+    rng = np.random.default_rng(3)
+    q = setup.start_q + rng.normal(0.0, 0.35, (120, kin.dof))
+    times = np.concatenate([np.full(40, 1.0), np.linspace(1.5, 5.5, 60), rng.choice([0.0, 3.0, 9.0], 20)])
+    p = np.stack([kin.compute(x).p_spheres for x in q])
+    batch = truth.check(p, q, np.zeros_like(q), times)
+    alone = np.concatenate(
+        [
+            truth.check(p[k : k + 1], q[k : k + 1], np.zeros((1, kin.dof)), times[k : k + 1])
+            for k in range(len(q))
+        ]
+    )
+    assert np.array_equal(batch, alone)
+    assert 0 < batch[:, 0].sum() < len(q) and 0 < batch[:, 1].sum() < len(q)
+
+
 # ---------------------------------------------------------------------- barriers that keep up
 def _approach_scene(setup_small, angle: float, gap: float, speed: float, duration: float):
     """A 10 cm cube ``gap`` [m] from the held object's spheres at the start, in direction

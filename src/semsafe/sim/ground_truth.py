@@ -94,22 +94,37 @@ class GroundTruth:
         return flags
 
     def _check_moving(self, p_spheres: np.ndarray, times: np.ndarray, flags: np.ndarray) -> None:
-        """Add the moving objects' collisions and regions to ``flags`` (T, 4), sample by sample."""
+        """Add the moving objects' collisions and regions to ``flags`` (T, 4).
+
+        The samples where an object is present are grouped by its pose (``ObjectMotion.poses``):
+        its parts and regions are placed once per distinct pose (an object at rest over a
+        filter step has one) and checked against all of that pose's samples at once."""
+        s = p_spheres.shape[1]
         held_r = self.radii[self.held]
-        for k, (t, p) in enumerate(zip(times.tolist(), p_spheres, strict=True)):
-            for ob, relations in self.moving:
-                if not ob.motion.is_present(t):
+        check_regions = len(self.held) > 0
+        for ob, relations in self.moving:
+            present = np.flatnonzero(ob.motion.presence(times))
+            if not len(present):
+                continue
+            _, first, group = np.unique(
+                ob.motion.poses(times[present]), axis=0, return_index=True, return_inverse=True
+            )
+            for g, k0 in enumerate(first):
+                ks = present[group.reshape(-1) == g]
+                t, p = float(times[present[k0]]), p_spheres[ks]
+                r_all = np.tile(self.radii, len(ks))
+                for part in ob.parts_at(t):
+                    flags[ks, 1] |= (
+                        (part.signed_distance(p.reshape(-1, 3)) < r_all).reshape(-1, s).any(axis=1)
+                    )
+                if not (relations and check_regions):
                     continue
-                parts = ob.parts_at(t)
-                if not flags[k, 1]:
-                    flags[k, 1] = any((part.signed_distance(p) < self.radii).any() for part in parts)
-                if flags[k, 0] or not (relations and len(self.held)):
-                    continue
+                held_p, r_held = p[:, self.held].reshape(-1, 3), np.tile(held_r, len(ks))
                 for rel in relations:
-                    boxes = self.scene.relation_regions(ob.name, rel, t)
-                    if any((box.signed_distance(p[self.held]) < held_r).any() for box in boxes):
-                        flags[k, 0] = True
-                        break
+                    for box in self.scene.relation_regions(ob.name, rel, t):
+                        flags[ks, 0] |= (
+                            (box.signed_distance(held_p) < r_held).reshape(len(ks), -1).any(axis=1)
+                        )
 
     def semantic_clearance(self, p_spheres: np.ndarray, t: float = 0.0) -> float:
         """The held object's smallest clearance [m] to any forbidden region at time ``t`` [s]:

@@ -64,12 +64,24 @@ class ObjectMotion:
         """Whether the object is in the scene at time t [s]."""
         return self.present[0] <= t < self.present[1]
 
+    def presence(self, times: np.ndarray) -> np.ndarray:
+        """Whether the object is in the scene at each of times (T,) [s]: bool (T,)."""
+        times = np.asarray(times, dtype=float)
+        return (self.present[0] <= times) & (times < self.present[1])
+
     def pose(self, t: float) -> tuple[np.ndarray, float]:
         """(offset (3,) [m], yaw [rad]) at time t [s]."""
+        pose = self.poses(np.array([t], dtype=float))[0]
+        return pose[:3], float(pose[3])
+
+    def poses(self, times: np.ndarray) -> np.ndarray:
+        """Rows (offset_x, offset_y, offset_z [m], yaw [rad]) (T, 4) at times (T,) [s]. Times
+        with the same pose give bit-identical rows (interpolation between equal waypoints)."""
+        times = np.asarray(times, dtype=float)
         if not len(self.times):
-            return np.zeros(3), 0.0
-        offset = np.array([np.interp(t, self.times, self.offsets[:, k]) for k in range(3)])
-        return offset, float(np.interp(t, self.times, self.yaws))
+            return np.zeros((len(times), 4))
+        values = np.column_stack([self.offsets, self.yaws])
+        return np.column_stack([np.interp(times, self.times, values[:, k]) for k in range(4)])
 
     def top_speed(self, radius: float) -> float:
         """The fastest any point within ``radius`` [m] of the pivot moves [m/s]: the largest
