@@ -359,11 +359,15 @@ def test_the_simulated_scene_starts_moving_with_the_first_command_not_before():
         assert robot.scene_time() == 0.0 and robot.scene_time(robot.read().stamp) == 0.0
         with robot._lock:
             assert np.allclose(robot.data.geom_xpos[box], at_start, atol=1e-9)
+        before = time.monotonic()
         robot.send_velocity(np.zeros(robot.dof))
-        first = robot.read().stamp
-        while robot.read().stamp <= first + 0.3:
+        assert before <= robot.started <= time.monotonic()  # the scene's time 0 is the first command's
+        # the physics thread may lag the wall clock on a loaded machine: wait for its clock, not ours
+        give_up = time.monotonic() + 60.0
+        while robot.scene_time() <= 0.3 and time.monotonic() < give_up:
             time.sleep(0.01)
-        assert robot.scene_time() > 0.3
+        reading = robot.read()
+        assert robot.scene_time(reading.stamp) == reading.stamp - robot.started > 0.3
         with robot._lock:
             assert not np.allclose(robot.data.geom_xpos[box], at_start, atol=1e-3)
 
