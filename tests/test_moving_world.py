@@ -379,7 +379,10 @@ def test_the_live_map_feed_captures_on_its_clock_not_the_wall_s():
     first = safety_map_from_scene(parse_scene(MOVING), 0.0)
     feed = LiveMapFeed(lambda t: seen.append(t) or first, [], lambda: clock[0], period=0.05)
     try:
-        time.sleep(0.5)
+        deadline = time.monotonic() + 30.0  # the feed's thread may start late on a loaded machine
+        while not seen and time.monotonic() < deadline:
+            time.sleep(0.01)
+        time.sleep(0.5)  # 10 wall periods
         assert seen == [0.0]
         clock[0] = 3.0
         deadline = time.monotonic() + 30.0

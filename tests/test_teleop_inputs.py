@@ -45,7 +45,7 @@ class FakeSpaceMouse:
         return self.states.pop(0) if len(self.states) > 1 else self.states[0]
 
 
-def wait_for(condition, timeout=2.0):
+def wait_for(condition, timeout=30.0):
     end = time.monotonic() + timeout
     while time.monotonic() < end and not condition():
         time.sleep(0.005)
