@@ -25,6 +25,13 @@ VELOCITY_TOLERANCE = 1e-3
 """Relative slack on joint velocity limits (the simulated velocity loop's overshoot)."""
 
 
+def touches(solid: Primitive, p_spheres: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Whether some sphere of each sample reaches into ``solid``: bool (T,), from centres
+    (T, S, 3) [m] and radii (S,) [m] (signed distance of a centre < its radius)."""
+    distance = solid.signed_distance(p_spheres.reshape(-1, 3)).reshape(len(p_spheres), -1)
+    return (distance < radii).any(axis=1)
+
+
 @dataclass
 class GroundTruth:
     """Everything needed to judge a batch of simulator states.
@@ -67,17 +74,14 @@ class GroundTruth:
             qd: Joint velocities (T, n) [rad/s].
             times: The samples' times (T,) [s], where the moving objects are (default 0).
         """
-        t, s, _ = p_spheres.shape
+        t = len(p_spheres)
         flags = np.zeros((t, 4), dtype=bool)
-        flat = p_spheres.reshape(-1, 3)
         if len(self.held) and self.regions:
-            held_p = p_spheres[:, self.held].reshape(-1, 3)
-            held_r = np.tile(self.radii[self.held], t)
+            held_p, held_r = p_spheres[:, self.held], self.radii[self.held]
             for _, _, box in self.regions:
-                flags[:, 0] |= (box.signed_distance(held_p) < held_r).reshape(t, -1).any(axis=1)
-        r_all = np.tile(self.radii, t)
+                flags[:, 0] |= touches(box, held_p, held_r)
         for _, part in self.obstacles:
-            flags[:, 1] |= (part.signed_distance(flat) < r_all).reshape(t, s).any(axis=1)
+            flags[:, 1] |= touches(part, p_spheres, self.radii)
         z = p_spheres[:, self.table_checked, 2] - self.radii[self.table_checked]
         flags[:, 1] |= (z < self.z_table).any(axis=1)
         if len(self.self_pairs):
@@ -99,9 +103,7 @@ class GroundTruth:
         The samples where an object is present are grouped by its pose (``ObjectMotion.poses``):
         its parts and regions are placed once per distinct pose (an object at rest over a
         filter step has one) and checked against all of that pose's samples at once."""
-        s = p_spheres.shape[1]
         held_r = self.radii[self.held]
-        check_regions = len(self.held) > 0
         for ob, relations in self.moving:
             present = np.flatnonzero(ob.motion.presence(times))
             if not len(present):
@@ -109,22 +111,17 @@ class GroundTruth:
             _, first, group = np.unique(
                 ob.motion.poses(times[present]), axis=0, return_index=True, return_inverse=True
             )
+            group = group.reshape(-1)
             for g, k0 in enumerate(first):
-                ks = present[group.reshape(-1) == g]
+                ks = present[group == g]
                 t, p = float(times[present[k0]]), p_spheres[ks]
-                r_all = np.tile(self.radii, len(ks))
                 for part in ob.parts_at(t):
-                    flags[ks, 1] |= (
-                        (part.signed_distance(p.reshape(-1, 3)) < r_all).reshape(-1, s).any(axis=1)
-                    )
-                if not (relations and check_regions):
+                    flags[ks, 1] |= touches(part, p, self.radii)
+                if not (relations and len(self.held)):
                     continue
-                held_p, r_held = p[:, self.held].reshape(-1, 3), np.tile(held_r, len(ks))
                 for rel in relations:
                     for box in self.scene.relation_regions(ob.name, rel, t):
-                        flags[ks, 0] |= (
-                            (box.signed_distance(held_p) < r_held).reshape(len(ks), -1).any(axis=1)
-                        )
+                        flags[ks, 0] |= touches(box, p[:, self.held], held_r)
 
     def semantic_clearance(self, p_spheres: np.ndarray, t: float = 0.0) -> float:
         """The held object's smallest clearance [m] to any forbidden region at time ``t`` [s]:

@@ -50,9 +50,8 @@ def moved_recently(scene: Scene, name: str, t: float, hold: float = MOVING_HOLD)
         return True
     if not motion.moves:
         return False
-    samples = np.linspace(max(t - hold, 0.0), t, 11)
-    poses = [motion.pose(s) for s in samples]
-    return any(np.abs(o - poses[0][0]).max() > 1e-9 or abs(y - poses[0][1]) > 1e-9 for o, y in poses[1:])
+    poses = motion.poses(np.linspace(max(t - hold, 0.0), t, 11))
+    return bool(np.abs(poses[1:] - poses[0]).max() > 1e-9)
 
 
 class TruthUpdates:
