@@ -119,9 +119,10 @@ class GroundTruth:
                     flags[ks, 1] |= touches(part, p, self.radii)
                 if not (relations and len(self.held)):
                     continue
+                held_p = p[:, self.held]
                 for rel in relations:
                     for box in self.scene.relation_regions(ob.name, rel, t):
-                        flags[ks, 0] |= touches(box, p[:, self.held], held_r)
+                        flags[ks, 0] |= touches(box, held_p, held_r)
 
     def semantic_clearance(self, p_spheres: np.ndarray, t: float = 0.0) -> float:
         """The held object's smallest clearance [m] to any forbidden region at time ``t`` [s]:
