@@ -289,6 +289,55 @@ def test_partial_view_of_a_box_recovers_its_unseen_extent():
     assert np.all(fit.envelope.gauge(surface)[0] <= 1.0)  # the unseen faces are covered too
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_pointed_profile_is_fitted_with_its_exponent_past_the_search_bound(seed):
+    """A bicone (eps1 = 2: no twin in the family) is fitted up to EPS_FULL, as EMS does, where the
+    search alone stops at its bound; an L's two arms, which a diamond at 2 fits as two of its
+    edges, keep the search's bound (its fourth corner would reach past the L)."""
+    from semsafe.geometry.fitting.single_fit import EPS_BOUNDS
+    from semsafe.geometry.shapes.primitives import Primitive
+    from semsafe.geometry.shapes.surface_sampling import sample_union
+
+    rng = np.random.default_rng(seed)
+    bicone = Superquadric(np.zeros(3), np.eye(3), np.array([0.06, 0.06, 0.1]), np.array([2.0, 1.0]))
+    surface, _ = sample_superquadric(bicone, 20000, rng)
+    fit = fit_superquadric(corrupt(surface[rng.choice(len(surface), 2000, replace=False)], 0.001, 0.0, rng))
+    assert fit.fitted.epsilon[0] > 1.95 > EPS_BOUNDS[1]
+    assert fit.fitted.volume() == pytest.approx(bicone.volume(), rel=0.03)
+    assert np.all(fit.envelope.gauge(surface)[0] <= 1.0)
+    arms = [
+        Primitive("box", (0.3, 0.2, 0.004), np.array([0.15, 0.0, 0.002]), np.eye(3)),
+        Primitive("box", (0.004, 0.2, 0.3), np.array([0.002, 0.0, 0.15]), np.eye(3)),
+    ]
+    surface, _ = sample_union(arms, 20000, rng)
+    fit = fit_superquadric(corrupt(surface[rng.choice(len(surface), 2000, replace=False)], 0.002, 0.0, rng))
+    assert fit.fitted.epsilon.max() <= EPS_BOUNDS[1]
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.floats(0.1, 1.9), st.floats(0.1, 1.9))
+def test_no_fitted_axis_is_longer_than_the_cloud_allows(seed, e1, e2):
+    """Seen from one side, every full axis 2 a_i is at most 1 + AXIS_SLACK times the cloud's
+    diameter (the largest distance between two of its points)."""
+    from scipy.spatial.distance import pdist
+
+    from semsafe.geometry.fitting.single_fit import AXIS_SLACK
+    from semsafe.geometry.shapes.surface_sampling import camera_facing
+
+    rng = np.random.default_rng(seed)
+    truth = Superquadric(
+        np.zeros(3),
+        Rotation.random(random_state=rng).as_matrix(),
+        rng.uniform(0.01, 0.15, 3),
+        np.array([e1, e2]),
+    )
+    surface, normals = sample_superquadric(truth, 6000, rng)
+    seen = surface[camera_facing(surface, normals, np.array([[0.0, -0.6, 0.8]]))]
+    cloud = corrupt(seen[rng.choice(len(seen), min(800, len(seen)), replace=False)], 0.003, 0.0, rng)
+    fit = fit_superquadric(cloud, seed=1)
+    assert 2.0 * fit.fitted.scale.max() <= (1.0 + AXIS_SLACK) * pdist(cloud).max() * (1.0 + 1e-9)
+
+
 def test_same_shape_ignores_the_parametrisation_but_not_the_solid():
     """The fit refines a runner-up start only when it is another solid than the winner."""
     from semsafe.geometry.fitting.single_fit import _same_shape

@@ -75,6 +75,15 @@ from semsafe.geometry.fitting.residuals import packed_from_parameters
 from semsafe.geometry.shapes.superquadric import EPSILON_MAX, EPSILON_MIN, Superquadric, gauge_rows
 
 EPS_BOUNDS = (0.05, 1.9)
+"""Exponents the fit's search takes; up to EPS_FULL only where the data supports it
+(``_full_exponents``)."""
+EPS_FULL = 2.0
+"""The largest exponent, as in EMS: a square cross-section's twin (a diamond) is exact only at 2."""
+AXIS_SLACK = 0.1
+"""No fitted full axis 2 a_i is longer than 1 + AXIS_SLACK times the cloud's diameter, and none
+fitted with an exponent over the search's bound longer than that times the cloud's extent along
+it plus twice the noise band (``_full_exponents``): slack for noise and for a pointed end's
+sparse samples."""
 SCREEN_ITERATIONS = 5
 REFINED_STARTS = 2
 REFINE_ITERATIONS = 30
@@ -285,6 +294,41 @@ def _best_fit(
     return x
 
 
+def _full_exponents(
+    x: np.ndarray, sample: np.ndarray, views: np.ndarray, lower: np.ndarray, upper: np.ndarray, f_scale: float
+) -> np.ndarray:
+    """x, or x refined with exponents up to EPS_FULL, where x has one at the search's bound and
+    the refined fit is no worse on ``sample`` (N, 3) and has no full axis 2 a_i longer than the
+    sample's extent along it times 1 + AXIS_SLACK plus twice the noise band (BAND_SIGMAS sigma,
+    its residuals' MAD spread). A cube's twin (its square cross-section as a diamond) is exact
+    only at eps = 2; but a diamond at 2 also fits an L's two arms (a laptop seen from the front)
+    as two of its edges, and then reaches past the L's extent by its fourth corner."""
+    if x[9:].max() < EPS_BOUNDS[1] - 1e-9:
+        return x
+    full = upper.copy()
+    full[9:] = EPS_FULL
+    y = solve(x, sample, lower, full, f_scale, REFINE_ITERATIONS, viewpoints=views).x
+    d = distances(y, sample, False, views)
+    if soft_l1_cost(d, f_scale) > soft_l1_cost(distances(x, sample, False, views), f_scale):
+        return x
+    sq = _superquadric(y)
+    extent = np.ptp((sample - sq.center) @ sq.rotation, axis=0)
+    band = BAND_SIGMAS * 1.4826 * float(np.median(np.abs(d - np.median(d))))
+    return y if bool(np.all(2.0 * sq.scale <= (1.0 + AXIS_SLACK) * extent + 2.0 * band)) else x
+
+
+def _diameter(points: np.ndarray) -> float:
+    """The largest distance between two of ``points`` (N, 3), over their convex hull's vertices."""
+    from scipy.spatial import ConvexHull, QhullError
+    from scipy.spatial.distance import pdist
+
+    try:
+        points = points[ConvexHull(points).vertices]
+    except QhullError:
+        pass
+    return float(pdist(points).max())
+
+
 def _same_shape(x: np.ndarray, y: np.ndarray, tolerance: float = 0.1) -> bool:
     """Whether parameters x and y (11,) describe about the same solid, whatever the axis order:
     sorted scales and volumes within ``tolerance`` (relative), centres within ``tolerance``
@@ -454,7 +498,7 @@ def fit_in_units(
     lo_box, hi_box = sample.min(axis=0), sample.max(axis=0)
     diameter = float(np.linalg.norm(hi_box - lo_box))
     lower[:3], upper[:3] = lo_box - 0.25 * diameter, hi_box + 0.25 * diameter
-    lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.75 * diameter + 1e-3)
+    lower[6:9], upper[6:9] = np.log(1e-4), np.log(0.5 * (1.0 + AXIS_SLACK) * _diameter(sample))
     lower[9:], upper[9:] = EPS_BOUNDS
     f_scale = min(scale_m, 0.01)
     if start is not None and not start.plate and not thin:
@@ -462,6 +506,8 @@ def fit_in_units(
         x = solve(start.parameters, sample, lower, upper, f_scale, REFINE_ITERATIONS, viewpoints=views).x
     else:
         x = _best_fit(sample, starts, thin, views, lower, upper, f_scale)
+    if not thin:
+        x = _full_exponents(x, sample, views, lower, upper, f_scale)
     fitted = _superquadric(x)
     d = distances(x, pts, thin, views)
     sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
