@@ -28,12 +28,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, cKDTree
 from scipy.spatial.transform import Rotation
 
-from semsafe.geometry.fitting.cloud_envelope import fit_cloud
-from semsafe.geometry.fitting.single_fit import grown_to_contain
+from semsafe.geometry.fitting.cloud_envelope import FIT_POINTS, fit_cloud, grounded
+from semsafe.geometry.fitting.single_fit import grown_to_contain, sparse_outliers
 from semsafe.geometry.fitting.union_fit import fit_union, inside_union, load_kernels, outside_hull_fraction
+from semsafe.geometry.fitting.unseen_space import unseen_ends
 from semsafe.geometry.rotations import rpy_to_matrix
 from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.geometry.shapes.single_view import KINDS, single_view_case
@@ -92,32 +93,49 @@ def _outside_mm(
     return float(inside.mean()), 1e3 * float(cKDTree(surface).query(truth[~inside])[0].max())
 
 
+def _held_hull_volume(cloud: np.ndarray, camera: np.ndarray, seed: int) -> float:
+    """Volume [m^3] of the convex hull of what ``fit_cloud`` (told ``camera``, resting on z = 0)
+    makes its envelopes hold: the cloud's dense points, the foot filled in down to the table and
+    the far ends of the unseen space. No convex envelope that holds them is smaller."""
+    rng = np.random.default_rng(seed)
+    sample = cloud if len(cloud) <= FIT_POINTS else cloud[rng.choice(len(cloud), FIT_POINTS, replace=False)]
+    foot = grounded(sample, 0.0)[len(sample) :]
+    hidden, _ = unseen_ends(sample[~sparse_outliers(sample)], camera, 0.0, seed=seed)
+    return ConvexHull(np.vstack([cloud[~sparse_outliers(cloud)], foot, hidden])).volume
+
+
 def single_view_table(args: argparse.Namespace) -> None:
     """One camera, resting objects (module doc): the envelope told the camera (the unseen space
-    held) against the same fit not told it."""
+    held) against the same fit not told it; for the envelope told it, the convex hull of what it
+    holds (``_held_hull_volume``), the floor of any convex envelope under the same guarantee."""
     print(
         f"{'kind':17s} {'noise':>5s} {'':>5s} {'worst coverage [%]':>18s} {'worst outside [mm]':>18s} "
-        f"{'volume median':>13s} {'max':>6s} {'misses':>6s}"
+        f"{'volume median':>13s} {'max':>6s} {'misses':>6s} {'held hull median':>16s} {'max':>6s}"
     )
     totals = {True: [], False: []}
+    hulls = []
     for kind in KINDS:
         for noise in (0.001, 0.003):
             for told in (True, False):
-                rows = []
+                rows, held = [], []
                 for seed in range(args.first_seed, args.first_seed + args.seeds):
                     case = single_view_case(kind, noise, seed)
                     fit = fit_cloud(case.cloud, 4, seed, case.camera if told else None, support_z=0.0)
+                    if told:
+                        held.append(_held_hull_volume(case.cloud, case.camera, seed) / case.volume)
                     coverage, outside = _outside_mm(
                         list(fit.envelopes), case.truth, np.random.default_rng(seed)
                     )
                     rows.append((coverage, outside, sum(e.volume() for e in fit.envelopes) / case.volume))
                 totals[told] += rows
+                hulls += held
                 misses = sum(c < 0.999 or o > 1.0 for c, o, _ in rows)
                 volumes = [v for *_, v in rows]
+                floor = f"{np.median(held):16.2f} {max(held):6.2f}" if told else ""
                 print(
                     f"{kind:17s} {noise * 1e3:3.0f}mm {'told' if told else 'blind':>5s} "
                     f"{100 * min(c for c, *_ in rows):18.2f} {max(o for _, o, _ in rows):18.1f} "
-                    f"{np.median(volumes):13.2f} {max(volumes):6.2f} {misses:6d}"
+                    f"{np.median(volumes):13.2f} {max(volumes):6.2f} {misses:6d} {floor}"
                 )
     for told, rows in totals.items():
         volumes = [v for *_, v in rows]
@@ -127,6 +145,11 @@ def single_view_table(args: argparse.Namespace) -> None:
             f"of the true surface or > 1 mm outside); volume / solid median {np.median(volumes):.2f}, "
             f"max {max(volumes):.2f} (summed over parts)"
         )
+    print(
+        f"the convex hull of what the envelopes told the camera hold (the floor of any convex envelope): "
+        f"volume / solid median {np.median(hulls):.2f}, max {max(hulls):.2f}; "
+        f"over 2x in {sum(h > 2 for h in hulls)} of {len(hulls)}, over 4x in {sum(h > 4 for h in hulls)}"
+    )
 
 
 def scale_table(args: argparse.Namespace) -> None:
