@@ -17,6 +17,9 @@ refined with the exact Jacobian, and the best data cost wins (within TIE_TOLERAN
 smallest shape: an extent the points leave open is settled by the size prior). Then the
 switched twins of the result (EMS's equivalent parametrisations: a cross-section turned 45
 degrees, rounded square <-> rounded diamond) are tried and kept when they fit clearly better.
+Exponents: the search takes EPS_BOUNDS; a fit at its upper bound is refined up to EPS_FULL (2,
+EMS's range) where the data supports it (``_full_exponents``). No full axis is longer than
+1 + AXIS_SLACK times the cloud's diameter.
 A thin cloud (shortest extent below THIN_RATIO of the middle one) is fitted as a plate: z along
 its thin axis, flat faces (the residual is the distance to a prism, ``plate_distance``; the
 plate is stored with eps1 = PLATE_EPS1), no twins: at sensor noise comparable to its thickness
