@@ -255,9 +255,10 @@ def _hierarchical_ems(checkout: Path, cloud: np.ndarray, own_units: bool = False
 
 def union_table(args: argparse.Namespace) -> None:
     """Multi-part solids seen all round (2,000 points, 1 mm noise): parts, mean distance of the
-    cloud to the fitted union's surface, and the fraction of the union's volume (fitted, and
-    envelopes) outside the cloud's hull grown by 5 mm; with ``--ems``, hierarchical EMS beside,
-    and EMS's own clouds (cat, dog, turtle; distances and margin as if each were 30 cm long)."""
+    cloud to the fitted union's surface (semsafe's, and with ``restarts=4``: x4), and the
+    fraction of the union's volume (fitted, and envelopes) outside the cloud's hull grown by 5 mm;
+    with ``--ems``, hierarchical EMS beside, and EMS's own clouds (cat, dog, turtle; distances and
+    margin as if each were 30 cm long)."""
     print(
         f"{'shape':10s} {'method':>6s} {'parts':>5s} {'mean distance [mm]':>18s} {'outside hull [%]':>16s} "
         f"{'envelopes outside [%]':>21s} {'fit [ms]':>8s}"
@@ -278,15 +279,18 @@ def union_table(args: argparse.Namespace) -> None:
         rng = np.random.default_rng(args.first_seed)
         own = name in ("cat", "dog", "turtle")
         margin = 0.005 if not own else 0.005 * float(np.ptp(cloud, axis=0).max()) / 0.3
-        methods = {"semsafe": lambda c: fit_union(c, 8, args.first_seed)}
+        methods = {
+            "semsafe": lambda c: fit_union(c, 8, args.first_seed),
+            "x4": lambda c: fit_union(c, 8, args.first_seed, restarts=4),
+        }
         if args.ems:
             methods["EMS"] = lambda c, own=own: _hierarchical_ems(args.ems, c, own)
         for method, fit in methods.items():
             t0 = time.perf_counter()
             result = fit(cloud)
             fit_ms = (time.perf_counter() - t0) * 1e3
-            fitted = [p.fitted for p in result.parts] if method == "semsafe" else result
-            envelopes = [p.envelope for p in result.parts] if method == "semsafe" else None
+            fitted = result if method == "EMS" else [p.fitted for p in result.parts]
+            envelopes = None if method == "EMS" else [p.envelope for p in result.parts]
             boundary = sample_union(fitted, DENSE // len(fitted), rng)[0]
             distance = 1e3 * float(cKDTree(boundary).query(cloud)[0].mean())
             distance *= 1.0 if not own else 0.3 / float(np.ptp(cloud, axis=0).max())  # at 30 cm

@@ -6,8 +6,10 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from scipy.spatial import cKDTree
 
+from semsafe.exceptions import InvalidInputError
 from semsafe.geometry.fitting.single_fit import fit_superquadric
 from semsafe.geometry.fitting.union_fit import _best_split, fit_union, outside_hull_fraction, union_distances
 from semsafe.geometry.shapes.primitives import Primitive
@@ -115,3 +117,24 @@ def test_a_mug_union_follows_its_handle_and_stays_inside_its_hull():
     assert _mean_distance(union, cloud, rng) < 0.002
     assert union.coverage(surface) >= 0.999
     assert outside_hull_fraction(union.envelopes, cloud, 0.005, rng) <= 0.10
+
+
+def test_restarts_keep_the_union_the_cloud_lies_nearest():
+    """``restarts`` k fits from seeds 0 ... k - 1 and keeps the union nearest the cloud's dense
+    points (RMS of ``union_distances``): here the three seeds' chairs lie 10.7-12.5 mm from it."""
+    from semsafe.geometry.fitting.single_fit import sparse_outliers
+
+    rng = np.random.default_rng(0)
+    surface, _ = sample_union(CHAIR, 40000 // len(CHAIR), rng)
+    cloud = corrupt(even_subsample(surface, 1000, 0.003, rng), 0.002, 0.0, rng)
+    dense = cloud[~sparse_outliers(cloud)]
+
+    def rms(union) -> float:
+        return float(np.sqrt(np.mean(union_distances(dense, union.parts) ** 2)))
+
+    alone = [rms(fit_union(cloud, 6, seed)) for seed in range(3)]
+    best = fit_union(cloud, 6, 0, restarts=3)
+    assert max(alone) > 1.1 * min(alone)  # the seeds differ: the choice matters
+    assert rms(best) == pytest.approx(min(alone), rel=1e-9)
+    with pytest.raises(InvalidInputError, match="restarts"):
+        fit_union(cloud, 6, 0, restarts=0)

@@ -1,4 +1,4 @@
-"""``semsafe fit POINTS|MAP_DIR [--relation R] [--max-parts K] [--fit-points N] [--support-z Z]
+"""``semsafe fit POINTS|MAP_DIR [--relation R] [--max-parts K] [--restarts K] [--fit-points N] [--support-z Z]
 [--workers W] [--viewpoint X Y Z ...] [--json]``.
 
 A folder (a safety map with its clouds, or an object map of ``semsafe map``) fits every object's
@@ -122,6 +122,7 @@ def run_fit(args: argparse.Namespace) -> int:
         args.fit_points,
         args.support_z,
         args.workers,
+        args.restarts,
     )
     document = _cloud_doc if args.relation is None else lambda cloud: _relation_doc(cloud, args)
     fits = {name: document(cloud) for (name, _), cloud in zip(clouds, envelopes, strict=True)}

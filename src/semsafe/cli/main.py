@@ -127,6 +127,13 @@ def _add_fit(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-parts", type=positive_int, default=4, help="largest number of superquadrics")
     p.add_argument("--seed", type=int, default=0, help="seed of the fit's random starts and subsample")
     p.add_argument(
+        "--restarts",
+        type=positive_int,
+        default=1,
+        help="fit each union from this many seeds (from --seed) and keep the one the cloud lies nearest "
+        "(that many times the time)",
+    )
+    p.add_argument(
         "--fit-points",
         type=positive_int,
         default=2000,

@@ -88,17 +88,18 @@ def fit_cloud(
     viewpoints: np.ndarray | None = None,
     fit_points: int = FIT_POINTS,
     support_z: float | None = None,
+    restarts: int = 1,
 ) -> CloudEnvelope:
     """Envelopes of the object cloud ``points`` (N, 3) [m] (module doc); ``support_z`` [m] is the
     height of the surface it may rest on (None: none), ``viewpoints`` (V, 3) [m] the cameras'
-    positions, as in ``fit_superquadric``."""
+    positions, as in ``fit_superquadric``, ``restarts`` as in ``fit_union``."""
     t0 = time.perf_counter()
     pts = np.asarray(points, dtype=float)
     rng = np.random.default_rng(seed)
     sample = pts if len(pts) <= fit_points else pts[rng.choice(len(pts), fit_points, replace=False)]
     grounded_sample = sample if support_z is None else grounded(sample, support_z)
     foot = grounded_sample[len(sample) :]
-    union = fit_union(grounded_sample, max_parts, seed, viewpoints=viewpoints)
+    union = fit_union(grounded_sample, max_parts, seed, viewpoints=viewpoints, restarts=restarts)
     dense = pts[~sparse_outliers(pts)]
     envelopes = _holding(union, np.vstack([dense, foot]))
     hidden = np.zeros((0, 3))
@@ -128,11 +129,12 @@ def fit_clouds(
     fit_points: int = FIT_POINTS,
     support_z: float | None = None,
     workers: int = 1,
+    restarts: int = 1,
 ) -> list[CloudEnvelope]:
     """``fit_cloud`` of every cloud of a map, in order; with ``workers`` > 1, in that many
     forked processes (they inherit the compiled kernels, so a worker starts in milliseconds),
     largest clouds first. Where the platform cannot fork, one after the other."""
-    args = (max_parts, seed, viewpoints, fit_points, support_z)
+    args = (max_parts, seed, viewpoints, fit_points, support_z, restarts)
     workers = min(workers, len(clouds))
     if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         return [fit_cloud(c, *args) for c in clouds]

@@ -68,6 +68,7 @@ from semsafe.geometry.fitting.single_fit import (
     fit_in_units,
     grown_to_contain,
     principal_frame,
+    sparse_outliers,
     validate_viewpoints,
 )
 from semsafe.geometry.shapes.superquadric import Superquadric
@@ -166,18 +167,31 @@ def fit_union(
     measured: bool = True,
     split_ratio: float = SPLIT_RATIO,
     viewpoints: np.ndarray | None = None,
+    restarts: int = 1,
 ) -> UnionFit:
     """Fit a union of at most ``max_parts`` superquadrics to ``points`` (N, 3), in the fit's own
     units (``cloud_units``: scale-free), in the points' units; ``measured`` and ``viewpoints``
-    as in ``fit_superquadric``."""
+    as in ``fit_superquadric``. With ``restarts`` k > 1, the union is fitted from seeds
+    ``seed`` ... ``seed + k - 1`` (k times the time) and the one the cloud's points that are not
+    isolated lie nearest (RMS of ``union_distances``) is kept: the splits' k-means and RANSAC
+    draws decide which parts are found, and on EMS's animals one seed's mean distance is up to
+    1.5x another's."""
     if not (isinstance(max_parts, int) and max_parts >= 1):
         raise InvalidInputError(f"max_parts must be a positive integer, got {max_parts!r}")
+    if not (isinstance(restarts, int) and restarts >= 1):
+        raise InvalidInputError(f"restarts must be a positive integer, got {restarts!r}")
     pts = checked_points(points)
     views = validate_viewpoints(viewpoints)
     units = CloudUnits.of(pts)
-    union = _fit_union_in_units(
-        units.to_fit(pts), max_parts, seed, max_growth, min_points, measured, split_ratio, units.to_fit(views)
-    )
+    fit_pts = units.to_fit(pts)
+    unions = [
+        _fit_union_in_units(
+            fit_pts, max_parts, s, max_growth, min_points, measured, split_ratio, units.to_fit(views)
+        )
+        for s in range(seed, seed + restarts)
+    ]
+    dense = fit_pts[~sparse_outliers(fit_pts)] if restarts > 1 else fit_pts
+    union = min(unions, key=lambda u: float(np.mean(union_distances(dense, u.parts) ** 2)))
     return UnionFit(tuple(units.fit_to_cloud(part) for part in union.parts), union.labels)
 
 
