@@ -201,6 +201,38 @@ def test_fit_command_json(tmp_path, capsys):
     assert main(["fit", str(bad)]) == 2
 
 
+def test_fit_command_restarts_reach_the_union_fit(tmp_path, capsys):
+    """``--restarts K`` is the union fit's: the JSON's superquadrics are ``fit_cloud``'s with
+    ``restarts=K``; 0 restarts is a usage error."""
+    import json
+
+    from semsafe.cli.main import main
+    from semsafe.geometry.fitting.cloud_envelope import fit_cloud
+    from semsafe.geometry.shapes.primitives import Primitive
+    from semsafe.geometry.shapes.surface_sampling import even_subsample, sample_union
+
+    rng = np.random.default_rng(0)
+    chair = [Primitive("box", (0.4, 0.4, 0.04), np.array([0.0, 0, 0.45]), np.eye(3))] + [
+        Primitive("box", (0.04, 0.04, 0.43), np.array([x, y, 0.215]), np.eye(3))
+        for x in (-0.18, 0.18)
+        for y in (-0.18, 0.18)
+    ]
+    cloud = corrupt(even_subsample(sample_union(chair, 8000, rng)[0], 1000, 0.003, rng), 0.002, 0.0, rng)
+    path = tmp_path / "chair.npy"
+    np.save(path, cloud)
+    assert main(["fit", str(path), "--max-parts", "6", "--restarts", "3", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    expected = fit_cloud(cloud, 6, 0, restarts=3).envelopes
+    one_seed = fit_cloud(cloud, 6, 0).envelopes
+    assert [e.scale.tolist() for e in expected] != [e.scale.tolist() for e in one_seed]  # the flag matters
+    assert len(doc["superquadrics"]) == len(expected)
+    for got, sq in zip(doc["superquadrics"], expected, strict=True):
+        np.testing.assert_allclose(got["scale"], sq.scale, rtol=1e-9)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fit", str(path), "--restarts", "0"])
+    assert exit_info.value.code == 2
+
+
 @settings(max_examples=10)
 @given(st.integers(0, 2**31 - 1), st.floats(0.2, 1.8), st.floats(0.2, 1.8), st.floats(0.0, 0.1))
 def test_fitted_part_envelope_contains_the_grown_superquadric(seed, e1, e2, margin):
