@@ -190,8 +190,10 @@ def fit_union(
         )
         for s in range(seed, seed + restarts)
     ]
-    dense = fit_pts[~sparse_outliers(fit_pts)] if restarts > 1 else fit_pts
-    union = min(unions, key=lambda u: float(np.mean(union_distances(dense, u.parts) ** 2)))
+    union = unions[0]
+    if restarts > 1:
+        dense = fit_pts[~sparse_outliers(fit_pts)]
+        union = min(unions, key=lambda u: float(np.mean(union_distances(dense, u.parts) ** 2)))
     return UnionFit(tuple(units.fit_to_cloud(part) for part in union.parts), union.labels)
 
 
