@@ -134,3 +134,29 @@ def test_one_envelope_replaces_the_parts_only_where_it_takes_less_volume():
     bracket = fit_union(surface, max_parts=4)
     assert len(bracket.parts) >= 2
     assert _one_if_smaller(bracket, bracket.envelopes, surface) == bracket.envelopes
+
+
+def test_a_part_that_one_seen_point_is_nearest_to_still_holds_its_unseen_space():
+    """A union's part may be the nearest surface to a single one of the rays' points (a perceived
+    random scene, seed 55150's camera sweep, stopped its campaign on it): its hull is grown by the
+    whole cloud's point spacing, and the envelopes hold that point's far ends."""
+    from semsafe.geometry.fitting.cloud_envelope import _with_unseen_space
+    from semsafe.geometry.fitting.union_fit import inside_union
+
+    rng = np.random.default_rng(0)
+    boxes = [
+        Primitive("box", (0.3, 0.05, 0.05), np.array([0.15, 0.0, 0.025]), np.eye(3)),
+        Primitive("box", (0.05, 0.05, 0.25), np.array([0.025, 0.0, 0.15]), np.eye(3)),
+    ]
+    cloud = corrupt(sample_union(boxes, 2000, rng)[0], 0.001, 0.0, rng)
+    union = fit_union(cloud, 2)
+    assert len(union.parts) == 2
+    d = np.abs(np.stack([part.distances(cloud) for part in union.parts], axis=1))
+    first, second = cloud[d[:, 0] < d[:, 1]], cloud[d[:, 1] <= d[:, 0]]
+    dense = np.vstack([first, second[np.argmax(np.abs(second - first.mean(axis=0)).sum(axis=1))]])
+    # every point but the last is nearest the first part; the last, the other part's farthest
+    hidden = dense[-1] + np.array([[0.0, 0.05, 0.0], [0.0, 0.06, 0.01]])
+    source = np.full(2, len(dense) - 1)
+    envelopes = _with_unseen_space(union, union.envelopes, dense, np.zeros((0, 3)), hidden, source, cloud)
+    assert inside_union(envelopes, hidden).all()
+    assert all(np.all(np.isfinite(e.scale)) for e in envelopes)

@@ -175,8 +175,9 @@ def _with_unseen_space(
     goes to the part whose fitted surface passes nearest, every far end ``hidden`` (M, 3) to the
     part of its seen point ``dense[source]``; a part with far ends becomes the smallest of a few
     superquadrics that hold the convex hull of its points, foot and far ends, grown by
-    EDGE_SPACINGS point spacings (``hull_enclosure``). Last, every point of ``everything`` (the
-    whole cloud's dense points), the foot and the far ends is held as in ``_holding``."""
+    EDGE_SPACINGS point spacings (``hull_enclosure``; the spacing of all of ``dense`` for a part
+    that only one of them is nearest to). Last, every point of ``everything`` (the whole cloud's
+    dense points), the foot and the far ends is held as in ``_holding``."""
     nearest = np.argmin(np.stack([np.abs(part.distances(dense)) for part in union.parts], axis=1), axis=1)
     foot_part = np.argmin(np.stack([np.abs(p.distances(foot)) for p in union.parts], axis=1), axis=1)
     grown = list(envelopes)
@@ -186,7 +187,7 @@ def _with_unseen_space(
             continue
         points = dense[nearest == k]
         cloud = np.vstack([points, foot[foot_part == k], ends])
-        spacing = float(np.median(nearest_neighbours(points, 1)[0]))
+        spacing = float(np.median(nearest_neighbours(points if len(points) > 1 else dense, 1)[0]))
         enclosure = enclosing_grown_hull(cloud, union.parts[k].fitted, EDGE_SPACINGS * spacing)
         if enclosure is not None:  # flat or too few points: the growth below still holds them
             grown[k] = enclosure
