@@ -316,7 +316,7 @@ def _full_exponents(
         return x
     sq = _superquadric(y)
     extent = np.ptp((sample - sq.center) @ sq.rotation, axis=0)
-    band = BAND_SIGMAS * 1.4826 * float(np.median(np.abs(d - np.median(d))))
+    band = BAND_SIGMAS * robust_sigma(d)
     return y if bool(np.all(2.0 * sq.scale <= (1.0 + AXIS_SLACK) * extent + 2.0 * band)) else x
 
 
@@ -382,10 +382,16 @@ def sparse_outliers(points: np.ndarray, k: int = NEIGHBOURS, n_sigma: float = 3.
     return _isolated(nearest_neighbours(points, k)[0], n_sigma)
 
 
+def robust_sigma(values: np.ndarray) -> float:
+    """The spread of ``values`` (N,) that a Gaussian's sigma would give: 1.4826 times their
+    median absolute deviation (MAD), which outliers barely move."""
+    return float(1.4826 * np.median(np.abs(values - np.median(values))))
+
+
 def _isolated(knn_distances: np.ndarray, n_sigma: float = 3.0) -> np.ndarray:
     mean = knn_distances.mean(axis=1)
     med = np.median(mean)
-    return mean > med + n_sigma * 1.4826 * np.median(np.abs(mean - med)) + 1e-12
+    return mean > med + n_sigma * robust_sigma(mean) + 1e-12
 
 
 def grown_to_contain(sq: Superquadric, points: np.ndarray, distances: np.ndarray) -> Superquadric:
@@ -513,7 +519,7 @@ def fit_in_units(
         x = _full_exponents(x, sample, views, lower, upper, f_scale)
     fitted = _superquadric(x)
     d = distances(x, pts, thin, views)
-    sigma = float(1.4826 * np.median(np.abs(d[dense] - np.median(d[dense])))) + 1e-6
+    sigma = robust_sigma(d[dense]) + 1e-6
     # The band follows the neighbourhood where it lies outside the fit (see the module doc).
     offset = np.maximum(np.median(np.where(dense, d, 0.0)[knn], axis=1), 0.0)
     inliers = dense & (d <= offset + BAND_SIGMAS * sigma)

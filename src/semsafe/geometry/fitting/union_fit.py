@@ -183,11 +183,9 @@ def fit_union(
     pts = checked_points(points)
     views = validate_viewpoints(viewpoints)
     units = CloudUnits.of(pts)
-    fit_pts = units.to_fit(pts)
+    fit_pts, fit_views = units.to_fit(pts), units.to_fit(views)
     unions = [
-        _fit_union_in_units(
-            fit_pts, max_parts, s, max_growth, min_points, measured, split_ratio, units.to_fit(views)
-        )
+        _fit_union_in_units(fit_pts, max_parts, s, max_growth, min_points, measured, split_ratio, fit_views)
         for s in range(seed, seed + restarts)
     ]
     union = unions[0]
