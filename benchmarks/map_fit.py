@@ -4,11 +4,11 @@ Renders the 17-object ``cluttered_desk`` (60 views, sensor noise), maps it with 
 segmenter (``semsafe map``), then fits every object's fused cloud (``fit_clouds``: a
 2,000-point subsample, the envelopes grown to hold every dense point of the full cloud and,
 resting on the table at z = 0, the filled-in foot), with one worker process and with one per
-core, each not told and told the cameras' positions (then the envelopes hold the unseen space,
-``unseen_space``). Per object: points, parts, fit time, coverage of the full cloud's dense
-points, whether the foot was filled in, and the gap between the envelope's lowest point and the
-table top (negative: it reaches into the table by that much). Then the total wall time per
-worker count.
+core, each not told and told the cameras (their positions and image bounds: then the envelopes
+hold the unseen space, ``unseen_space``). Per object: points, parts, fit time, coverage of the
+full cloud's dense points, whether the foot was filled in, and the gap between the envelope's
+lowest point and the table top (negative: it reaches into the table by that much). Then the
+total wall time per worker count.
 
 Run: python benchmarks/map_fit.py [--scene FILE] [--views N] [--work DIR]
 """
@@ -26,6 +26,7 @@ import numpy as np
 from semsafe.cli.main import main as semsafe
 from semsafe.geometry.fitting.cloud_envelope import fit_clouds
 from semsafe.geometry.fitting.union_fit import load_kernels
+from semsafe.geometry.fitting.viewpoint import Viewpoint
 from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.perception.frame_folder import iter_frames
 from semsafe.perception.object_map import load_map
@@ -59,7 +60,7 @@ def main() -> None:
         print(f"rendered and mapped in {time.perf_counter() - t0:.1f} s ({work})")
     objects = load_map(map_dir).objects
     clouds = [o.points for o in objects]
-    viewpoints = np.array([f.T_world_camera[:3, 3] for f in iter_frames(frames)]) if frames.exists() else None
+    viewpoints = [Viewpoint.of_frame(f) for f in iter_frames(frames)] if frames.exists() else None
     load_kernels()
     for views, workers in [(v, w) for v in (None, viewpoints) for w in sorted({1, os.cpu_count() or 1})]:
         t0 = time.perf_counter()

@@ -175,3 +175,20 @@ def test_eval_from_pixels_with_unnamed_objects_never_passes_silently(frames_dir,
     assert scene["reasoning"]["recall"] == 0.75 and scene["reasoning"]["precision"] < 1.0
     assert len(scene["map"]["unknown"]) == len(scene["map"]["objects"]) >= 3
     assert scene["results"]["semantic"]["violating_steps"] == 0
+
+
+def test_a_balloon_that_most_frames_of_the_sweep_cut_or_miss_is_held_whole():
+    """Random scene 55367: a balloon high at the side, at (0.52, -0.44, 0.44) m, that 10 of the
+    16 frames do not show and the other 6 show 2-63 % of. Told only the cameras' positions, the
+    frames that looked elsewhere were taken to have seen past it, and its perceived envelope
+    held 77 % of it; told their image bounds, every envelope holds the whole object."""
+    from semsafe.sim.perceived_map import perceived_safety_map
+    from semsafe.sim.perception_score import score_safety_map
+    from semsafe.sim.random_scenes import random_scene
+
+    scene = random_scene(55367)
+    balloon = next(o for o in scene.objects if o.name == "balloon")
+    assert balloon.parts[0].position[2] > 0.4
+    score = score_safety_map(perceived_safety_map(scene), scene)
+    assert score.matched == len(scene.objects)
+    assert min(score.coverage_by_object.values()) >= 0.999, score.coverage_by_object

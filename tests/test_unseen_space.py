@@ -46,6 +46,51 @@ def test_the_unseen_space_ends_at_the_table_and_where_another_camera_sees_throug
     assert ends[from_front, 0].min() > -0.05 - 0.03 and ends[~from_front, 0].max() < 0.05 + 0.03
 
 
+def _looking_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """T_world_camera (4, 4) of a level camera at ``eye`` looking at ``target`` (x right, y down)."""
+    z = (target - eye) / np.linalg.norm(target - eye)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    T[:3, 3] = eye
+    return T
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_camera_whose_image_does_not_show_the_object_carves_none_of_it(seed):
+    """A 10 cm balloon in the air seen by a camera in front of it; a second frame of the sweep,
+    from behind it, looked elsewhere. Told only the two positions, the second camera is taken to
+    have seen past the balloon and frees the space behind its front (the envelope missed 4-14 %
+    of it on these seeds). Told the frames' image bounds, it carves nothing there, and the
+    envelope holds the whole balloon."""
+    from semsafe.geometry.fitting.viewpoint import Viewpoint
+
+    rng = np.random.default_rng(seed)
+    centre = np.array([0.5, 0.0, 0.4])
+    balloon = Primitive("sphere", (0.05,), centre, np.eye(3))
+    surface, normals = sample_surface(balloon, 20_000, rng)
+    K = np.array([[600.0, 0.0, 320.0], [0.0, 600.0, 240.0], [0.0, 0.0, 1.0]])
+    front, back = centre + np.array([0.7, 0.0, 0.4]), centre + np.array([-0.7, 0.0, 0.4])
+    views = [
+        Viewpoint.of_frame(_Frame(_looking_at(front, centre), K)),
+        Viewpoint.of_frame(_Frame(_looking_at(back, back + np.array([-1.0, 0.0, -0.4])), K)),
+    ]
+    assert views[0].shows(surface).all() and not views[1].shows(surface).any()
+    seen = camera_facing(surface, normals, front[None])
+    cloud = surface[seen][rng.choice(seen.sum(), 3000, replace=False)] + rng.normal(0.0, 0.001, (3000, 3))
+    fit = fit_cloud(cloud, 4, 0, viewpoints=views, support_z=0.0)
+    assert inside_union(list(fit.envelopes), surface).mean() >= 0.999
+
+
+class _Frame:
+    """What ``Viewpoint.of_frame`` reads of an ``RGBDFrame``: pose, intrinsics, a 640 x 480 image."""
+
+    def __init__(self, T_world_camera: np.ndarray, intrinsics: np.ndarray) -> None:
+        self.T_world_camera, self.intrinsics = T_world_camera, intrinsics
+        self.depth = np.zeros((480, 640))
+
+
 def test_without_viewpoints_the_unseen_side_is_reported_unknown(tmp_path, caplog):
     """No viewpoints: the fit holds only the cloud (``unseen`` is -1) and ``semsafe fit`` warns."""
     from semsafe.cli.main import main

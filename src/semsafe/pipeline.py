@@ -16,11 +16,10 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field, replace
 
-import numpy as np
-
 from semsafe.exceptions import SemsafeError, UnknownNameError
 from semsafe.geometry.fitting.cloud_envelope import fit_cloud
 from semsafe.geometry.fitting.union_fit import load_kernels
+from semsafe.geometry.fitting.viewpoint import Viewpoint
 from semsafe.geometry.shapes.fitted_part import FittedPart
 from semsafe.perception.detection_labels import OracleLabelled, Unlabelled
 from semsafe.perception.fusion import FusionParameters, build_map
@@ -107,7 +106,7 @@ def map_objects(
 
 
 def _map_frames(frames, options, robot, held_in_frames, progress, on_frame):
-    """``map_objects``, and the camera positions (F, 3) [m] of the frames."""
+    """``map_objects``, and the frames' cameras (``Viewpoint``s: positions and image bounds)."""
     t0 = time.perf_counter()
     kin, _ = kinematics_holding(
         robot or fr3_spec(),
@@ -117,7 +116,7 @@ def _map_frames(frames, options, robot, held_in_frames, progress, on_frame):
     viewpoints, with_joints = [], []
 
     def masked(frame: RGBDFrame) -> RGBDFrame:
-        viewpoints.append(frame.T_world_camera[:3, 3])
+        viewpoints.append(Viewpoint.of_frame(frame))
         with_joints.append(frame.q_robot is not None)
         return without_robot(frame, kin, options.robot_margin)
 
@@ -160,19 +159,19 @@ def _map_frames(frames, options, robot, held_in_frames, progress, on_frame):
         "warnings": warnings,
         "seconds": {"map": round(seconds, 3)},
     }
-    return object_map, provenance, np.array(viewpoints).reshape(-1, 3)
+    return object_map, provenance, viewpoints
 
 
 def fit_objects(
     object_map: ObjectMap,
-    viewpoints: np.ndarray | None,
+    viewpoints: list[Viewpoint] | None,
     options: PipelineOptions,
     label_source: str,
     progress: Progress = _quiet,
 ) -> PerceivedObjects:
     """Envelopes (a union of superquadrics) of every map object (``fit_cloud``): fitted to at
     most ``fit_points`` of its points with its foot on the table filled in, told the cameras'
-    positions ``viewpoints`` (V, 3) [m], and grown to hold the whole cloud and the foot. The
+    positions and image bounds ``viewpoints``, and grown to hold the whole cloud and the foot. The
     provenance has every object's fit time and coverage."""
     t0 = time.perf_counter()
     load_kernels()

@@ -43,6 +43,7 @@ from scipy import ndimage
 from scipy.spatial import cKDTree
 
 from semsafe.geometry.fitting.cloud_envelope import fit_cloud
+from semsafe.geometry.fitting.viewpoint import Viewpoint
 from semsafe.geometry.shapes.fitted_part import FittedPart
 from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.perception.rgbd_frame import RGBDFrame, pixel_grid
@@ -358,7 +359,7 @@ class MapTracker:
             )
         taken = {tr.obj.name for tr in self.tracks}
         name = label if label not in taken and label != UNNAMED else _fresh(label, taken)
-        viewpoints = np.array([f.T_world_camera[:3, 3] for f in frames])
+        viewpoints = [Viewpoint.of_frame(f) for f in frames]
         fitted = fit_cloud(cloud, o.max_parts, o.seed, viewpoints, support_z=o.table_z)
         obj = GuardedObject(
             name,

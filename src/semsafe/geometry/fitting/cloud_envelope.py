@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import multiprocessing
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,7 @@ from semsafe.geometry.fitting.hull_enclosure import enclosing_grown_hull
 from semsafe.geometry.fitting.single_fit import grown_to_contain, nearest_neighbours, sparse_outliers
 from semsafe.geometry.fitting.union_fit import UnionFit, fit_union, inside_union
 from semsafe.geometry.fitting.unseen_space import unseen_ends
+from semsafe.geometry.fitting.viewpoint import Viewpoint, positions
 from semsafe.geometry.shapes.superquadric import Superquadric
 from semsafe.worker_pool import worker_pool
 
@@ -85,21 +87,22 @@ def fit_cloud(
     points: np.ndarray,
     max_parts: int = 4,
     seed: int = 0,
-    viewpoints: np.ndarray | None = None,
+    viewpoints: np.ndarray | Sequence[Viewpoint] | None = None,
     fit_points: int = FIT_POINTS,
     support_z: float | None = None,
     restarts: int = 1,
 ) -> CloudEnvelope:
     """Envelopes of the object cloud ``points`` (N, 3) [m] (module doc); ``support_z`` [m] is the
-    height of the surface it may rest on (None: none), ``viewpoints`` (V, 3) [m] the cameras'
-    positions, as in ``fit_superquadric``, ``restarts`` as in ``fit_union``."""
+    height of the surface it may rest on (None: none), ``viewpoints`` the cameras' positions
+    (V, 3) [m], as in ``fit_superquadric``, or ``Viewpoint``s with their image bounds (the
+    unseen space is then carved only where an image shows it), ``restarts`` as in ``fit_union``."""
     t0 = time.perf_counter()
     pts = np.asarray(points, dtype=float)
     rng = np.random.default_rng(seed)
     sample = pts if len(pts) <= fit_points else pts[rng.choice(len(pts), fit_points, replace=False)]
     grounded_sample = sample if support_z is None else grounded(sample, support_z)
     foot = grounded_sample[len(sample) :]
-    union = fit_union(grounded_sample, max_parts, seed, viewpoints=viewpoints, restarts=restarts)
+    union = fit_union(grounded_sample, max_parts, seed, viewpoints=positions(viewpoints), restarts=restarts)
     dense = pts[~sparse_outliers(pts)]
     envelopes = _holding(union, np.vstack([dense, foot]))
     hidden = np.zeros((0, 3))
@@ -125,7 +128,7 @@ def fit_clouds(
     clouds: list[np.ndarray],
     max_parts: int = 4,
     seed: int = 0,
-    viewpoints: np.ndarray | None = None,
+    viewpoints: np.ndarray | Sequence[Viewpoint] | None = None,
     fit_points: int = FIT_POINTS,
     support_z: float | None = None,
     workers: int = 1,

@@ -9,8 +9,9 @@ known rules out:
   camera v', it lies in front of (by more than ``tolerance``) the nearest point v' saw of this
   object in that direction, or when v' saw no point of it in that direction although the
   direction lies near the object's silhouette (within SILHOUETTE_BORDER of its size on every
-  side, where the camera is taken to see: no image border cuts it there), v' having seen past
-  the object there. Farther from the silhouette nothing is known (the image may end there);
+  side), v' having seen past the object there. Either only inside v''s image, two cells in from
+  its border, when its bounds are known (``Viewpoint``: a frame's camera); a bare position is
+  taken to see all around. Farther from the silhouette nothing is known;
 - the depth prior: an object reaches, horizontally, at most DEPTH_PRIOR times the depth of what
   v sees of it (its extent along the line of sight, horizontally) behind its visible surface.
   From above a camera sees a resting box's, cylinder's or book's whole top, and a sphere from
@@ -25,19 +26,26 @@ that end holds the whole segment (``cloud_envelope``). A point counts as seen by
 the nearest to v in its direction (a cell of ``cell_factor`` point spacings at its distance),
 within ``tolerance``.
 
+The cameras that cast and carve are at most MAX_CAMERAS of those whose image shows at least
+MIN_SHOWN of the cloud, spread out (all of them when none does).
+
 Guarantee: every point of the object lies inside an envelope that holds the cloud and these
-ends whenever no other object hides part of it from the cameras, every camera sees the space
-around it (no image border within the silhouette's border), and it reaches no farther behind
+ends whenever no other object hides part of it from the cameras, every camera given as a bare
+position sees the space around it (no image border within the silhouette's border), and it
+reaches no farther behind
 its visible surface than the depth prior; up to the spacing of the rays (``max_rays`` seeded
 seen points per camera), which the convex hull of their ends bridges.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from scipy.ndimage import minimum_filter
 
 from semsafe.geometry.fitting.single_fit import nearest_neighbours
+from semsafe.geometry.fitting.viewpoint import Viewpoint, as_viewpoints
 
 DEPTH_PRIOR = 1.5
 """Largest horizontal depth behind the visible surface, in depths of the seen part (module doc)."""
@@ -49,6 +57,10 @@ SILHOUETTE_BORDER = 1
 """Border around a camera's view of the object, in its sizes, where empty directions are free."""
 MAX_CAMERAS = 6
 """Viewpoints that cast and carve (``_spread``): more add little but time."""
+MIN_SHOWN = 0.05
+"""Fraction of the cloud a camera's image must show for it to cast and carve (module doc)."""
+IMAGE_MARGIN = 2
+"""Cells in from a bounded image's border where a camera still carves."""
 
 
 class _CameraView:
@@ -57,9 +69,10 @@ class _CameraView:
     Directions are pinhole coordinates (u, w) on the plane at unit distance along the camera's
     mean direction to the cloud; cells are ``cell`` wide there."""
 
-    def __init__(self, viewpoint: np.ndarray, points: np.ndarray, cell: float) -> None:
-        self.viewpoint = viewpoint
-        axis = points.mean(axis=0) - viewpoint
+    def __init__(self, view: Viewpoint, points: np.ndarray, cell: float) -> None:
+        self.view = view
+        self.viewpoint = view.position
+        axis = points.mean(axis=0) - self.viewpoint
         self.axis = axis / np.linalg.norm(axis)
         helper = np.array([0.0, 0.0, 1.0]) if abs(self.axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
         e1 = np.cross(self.axis, helper)
@@ -97,10 +110,12 @@ class _CameraView:
         return self.point_depth <= self.point_nearest + tolerance
 
     def sees_through(self, points: np.ndarray, tolerance: float) -> np.ndarray:
-        """Mask of ``points`` (M, 3) that lie in front of the surface the camera saw there."""
+        """Mask of ``points`` (M, 3) that lie in front of the surface the camera saw there, inside
+        its image."""
         ij, depth, ahead = self._cells(points)
         local = ij - self.origin
         inside = ahead & np.all((local >= 0) & (local < np.array(self.surface.shape)), axis=1)
+        inside &= self.view.shows(points, IMAGE_MARGIN * self.cell)
         surface = np.full(len(points), -np.inf)
         surface[inside] = self.surface[local[inside, 0], local[inside, 1]]
         return depth < surface - tolerance  # an empty cell's surface is at infinity
@@ -119,20 +134,27 @@ def _seen_depth(points: np.ndarray, axis: np.ndarray) -> float:
     return float(np.max(hi - lo))
 
 
-def _spread(viewpoints: np.ndarray, k: int) -> np.ndarray:
-    """At most ``k`` of ``viewpoints`` (V, 3), spread out: the first, then each time the one
+def _spread(views: list[Viewpoint], k: int) -> list[Viewpoint]:
+    """At most ``k`` of ``views``, spread out by position: the first, then each time the one
     farthest from those taken (a sweep of 60 views looks from a few directions)."""
+    at = np.array([v.position for v in views])
     chosen = [0]
-    gap = np.linalg.norm(viewpoints - viewpoints[0], axis=1)
-    while len(chosen) < min(k, len(viewpoints)) and gap.max() > 0.0:
+    gap = np.linalg.norm(at - at[0], axis=1)
+    while len(chosen) < min(k, len(views)) and gap.max() > 0.0:
         chosen.append(int(np.argmax(gap)))
-        gap = np.minimum(gap, np.linalg.norm(viewpoints - viewpoints[chosen[-1]], axis=1))
-    return viewpoints[chosen]
+        gap = np.minimum(gap, np.linalg.norm(at - at[chosen[-1]], axis=1))
+    return [views[i] for i in chosen]
+
+
+def _showing(views: list[Viewpoint], points: np.ndarray) -> list[Viewpoint]:
+    """The ``views`` whose image shows at least MIN_SHOWN of ``points`` (all when none does)."""
+    showing = [v for v in views if v.shows(points).mean() >= MIN_SHOWN]
+    return showing or views
 
 
 def unseen_ends(
     points: np.ndarray,
-    viewpoints: np.ndarray,
+    viewpoints: np.ndarray | Sequence[Viewpoint],
     support_z: float | None = None,
     tolerance: float | None = None,
     cell_factor: float = 2.0,
@@ -140,11 +162,11 @@ def unseen_ends(
     seed: int = 0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(far ends (M, 3), the index (M,) into ``points`` of the seen point each starts from) of
-    the unseen ray segments behind the cloud ``points`` (N, 3) seen from ``viewpoints`` (V, 3),
-    in the cloud's units (module doc). ``tolerance`` defaults to three point spacings (the
-    median nearest-neighbour distance)."""
+    the unseen ray segments behind the cloud ``points`` (N, 3) seen from ``viewpoints`` (camera
+    positions (V, 3) or ``Viewpoint``s), in the cloud's units (module doc). ``tolerance``
+    defaults to three point spacings (the median nearest-neighbour distance)."""
     pts = np.asarray(points, dtype=float)
-    views = np.asarray(viewpoints, dtype=float).reshape(-1, 3)
+    views = as_viewpoints(viewpoints)
     if len(pts) < 2 or len(views) == 0:
         return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
     gaps = nearest_neighbours(pts, 1)[0][:, 0]
@@ -154,8 +176,8 @@ def unseen_ends(
     tol = 3.0 * spacing if tolerance is None else tolerance
     rng = np.random.default_rng(seed)
     cameras = []
-    for v in _spread(views, MAX_CAMERAS):
-        distance = float(np.median(np.linalg.norm(pts - v, axis=1)))
+    for v in _spread(_showing(views, pts), MAX_CAMERAS):
+        distance = float(np.median(np.linalg.norm(pts - v.position, axis=1)))
         cameras.append(_CameraView(v, pts, cell_factor * spacing / distance))
     ends, sources = [], []
     for k, cam in enumerate(cameras):
