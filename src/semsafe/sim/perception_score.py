@@ -8,9 +8,10 @@
 * **Reasoning.** The map's constraints, translated to the true objects' names through that
   assignment (a merged object inherits its host's), against the scene's ``semantic:`` block:
   precision and recall over (relation, object, relation), (caution, object) and (rotation,).
-* **Geometry.** Per true object, the fraction of its surface (sampled, faces resting on the
-  table left out) inside the envelopes of the map objects that hold it; ``coverage`` is the
-  worst object's.
+* **Geometry.** Per true object, the fraction of its surface (sampled; faces resting on the
+  table and surface more than BURIED inside another object, where a scene file lets two
+  overlap, left out: no camera sees them, and the other object's envelopes hold that space)
+  inside the envelopes of the map objects that hold it; ``coverage`` is the worst object's.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ SURFACE_TOLERANCE = 0.01
 """[m] A point this close to a true surface is that object's."""
 MERGE_SHARE = 0.2
 SURFACE_SAMPLES = 3000
+BURIED = 0.002
+"""[m] True surface deeper than this inside another object is not scored (module doc)."""
 
 
 def point_owners(points_by_object: list[np.ndarray], scene: Scene) -> tuple[list[str | None], list[set[str]]]:
@@ -112,6 +115,10 @@ def score_safety_map(safety_map: SafetyMap, scene: Scene, seed: int = 0) -> Perc
     for ob in scene.objects:
         surface = np.vstack([sample_surface(p, SURFACE_SAMPLES, rng)[0] for p in ob.parts])
         surface = surface[surface[:, 2] > 0.003]  # faces resting on the table: no camera sees them
+        others = [p for other in scene.objects if other is not ob for p in other.parts]
+        if others and len(surface):  # inside another object (two that overlap): none sees it either
+            depth = np.min([p.signed_distance(surface) for p in others], axis=0)
+            surface = surface[depth > -BURIED]
         inside = inside_union([part.envelope(0.0) for k in hosts[ob.name] for part in objs[k].parts], surface)
         coverage[ob.name] = float(inside.mean()) if len(surface) else 1.0
     return PerceptionScore(
