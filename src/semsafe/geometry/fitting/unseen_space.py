@@ -32,9 +32,8 @@ MIN_SHOWN of the cloud, spread out (all of them when none does).
 Guarantee: every point of the object lies inside an envelope that holds the cloud and these
 ends whenever no other object hides part of it from the cameras, every camera given as a bare
 position sees the space around it (no image border within the silhouette's border), and it
-reaches no farther behind
-its visible surface than the depth prior; up to the spacing of the rays (``max_rays`` seeded
-seen points per camera), which the convex hull of their ends bridges.
+reaches no farther behind its visible surface than the depth prior; up to the spacing of the
+rays (``max_rays`` seeded seen points per camera), which the convex hull of their ends bridges.
 """
 
 from __future__ import annotations
