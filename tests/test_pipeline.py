@@ -192,3 +192,47 @@ def test_a_balloon_that_most_frames_of_the_sweep_cut_or_miss_is_held_whole():
     score = score_safety_map(perceived_safety_map(scene), scene)
     assert score.matched == len(scene.objects)
     assert min(score.coverage_by_object.values()) >= 0.999, score.coverage_by_object
+
+
+def test_the_score_leaves_out_true_surface_buried_inside_another_object(monkeypatch):
+    """A scene file may let two objects overlap (the desk's phone lies half under the laptop's
+    base). An envelope that holds the phone's part outside the laptop holds all that a camera
+    can see of it: it scores 1.0 (below 0.7 if the buried half counted); one that leaves out a
+    visible strip scores less."""
+    from semsafe.geometry.shapes.fitted_part import FittedPart
+    from semsafe.geometry.shapes.superquadric import Superquadric
+    from semsafe.sim import perception_score
+    from semsafe.sim.perception_score import score_safety_map
+    from semsafe.world.safety_map import GuardedObject, SafetyMap, safety_map_from_scene
+    from semsafe.world.scene import parse_scene
+
+    scene = parse_scene(
+        """
+name: overlap
+robot: fr3
+objects:
+  - name: laptop
+    parts: [{shape: box, size: [0.30, 0.20, 0.02], position: [0.60, 0.0, 0.01]}]
+  - name: phone
+    parts: [{shape: box, size: [0.16, 0.08, 0.01], position: [0.45, 0.0, 0.005]}]
+"""
+    )
+    ideal = safety_map_from_scene(scene)
+    rng = np.random.default_rng(0)
+
+    def guarded(name, centre, half):
+        points = rng.uniform(centre - half, centre + half, (400, 3))
+        box = Superquadric.enclosing_box(centre, np.eye(3), half, 0.02)
+        return GuardedObject(name, name, "scene", 1.0, (FittedPart(box),), points, len(points))
+
+    laptop = guarded("laptop", np.array([0.60, 0.0, 0.01]), np.array([0.152, 0.102, 0.012]))
+    phone_out = guarded("phone", np.array([0.42, 0.0, 0.005]), np.array([0.052, 0.042, 0.007]))
+    safety_map = SafetyMap((laptop, phone_out), None, ideal.context, (), scene.workspace)
+    score = score_safety_map(safety_map, scene)
+    assert score.coverage_by_object["laptop"] == 1.0
+    assert score.coverage_by_object["phone"] == 1.0
+    strip = guarded("phone", np.array([0.43, 0.0, 0.005]), np.array([0.032, 0.042, 0.007]))
+    score = score_safety_map(SafetyMap((laptop, strip), None, ideal.context, (), scene.workspace), scene)
+    assert score.coverage_by_object["phone"] < 0.95  # x 0.37 ... 0.40 seen, not held
+    monkeypatch.setattr(perception_score, "BURIED", np.inf)  # the buried half counted
+    assert score_safety_map(safety_map, scene).coverage_by_object["phone"] < 0.7

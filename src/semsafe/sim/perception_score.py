@@ -115,7 +115,7 @@ def score_safety_map(safety_map: SafetyMap, scene: Scene, seed: int = 0) -> Perc
     for ob in scene.objects:
         surface = np.vstack([sample_surface(p, SURFACE_SAMPLES, rng)[0] for p in ob.parts])
         surface = surface[surface[:, 2] > 0.003]  # faces resting on the table: no camera sees them
-        others = [p for other in scene.objects if other is not ob for p in other.parts]
+        others = [p for o in scene.objects if o is not ob and o.motion.is_present(0.0) for p in o.parts]
         if others and len(surface):  # inside another object (two that overlap): none sees it either
             depth = np.min([p.signed_distance(surface) for p in others], axis=0)
             surface = surface[depth > -BURIED]
