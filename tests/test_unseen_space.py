@@ -73,8 +73,8 @@ def test_a_camera_whose_image_does_not_show_the_object_carves_none_of_it(seed):
     K = np.array([[600.0, 0.0, 320.0], [0.0, 600.0, 240.0], [0.0, 0.0, 1.0]])
     front, back = centre + np.array([0.7, 0.0, 0.4]), centre + np.array([-0.7, 0.0, 0.4])
     views = [
-        Viewpoint.of_frame(_Frame(_looking_at(front, centre), K)),
-        Viewpoint.of_frame(_Frame(_looking_at(back, back + np.array([-1.0, 0.0, -0.4])), K)),
+        Viewpoint.of_frame(_frame(_looking_at(front, centre), K)),
+        Viewpoint.of_frame(_frame(_looking_at(back, back + np.array([-1.0, 0.0, -0.4])), K)),
     ]
     assert views[0].shows(surface).all() and not views[1].shows(surface).any()
     seen = camera_facing(surface, normals, front[None])
@@ -83,12 +83,12 @@ def test_a_camera_whose_image_does_not_show_the_object_carves_none_of_it(seed):
     assert inside_union(list(fit.envelopes), surface).mean() >= 0.999
 
 
-class _Frame:
-    """What ``Viewpoint.of_frame`` reads of an ``RGBDFrame``: pose, intrinsics, a 640 x 480 image."""
+def _frame(T_world_camera: np.ndarray, intrinsics: np.ndarray):
+    """An empty 640 x 480 ``RGBDFrame`` taken from ``T_world_camera`` with ``intrinsics``."""
+    from semsafe.perception.rgbd_frame import RGBDFrame
 
-    def __init__(self, T_world_camera: np.ndarray, intrinsics: np.ndarray) -> None:
-        self.T_world_camera, self.intrinsics = T_world_camera, intrinsics
-        self.depth = np.zeros((480, 640))
+    colour, depth = np.zeros((480, 640, 3), np.uint8), np.zeros((480, 640))
+    return RGBDFrame("view", colour, depth, intrinsics, T_world_camera)
 
 
 def test_without_viewpoints_the_unseen_side_is_reported_unknown(tmp_path, caplog):

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semsafe.exceptions import InvalidInputError
+from semsafe.geometry.fitting.single_fit import validate_viewpoints
 
 
 @dataclass(frozen=True)
@@ -65,14 +65,9 @@ def as_viewpoints(viewpoints: np.ndarray | Sequence[Viewpoint] | None) -> list[V
         return []
     if len(viewpoints) and all(isinstance(v, Viewpoint) for v in viewpoints):
         return list(viewpoints)
-    views = np.asarray(viewpoints, dtype=float)
-    if views.size == 0:
+    if np.size(viewpoints) == 0:
         return []
-    if views.ndim != 2 or views.shape[1] != 3 or not np.all(np.isfinite(views)):
-        raise InvalidInputError(
-            f"viewpoints must be finite camera positions of shape (C, 3), got {views.shape}"
-        )
-    return [Viewpoint(v.copy()) for v in views]
+    return [Viewpoint(v.copy()) for v in validate_viewpoints(viewpoints)]
 
 
 def positions(viewpoints: np.ndarray | Sequence[Viewpoint] | None) -> np.ndarray | None:
