@@ -71,6 +71,31 @@ def test_an_unsafe_start_recovers_sideways_within_the_target(case, caplog):
     }
 
 
+IN_THE_MICROWAVE = [-2.1705, -1.5413, 1.9716, -1.3383, 0.4123, 4.4104, 0.2112]
+"""kitchen_microwave: the metal cup inside the microwave, with the wrist against its wall: the
+way out is at the discrete-time speed cap (sum |u| = 3.95 rad/s at 45 Hz). With the cap a
+scaling after the QP, the uncapped optimum's direction scaled down spent it on the wrist
+joints: 2.02 s (``benchmarks/recovery.py --seed 1``, start 39). With the cap inside the QP the
+QP spends it on the joints that carry the cup out."""
+
+
+def test_a_recovery_at_the_speed_cap_spends_it_on_the_joints_that_lead_out():
+    scene = load_scene(SCENE_DIR / "kitchen_microwave.yaml")
+    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(IN_THE_MICROWAVE)))
+    filt = setup.make_filter("semantic", 45.0)
+    first = filt.step(setup.start_q, np.zeros(7))
+    assert first.status is FilterStatus.RECOVERING and "semantic/microwave/inside" in first.detail
+    assert np.abs(first.u_cert).sum() == pytest.approx(filt.speed_cap, rel=1e-3)
+    result = Simulation(setup).run(lambda t, p, R: np.zeros(6), filt, 45.0, 3.0)
+    assert result.start_unsafe and result.recovery_s is not None and result.recovery_s <= 1.5
+    assert result.stops == 0
+    assert {k: v for k, v in result.per_kind.items() if k != "semantic"} == {
+        "environment": 0,
+        "self": 0,
+        "limits": 0,
+    }
+
+
 def test_a_recovery_and_only_a_recovery_approaches_cautious_objects_at_the_unscaled_rate():
     scene = load_scene(SCENE_DIR / "cluttered_desk.yaml")
     setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(AMONG_CAUTIOUS)))

@@ -52,6 +52,7 @@ from semsafe.control.certifier.qp_setup import CostSettings
 from semsafe.control.certifier.recovery import Recovery, soft_problem
 from semsafe.control.certifier.rotation_cost import RotationCost
 from semsafe.control.qp.active_set_qp import OPTIMAL
+from semsafe.control.qp.l1_ball import in_l1_ball
 from semsafe.control.qp.qp_problem import QPProblem
 from semsafe.control.qp.qp_solvers import QP_MAX_ITER, QP_TOL, check_solver, make_backend, solve_with
 from semsafe.control.qp.solution_check import check_solution
@@ -150,7 +151,7 @@ class SafetyFilter:
         self.recovery = Recovery(constraints, self.kinematics, self.dt)
         """Leads out of violated regions (``recovery``)."""
         self.problem = FilterProblem(
-            self.kinematics, constraints, self.dt, self._cost, self.recovery, self._settings, self.speed_cap
+            self.kinematics, constraints, self.dt, self._cost, self.recovery, self._settings
         )
         """Builds the QP at a state (``filter_problem``)."""
         self.backend = make_backend(self.solver, n, len(constraints))
@@ -262,9 +263,10 @@ class SafetyFilter:
         rows = self.problem.general(state, setup)
         if isinstance(rows, RowFailure):
             return self.certification.stop(rows.status, rows.h, t0, rows.detail)
-        sol = solve_with(
-            self.backend, self.solver, soft_problem(rows.problem, rows.rows, rows.rhs, rows.soft)
-        )
+        qp = soft_problem(rows.problem, rows.rows, rows.rhs, rows.soft)
+        if rows.cap_inside:
+            qp = in_l1_ball(qp, q.size, self.speed_cap)
+        sol = solve_with(self.backend, self.solver, qp)
         if not sol.success or sol.x is None:
             return self.certification.failed(sol, rows.h, t0)
         u = sol.x[: q.size]
