@@ -47,6 +47,19 @@ STARTS = {
 }
 
 
+def assert_recovers_within_the_target(setup: SceneSetup, filt) -> None:
+    """From the unsafe start of ``setup``, a zero command at 45 Hz: safe within 1.5 s, no stop,
+    nothing else violated on the way out."""
+    result = Simulation(setup).run(lambda t, p, R: np.zeros(6), filt, 45.0, 3.0)
+    assert result.start_unsafe and result.recovery_s is not None and result.recovery_s <= 1.5
+    assert result.stops == 0
+    assert {k: v for k, v in result.per_kind.items() if k != "semantic"} == {
+        "environment": 0,
+        "self": 0,
+        "limits": 0,
+    }
+
+
 @pytest.mark.parametrize("case", STARTS.values(), ids=STARTS.keys())
 def test_an_unsafe_start_recovers_sideways_within_the_target(case, caplog):
     scene_name, start, region = case
@@ -59,16 +72,7 @@ def test_an_unsafe_start_recovers_sideways_within_the_target(case, caplog):
     assert f"semantic/{region}/above" in first.detail and np.abs(first.u_cert).max() > 0.05
     # logged once, at info: runs count recoveries and report them in one line (issue 32)
     assert [r.levelname for r in caplog.records if "unsafe state" in r.message] == ["INFO"]
-    result = Simulation(setup).run(
-        lambda t, p, R: np.zeros(6), setup.make_filter("semantic", 45.0), 45.0, 3.0
-    )
-    assert result.start_unsafe and result.recovery_s is not None and result.recovery_s <= 1.5
-    assert result.stops == 0
-    assert {k: v for k, v in result.per_kind.items() if k != "semantic"} == {
-        "environment": 0,
-        "self": 0,
-        "limits": 0,
-    }
+    assert_recovers_within_the_target(setup, setup.make_filter("semantic", 45.0))
 
 
 IN_THE_MICROWAVE = [-2.1705, -1.5413, 1.9716, -1.3383, 0.4123, 4.4104, 0.2112]
@@ -86,14 +90,7 @@ def test_a_recovery_at_the_speed_cap_spends_it_on_the_joints_that_lead_out():
     first = filt.step(setup.start_q, np.zeros(7))
     assert first.status is FilterStatus.RECOVERING and "semantic/microwave/inside" in first.detail
     assert np.abs(first.u_cert).sum() == pytest.approx(filt.speed_cap, rel=1e-3)
-    result = Simulation(setup).run(lambda t, p, R: np.zeros(6), filt, 45.0, 3.0)
-    assert result.start_unsafe and result.recovery_s is not None and result.recovery_s <= 1.5
-    assert result.stops == 0
-    assert {k: v for k, v in result.per_kind.items() if k != "semantic"} == {
-        "environment": 0,
-        "self": 0,
-        "limits": 0,
-    }
+    assert_recovers_within_the_target(setup, filt)
 
 
 def test_a_recovery_and_only_a_recovery_approaches_cautious_objects_at_the_unscaled_rate():
@@ -222,12 +219,4 @@ def test_a_start_inside_a_hard_rows_margin_band_recovers_without_going_deeper():
     state = setup.kinematics.compute(setup.start_q)
     _, G = filt.constraints.evaluate(state)
     assert np.all(G[band] @ first.u_cert >= -1e-9)  # the band rows do not get deeper
-    result = Simulation(setup).run(
-        lambda t, p, R: np.zeros(6), setup.make_filter("semantic", 45.0), 45.0, 3.0
-    )
-    assert result.stops == 0 and result.recovery_s is not None and result.recovery_s <= 1.5
-    assert {k: v for k, v in result.per_kind.items() if k != "semantic"} == {
-        "environment": 0,
-        "self": 0,
-        "limits": 0,
-    }
+    assert_recovers_within_the_target(setup, setup.make_filter("semantic", 45.0))
