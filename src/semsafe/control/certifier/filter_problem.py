@@ -15,7 +15,10 @@ The discrete-time speed cap (``certification``) scales a solution toward u = 0. 
 would be wrong or wasteful, the cap goes inside the QP instead, as its exact L1 ball
 (``qp.l1_ball``; ``GeneralRows.cap_inside``): a moving row (``barriers.moving_envelope``) can
 ask even u = 0 to move (b > 0), which scaling would break, and a recovery asks for the fastest
-way out, which the scaled direction of an uncapped solution is not.
+way out, which the scaled direction of an uncapped solution is not. When that QP has no
+solution (u = 0 outside the bounds: joints far past their limits, whose bounds ask for more
+speed back than the cap allows) and scaling breaks no hard row, the QP without the cap is
+solved and its solution scaled, as before the cap went inside.
 """
 
 from __future__ import annotations
@@ -64,7 +67,13 @@ class GeneralRows(NamedTuple):
     def cap_inside(self) -> bool:
         """Whether the QP must hold the speed cap itself (module doc): a recovery's soft rows,
         or a hard row asking u = 0 to move."""
-        return bool(self.soft.shape[0] or (self.rhs.size and self.rhs.max() > 0.0))
+        return bool(self.soft.shape[0] or not self.scalable)
+
+    @property
+    def scalable(self) -> bool:
+        """Whether scaling u toward 0 keeps every hard row (every ``rhs`` <= 0): the way out
+        when the QP with the cap inside finds no solution (module doc)."""
+        return not (self.rhs.size and self.rhs.max() > 0.0)
 
 
 class RowFailure(NamedTuple):

@@ -264,9 +264,11 @@ class SafetyFilter:
         if isinstance(rows, RowFailure):
             return self.certification.stop(rows.status, rows.h, t0, rows.detail)
         qp = soft_problem(rows.problem, rows.rows, rows.rhs, rows.soft)
+        sol = None
         if rows.cap_inside:
-            qp = in_l1_ball(qp, q.size, self.speed_cap)
-        sol = solve_with(self.backend, self.solver, qp)
+            sol = solve_with(self.backend, self.solver, in_l1_ball(qp, q.size, self.speed_cap))
+        if sol is None or (not sol.success and rows.scalable):  # ``filter_problem``'s module doc
+            sol = solve_with(self.backend, self.solver, qp)
         if not sol.success or sol.x is None:
             return self.certification.failed(sol, rows.h, t0)
         u = sol.x[: q.size]
