@@ -288,6 +288,22 @@ held: {{name: cup of water, shape: cylinder, size: [0.04, 0.10]}}
     assert np.all(G @ result.u_cert >= -alpha - 1e-7)
 
 
+def test_a_step_whose_solver_finds_no_command_is_certified_by_the_grown_envelopes(small_setup, monkeypatch):
+    """A degenerate QP at the speed cap (daqp: cycling) is a solver failure, not infeasible: no
+    certified command keeps ahead either way, and the step falls back on the grown envelopes."""
+    filt = _small_live_filter(small_setup)
+    filt.latch_orientation(small_setup.start_q)
+    inner = filt.filter
+
+    def failed(q, u_cmd):
+        return inner.certification.stop(FilterStatus.STOP_SOLVER_FAILED, np.zeros(0), 0.0, "cycling")
+
+    monkeypatch.setattr(inner, "step", failed)
+    result = filt.step(small_setup.start_q, np.full(7, 0.2), 0.0)
+    assert result.status is FilterStatus.OUTPACED and "(cycling)" in result.detail
+    assert np.abs(result.u_cert).max() > 0.0  # the fallback's command, not a stop's zero
+
+
 # ---------------------------------------------------------------------- the tracker
 def test_the_tracker_follows_a_moved_object_and_sees_one_arrive_and_one_leave():
     scene = parse_scene(MOVING, "moving_test.yaml")

@@ -20,7 +20,9 @@ The rows of an update are built by the caller of ``update`` (a perception thread
 part of the map's latency); the loop's step only installs them. When no command keeps ahead of
 a moving object's bound (a hand faster than the arm, a box put down where the arm is), the step
 is certified against the grown envelopes alone (``moving_envelope.outpaced``: they hold the
-object until the next update) and reported ``outpaced``.
+object until the next update) and reported ``outpaced``. So is a step whose solver found no
+command at all (a degenerate QP at the speed cap, where daqp reports cycling): either way no
+certified command keeps ahead.
 
 No update in time: when the clock passes ``covered_until`` the filter regrows the same map's
 envelopes for another horizon from its (older) view (in the loop: that step is slower), and
@@ -171,7 +173,7 @@ class LiveFilter:
             self.fallback.swap(outpaced(rows))
             self.swaps += 1
         result = self.filter.step(q, u_cmd)
-        if result.status is FilterStatus.STOP_INFEASIBLE:
+        if result.status in (FilterStatus.STOP_INFEASIBLE, FilterStatus.STOP_SOLVER_FAILED):
             self.fallback.R_des = self.filter.R_des
             kept = self.fallback.step(q, u_cmd)
             if not kept.status.stopped:
