@@ -10,6 +10,8 @@ the rest scaled to unit norm (``row_reduction``): the same solution from a small
 better-conditioned problem. After the solve, u is scaled down if needed so that
 ``sum_j |u_j|`` respects the discrete-time speed cap (scaling keeps every satisfied row
 satisfied; a row already violated, h < 0, keeps recovering, possibly slower than alpha asks).
+A recovery's QP, and one whose moving rows ask u = 0 to move, hold the cap themselves instead
+(``filter_problem``): the best command within it, not a scaled one.
 
 Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
 forbidden region) is no reason to stop: the violated rows give way to soft rows that lead out by
