@@ -289,8 +289,8 @@ held: {{name: cup of water, shape: cylinder, size: [0.04, 0.10]}}
 
 
 def test_a_step_whose_solver_finds_no_command_is_certified_by_the_grown_envelopes(small_setup, monkeypatch):
-    """A degenerate QP at the speed cap (daqp: cycling) is a solver failure, not infeasible: no
-    certified command keeps ahead either way, and the step falls back on the grown envelopes."""
+    """A solver failure (daqp cycling on a degenerate QP) is not an infeasible QP, but no
+    certified command keeps ahead either way: the step falls back on the grown envelopes."""
     filt = _small_live_filter(small_setup)
     filt.latch_orientation(small_setup.start_q)
     inner = filt.filter

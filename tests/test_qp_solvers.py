@@ -7,7 +7,6 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from semsafe.control.qp.l1_ball import in_l1_ball
 from semsafe.control.qp.qp_problem import QPProblem
 from semsafe.control.qp.qp_solvers import installed_solvers, solve_qp
 from semsafe.exceptions import UnknownNameError
@@ -63,32 +62,3 @@ def test_daqp_duals_mark_the_active_row():
 def test_unknown_solver_names_the_choices():
     with pytest.raises(UnknownNameError, match="daqp"):
         solve_qp(random_problem(np.random.default_rng(0), 3), "cvxpy")
-
-
-@pytest.mark.parametrize("solver", SOLVERS)
-def test_the_l1_ball_gives_the_best_command_within_the_cap_not_a_scaled_one(solver):
-    # the projection of c = (3, 1, 0, ...) onto sum |u| <= 2 is (2, 0, ...) (soft threshold 1);
-    # the uncapped optimum scaled down to the cap would be (1.5, 0.5, ...)
-    c = np.array([3.0, 1.0, 0, 0, 0, 0, 0])
-    p = QPProblem(np.eye(7), -c, np.zeros((0, 7)), np.zeros(0), -5 * np.ones(7), 5 * np.ones(7))
-    sol = solve_qp(in_l1_ball(p, 7, 2.0), solver)
-    assert sol.success
-    np.testing.assert_allclose(sol.x[:7], [2.0, 0, 0, 0, 0, 0, 0], atol=1e-4)
-    np.testing.assert_allclose(sol.x[7:], np.abs(sol.x[:7]), atol=1e-4)  # t = |u|
-
-
-@pytest.mark.parametrize("solver", SOLVERS)
-@given(st.integers(0, 2**31 - 1), st.integers(0, 60), st.floats(0.05, 5.0))
-def test_within_the_l1_ball_no_command_is_worse_than_the_scaled_optimum(solver, s, m, cap):
-    p = random_problem(np.random.default_rng(s), m)
-    sol = solve_qp(in_l1_ball(p, 7, cap), solver)
-    assert sol.success
-    u = sol.x[:7]
-    assert np.abs(u).sum() <= cap + 1e-6 and p.violation(u) < 1e-6
-    free = solve_qp(p, "daqp").x
-    scaled = free * min(1.0, cap / np.abs(free).sum())  # feasible: u = 0 is, the rows are convex
-
-    def cost(x: np.ndarray) -> float:
-        return float(0.5 * x @ p.H @ x + p.f @ x)
-
-    assert cost(u) <= cost(scaled) + 1e-6 * (1.0 + cap**2)  # t costs at most 1e-6 cap^2

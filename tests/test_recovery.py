@@ -11,10 +11,7 @@ import pytest
 
 from semsafe.cli.main import main
 from semsafe.control.certifier.escape_route import shifted_gauges
-from semsafe.control.certifier.recovery import soft_problem
 from semsafe.control.certifier.safety_filter import FilterStatus
-from semsafe.control.qp.l1_ball import in_l1_ball
-from semsafe.control.qp.qp_solvers import solve_with
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
@@ -76,24 +73,6 @@ def test_an_unsafe_start_recovers_sideways_within_the_target(case, caplog):
     # logged once, at info: runs count recoveries and report them in one line (issue 32)
     assert [r.levelname for r in caplog.records if "unsafe state" in r.message] == ["INFO"]
     assert_recovers_within_the_target(setup, setup.make_filter("semantic", 45.0))
-
-
-IN_THE_MICROWAVE = [-2.1705, -1.5413, 1.9716, -1.3383, 0.4123, 4.4104, 0.2112]
-"""kitchen_microwave: the metal cup inside the microwave, with the wrist against its wall: the
-way out is at the discrete-time speed cap (sum |u| = 3.95 rad/s at 45 Hz). With the cap a
-scaling after the QP, the uncapped optimum's direction scaled down spent it on the wrist
-joints: 2.02 s (``benchmarks/recovery.py --seed 1``, start 39). With the cap inside the QP the
-QP spends it on the joints that carry the cup out."""
-
-
-def test_a_recovery_at_the_speed_cap_spends_it_on_the_joints_that_lead_out():
-    scene = load_scene(SCENE_DIR / "kitchen_microwave.yaml")
-    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(IN_THE_MICROWAVE)))
-    filt = setup.make_filter("semantic", 45.0)
-    first = filt.step(setup.start_q, np.zeros(7))
-    assert first.status is FilterStatus.RECOVERING and "semantic/microwave/inside" in first.detail
-    assert np.abs(first.u_cert).sum() == pytest.approx(filt.speed_cap, rel=1e-3)
-    assert_recovers_within_the_target(setup, filt)
 
 
 def test_a_recovery_and_only_a_recovery_approaches_cautious_objects_at_the_unscaled_rate():
@@ -204,28 +183,6 @@ def test_the_search_classifying_cells_as_it_goes_finds_a_shortest_route_of_the_w
     cells = [int(np.argmin(np.linalg.norm(grid - (x - route.centre(state)), axis=1))) for x in route.path]
     assert cells[0] == route._start and classes[cells[-1]] == _FREE
     assert all(classes[k] != _BLOCKED for k in cells) and len(cells) - 1 == nearest
-
-
-PAST_A_LIMIT = [2.3212, 0.0446, -0.9967, 0.1305, -1.1435, 1.0799, 2.5207]
-"""cluttered_desk, joint 4 0.28 rad past its upper limit (-0.15 rad) and the cup in a region:
-the bounds ask joint 4 back faster than the speed cap allows, so the recovery's QP with the cap
-inside has no solution."""
-
-
-def test_a_recovery_whose_capped_qp_has_no_solution_is_solved_uncapped_and_scaled():
-    setup = SceneSetup(load_scene(SCENE_DIR / "cluttered_desk.yaml"))
-    filt = setup.make_filter("semantic", 45.0)
-    q, u_cmd = np.array(PAST_A_LIMIT), np.zeros(7)
-    filt.latch_orientation(q)
-    state = filt.kinematics.compute(q)
-    rows = filt.problem.general(state, filt.problem.setup(state, u_cmd, filt.R_des))
-    assert rows.cap_inside and rows.scalable
-    capped = in_l1_ball(soft_problem(rows.problem, rows.rows, rows.rhs, rows.soft), 7, filt.speed_cap)
-    assert not solve_with(filt.backend, filt.solver, capped).success
-    filt.recovery.reset()
-    result = filt.step(q, u_cmd)
-    assert result.status is FilterStatus.RECOVERING  # not a stop
-    assert np.abs(result.u_cert).sum() <= filt.speed_cap + 1e-9 and result.u_cert[3] < 0.0  # joint 4 back
 
 
 IN_A_MARGIN_BAND = [1.731, -0.353, -1.174, -2.219, -0.766, 2.829, 0.165]

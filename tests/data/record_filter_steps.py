@@ -4,10 +4,8 @@ Writes ``filter_steps.npz`` beside this file: per scene, the (q, u_cmd) pairs of
 operator episodes at 45 Hz (``cli.bench.record_states``) and what a fresh filter, its
 orientation latched at the start, certifies on them in order (u_cert, status). The file is the
 reference of ``tests/test_row_pass.py``: regenerate it only for an intended change of outputs.
-The commands were replayed with commit 95f638e (the filter before the barrier kinds of
-issue 29), on the same states; the kinds give the same commands, bit for bit. One recovering
-step of kitchen_microwave was replayed again when a recovery's QP took the speed cap inside
-(``qp.l1_ball``): the only command of the file that changed.
+The commands were last replayed with commit 95f638e (the filter before the barrier kinds of
+issue 29), on the same states; the kinds give the same commands, bit for bit.
 
 Run: python tests/data/record_filter_steps.py [--steps N]
 """

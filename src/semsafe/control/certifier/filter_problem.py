@@ -11,18 +11,15 @@ then the recovery and band rules of ``SafetyFilter``'s module doc, which give th
 the soft rows of a recovery (a semantic row within ``SEMANTIC_BAND`` of its boundary follows the
 band rule).
 
-The discrete-time speed cap (``certification``) scales a solution toward u = 0. Where that
-would be wrong or wasteful, the cap goes inside the QP instead, as its exact L1 ball
-(``qp.l1_ball``; ``GeneralRows.cap_inside``): a moving row (``barriers.moving_envelope``) can
-ask even u = 0 to move (b > 0), which scaling would break, and a recovery asks for the fastest
-way out, which the scaled direction of an uncapped solution is not. When that QP has no
-solution (u = 0 outside the bounds: joints far past their limits, whose bounds ask for more
-speed back than the cap allows) and scaling breaks no hard row, the QP without the cap is
-solved and its solution scaled, as before the cap went inside.
+Moving rows (``barriers.moving_envelope``) can ask even u = 0 to move (b > 0). Scaling a
+solution toward u = 0 (the discrete-time speed cap, ``certification``) would then break them,
+so whenever a hard row has b > 0 the cap goes inside the QP as a box in its L1 ball,
+|u_j| <= cap v_j / sum_k v_k: a solution then needs no scaling.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -63,18 +60,6 @@ class GeneralRows(NamedTuple):
     soft: np.ndarray
     recovering: np.ndarray
 
-    @property
-    def cap_inside(self) -> bool:
-        """Whether the QP must hold the speed cap itself (module doc): a recovery's soft rows,
-        or a hard row asking u = 0 to move."""
-        return bool(self.soft.shape[0] or not self.scalable)
-
-    @property
-    def scalable(self) -> bool:
-        """Whether scaling u toward 0 keeps every hard row (every ``rhs`` <= 0): the way out
-        when the QP with the cap inside finds no solution (module doc)."""
-        return not (self.rhs.size and self.rhs.max() > 0.0)
-
 
 class RowFailure(NamedTuple):
     """Why the general path found no rows to solve: a stop ``status``, the ``h`` to report and
@@ -95,6 +80,7 @@ class FilterProblem:
         cost: The cost and bounds' settings.
         recovery: The recovery strategies (``recovery``).
         solver: The compiled solver's settings (``max_rows`` -1 when another backend solves).
+        speed_cap: The cap on sum_j |u_j| [rad/s] (module doc).
     """
 
     def __init__(
@@ -105,8 +91,11 @@ class FilterProblem:
         cost: CostSettings,
         recovery: Recovery,
         solver: SolverSettings,
+        speed_cap: float = np.inf,
     ) -> None:
         self.kinematics = kinematics
+        self.cap_box = speed_cap * cost.v / cost.v.sum()
+        """|u_j| <= cap_box_j [rad/s]: the speed cap's box inside the QP (module doc)."""
         self.constraints = constraints
         self.dt = dt
         self.cost = cost
@@ -208,4 +197,7 @@ class FilterProblem:
             rhs = np.where(band, np.minimum(rhs, 0.0), rhs)
             soft = np.vstack([soft, rows[band]])
             recovering = np.concatenate([recovering, keep[band]])
+        if rhs.size and rhs.max() > 0.0:  # a moving row asks u = 0 to move (module doc)
+            lb = np.maximum(problem.lb, -self.cap_box)
+            problem = replace(problem, lb=lb, ub=np.maximum(np.minimum(problem.ub, self.cap_box), lb))
         return GeneralRows(problem, h, keep, rows, rhs, soft, recovering)

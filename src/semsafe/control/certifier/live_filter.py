@@ -21,7 +21,7 @@ part of the map's latency); the loop's step only installs them. When no command 
 a moving object's bound (a hand faster than the arm, a box put down where the arm is), the step
 is certified against the grown envelopes alone (``moving_envelope.outpaced``: they hold the
 object until the next update) and reported ``outpaced``. So is a step whose solver found no
-command at all (a degenerate QP at the speed cap, where daqp reports cycling): either way no
+command at all (a solver failure, such as daqp's cycling on a degenerate QP): either way no
 certified command keeps ahead.
 
 No update in time: when the clock passes ``covered_until`` the filter regrows the same map's

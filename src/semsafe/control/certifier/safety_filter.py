@@ -10,8 +10,6 @@ the rest scaled to unit norm (``row_reduction``): the same solution from a small
 better-conditioned problem. After the solve, u is scaled down if needed so that
 ``sum_j |u_j|`` respects the discrete-time speed cap (scaling keeps every satisfied row
 satisfied; a row already violated, h < 0, keeps recovering, possibly slower than alpha asks).
-A recovery's QP, and one whose moving rows ask u = 0 to move, hold the cap themselves instead
-(``filter_problem``): the best command within it, not a scaled one.
 
 Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
 forbidden region) is no reason to stop: the violated rows give way to soft rows that lead out by
@@ -54,7 +52,6 @@ from semsafe.control.certifier.qp_setup import CostSettings
 from semsafe.control.certifier.recovery import Recovery, soft_problem
 from semsafe.control.certifier.rotation_cost import RotationCost
 from semsafe.control.qp.active_set_qp import OPTIMAL
-from semsafe.control.qp.l1_ball import in_l1_ball
 from semsafe.control.qp.qp_problem import QPProblem
 from semsafe.control.qp.qp_solvers import QP_MAX_ITER, QP_TOL, check_solver, make_backend, solve_with
 from semsafe.control.qp.solution_check import check_solution
@@ -153,7 +150,7 @@ class SafetyFilter:
         self.recovery = Recovery(constraints, self.kinematics, self.dt)
         """Leads out of violated regions (``recovery``)."""
         self.problem = FilterProblem(
-            self.kinematics, constraints, self.dt, self._cost, self.recovery, self._settings
+            self.kinematics, constraints, self.dt, self._cost, self.recovery, self._settings, self.speed_cap
         )
         """Builds the QP at a state (``filter_problem``)."""
         self.backend = make_backend(self.solver, n, len(constraints))
@@ -265,12 +262,9 @@ class SafetyFilter:
         rows = self.problem.general(state, setup)
         if isinstance(rows, RowFailure):
             return self.certification.stop(rows.status, rows.h, t0, rows.detail)
-        qp = soft_problem(rows.problem, rows.rows, rows.rhs, rows.soft)
-        sol = None
-        if rows.cap_inside:
-            sol = solve_with(self.backend, self.solver, in_l1_ball(qp, q.size, self.speed_cap))
-        if sol is None or (not sol.success and rows.scalable):  # ``filter_problem``'s module doc
-            sol = solve_with(self.backend, self.solver, qp)
+        sol = solve_with(
+            self.backend, self.solver, soft_problem(rows.problem, rows.rows, rows.rhs, rows.soft)
+        )
         if not sol.success or sol.x is None:
             return self.certification.failed(sol, rows.h, t0)
         u = sol.x[: q.size]
