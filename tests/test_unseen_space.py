@@ -13,6 +13,7 @@ from semsafe.geometry.fitting.unseen_space import unseen_ends
 from semsafe.geometry.shapes.primitives import Primitive
 from semsafe.geometry.shapes.single_view import KINDS, single_view_case
 from semsafe.geometry.shapes.surface_sampling import camera_facing, sample_surface
+from semsafe.perception.rgbd_frame import RGBDFrame
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -85,8 +86,6 @@ def test_a_camera_whose_image_does_not_show_the_object_carves_none_of_it(seed):
 
 def _frame(T_world_camera: np.ndarray, intrinsics: np.ndarray):
     """An empty 640 x 480 ``RGBDFrame`` taken from ``T_world_camera`` with ``intrinsics``."""
-    from semsafe.perception.rgbd_frame import RGBDFrame
-
     colour, depth = np.zeros((480, 640, 3), np.uint8), np.zeros((480, 640))
     return RGBDFrame("view", colour, depth, intrinsics, T_world_camera)
 
