@@ -11,7 +11,7 @@ Printed per scene and overall: the starts, how many became safe, the time to saf
 95th percentile, max), the filter's stops and the violations of any other kind on the way out
 (all must be 0), and the time to plan an escape route (``EscapeRoute.plan``).
 
-Run: python benchmarks/recovery.py [--per-scene 30] [--rate 45] [--duration 3] [--seed 0]
+Run: python benchmarks/recovery.py [--per-scene 30] [--rate 45] [--duration 3] [--seed 0] [--scenes NAME]
 """
 
 from __future__ import annotations
@@ -92,8 +92,13 @@ def main() -> None:
     parser.add_argument("--rate", type=float, default=45.0)
     parser.add_argument("--duration", type=float, default=3.0)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--scenes", default="", help="only the scenes whose name contains this")
     args = parser.parse_args()
-    paths = [str(p) for p in shipped_scenes() if load_scene(p).held and load_scene(p).semantic.relations]
+    paths = [
+        str(p)
+        for p in shipped_scenes()
+        if args.scenes in p.stem and load_scene(p).held and load_scene(p).semantic.relations
+    ]
     with ProcessPoolExecutor(min(os.cpu_count() or 1, len(paths))) as pool:
         rows = list(
             pool.map(

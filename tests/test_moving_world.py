@@ -29,7 +29,7 @@ from semsafe.sim.scenes import SCENE_DIR
 from semsafe.sim.sim_robot import SimRobot
 from semsafe.sim.tracked_updates import TrackedUpdates
 from semsafe.world.safety_map import safety_map_from_scene
-from semsafe.world.scene import parse_scene
+from semsafe.world.scene import load_scene, parse_scene
 
 RATE = 45.0
 
@@ -302,6 +302,39 @@ def test_a_step_whose_solver_finds_no_command_is_certified_by_the_grown_envelope
     result = filt.step(small_setup.start_q, np.full(7, 0.2), 0.0)
     assert result.status is FilterStatus.OUTPACED and "(cycling)" in result.detail
     assert np.abs(result.u_cert).max() > 0.0  # the fallback's command, not a stop's zero
+
+
+KNIFE_IN_THE_HANDS_PATH = [1.3177, 1.6449, -2.1544, -0.5774, 1.5368, 1.387, -1.9995]
+"""moving_hand_knife: the knife around the reaching hand, the gripper inside the hand's grown
+envelope: every outpaced step held the gripper's rows at "no deeper", only u = 0 met them all,
+and the arm waited 1.7 s for the hand to pass (safe after 2.17 s; seed 1, start 13 of
+``benchmarks/recovery.py``)."""
+GRIPPER_IN_THE_HANDS_PATH = [1.2892, 1.5463, -0.834, -0.9248, 1.4194, 3.4534, -0.395]
+"""moving_hand_knife: as above, and the hand then ran into the waiting arm (1,083 environment
+ms, never safe within 3 s; seed 2, start 16)."""
+
+
+@pytest.mark.parametrize(
+    "start", [KNIFE_IN_THE_HANDS_PATH, GRIPPER_IN_THE_HANDS_PATH], ids=["knife", "gripper"]
+)
+def test_an_outpaced_arm_inside_a_hands_envelope_is_led_out_of_it_not_held(start):
+    scene = replace(load_scene(SCENE_DIR / "moving_hand_knife.yaml"), start_q=np.array(start))
+    setup = SceneSetup(scene)
+    filt = setup.make_live_filter("semantic", RATE)
+    speeds, step = [], filt.step
+
+    def logged(q, u_cmd, now=None):
+        result = step(q, u_cmd, now)
+        speeds.append(float(np.abs(result.u_cert).sum()))
+        return result
+
+    filt.step = logged
+    result = Simulation(setup).run(
+        lambda t, p, R: np.zeros(6), filt, RATE, 3.0, updates=TruthUpdates(scene, 0.1)
+    )
+    assert result.start_unsafe and result.recovery_s is not None and result.recovery_s <= 1.5
+    assert result.stops == 0 and result.per_kind["environment"] == 0
+    assert min(speeds[: int(result.recovery_s * RATE)]) > 0.0  # it never waited on the way out
 
 
 # ---------------------------------------------------------------------- the tracker

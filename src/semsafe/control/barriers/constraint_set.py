@@ -30,6 +30,9 @@ class ConstraintSet:
     caution_weight: float = 1.0
     """The weight w in (0, 1] that scaled the class-K function of every caution row
     (``FilterGains.caution_weight``): a recovery's rows use the function unscaled."""
+    led_out_objects: frozenset[str] = frozenset()
+    """Objects whose violated rows a step only leads out of (soft rows), never holds at "no
+    deeper": in an outpaced step, the objects that may move (``moving_envelope.outpaced``)."""
     barriers: tuple[Barrier, ...] = field(init=False)
     class_k: tuple[ClassK, ...] = field(init=False)
 
@@ -48,6 +51,8 @@ class ConstraintSet:
         self.has_caution = bool(caution.any())
         """Whether some row is a caution row (a recovery then has gains of its own)."""
         self.tables = tuple(kind.table for kind in self.kinds)
+        self.led_out = np.array([b.obj in self.led_out_objects for b in self.barriers], bool)
+        """Mask (m,) of the rows of ``led_out_objects``."""
         """Every kind's parameter table, in row order (what the row pass reads)."""
 
     def __len__(self) -> int:

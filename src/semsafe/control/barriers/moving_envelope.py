@@ -19,7 +19,9 @@ sphere must retreat (speed and separation monitoring in the spirit of ISO/TS 150
 then keeps the discrete-time speed cap inside its QP (``certifier.filter_problem``). When no
 command retreats fast enough (the object may be faster than the robot), ``outpaced`` gives the
 same rows with v_bar = 0: the grown envelopes alone, which hold the object until the map's next
-update (``live_filter`` reports the step as ``outpaced``).
+update (``live_filter`` reports the step as ``outpaced``). A robot sphere already inside such an
+envelope is led out of it (soft rows), not held "no deeper": with every sphere inside a hand's
+envelope held, only u = 0 may satisfy them all, and the arm would wait while the hand comes on.
 """
 
 from __future__ import annotations
@@ -77,13 +79,15 @@ class MovingEnvelopeBarriers(EnvelopeBarriers):
 
 
 def outpaced(constraints: ConstraintSet) -> ConstraintSet:
-    """The same rows with every moving row's speed bound 0 (module doc)."""
-    kinds = []
+    """The same rows with every moving row's speed bound 0, the objects that may move led out
+    of, never held "no deeper" (module doc)."""
+    kinds, moving = [], set()
     for kind in constraints.kinds:
         if isinstance(kind, MovingEnvelopeBarriers):
+            moving.update(b.obj for b, speed in zip(kind.barriers, kind.speeds, strict=True) if speed > 0.0)
             kind = copy.copy(kind)
             params = kind.table.params.copy()
             params[:, SPEED] = 0.0
             kind.table = kind.table._replace(params=params)
         kinds.append(kind)
-    return dataclasses.replace(constraints, kinds=kinds)
+    return dataclasses.replace(constraints, kinds=kinds, led_out_objects=frozenset(moving))
