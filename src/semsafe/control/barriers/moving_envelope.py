@@ -22,6 +22,8 @@ same rows with v_bar = 0: the grown envelopes alone, which hold the object until
 update (``live_filter`` reports the step as ``outpaced``). A robot sphere already inside such an
 envelope is led out of it (soft rows), not held "no deeper": with every sphere inside a hand's
 envelope held, only u = 0 may satisfy them all, and the arm would wait while the hand comes on.
+Only from a fresh view: a stale map's envelopes (every object grown at its bound) hold as
+before, so a map that has not been seen for long stops the arm rather than lead it blind.
 """
 
 from __future__ import annotations
@@ -78,9 +80,9 @@ class MovingEnvelopeBarriers(EnvelopeBarriers):
         return np.column_stack([params, self.speeds])
 
 
-def outpaced(constraints: ConstraintSet) -> ConstraintSet:
-    """The same rows with every moving row's speed bound 0, the objects that may move led out
-    of, never held "no deeper" (module doc)."""
+def outpaced(constraints: ConstraintSet, lead_out: bool = True) -> ConstraintSet:
+    """The same rows with every moving row's speed bound 0 and, with ``lead_out`` (a fresh
+    view), the objects that may move led out of, never held "no deeper" (module doc)."""
     kinds, moving = [], set()
     for kind in constraints.kinds:
         if isinstance(kind, MovingEnvelopeBarriers):
@@ -90,4 +92,4 @@ def outpaced(constraints: ConstraintSet) -> ConstraintSet:
             params[:, SPEED] = 0.0
             kind.table = kind.table._replace(params=params)
         kinds.append(kind)
-    return dataclasses.replace(constraints, kinds=kinds, led_out_objects=frozenset(moving))
+    return dataclasses.replace(constraints, kinds=kinds, led_out_objects=frozenset(moving if lead_out else ()))

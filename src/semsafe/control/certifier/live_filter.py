@@ -171,7 +171,8 @@ class LiveFilter:
         if pending is not None:
             self.map, self.captured_at, self.covered_until, rows = pending
             self.filter.swap(rows)
-            self.fallback.swap(outpaced(rows))
+            stale = self.covered_until - self.horizon - self.captured_at > self.settings.stale_after
+            self.fallback.swap(outpaced(rows, lead_out=not stale))
             self.swaps += 1
         result = self.filter.step(q, u_cmd)
         if result.status in (FilterStatus.STOP_INFEASIBLE, FilterStatus.STOP_SOLVER_FAILED):
