@@ -92,4 +92,5 @@ def outpaced(constraints: ConstraintSet, lead_out: bool = True) -> ConstraintSet
             params[:, SPEED] = 0.0
             kind.table = kind.table._replace(params=params)
         kinds.append(kind)
-    return dataclasses.replace(constraints, kinds=kinds, led_out_objects=frozenset(moving if lead_out else ()))
+    led_out = frozenset(moving if lead_out else ())
+    return dataclasses.replace(constraints, kinds=kinds, led_out_objects=led_out)
