@@ -51,9 +51,9 @@ class ConstraintSet:
         self.has_caution = bool(caution.any())
         """Whether some row is a caution row (a recovery then has gains of its own)."""
         self.tables = tuple(kind.table for kind in self.kinds)
+        """Every kind's parameter table, in row order (what the row pass reads)."""
         self.led_out = np.array([b.obj in self.led_out_objects for b in self.barriers], bool)
         """Mask (m,) of the rows of ``led_out_objects``."""
-        """Every kind's parameter table, in row order (what the row pass reads)."""
 
     def __len__(self) -> int:
         return len(self.barriers)

@@ -20,8 +20,8 @@ The rows of an update are built by the caller of ``update`` (a perception thread
 part of the map's latency); the loop's step only installs them. When no command keeps ahead of
 a moving object's bound (a hand faster than the arm, a box put down where the arm is), the step
 is certified against the grown envelopes alone (``moving_envelope.outpaced``: they hold the
-object until the next update; a robot sphere already inside one is led out of it, not held
-where it is) and reported ``outpaced``. So is a step whose solver found no
+object until the next update; from a fresh view, a robot sphere already inside one is led out
+of it, not held where it is) and reported ``outpaced``. So is a step whose solver found no
 command at all (a solver failure, such as daqp's cycling on a degenerate QP): either way no
 certified command keeps ahead.
 
