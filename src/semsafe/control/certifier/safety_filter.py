@@ -15,8 +15,9 @@ Recovery. A state that already violates a semantic barrier (h_i < 0: the held ob
 forbidden region) is no reason to stop: the violated rows give way to soft rows that lead out by
 the fastest route the hard rows allow, never through an object (``recovery``). A hard row
 already violated (a sphere inside another's margin band, not yet in contact) is held at
-"no deeper" (its right-hand side capped at 0) and asked, softly, to recover; so u = 0 always
-satisfies every hard row and the QP stays feasible. The status is ``recovering`` and names the
+"no deeper" (its right-hand side capped at 0) and asked, softly, to recover (a row of
+``ConstraintSet.led_out_objects``, an outpaced step's moving object, only softly); so u = 0
+always satisfies every hard row and the QP stays feasible. The status is ``recovering`` and names the
 rows; a warning is logged on the first such step.
 
 A step is orchestration: validate the input (``input_check``) -> the common step's one compiled
