@@ -15,7 +15,10 @@ import numpy as np
 import pytest
 
 from semsafe.cli.main import main
+from semsafe.control.runtime.certified_loop import WATCHDOG_PERIODS
 from semsafe.control.runtime.session_log import load_session
+from semsafe.exceptions import RobotConnectionError
+from semsafe.robots import franky_robot
 from semsafe.sim.scenes import SCENE_DIR
 from semsafe.world.safety_map import safety_map_from_scene
 from semsafe.world.scene import load_scene
@@ -153,3 +156,18 @@ def test_franky_with_no_server_says_what_to_start(capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "no robot answers at 127.0.0.1" in err and "is franky-sim running?" in err, err
+
+
+def test_teleop_has_an_fr3_hold_each_command_only_as_long_as_the_certificate_covers(monkeypatch, capsys):
+    """The arm's own hold is the backstop when the loop's process (and its watchdog) dies: it
+    must end when the watchdog would have zeroed the command, not 0.1 s later."""
+    holds = []
+
+    def connect(host, hold):
+        holds.append(hold)
+        raise RobotConnectionError(f"no robot answers at {host} (a test)")
+
+    monkeypatch.setattr(franky_robot, "FrankyRobot", connect)
+    argv = ["teleop", SCENE, "--robot", "franky", "--input", "careless", "--rate", "45", "--duration", "1"]
+    assert main(argv) == 2 and "(a test)" in capsys.readouterr().err
+    assert holds == [pytest.approx(WATCHDOG_PERIODS / 45.0)]

@@ -128,7 +128,7 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
         }
     else:
         filters = {mode: setup.make_filter(mode, args.rate) for mode in MODES}
-    robot = _robot(args, setup)
+    robot = _robot(args, setup, timeout)
     view = feed = None
     scene_times: list[float] = []
     try:
@@ -235,12 +235,14 @@ def _announce_once(line: str):
     return announce
 
 
-def _robot(args: argparse.Namespace, setup):
-    """The arm of ``--robot``, at the scene's start configuration."""
+def _robot(args: argparse.Namespace, setup, hold: float):
+    """The arm of ``--robot``, at the scene's start configuration; an FR3 holds each command
+    for ``hold`` [s] (the watchdog's timeout, what the certificate covers), so an arm whose loop
+    process dies brakes when the watchdog would have."""
     if args.robot == "franky":
         from semsafe.robots.franky_robot import FrankyRobot
 
-        robot = FrankyRobot(args.ip)
+        robot = FrankyRobot(args.ip, hold=hold)
         robot.move_to(setup.start_q)
         return robot
     from semsafe.sim.sim_robot import SimRobot
