@@ -118,7 +118,6 @@ class FilterProblem:
         """``certified_step``'s machine code for this problem's argument types."""
         self._no_rows = np.zeros((0, n))
         self._semantic = np.array([b.kind == "semantic" for b in constraints.barriers], bool)
-        self._led_out = constraints.led_out
 
     def compiled(self, q: np.ndarray, u_cmd: np.ndarray, R_des: np.ndarray | None) -> tuple:
         """The common step's one call at q (n,) [rad] for u_cmd (n,) [rad/s]: what
@@ -198,7 +197,7 @@ class FilterProblem:
             rhs = np.where(band, np.minimum(rhs, 0.0), rhs)
             soft = np.vstack([soft, rows[band]])
             recovering = np.concatenate([recovering, keep[band]])
-            held = ~(band & self._led_out[keep])  # ``ConstraintSet.led_out_objects``: soft only
+            held = ~(band & self.constraints.led_out[keep])  # ``ConstraintSet.led_out_objects``: soft only
             keep, rows, rhs = keep[held], rows[held], rhs[held]
         if rhs.size and rhs.max() > 0.0:  # a moving row asks u = 0 to move (module doc)
             lb = np.maximum(problem.lb, -self.cap_box)

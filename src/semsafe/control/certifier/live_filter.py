@@ -171,8 +171,8 @@ class LiveFilter:
         if pending is not None:
             self.map, self.captured_at, self.covered_until, rows = pending
             self.filter.swap(rows)
-            stale = self.covered_until - self.horizon - self.captured_at > self.settings.stale_after
-            self.fallback.swap(outpaced(rows, lead_out=not stale))
+            built_for = self.covered_until - self.horizon  # the ``now`` the rows were grown for
+            self.fallback.swap(outpaced(rows, lead_out=not self._stale(self.captured_at, built_for)))
             self.swaps += 1
         result = self.filter.step(q, u_cmd)
         if result.status in (FilterStatus.STOP_INFEASIBLE, FilterStatus.STOP_SOLVER_FAILED):
@@ -190,10 +190,14 @@ class LiveFilter:
             result.detail = f"map {age:.2f} s old: every envelope grows at the objects' speed bound"
         return result
 
+    def _stale(self, captured_at: float, now: float) -> bool:
+        """Whether a view captured at ``captured_at`` [s] is stale at ``now`` [s] (module doc)."""
+        return now - captured_at > self.settings.stale_after
+
     def _motion(self, safety_map: SafetyMap, captured_at: float, now: float) -> dict:
         """{object: (speed bound, growth)} of every object with a bound > 0 (module doc)."""
         reach = now - captured_at + self.horizon
-        stale = now - captured_at > self.settings.stale_after
+        stale = self._stale(captured_at, now)
         bounds = self.settings.speed_bounds
         motion = {}
         for o in safety_map.objects:
