@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from semsafe.cli.main import main
-from semsafe.control.certifier.escape_route import shifted_gauges
+from semsafe.control.certifier.escape_route import EscapeRoute, shifted_gauges
 from semsafe.control.certifier.safety_filter import FilterStatus
+from semsafe.sim.evaluate import run_task, scene_from
+from semsafe.sim.map_updates import TruthUpdates
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
@@ -149,6 +151,60 @@ def test_the_escape_route_enters_no_new_envelope_and_ends_clear_of_all():
     assert 0.2 < np.linalg.norm(path[-1] - path[0]) < 0.35  # out through the columns, 25 cm
 
 
+def test_a_start_in_an_envelope_outside_its_region_is_led_out_without_crossing_the_region():
+    """random_18626 of the static campaign: the cup starts 0.47 mm outside the true ``above``
+    column of the books, in the gap between the boxy envelope's corner and the region's rounded
+    edge (gauge 0.80). The route crossed the column's corner (23 violating ms in every
+    episode); a monotone route, with the violated rows held at "no deeper", goes round it."""
+    setup = SceneSetup(scene_from("random:18626"))
+    filt = setup.make_filter("semantic", 45.0)
+    state = setup.kinematics.compute(setup.start_q)
+    assert 0.0 < setup.ground_truth().semantic_clearance(state.p_spheres) < 1e-3  # outside, barely
+    first = filt.step(setup.start_q, np.zeros(7))
+    assert first.status is FilterStatus.RECOVERING and "semantic/books/above" in first.detail
+    route = filt.recovery.route
+    assert route.monotone
+    p = np.ascontiguousarray(state.p_spheres)
+    gauges = shifted_gauges(p, route._idx, route._packed, route.path - route.centre(state))
+    inside = gauges[0] < 1.0
+    assert inside.any() and (gauges[:, inside] >= gauges[0, inside] - 1e-12).all()  # no deeper
+    result = run_task("random:18626", "semantic", 18090, 45.0, 0.5)
+    assert result.recovering_steps >= 3 and result.stops == 0
+    assert result.violating_steps == 0  # 23 before
+
+
+STALLED_ACROSS_UPDATES = [1.4981, 0.287, -1.4959, -0.7518, 0.0797, 2.8609, 2.4186]
+"""moving_cluttered_desk: the cup 10 cm deep where the columns over the headphones, the laptop
+and the phone overlap; a monotone route out (no deeper in any of them) stalls at once (seed 1,
+start 57 of ``benchmarks/recovery.py``)."""
+
+
+def test_a_stalled_route_hands_over_though_a_live_map_swaps_the_rows_every_tenth_of_a_second(
+    monkeypatch,
+):
+    """A live map swaps the filter's rows every 0.1 s (4.5 steps at 45 Hz). Each swap built a new
+    ``Recovery``, its stall count restarted, and a route that stalled was never handed over:
+    2.42 s to safe from this start. The monotone route is forced here (the cup is deeper than
+    the rule plans one for), so that the route stalls."""
+    monkeypatch.setattr(EscapeRoute, "_near_surface", lambda self, p, gauges: True)
+    scene = load_scene(SCENE_DIR / "moving_cluttered_desk.yaml")
+    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(STALLED_ACROSS_UPDATES)))
+    filt = setup.make_live_filter("semantic", 45.0)
+    strategies, step = [], filt.step
+
+    def logged(q, u_cmd, now=None):
+        result = step(q, u_cmd, now)
+        strategies.append(filt.filter.recovery.strategy)
+        return result
+
+    filt.step = logged
+    result = Simulation(setup).run(
+        lambda t, p, R: np.zeros(6), filt, 45.0, 3.0, updates=TruthUpdates(scene, 0.1)
+    )
+    assert "lead" in strategies[: int(0.5 * 45)]  # handed over, though 0.25 s spans 3 updates
+    assert result.recovery_s is not None and result.recovery_s <= 1.5 and result.stops == 0
+
+
 def test_the_search_classifying_cells_as_it_goes_finds_a_shortest_route_of_the_whole_grid():
     """Every cell classified first (``_classes``) and a plain breadth-first search over them:
     the route that ``plan`` finds, classifying cells only as its search reaches them, passes
@@ -163,10 +219,10 @@ def test_the_search_classifying_cells_as_it_goes_finds_a_shortest_route_of_the_w
     state = setup.kinematics.compute(setup.start_q)
     assert route.plan(state)
     p = np.ascontiguousarray(state.p_spheres)
-    inside_now = shifted_gauges(p, route._idx, route._packed, np.zeros((1, 3)))[0] < 1.0
+    floor = route._floor(shifted_gauges(p, route._idx, route._packed, np.zeros((1, 3)))[0], route.monotone)
     reach = max(route.reach - REACH_MARGIN, route._from_shoulder(state))
     grid, width = route._grid, route._width
-    classes = _classes(*route._rows(p, inside_now, grid), grid, route.centre(state), state.p_joints[1], reach)
+    classes = _classes(*route._rows(p, floor, grid), grid, route.centre(state), state.p_joints[1], reach)
     steps = {route._start: 0}
     queue = deque([route._start])
     while queue:  # breadth-first over the 8-connected cells that are not blocked

@@ -11,7 +11,8 @@ translations t of the held object (all its spheres moved together, ``STEP`` apar
   obstacle) it is not inside now, or if the arm cannot reach it: the held object's centre
   lies farther from the shoulder (the second joint's anchor) than it can get (its largest
   distance over ``REACH_SAMPLES`` random configurations) less ``REACH_MARGIN``, and farther
-  than now;
+  than now; on a monotone search, also if a sphere is deeper there (a smaller gauge F) in an
+  envelope it is inside now;
 * free if every sphere is outside every envelope;
 * passable otherwise (inside only envelopes it is inside now).
 
@@ -20,6 +21,19 @@ A breadth-first search over 8-connected passable cells from t = 0 finds the near
 The way found is the route, a path of the held object's centre in the world. Moving along it
 enters no new region, so it can be followed with every other row hard. Failing both, there is
 no route (``Recovery`` then falls back on the regions' own gradients).
+
+Monotone first, from near the surface. Inside an envelope the filter knows only the envelope,
+not where within it the region itself lies. A sphere whose centre is within its envelope's
+growth (its radius plus the filter's margin) of the envelope's surface may be outside the
+region: in the margin, or in the gap between a boxy envelope's corner and its region's rounded
+edge. A way that goes deeper may then cross the region on its way out (random_18626 of the
+static campaign: 0.62 mm into a region the cup started 0.47 mm outside of). So when every
+sphere inside an envelope is that shallow (its depth estimated as (1 - F) / ||grad F||, at least
+the distance to the surface, F being convex), the search is run first with the monotone rule, a
+way that goes no deeper into any of them (``monotone``), and ``Recovery`` holds the violated rows
+at "no deeper" along it. Deeper in, the held object is inside the region anyway and the
+shortest way out is taken, across the region if need be (a monotone way there can be much
+longer: up to 2.4 s instead of 0.6 s to safe in ``benchmarks/recovery.py``).
 
 Cost: one compiled search that classifies a cell when it first reaches it, and stops at the
 nearest free cell (a cell's gauges skip the rows whose envelope the held object cannot reach by
@@ -53,6 +67,8 @@ REACH_MARGIN = 0.03
 """[m] Cells within this of the estimated reach are blocked: the arm is stretched out there."""
 LOOKAHEAD = 3
 """Cells ahead of the nearest path cell that the held object is steered to."""
+GRADIENT_STEP = 1e-4
+"""[m] Central differences' step for a gauge's gradient (``EscapeRoute._near_surface``)."""
 
 _BLOCKED, _PASSABLE, _FREE = 0, 1, 2
 
@@ -86,11 +102,12 @@ def _segment(dz: float) -> np.ndarray:
 
 
 @kernel
-def _cell_class(points, idx, packed, inside_now, shift, centre, shoulder, reach):
+def _cell_class(points, idx, packed, floor, shift, centre, shoulder, reach):
     """Blocked, passable or free (module doc): the spheres ``points[idx]`` (P, 3) [m] and the
     held object's ``centre`` (3,) moved by ``shift`` (3,) [m], against the K rows' envelopes
-    ``packed`` (K, PACKED_WIDTH), ``inside_now`` (K,) those the spheres are inside at t = 0;
-    blocked too beyond ``reach`` [m] of the ``shoulder`` (3,)."""
+    ``packed`` (K, PACKED_WIDTH), each row's sphere blocked where its gauge F < ``floor`` (K,)
+    (``EscapeRoute._floor``: 1 for an envelope it is outside now); blocked too beyond ``reach``
+    [m] of the ``shoulder`` (3,)."""
     d2 = 0.0
     for i in range(3):
         d = centre[i] + shift[i] - shoulder[i]
@@ -101,29 +118,30 @@ def _cell_class(points, idx, packed, inside_now, shift, centre, shoulder, reach)
     for r in range(idx.size):
         s = idx[r]
         x, y, z = points[s, 0] + shift[0], points[s, 1] + shift[1], points[s, 2] + shift[2]
-        if gauge_point(x, y, z, packed, r)[0] < 1.0:
-            if not inside_now[r]:
-                return _BLOCKED
+        f = gauge_point(x, y, z, packed, r)[0]
+        if f < floor[r]:
+            return _BLOCKED
+        if f < 1.0:
             cls = _PASSABLE
     return cls
 
 
 @kernel
-def _classes(points, idx, packed, inside_now, shifts, centre, shoulder, reach):
+def _classes(points, idx, packed, floor, shifts, centre, shoulder, reach):
     """``_cell_class`` (C,) of every translation in ``shifts`` (C, 3) [m]."""
     out = np.empty(shifts.shape[0], np.int64)
     for c in range(shifts.shape[0]):
-        out[c] = _cell_class(points, idx, packed, inside_now, shifts[c], centre, shoulder, reach)
+        out[c] = _cell_class(points, idx, packed, floor, shifts[c], centre, shoulder, reach)
     return out
 
 
 @kernel
-def _nearest_free(points, idx, packed, inside_now, grid, centre, shoulder, reach, start, width):
+def _nearest_free(points, idx, packed, floor, grid, centre, shoulder, reach, start, width):
     """Cell indices of the shortest 8-connected path through passable cells from ``start`` to
     the nearest free cell of the row-major ``grid`` (width x width translations, (C, 3) [m]),
     or an empty array. A cell is classified (``_cell_class``, same arguments) when the search
     first reaches it: it stops at the nearest free cell, usually long before the last."""
-    cell = (points, idx, packed, inside_now)
+    cell = (points, idx, packed, floor)
     classes = np.full(grid.shape[0], -1, np.int64)
     classes[start] = _cell_class(*cell, grid[start], centre, shoulder, reach)
     parent = np.full(grid.shape[0], -1, np.int64)
@@ -167,9 +185,12 @@ class EscapeRoute:
         constraints: The filter's rows; the route tests the superquadric rows (semantic and
             environment) of the spheres that semantic rows use (the held object's).
         kinematics: The arm's kinematics, for its reach.
+        margin: The margin [m] the envelopes were grown by besides the sphere's radius
+            (``DiscreteMargin.cartesian``): with the radius, how deep a sphere may be in an
+            envelope and still outside its region (module doc).
     """
 
-    def __init__(self, constraints: ConstraintSet, kinematics: Kinematics) -> None:
+    def __init__(self, constraints: ConstraintSet, kinematics: Kinematics, margin: float) -> None:
         kinds = [kind for _, kind in constraints.kind(EnvelopeBarriers)]
         held = {
             int(k.table.sphere[r]) for k in kinds for r, b in enumerate(k.barriers) if b.kind == "semantic"
@@ -181,6 +202,8 @@ class EscapeRoute:
         self._packed = np.ascontiguousarray([k.table.params[r, :PACKED_WIDTH] for k, r in rows]).reshape(
             -1, PACKED_WIDTH
         )
+        self._shallow = np.asarray(kinematics.radii, float)[self._idx] + margin
+        """[m] Per row: the depth within which its sphere may be outside the region (module doc)."""
         envelopes = [k.envelopes[r] for k, r in rows]
         half_extent = np.array([np.abs(e.rotation) @ e.scale for e in envelopes]).reshape(-1, 3)
         centres = np.array([e.center for e in envelopes]).reshape(-1, 3)
@@ -197,47 +220,74 @@ class EscapeRoute:
         """The planned route (L, 3) [m]: the held object's centre at each cell, or None."""
         self._at = 0
         self._heading: np.ndarray | None = None
+        self.monotone = False
+        """Whether the planned route goes no deeper into any envelope it starts inside."""
 
     def warm_up(self) -> None:
         """Compile (or load) the route's kernels now, not at the first recovery (~1 s)."""
-        rows = (np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, PACKED_WIDTH)), np.zeros(1, np.bool_))
+        rows = (np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, PACKED_WIDTH)), np.zeros(1))
         shifted_gauges(*rows[:3], np.zeros((1, 3)))
         reach = (np.zeros(3), np.ones(3), 1.0)
         _nearest_free(*rows, np.zeros((1, 3)), *reach, 0, 1)
         _classes(*rows, np.zeros((1, 3)), *reach)
 
     def plan(self, state: KinematicsState) -> bool:
-        """Plan a route from ``state`` (module doc); whether one was found."""
-        self.path, self._at, self._heading = None, 0, None
+        """Plan a route from ``state`` (module doc), monotone if one is; whether one was found."""
+        self.path, self._at, self._heading, self.monotone = None, 0, None, False
         if self._idx.size == 0:
             return False
         p = np.ascontiguousarray(state.p_spheres, float)
-        inside_now = shifted_gauges(p, self._idx, self._packed, np.zeros((1, 3)))[0] < 1.0
-        if not inside_now.any():
+        gauges = shifted_gauges(p, self._idx, self._packed, np.zeros((1, 3)))[0]
+        if not (gauges < 1.0).any():
             return False
         reach = (
             self.centre(state),
             state.p_joints[1],
             max(self.reach - REACH_MARGIN, self._from_shoulder(state)),
         )
-        path = _nearest_free(
-            *self._rows(p, inside_now, self._grid), self._grid, *reach, self._start, self._width
-        )
-        if path.size:
-            return self._take(state, self._grid[path[1:]])
-        up = _segment(REACH)  # straight up, to the top of a column that ends
-        cells = _classes(*self._rows(p, inside_now, up), up, *reach)
-        stop = np.flatnonzero(cells != _PASSABLE)
-        if stop.size and cells[stop[0]] == _FREE:
-            return self._take(state, up[: stop[0] + 1])
+        for monotone in (True, False) if self._near_surface(p, gauges) else (False,):
+            shifts = self._search(p, self._floor(gauges, monotone), reach)
+            if shifts is not None:
+                self.monotone = monotone
+                return self._take(state, shifts)
         return False
 
-    def _rows(self, p: np.ndarray, inside_now: np.ndarray, shifts: np.ndarray) -> tuple:
+    def _near_surface(self, p: np.ndarray, gauges: np.ndarray) -> bool:
+        """Whether every sphere inside an envelope is within its ``_shallow`` depth of the
+        surface, the depth estimated as (1 - F) / ||grad F|| (module doc), from the gauges now
+        ``gauges`` (K,) at the sphere positions p (S, 3) [m]."""
+        inside = np.flatnonzero(gauges < 1.0)
+        shifts = np.vstack([GRADIENT_STEP * np.eye(3), -GRADIENT_STEP * np.eye(3)])
+        f = shifted_gauges(p, self._idx[inside], self._packed[inside], shifts)
+        grad = np.linalg.norm(f[:3] - f[3:], axis=0) / (2.0 * GRADIENT_STEP)
+        return bool(np.all(1.0 - gauges[inside] <= self._shallow[inside] * grad))
+
+    @staticmethod
+    def _floor(gauges: np.ndarray, monotone: bool) -> np.ndarray:
+        """The least gauge (K,) each row's sphere may have in a passable cell, from its gauge
+        now ``gauges`` (K,): 1 outside the envelope (never entered), inside it the gauge now
+        (``monotone``: no deeper) or 0 (any depth)."""
+        return np.where(gauges < 1.0, gauges if monotone else 0.0, 1.0)
+
+    def _search(self, p: np.ndarray, floor: np.ndarray, reach: tuple) -> np.ndarray | None:
+        """The held object's shifts (L, 3) [m] to the nearest free cell, or straight up to the
+        top of a column that ends, through cells above ``floor`` (``_floor``); None if neither."""
+        path = _nearest_free(*self._rows(p, floor, self._grid), self._grid, *reach, self._start, self._width)
+        if path.size:
+            return self._grid[path[1:]]
+        up = _segment(REACH)
+        cells = _classes(*self._rows(p, floor, up), up, *reach)
+        stop = np.flatnonzero(cells != _PASSABLE)
+        if stop.size and cells[stop[0]] == _FREE:
+            return up[: stop[0] + 1]
+        return None
+
+    def _rows(self, p: np.ndarray, floor: np.ndarray, shifts: np.ndarray) -> tuple:
         """(sphere positions p (S, 3), and of the rows the spheres may enter under ``shifts``
-        (``_may_enter``): their spheres, envelopes and ``inside_now``), as ``_cell_class``
-        takes them."""
+        (``_may_enter``): their spheres, envelopes and ``floor``), as ``_cell_class`` takes
+        them."""
         near = self._may_enter(p, shifts)
-        return p, self._idx[near], self._packed[near], inside_now[near]
+        return p, self._idx[near], self._packed[near], floor[near]
 
     def _take(self, state: KinematicsState, shifts: np.ndarray) -> bool:
         """Keep the route through ``shifts`` (L, 3) of the held object's centre."""

@@ -9,7 +9,11 @@ come from one of two strategies:
 
 * route (first): the held object's centre c follows the ``EscapeRoute``, planned when the
   recovery starts or a region not on it is entered; the soft row is d^T J_c, d the unit
-  heading along the route, and every row of a violated region part sits out.
+  heading along the route. Along a monotone route (one that goes no deeper into any envelope
+  it starts inside, planned when the held object is near their surfaces: ``EscapeRoute``'s
+  module doc) the violated rows are held at "no deeper" (their right-hand sides capped at 0)
+  and every other row stays hard; along any other route, every row of a violated region part
+  sits out.
 * lead: one violated region part leads until it is left (the one nearest its exit, largest
   min h over its rows); its rows are the soft ones (a column above an object is left sideways:
   ``barriers.envelope``), the other violated rows sit out (escape directions of
@@ -62,23 +66,37 @@ class Recovery:
         constraints: The filter's rows.
         kinematics: The arm's kinematics.
         dt: The filter's period [s].
+        margin: The envelopes' margin [m] besides the spheres' radii (``EscapeRoute``).
     """
 
-    def __init__(self, constraints: ConstraintSet, kinematics: Kinematics, dt: float) -> None:
-        self.route = EscapeRoute(constraints, kinematics)
+    def __init__(self, constraints: ConstraintSet, kinematics: Kinematics, dt: float, margin: float) -> None:
+        self.route = EscapeRoute(constraints, kinematics, margin)
         self._semantic = np.array([b.kind == "semantic" for b in constraints.barriers], bool)
         part_names = [b.name.rsplit("/", 1)[0] for b in constraints.barriers]  # region part, less sphere
         self._part_of = np.unique(part_names, return_inverse=True)[1] if part_names else np.zeros(0, int)
         self._stall_steps = max(1, math.ceil(STALL_TIME / dt))
         self._reset = False
         """Whether nothing has been remembered since the last ``reset``."""
+        self._resumed = False
+        """Whether the recovery goes on from another filter's rows (``resume``)."""
         self.reset()
+
+    def resume(self, previous: Recovery) -> None:
+        """Go on with ``previous``'s recovery in these rows (a live map's swap, every 0.1 s): its
+        strategy and its progress measure's best and stall count carry over, so a strategy that
+        makes no progress across updates still hands over after ``STALL_TIME`` (with a new
+        Recovery at each swap the count restarted and a stalled route was never left). The
+        route is planned anew in the new rows' envelopes, and the lead chosen anew."""
+        if previous._reset:
+            return
+        self._reset, self._resumed = False, True
+        self.strategy, self._best, self._since_best = previous.strategy, previous._best, previous._since_best
 
     def reset(self) -> None:
         """Forget the recovery (called on every step that violates nothing)."""
         if self._reset:
             return
-        self._reset = True
+        self._reset, self._resumed = True, False
         self.strategy = "route"
         self._route_rows: set[int] = set()
         self._lead = -1
@@ -104,14 +122,19 @@ class Recovery:
         if self.strategy == "route" and (not self._route_rows or not violated <= self._route_rows):
             self.route.plan(state)
             self._route_rows = violated
-            self._best, self._since_best = math.inf, 0
+            if not self._resumed:  # a new recovery, or a region entered: progress afresh
+                self._best, self._since_best = math.inf, 0
+        self._resumed = False
         self._note_progress(state, h)
         if self.strategy == "route":
             heading = self.route.direction(state)
             row = np.zeros(0) if heading is None else heading @ self.route.centre_jacobian(state)
             if row.size and np.linalg.norm(row) > 1e-9:
+                heading = (row / np.linalg.norm(row))[None]
+                if self.route.monotone:  # the violated rows held at "no deeper", the rest hard
+                    return keep, rows, np.where(np.isin(keep, recovering), np.minimum(rhs, 0.0), rhs), heading
                 out = np.isin(self._part_of[keep], self._part_of[recovering])
-                return keep[~out], rows[~out], rhs[~out], (row / np.linalg.norm(row))[None]
+                return keep[~out], rows[~out], rhs[~out], heading
             self._hand_over()
         parts = self._part_of[recovering]
         if self._lead not in parts:

@@ -143,13 +143,17 @@ class SafetyFilter:
     def swap(self, constraints: ConstraintSet) -> None:
         """Certify against ``constraints`` from the next step on (built with the same margin and
         kinematics): a live map's update, swapped between two steps, never within one. A
-        recovery in progress starts over; the loop state (R_des, logging) carries over. With
+        recovery in progress goes on (``Recovery.resume``); the loop state (R_des, logging)
+        carries over. With
         the same kinds as before (``build_constraints(moving_kind=True)``) nothing compiles."""
         spec, n = self.kinematics.spec, self.kinematics.dof
         self.constraints = constraints
         self.barrier_names = tuple(b.name for b in constraints.barriers)
-        self.recovery = Recovery(constraints, self.kinematics, self.dt)
-        """Leads out of violated regions (``recovery``)."""
+        previous = getattr(self, "recovery", None)
+        self.recovery = Recovery(constraints, self.kinematics, self.dt, self.margin.cartesian)
+        """Leads out of violated regions (``recovery``); one in progress goes on (``resume``)."""
+        if previous is not None:
+            self.recovery.resume(previous)
         self.problem = FilterProblem(
             self.kinematics, constraints, self.dt, self._cost, self.recovery, self._settings, self.speed_cap
         )
