@@ -104,6 +104,22 @@ def test_the_watchdog_sends_zero_while_the_operator_stalls(setup):
     assert np.all(seen[0] == 0.0)  # during the stall the arm was commanded zero, not the last command
 
 
+def test_a_simulated_arm_whose_commands_stop_coming_brakes_after_its_hold(setup):
+    """As an FR3 does: a command is held for ``hold`` s after it was sent, not for ever, so a loop
+    that starves (its thread not run for 0.1 s on a loaded machine, the physics thread then
+    catching up at once) cannot move the arm on a command beyond what its certificate covers."""
+    with SimRobot(setup, hold=0.05) as robot:
+        q0 = robot.read().q
+        robot.send_velocity(np.full(7, 0.3))
+        sent = robot.read().stamp
+        while robot.read().stamp < sent + 0.5:  # the physics' own clock, not the wall's luck
+            time.sleep(0.01)
+        end = robot.read()
+    moved = np.abs(end.q - q0)
+    assert moved.min() > 0.005 and moved.max() < 0.03  # 0.3 rad/s for 0.05 s: 0.015 rad, not 0.15
+    assert np.abs(end.dq).max() < 1e-3  # at rest, with no new command
+
+
 def test_a_stale_state_sends_zero(setup):
     with SimRobot(setup) as robot:
         threading.Timer(1.0, robot.pause).start()

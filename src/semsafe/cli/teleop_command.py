@@ -236,9 +236,9 @@ def _announce_once(line: str):
 
 
 def _robot(args: argparse.Namespace, setup, hold: float):
-    """The arm of ``--robot``, at the scene's start configuration; an FR3 holds each command
-    for ``hold`` [s] (the watchdog's timeout, what the certificate covers), so an arm whose loop
-    process dies brakes when the watchdog would have."""
+    """The arm of ``--robot``, at the scene's start configuration; it holds each command for
+    ``hold`` [s] (the watchdog's timeout, what the certificate covers), so an arm whose loop
+    process dies or starves brakes when the watchdog would have."""
     if args.robot == "franky":
         from semsafe.robots.franky_robot import FrankyRobot
 
@@ -247,7 +247,7 @@ def _robot(args: argparse.Namespace, setup, hold: float):
         return robot
     from semsafe.sim.sim_robot import SimRobot
 
-    return SimRobot(setup)
+    return SimRobot(setup, hold=hold)
 
 
 def run_view(args: argparse.Namespace) -> int:

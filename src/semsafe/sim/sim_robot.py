@@ -2,7 +2,11 @@
 
 The scene's MuJoCo model (``mujoco_scene``) runs in a background thread, paced to the wall
 clock: every millisecond or so it steps the physics (1 kHz) up to the time elapsed since the
-start, holding the last commanded joint velocity, as the arm's own velocity controller would.
+start, holding the last commanded joint velocity for at most ``hold`` [s] after it was sent and
+braking to rest after that, as an FR3 does when its commands stop coming (``FrankyRobot``'s
+``hold``). Without that limit a starved loop (its thread not run for 0.1 s on a loaded machine,
+the physics thread catching up at once) moved the arm on a command for longer than its
+certificate covers.
 The certified loop (``control.runtime.certified_loop``) therefore drives it exactly as it drives an FR3:
 it reads the state, certifies, sends, in real time. ``pause`` freezes the physics and its
 state stamps (a robot that stopped talking), for tests of the loop's watchdog. A moving scene's
@@ -35,10 +39,16 @@ class SimRobot(RobotInterface):
     Args:
         setup: The scene (its arm, objects and held object).
         physics_hz: Physics rate [Hz].
+        hold: [s] How long a command is held after it was sent (module doc).
     """
 
-    def __init__(self, setup: SceneSetup, physics_hz: float = 1000.0) -> None:
+    def __init__(self, setup: SceneSetup, physics_hz: float = 1000.0, hold: float = 0.1) -> None:
+        if not (np.isfinite(hold) and hold > 0.0):
+            raise InvalidInputError(f"hold must be a positive time [s], got {hold}")
         self.setup = setup
+        self.hold = hold
+        self._sent = -np.inf
+        """The clock (``time.monotonic``) [s] when the last command was sent."""
         kin = setup.kinematics
         self.dof = kin.dof
         self.model = build_model(setup.scene, kin, physics_hz)
@@ -66,6 +76,8 @@ class SimRobot(RobotInterface):
                 if self._paused:
                     t_sim = now
                 while t_sim + dt <= now and not self._paused:
+                    if t_sim + dt - self._sent > self.hold:  # no command for too long: brake
+                        self.data.ctrl[:] = 0.0
                     if scene.dynamic:
                         place_objects(self.model, self.data, scene, self.scene_time(t_sim + dt))
                     mujoco.mj_step(self.model, self.data)
@@ -88,8 +100,9 @@ class SimRobot(RobotInterface):
         with self._lock:
             if not self._running:
                 raise RobotConnectionError("the simulated robot is closed")
+            self._sent = time.monotonic()
             if self.started is None:
-                self.started = time.monotonic()
+                self.started = self._sent
             self.data.ctrl[:] = u
 
     def stop(self) -> bool:
