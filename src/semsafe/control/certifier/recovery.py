@@ -84,9 +84,8 @@ class Recovery:
     def resume(self, previous: Recovery) -> None:
         """Go on with ``previous``'s recovery in these rows (a live map's swap, every 0.1 s): its
         strategy and its progress measure's best and stall count carry over, so a strategy that
-        makes no progress across updates still hands over after ``STALL_TIME`` (with a new
-        Recovery at each swap the count restarted and a stalled route was never left). The
-        route is planned anew in the new rows' envelopes, and the lead chosen anew."""
+        makes no progress across updates still hands over after ``STALL_TIME``. The route is
+        planned anew in the new rows' envelopes, and the lead chosen anew."""
         if previous._reset:
             return
         self._reset, self._resumed = False, True

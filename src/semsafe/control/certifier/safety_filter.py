@@ -144,8 +144,8 @@ class SafetyFilter:
         """Certify against ``constraints`` from the next step on (built with the same margin and
         kinematics): a live map's update, swapped between two steps, never within one. A
         recovery in progress goes on (``Recovery.resume``); the loop state (R_des, logging)
-        carries over. With
-        the same kinds as before (``build_constraints(moving_kind=True)``) nothing compiles."""
+        carries over. With the same kinds as before (``build_constraints(moving_kind=True)``)
+        nothing compiles."""
         spec, n = self.kinematics.spec, self.kinematics.dof
         self.constraints = constraints
         self.barrier_names = tuple(b.name for b in constraints.barriers)
