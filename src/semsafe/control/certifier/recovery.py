@@ -77,8 +77,6 @@ class Recovery:
         self._stall_steps = max(1, math.ceil(STALL_TIME / dt))
         self._reset = False
         """Whether nothing has been remembered since the last ``reset``."""
-        self._resumed = False
-        """Whether the recovery goes on from another filter's rows (``resume``)."""
         self.reset()
 
     def resume(self, previous: Recovery) -> None:
@@ -88,14 +86,14 @@ class Recovery:
         planned anew in the new rows' envelopes, and the lead chosen anew."""
         if previous._reset:
             return
-        self._reset, self._resumed = False, True
+        self._reset = False
         self.strategy, self._best, self._since_best = previous.strategy, previous._best, previous._since_best
 
     def reset(self) -> None:
         """Forget the recovery (called on every step that violates nothing)."""
         if self._reset:
             return
-        self._reset, self._resumed = True, False
+        self._reset = True
         self.strategy = "route"
         self._route_rows: set[int] = set()
         self._lead = -1
@@ -119,11 +117,10 @@ class Recovery:
         self._reset = False
         violated = set(recovering.tolist())
         if self.strategy == "route" and (not self._route_rows or not violated <= self._route_rows):
+            if self._route_rows:  # a region entered: progress afresh (a new or resumed one keeps its own)
+                self._best, self._since_best = math.inf, 0
             self.route.plan(state)
             self._route_rows = violated
-            if not self._resumed:  # a new recovery, or a region entered: progress afresh
-                self._best, self._since_best = math.inf, 0
-        self._resumed = False
         self._note_progress(state, h)
         if self.strategy == "route":
             heading = self.route.direction(state)
