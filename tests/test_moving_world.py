@@ -5,6 +5,7 @@ through ``main(argv)``."""
 from __future__ import annotations
 
 import json
+import logging
 import time
 from dataclasses import replace
 
@@ -302,6 +303,30 @@ def test_a_step_whose_solver_finds_no_command_is_certified_by_the_grown_envelope
     result = filt.step(small_setup.start_q, np.full(7, 0.2), 0.0)
     assert result.status is FilterStatus.OUTPACED and "(cycling)" in result.detail
     assert np.abs(result.u_cert).max() > 0.0  # the fallback's command, not a stop's zero
+
+
+def test_only_the_stops_a_live_filter_answers_with_are_logged(small_setup, monkeypatch, caplog):
+    """The inner filter's stop that the fallback answers is not logged (it said "sending u = 0"
+    while a command went out: 201 such warnings in one run of benchmarks/recovery.py); a stop
+    that neither answers is, once for its consecutive steps."""
+    filt = _small_live_filter(small_setup)
+    filt.latch_orientation(small_setup.start_q)
+    inner, fallback = filt.filter, filt.fallback
+
+    def failed(q, u_cmd):
+        return inner.certification.stop(FilterStatus.STOP_SOLVER_FAILED, np.zeros(0), 0.0, "cycling")
+
+    monkeypatch.setattr(inner, "step", failed)
+    with caplog.at_level(logging.WARNING, logger="semsafe"):
+        answered = [filt.step(small_setup.start_q, np.full(7, 0.2), t) for t in (0.0, 0.02)]
+        assert [r.status for r in answered] == [FilterStatus.OUTPACED] * 2
+        assert not [r.message for r in caplog.records if "sending u = 0" in r.message]
+        monkeypatch.setattr(fallback, "step", lambda q, u_cmd: failed(q, u_cmd))
+        stopped = [filt.step(small_setup.start_q, np.full(7, 0.2), t) for t in (0.04, 0.06)]
+    assert [r.status for r in stopped] == [FilterStatus.STOP_SOLVER_FAILED] * 2
+    assert [r.message for r in caplog.records if "sending u = 0" in r.message] == [
+        "stop: solver failed: cycling; sending u = 0"
+    ]
 
 
 KNIFE_IN_THE_HANDS_PATH = [1.3177, 1.6449, -2.1544, -0.5774, 1.5368, 1.387, -1.9995]

@@ -46,6 +46,7 @@ from semsafe.control.barriers.constraint_builder import EnvelopeCache
 from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.moving_envelope import outpaced
 from semsafe.control.certifier.filter_result import FilterResult, FilterStatus
+from semsafe.control.certifier.loop_state import LoopState
 from semsafe.control.certifier.map_filter import FilterSettings, constraints_from_map, filter_from_map
 from semsafe.control.certifier.safety_filter import SafetyFilter
 from semsafe.exceptions import InvalidInputError
@@ -99,6 +100,9 @@ class LiveFilter:
         )
         """The filter of the grown envelopes alone (module doc: ``outpaced``)."""
         self.fallback.swap(outpaced(self.filter.constraints))
+        self.filter.loop.log_stops = self.fallback.loop.log_stops = False
+        self.stop_log = LoopState()
+        """Logs the stops this filter answers with (``loop_state``: the inner filters' are quiet)."""
         self.map, self.captured_at, self.covered_until = safety_map, float(captured_at), now + self.horizon
         self.envelopes = EnvelopeCache()
         """The envelopes of parts that did not change, kept between updates."""
@@ -184,6 +188,10 @@ class LiveFilter:
                 )
                 kept.status = FilterStatus.OUTPACED if kept.status is FilterStatus.OK else kept.status
                 result = kept
+        if result.status.stopped:
+            self.stop_log.stopped(result.status.value, result.detail)
+        else:
+            self.stop_log.moved(None)
         age = self.age(now)
         if age > self.settings.stale_after and not result.status.stopped:
             result.status = FilterStatus.STALE_MAP

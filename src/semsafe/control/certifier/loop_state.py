@@ -2,7 +2,9 @@
 
 The latched orientation R_des (3, 3) of the rotation cost, and whether the last step stopped
 or recovered: a stop (a warning) and a recovery (info) are logged on their first step only, not
-on every step of them (at 1 kHz that would flood the log).
+on every step of them (at 1 kHz that would flood the log). A filter whose stops another answers
+(``LiveFilter``'s inner filters: a stop of the moving rows that the outpaced fallback answers
+sends a command, not u = 0) has ``log_stops`` False; the one that answers logs its own.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ class LoopState:
     """The filter's memory across steps (module doc)."""
 
     def __init__(self) -> None:
+        self.log_stops = True
+        """Whether a stop is logged (module doc)."""
         self.R_des: np.ndarray | None = None
         """The TCP orientation the rotation cost holds (3, 3), or None until latched."""
         self.was_recovering = False
@@ -29,7 +33,7 @@ class LoopState:
 
     def stopped(self, status: str, detail: str) -> None:
         """Note a stop; its first step after a moving one is logged."""
-        if not self.was_stopped:
+        if self.log_stops and not self.was_stopped:
             log.warning("%s: %s; sending u = 0", status, detail)
         self.was_stopped = True
 
