@@ -142,6 +142,14 @@ class Kinematics:
         body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.site_bodyid[self._tcp]))
         return body, m.site_pos[self._tcp].copy(), rot.reshape(3, 3)
 
+    @functools.cached_property
+    def hinge_chain_upstream(self) -> np.ndarray | None:
+        """(S, n): 1 where joint j moves sphere s, for a chain of hinges listed base to tip
+        (each row ones, then zeros); None for any other arm (``DiscreteMargin.path_deviation``
+        holds only for such a chain)."""
+        prefix = np.all(np.diff(self._mask, axis=1) <= 0) if self._mask.size else True
+        return self._mask.copy() if prefix and np.all(self._is_hinge == 1.0) else None
+
     @property
     def dof(self) -> int:
         """Number of controlled joints n."""

@@ -2,10 +2,11 @@
 
 A solution u is checked against the rows and bounds it was solved with (``qp.solution_check``):
 one that is not finite or violates them by more than ``FEASIBILITY_TOL`` is a stop. Otherwise u
-is scaled down when ||u||_1 exceeds the discrete-time speed cap (``barriers.discrete_margin``;
-scaling keeps every satisfied row satisfied), its status says whether it recovers (and from
-which regions and rows), and its active constraints are named on first read. A stop is u = 0
-with a status saying why.
+is scaled down when ||u||_1 exceeds the discrete-time speed cap by more than the state's own
+bound on its path's deviation allows (``barriers.discrete_margin``: either keeps the path
+within ``delta_dt`` of straight; scaling keeps every satisfied row satisfied), its status says
+whether it recovers (and from which regions and rows), and its active constraints are named on
+first read. A stop is u = 0 with a status saying why.
 """
 
 from __future__ import annotations
@@ -15,10 +16,12 @@ import time
 
 import numpy as np
 
+from semsafe.control.barriers.discrete_margin import DiscreteMargin
 from semsafe.control.certifier.filter_result import FilterResult, FilterStatus
 from semsafe.control.certifier.loop_state import LoopState
 from semsafe.control.qp.qp_solution import QPSolution
 from semsafe.control.qp.solution_check import SolutionCheck
+from semsafe.robots.kinematics import Kinematics
 
 FEASIBILITY_TOL = 1e-6
 """Largest violation [unit rows: rad/s] of its rows a solution may have and be sent."""
@@ -31,17 +34,27 @@ class Certification:
 
     Args:
         barrier_names: Every row's name (m,).
-        joints: The joints' names (n,), for the active joint limits.
+        kinematics: The arm with the held object's spheres (the joints' names, the deviation bound).
         speed_cap: The cap on ||u||_1 [rad/s].
         loop: The filter's loop state (logging of stops and recoveries).
+        margin, dt: The deviation budget and the period [s] it holds for.
     """
 
     def __init__(
-        self, barrier_names: tuple[str, ...], joints: tuple[str, ...], speed_cap: float, loop: LoopState
+        self,
+        barrier_names: tuple[str, ...],
+        kinematics: Kinematics,
+        speed_cap: float,
+        loop: LoopState,
+        margin: DiscreteMargin,
+        dt: float,
     ):
         self.barrier_names = barrier_names
+        self.kinematics = kinematics
         self.speed_cap = speed_cap
         self.loop = loop
+        self.margin, self.dt = margin, dt
+        joints = tuple(kinematics.spec.joints)
         self._n = len(joints)
         self._limit_names = tuple([f"limit/{j}/{side}" for j in joints] for side in ("lower", "upper"))
 
@@ -60,6 +73,7 @@ class Certification:
 
     def solved(
         self,
+        q: np.ndarray,
         u: np.ndarray,
         check: SolutionCheck | list,
         n_rows: int,
@@ -70,15 +84,15 @@ class Certification:
         detail: str,
         fill_h=None,
     ) -> FilterResult:
-        """The result of u (n,) [rad/s] solved with ``n_rows`` rows, checked (``check``: a
+        """The result of u (n,) [rad/s] at q (n,) [rad] solved with ``n_rows`` rows, checked (``check``: a
         ``SolutionCheck`` or its six fields in order), with the recovering rows (indices, or
         None) named (module doc)."""
         worst, finite, on_rows, on_lower, on_upper, l1 = check
         if not (finite and worst > -FEASIBILITY_TOL):
             return self.stop(FilterStatus.STOP_SOLVER_FAILED, h, t0, "solution violates the rows", fill_h)
-        scaled = l1 > self.speed_cap
+        scaled = l1 > self.speed_cap and (scale := self.speed_scale(q, u, l1)) < 1.0
         if scaled:
-            u = u * (self.speed_cap / l1)
+            u = u * scale
         status, regions = FilterStatus.OK, None
         if recovering is not None and recovering.size:
             status = FilterStatus.RECOVERING
@@ -92,6 +106,19 @@ class Certification:
         return FilterResult(
             u, status, (), h, int(n_rows), scaled, solve_time, elapsed, detail, fill_h, active
         )
+
+    def speed_scale(self, q: np.ndarray, u: np.ndarray, l1: float) -> float:
+        """The factor in (0, 1] [-] that keeps u's (n,) [rad/s] path at q (n,) [rad] within
+        ``delta_dt`` of straight: the L1 cap's, or the state's own bound's where larger
+        (module doc)."""
+        upstream = self.kinematics.hinge_chain_upstream
+        by_cap = self.speed_cap / l1
+        if upstream is None:
+            return by_cap
+        state = self.kinematics.compute(q)
+        deviation = self.margin.path_deviation(state.p_spheres, state.p_joints, upstream, u, self.dt)
+        by_state = np.sqrt(self.margin.delta_dt / deviation) if deviation > 0.0 else 1.0
+        return float(min(1.0, max(by_cap, by_state)))
 
     def active_names(self, on_rows, on_lower, on_upper) -> tuple[str, ...]:
         """Names of the active barrier rows (indices) and joint limits (joint indices)."""

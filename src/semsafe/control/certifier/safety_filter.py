@@ -7,9 +7,11 @@
 with ``alpha`` capped at ``h / dt`` and the joint-limit gain ``g`` at ``1 / dt`` (discrete-time
 conditions, see ``discrete_margin``). Rows that cannot bind at the optimum are dropped and
 the rest scaled to unit norm (``row_reduction``): the same solution from a smaller,
-better-conditioned problem. After the solve, u is scaled down if needed so that
-``sum_j |u_j|`` respects the discrete-time speed cap (scaling keeps every satisfied row
-satisfied; a row already violated, h < 0, keeps recovering, possibly slower than alpha asks).
+better-conditioned problem. After the solve, u is scaled down if needed so that its path
+within a period stays within ``DiscreteMargin.delta_dt`` of straight: ``sum_j |u_j|`` within the
+discrete-time speed cap, or a larger u that the state's own deviation bound allows
+(``certification``; scaling keeps every satisfied row satisfied; a row already violated, h < 0,
+keeps recovering, possibly slower than alpha asks).
 
 Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
 forbidden region) is no reason to stop: the violated rows give way to soft rows that lead out by
@@ -146,7 +148,7 @@ class SafetyFilter:
         recovery in progress goes on (``Recovery.resume``); the loop state (R_des, logging)
         carries over. With the same kinds as before (``build_constraints(moving_kind=True)``)
         nothing compiles."""
-        spec, n = self.kinematics.spec, self.kinematics.dof
+        n = self.kinematics.dof
         self.constraints = constraints
         self.barrier_names = tuple(b.name for b in constraints.barriers)
         previous = getattr(self, "recovery", None)
@@ -159,7 +161,9 @@ class SafetyFilter:
         )
         """Builds the QP at a state (``filter_problem``)."""
         self.backend = make_backend(self.solver, n, len(constraints))
-        self.certification = Certification(self.barrier_names, tuple(spec.joints), self.speed_cap, self.loop)
+        self.certification = Certification(
+            self.barrier_names, self.kinematics, self.speed_cap, self.loop, self.margin, self.dt
+        )
 
     @property
     def R_des(self) -> np.ndarray | None:
@@ -257,7 +261,7 @@ class SafetyFilter:
                 return self.certification.failed(sol, h, t0, fill_h)
             u, solve_time, detail = sol.x[: q.size], sol.solve_time, sol.status
             check = check_solution(u, rows, rhs, lb, ub, keep, ACTIVE_TOL)
-        return self.certification.solved(u, check, k, h, None, t0, solve_time, detail, fill_h)
+        return self.certification.solved(q, u, check, k, h, None, t0, solve_time, detail, fill_h)
 
     def _general_step(self, q: np.ndarray, u_cmd: np.ndarray, t0: float) -> FilterResult:
         """A step the compiled call handed over: every row, recovery and the band rule
@@ -275,7 +279,7 @@ class SafetyFilter:
         u = sol.x[: q.size]
         check = check_solution(u, rows.rows, rows.rhs, setup.lb, setup.ub, rows.keep, ACTIVE_TOL)
         return self.certification.solved(
-            u, check, rows.keep.size, rows.h, rows.recovering, t0, sol.solve_time, sol.status
+            q, u, check, rows.keep.size, rows.h, rows.recovering, t0, sol.solve_time, sol.status
         )
 
     def _values_at(self, q: np.ndarray) -> np.ndarray:
