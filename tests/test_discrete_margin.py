@@ -4,10 +4,13 @@ true paths, and the speed it lets a certified command keep."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from semsafe.control.certifier.safety_filter import FilterStatus
+from semsafe.control.barriers.constraint_builder import Obstacle, build_constraints
+from semsafe.control.certifier.safety_filter import FilterStatus, SafetyFilter
+from semsafe.geometry.shapes.primitives import Primitive
 
 
 def _true_deviation(kin, q, u, dt, samples=16) -> float:
@@ -72,3 +75,21 @@ def test_a_wrist_command_keeps_more_than_the_l1_cap(small_setup):
         state.p_spheres, state.p_joints, filt.kinematics.hinge_chain_upstream, scaled.u_cert, filt.dt
     )
     assert deviation <= filt.margin.delta_dt * (1 + 1e-9)
+
+
+def test_where_an_object_moves_the_cap_is_the_l1_one(small_setup):
+    """A filter with a moving object's rows (a box 1 m behind the robot at 0.5 m/s, far from
+    any sphere) scales the wrist command that passes unscaled where nothing moves down to the
+    L1 cap (``Certification.own_cap``)."""
+    box = Primitive("box", (0.1, 0.1, 0.1), np.array([-1.0, 0.0, 0.5]), np.eye(3))
+    kin, held = small_setup.kinematics, small_setup.held_indices
+    wrist = np.array([0.0, 0.0, 0.0, 0.0, 1.5, 1.5, 1.5])
+    q = small_setup.start_q
+    l1 = {}
+    for speed in (0.0, 0.5):
+        filt = SafetyFilter(kin, build_constraints(kin, held, [Obstacle("box", [box], speed)]), 45.0)
+        result = filt.certify(q, wrist)
+        assert result.status is FilterStatus.OK
+        l1[speed] = np.abs(result.u_cert).sum()
+    assert l1[0.0] == pytest.approx(wrist.sum())
+    assert l1[0.5] == pytest.approx(filt.speed_cap)

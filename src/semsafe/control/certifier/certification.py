@@ -38,6 +38,11 @@ class Certification:
         speed_cap: The cap on ||u||_1 [rad/s].
         loop: The filter's loop state (logging of stops and recoveries).
         margin, dt: The deviation budget and the period [s] it holds for.
+        own_cap: Whether the state's own bound may raise the cap: only where nothing moves. A
+            way out of a moving object's grown envelope knows only the envelope, not where in
+            it the object's true region is, and the faster it goes the deeper one period may
+            take it in (random_moving_70013, episode 70001: 5 violating ms at up to 8.3 rad/s,
+            0 at the L1 cap).
     """
 
     def __init__(
@@ -48,12 +53,14 @@ class Certification:
         loop: LoopState,
         margin: DiscreteMargin,
         dt: float,
+        own_cap: bool = True,
     ):
         self.barrier_names = barrier_names
         self.kinematics = kinematics
         self.speed_cap = speed_cap
         self.loop = loop
         self.margin, self.dt = margin, dt
+        self.own_cap = own_cap
         joints = tuple(kinematics.spec.joints)
         self._n = len(joints)
         self._limit_names = tuple([f"limit/{j}/{side}" for j in joints] for side in ("lower", "upper"))
@@ -109,11 +116,11 @@ class Certification:
 
     def speed_scale(self, q: np.ndarray, u: np.ndarray, l1: float) -> float:
         """The factor in (0, 1] [-] that keeps u's (n,) [rad/s] path at q (n,) [rad] within
-        ``delta_dt`` of straight: the L1 cap's, or the state's own bound's where larger
-        (module doc)."""
+        ``delta_dt`` of straight: the L1 cap's, or where nothing moves (``own_cap``) the state's
+        own bound's where larger (module doc)."""
         upstream = self.kinematics.hinge_chain_upstream
         by_cap = self.speed_cap / l1
-        if upstream is None:
+        if upstream is None or not self.own_cap:
             return by_cap
         state = self.kinematics.compute(q)
         deviation = self.margin.path_deviation(state.p_spheres, state.p_joints, upstream, u, self.dt)

@@ -9,8 +9,8 @@ conditions, see ``discrete_margin``). Rows that cannot bind at the optimum are d
 the rest scaled to unit norm (``row_reduction``): the same solution from a smaller,
 better-conditioned problem. After the solve, u is scaled down if needed so that its path
 within a period stays within ``DiscreteMargin.delta_dt`` of straight: ``sum_j |u_j|`` within the
-discrete-time speed cap, or a larger u that the state's own deviation bound allows
-(``certification``; scaling keeps every satisfied row satisfied; a row already violated, h < 0,
+discrete-time speed cap, or, where no object moves, a larger u that the state's own deviation
+bound allows (``certification``; scaling keeps every satisfied row satisfied; a row already violated, h < 0,
 keeps recovering, possibly slower than alpha asks).
 
 Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
@@ -45,6 +45,7 @@ import numpy as np
 
 from semsafe.control.barriers.constraint_set import ConstraintSet
 from semsafe.control.barriers.discrete_margin import DiscreteMargin
+from semsafe.control.barriers.moving_envelope import MovingEnvelopeBarriers
 from semsafe.control.certifier.certification import ACTIVE_TOL, Certification
 from semsafe.control.certifier.compiled_step import SolverSettings
 from semsafe.control.certifier.filter_problem import FilterProblem, RowFailure
@@ -161,8 +162,9 @@ class SafetyFilter:
         )
         """Builds the QP at a state (``filter_problem``)."""
         self.backend = make_backend(self.solver, n, len(constraints))
+        moves = any(len(kind) for _, kind in constraints.kind(MovingEnvelopeBarriers))
         self.certification = Certification(
-            self.barrier_names, self.kinematics, self.speed_cap, self.loop, self.margin, self.dt
+            self.barrier_names, self.kinematics, self.speed_cap, self.loop, self.margin, self.dt, not moves
         )
 
     @property
