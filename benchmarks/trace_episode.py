@@ -34,9 +34,7 @@ def nearest_regions(truth: GroundTruth, p_spheres: np.ndarray, t: float, count: 
     """(object, relation, clearance [mm]) of the ``count`` true regions nearest the held object
     at time t [s]; ``p_spheres`` (S, 3) [m]."""
     held_p, held_r = p_spheres[truth.held], truth.radii[truth.held]
-    found = [
-        (name, rel, (box.signed_distance(held_p) - held_r).min()) for name, rel, box in truth.regions
-    ]
+    found = [(name, rel, (box.signed_distance(held_p) - held_r).min()) for name, rel, box in truth.regions]
     for ob, relations in truth.moving:
         if ob.motion.is_present(t):
             for rel in relations:
@@ -71,7 +69,8 @@ def main() -> None:
             p = setup.kinematics.compute(q).p_spheres
             print(
                 f"{t:7.3f} {result.status.value:10s} |u_cmd|_1 {np.abs(u_cmd).sum():5.2f} "
-                f"|u|_1 {np.abs(result.u_cert).sum():5.2f} {nearest_regions(truth, p, t)} {result.detail[:80]}"
+                f"|u|_1 {np.abs(result.u_cert).sum():5.2f} {nearest_regions(truth, p, t)} "
+                f"{result.detail[:80]}"
             )
         return result
 

@@ -10,8 +10,8 @@ the rest scaled to unit norm (``row_reduction``): the same solution from a small
 better-conditioned problem. After the solve, u is scaled down if needed so that its path
 within a period stays within ``DiscreteMargin.delta_dt`` of straight: ``sum_j |u_j|`` within the
 discrete-time speed cap, or, where no object moves, a larger u that the state's own deviation
-bound allows (``certification``; scaling keeps every satisfied row satisfied; a row already violated, h < 0,
-keeps recovering, possibly slower than alpha asks).
+bound allows (``certification``; scaling keeps every satisfied row satisfied; a row already
+violated, h < 0, keeps recovering, possibly slower than alpha asks).
 
 Recovery. A state that already violates a semantic barrier (h_i < 0: the held object inside a
 forbidden region) is no reason to stop: the violated rows give way to soft rows that lead out by
