@@ -11,7 +11,7 @@ import pytest
 
 from semsafe.cli.main import main
 from semsafe.control.certifier.escape_route import EscapeRoute, shifted_gauges
-from semsafe.control.certifier.safety_filter import FilterStatus
+from semsafe.control.certifier.safety_filter import FilterStatus, SafetyFilter
 from semsafe.sim.evaluate import run_task, scene_from
 from semsafe.sim.map_updates import TruthUpdates
 from semsafe.sim.rollout import Simulation
@@ -185,8 +185,16 @@ def test_a_stalled_route_hands_over_though_a_live_map_swaps_the_rows_every_tenth
     """A live map swaps the filter's rows every 0.1 s (4.5 steps at 45 Hz). Each swap built a new
     ``Recovery``, its stall count restarted, and a route that stalled was never handed over:
     2.42 s to safe from this start. The monotone route is forced here (the cup is deeper than
-    the rule plans one for), so that the route stalls."""
+    the rule plans one for), and so is the L1 speed cap (the state's own cap takes the cup out
+    in 0.15 s, before the route stalls), so that the route stalls."""
     monkeypatch.setattr(EscapeRoute, "_near_surface", lambda self, p, gauges: True)
+    swap = SafetyFilter.swap
+
+    def swap_at_the_l1_cap(self, constraints):
+        swap(self, constraints)
+        self.certification.own_cap = False
+
+    monkeypatch.setattr(SafetyFilter, "swap", swap_at_the_l1_cap)
     scene = load_scene(SCENE_DIR / "moving_cluttered_desk.yaml")
     setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(STALLED_ACROSS_UPDATES)))
     filt = setup.make_live_filter("semantic", 45.0)
