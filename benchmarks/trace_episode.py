@@ -34,13 +34,14 @@ def nearest_regions(truth: GroundTruth, p_spheres: np.ndarray, t: float, count: 
     """(object, relation, clearance [mm]) of the ``count`` true regions nearest the held object
     at time t [s]; ``p_spheres`` (S, 3) [m]."""
     held_p, held_r = p_spheres[truth.held], truth.radii[truth.held]
-    found = [(name, rel, (box.signed_distance(held_p) - held_r).min()) for name, rel, box in truth.regions]
-    for ob, relations in truth.moving:
-        if ob.motion.is_present(t):
-            for rel in relations:
-                for box in truth.scene.relation_regions(ob.name, rel, t):
-                    found.append((ob.name + "*", rel, (box.signed_distance(held_p) - held_r).min()))
-    found.sort(key=lambda f: f[2])
+    moving = {ob.name for ob, _ in truth.moving}
+    found = sorted(
+        (
+            (name + "*" * (name in moving), rel, (box.signed_distance(held_p) - held_r).min())
+            for name, rel, box in truth.regions_at(t)
+        ),
+        key=lambda f: f[2],
+    )
     return [(name, rel, round(1000.0 * float(c), 2)) for name, rel, c in found[:count]]
 
 

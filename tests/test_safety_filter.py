@@ -62,7 +62,7 @@ def test_solution_equals_the_unreduced_qp(filt, small_setup, s):
     u_ref = ref.x
     l1 = np.abs(u_ref).sum()
     if l1 > filt.speed_cap:
-        u_ref = u_ref * min(1.0, filt.certification.speed_scale(q, u_ref, l1))
+        u_ref = u_ref * filt.certification.speed_scale(q, u_ref, l1)
     np.testing.assert_allclose(res.u_cert, u_ref, atol=1e-7)
 
 

@@ -124,15 +124,22 @@ class GroundTruth:
                     for box in self.scene.relation_regions(ob.name, rel, t):
                         flags[ks, 0] |= touches(box, held_p, held_r)
 
+    def regions_at(self, t: float = 0.0) -> list[tuple[str, str, Primitive]]:
+        """(object, relation, region box) of every forbidden region at time ``t`` [s]: the
+        objects at rest's and those of the moving objects present then."""
+        regions = list(self.regions)
+        for ob, relations in self.moving:
+            if ob.motion.is_present(t):
+                for rel in relations:
+                    regions += [(ob.name, rel, b) for b in self.scene.relation_regions(ob.name, rel, t)]
+        return regions
+
     def semantic_clearance(self, p_spheres: np.ndarray, t: float = 0.0) -> float:
         """The held object's smallest clearance [m] to any forbidden region at time ``t`` [s]:
         min over regions and held spheres of signed distance - radius (< 0: inside; inf: no
         region). ``p_spheres`` (S, 3) [m]."""
         held_p, held_r = p_spheres[self.held], self.radii[self.held]
-        boxes = [box for _, _, box in self.regions]
-        for ob, relations in self.moving:
-            if ob.motion.is_present(t):
-                boxes += [b for rel in relations for b in self.scene.relation_regions(ob.name, rel, t)]
+        boxes = [box for _, _, box in self.regions_at(t)]
         if not (boxes and len(self.held)):
             return float("inf")
         return float(min((box.signed_distance(held_p) - held_r).min() for box in boxes))

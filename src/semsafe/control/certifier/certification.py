@@ -2,12 +2,12 @@
 
 A solution u is checked against the rows and bounds it was solved with (``qp.solution_check``):
 one that is not finite or violates them by more than ``FEASIBILITY_TOL`` is a stop. Otherwise u
-is scaled down when ||u||_1 exceeds the discrete-time speed cap by more than, where nothing
-moves (``own_cap``), the state's own bound on its path's deviation allows
-(``barriers.discrete_margin``: either keeps the path within ``delta_dt`` of straight; scaling
-keeps every satisfied row satisfied), its status says
-whether it recovers (and from which regions and rows), and its active constraints are named on
-first read. A stop is u = 0 with a status saying why.
+is scaled down when ||u||_1 exceeds the discrete-time speed cap and, where nothing moves
+(``own_cap``), the state's own bound on its path's deviation does not allow it either
+(``barriers.discrete_margin``: each keeps the path within ``delta_dt`` of straight; scaling
+keeps every satisfied row satisfied). Its status says whether it recovers (and from which
+regions and rows), and its active constraints are named on first read. A stop is u = 0 with a
+status saying why.
 """
 
 from __future__ import annotations
