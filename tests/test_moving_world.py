@@ -24,6 +24,7 @@ from semsafe.sim.camera import FIXED_POSES, Cameras
 from semsafe.sim.evaluate import run_task
 from semsafe.sim.map_updates import TruthUpdates
 from semsafe.sim.mujoco_scene import place_objects
+from semsafe.sim.operators import careless_operator
 from semsafe.sim.rollout import Simulation
 from semsafe.sim.scene_setup import SceneSetup
 from semsafe.sim.scenes import SCENE_DIR
@@ -419,6 +420,38 @@ def test_eval_live_against_once_on_a_dynamic_scene(capsys):
         0.0 < updates["latency_ms"]["median"] <= updates["latency_ms"]["p95"] <= updates["latency_ms"]["max"]
     )
     assert "map_updates" not in once and once["map_updates_source"] == "once"
+
+
+def test_a_live_episodes_figures_do_not_depend_on_the_machines_speed(monkeypatch):
+    """A map of the truth lands after its declared latency, not the wall clock's: the same
+    episode on a machine 1,000 times slower (every clock reading 0.05 s later than the last)
+    gives the same steps, statuses and violations."""
+    scene = load_scene(SCENE_DIR / "moving_laptop_cup_of_water.yaml")
+
+    def episode() -> tuple:
+        setup = SceneSetup(scene)
+        r = Simulation(setup).run(
+            careless_operator(scene, 3),
+            setup.make_live_filter("semantic", RATE),
+            RATE,
+            3.0,
+            updates=TruthUpdates(scene, 0.1),
+        )
+        return (
+            r.filter_steps,
+            r.violating_steps,
+            r.per_kind,
+            r.stops,
+            r.recovering_steps,
+            r.outpaced_steps,
+            r.stale_steps,
+            r.tcp_speed_mean,
+        )
+
+    fast = episode()
+    readings = iter(np.arange(1e6) * 0.05)
+    monkeypatch.setattr(time, "perf_counter", lambda: float(next(readings)))
+    assert episode() == fast
 
 
 def test_the_simulated_scene_starts_moving_with_the_first_command_not_before():

@@ -3,7 +3,7 @@
 Every shipped moving scene (``sim/scenes/moving_*.yaml``) runs ``episodes`` careless-operator
 episodes of 10 s with the semantic filter at 45 Hz, once with the map perceived at t = 0
 (``--map-updates once``) and once with the map updated every 0.1 s (``live``: the scene's truth
-at each capture, delivered after its measured latency; ``sim.map_updates.TruthUpdates``).
+at each capture, delivered after its declared latency; ``sim.map_updates.TruthUpdates``).
 Reported per scene and map: violating physics steps, episodes with a violation, and for live
 maps the update latency and the stale and outpaced filter steps. The figure: in one episode of
 ``FIGURE_SCENE`` (seed ``seed``), the held object's true clearance to the nearest forbidden
@@ -107,7 +107,7 @@ def _figure(traces: dict, path: Path) -> None:
 def markdown(doc: dict) -> str:
     lines = [
         f"{doc['episodes']} episodes per scene and map, semantic filter at {RATE:g} Hz, live map at "
-        f"{doc['camera_rate_hz']:g} Hz (the scene's truth after its measured latency).",
+        f"{doc['camera_rate_hz']:g} Hz (the scene's truth after its declared latency).",
         "",
         "| scene | once: violating steps | once: episodes violated | live: violating steps "
         "| live: episodes violated | live: latency p95 [ms] | live: stale / outpaced steps |",

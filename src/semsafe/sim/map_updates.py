@@ -1,12 +1,13 @@
 """Live map updates in simulation: the maps a perception loop sends the filter during an episode.
 
 A source is captured every ``period`` [s] of simulated time from the simulation's state then
-(``capture(sim, t)``) and returns the map that view gives and the compute time [s] it took
-(what a real loop would spend; rendering is the camera's, not counted). The rollout delivers
+(``capture(sim, t)``) and returns the map that view gives and its latency [s] (what a real loop
+would spend; rendering is the camera's, not counted). The rollout delivers
 the map to the ``LiveFilter`` that much later (``sim.rollout``).
 
 * ``TruthUpdates``: the scene file where everything is at t (primitives, exact regions): the
-  filter's side of a live map with perfect perception.
+  filter's side of a live map with perfect perception, delivered after a declared ``latency``
+  (``TRUTH_LATENCY``), not the wall clock's, so a run gives the same figures on every machine.
 * ``perception.map_tracker.MapTracker`` through the scene's fixed cameras
   (``sim.tracked_updates``): what the pixels give.
 
@@ -16,7 +17,6 @@ the last ``MOVING_HOLD`` s before the view, ``alive`` when its label is a person
 
 from __future__ import annotations
 
-import time
 from dataclasses import replace
 from typing import Protocol
 
@@ -29,6 +29,11 @@ from semsafe.world.scene import Scene
 MAP_UPDATES = ("once", "live")
 """When an episode's map is made: once at t = 0, or live during it (``sim.evaluate``)."""
 
+TRUTH_LATENCY = 0.03
+"""[s] The latency of a map of the truth: what building it took on a 2-core machine (26-34 ms,
+wall clock), fixed so that where an update lands between two filter steps does not depend on the
+machine's speed."""
+
 MOVING_HOLD = 1.0
 """[s] How long after it last moved (or appeared) an object is still treated as moving."""
 
@@ -39,7 +44,7 @@ class MapUpdates(Protocol):
     period: float
 
     def capture(self, sim, t: float) -> tuple[SafetyMap, float]:
-        """(the map seen at time t [s], its compute time [s])."""
+        """(the map seen at time t [s], its latency [s])."""
         ...
 
 
@@ -55,16 +60,16 @@ def moved_recently(scene: Scene, name: str, t: float, hold: float = MOVING_HOLD)
 
 
 class TruthUpdates:
-    """The scene's truth at every capture (module doc), every ``period`` [s]."""
+    """The scene's truth at every capture (module doc), every ``period`` [s], each delivered
+    ``latency`` [s] after it."""
 
-    def __init__(self, scene: Scene, period: float = 0.1) -> None:
-        self.scene, self.period = scene, period
+    def __init__(self, scene: Scene, period: float = 0.1, latency: float = TRUTH_LATENCY) -> None:
+        self.scene, self.period, self.latency = scene, period, latency
 
     def capture(self, sim, t: float) -> tuple[SafetyMap, float]:
-        started = time.perf_counter()
         truth = safety_map_from_scene(self.scene, t)
         objects = tuple(
             replace(o, alive=is_alive(o.label), moving=moved_recently(self.scene, o.name, t))
             for o in truth.objects
         )
-        return replace(truth, objects=objects), time.perf_counter() - started
+        return replace(truth, objects=objects), self.latency

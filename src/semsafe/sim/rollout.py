@@ -7,8 +7,9 @@ at *every physics step*, so violations between filter samples count.
 A moving scene's objects (mocap bodies) are placed where they are before every physics step,
 and ground truth is checked against them there. With a ``LiveFilter`` and a map source
 (``sim.map_updates``) the world is captured every ``period`` of simulated time at the first
-filter step at or after it; the map reaches the filter after its latency: the source's
-compute time plus the rows' build (``LiveFilter.update``), both measured.
+filter step at or after it; the map reaches the filter after the source's latency (a truth
+map's declared ``map_updates.TRUTH_LATENCY``, a tracker's measured compute time), and the rows'
+build (``LiveFilter.update``, wall clock) is added to the latency reported.
 
 An episode is frozen when the filter stops (u = 0) on more than ``FROZEN_AFTER`` s of
 consecutive filter steps while the operator commands motion: a robot held still for good, not
