@@ -4,8 +4,8 @@ Per filter step in [--from, --to] s: the time [s], the filter's status and detai
 [rad/s] commanded and certified, and the held object's clearance [mm] to its three nearest
 true regions (``GroundTruth``; a moving object's name ends in ``*``; < 0: inside). Then the
 episode's totals. The map is ``--map-updates`` as in ``semsafe eval`` (live: the scene's truth
-every 0.1 s, each update arriving after its measured compute time, so a moving scene's figures
-depend on the machine a little).
+every 0.1 s, each update arriving after the declared ``map_updates.TRUTH_LATENCY``, so the trace
+is the same on every machine).
 
 Run: python benchmarks/trace_episode.py SCENE SEED [--from 0] [--to 5] [--duration 5] [--map-updates live]
 (SCENE: a scene file, random:N or random-moving:N; SEED: the episode's operator seed, as
@@ -71,7 +71,7 @@ def main() -> None:
             print(
                 f"{t:7.3f} {result.status.value:10s} |u_cmd|_1 {np.abs(u_cmd).sum():5.2f} "
                 f"|u|_1 {np.abs(result.u_cert).sum():5.2f} {nearest_regions(truth, p, t)} "
-                f"{result.detail[:80]}"
+                f"{result.detail[:240]}"
             )
         return result
 
