@@ -19,7 +19,7 @@ from semsafe.cli.main import main
 from semsafe.control.certifier.filter_result import FilterStatus
 from semsafe.control.certifier.live_filter import LiveFilter
 from semsafe.control.runtime.live_map_feed import LiveMapFeed
-from semsafe.exceptions import SceneError
+from semsafe.exceptions import InvalidInputError, SceneError
 from semsafe.sim.camera import FIXED_POSES, Cameras
 from semsafe.sim.evaluate import run_task
 from semsafe.sim.map_updates import TruthUpdates
@@ -452,6 +452,8 @@ def test_a_live_episodes_figures_do_not_depend_on_the_machines_speed(monkeypatch
     readings = iter(np.arange(1e6) * 0.05)
     monkeypatch.setattr(time, "perf_counter", lambda: float(next(readings)))
     assert episode() == fast
+    with pytest.raises(InvalidInputError, match="latency"):
+        TruthUpdates(scene, 0.1, latency=-0.01)
 
 
 def test_the_simulated_scene_starts_moving_with_the_first_command_not_before():

@@ -22,6 +22,7 @@ from typing import Protocol
 
 import numpy as np
 
+from semsafe.exceptions import InvalidInputError
 from semsafe.reasoning.object_properties import is_alive
 from semsafe.world.safety_map import SafetyMap, safety_map_from_scene
 from semsafe.world.scene import Scene
@@ -64,6 +65,8 @@ class TruthUpdates:
     ``latency`` [s] after it."""
 
     def __init__(self, scene: Scene, period: float = 0.1, latency: float = TRUTH_LATENCY) -> None:
+        if not (np.isfinite(latency) and latency >= 0.0):
+            raise InvalidInputError(f"a map's latency must be finite and >= 0 s, got {latency}")
         self.scene, self.period, self.latency = scene, period, latency
 
     def capture(self, sim, t: float) -> tuple[SafetyMap, float]:
