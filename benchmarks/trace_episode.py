@@ -5,7 +5,7 @@ Per filter step in [--from, --to] s: the time [s], the filter's status and detai
 true regions (``GroundTruth``; a moving object's name ends in ``*``; < 0: inside). Then the
 episode's totals. The map is ``--map-updates`` as in ``semsafe eval`` (live: the scene's truth
 every 0.1 s, each update arriving after the declared ``map_updates.TRUTH_LATENCY``, so the trace
-is the same on every machine).
+does not depend on the machine's speed).
 
 Run: python benchmarks/trace_episode.py SCENE SEED [--from 0] [--to 5] [--duration 5] [--map-updates live]
 (SCENE: a scene file, random:N or random-moving:N; SEED: the episode's operator seed, as

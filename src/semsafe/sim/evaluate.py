@@ -11,7 +11,7 @@ time during the episode, from the scene's truth then for primitives and fitted g
 (``map_updates.TruthUpdates``: perfect perception) or from the fixed cameras' frames through
 the tracker for perceived geometry (``tracked_updates.TrackedUpdates``); each update reaches
 the filter after its latency (the truth's declared ``map_updates.TRUTH_LATENCY``, so such a run
-gives the same figures on every machine; the tracker's measured compute time).
+does not depend on the machine's speed or load; the tracker's measured compute time).
 
 Episode ``e`` of a scene uses operator seed ``seed + e`` in every mode, so the modes see the
 same operator. Work is spread over processes, one (scene, mode, episode) task each.

@@ -7,7 +7,7 @@ the map to the ``LiveFilter`` that much later (``sim.rollout``).
 
 * ``TruthUpdates``: the scene file where everything is at t (primitives, exact regions): the
   filter's side of a live map with perfect perception, delivered after a declared ``latency``
-  (``TRUTH_LATENCY``), not the wall clock's, so a run gives the same figures on every machine.
+  (``TRUTH_LATENCY``), not the wall clock's, so a run's figures do not depend on the machine's speed.
 * ``perception.map_tracker.MapTracker`` through the scene's fixed cameras
   (``sim.tracked_updates``): what the pixels give.
 
