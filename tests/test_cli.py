@@ -162,6 +162,25 @@ def test_recoveries_are_one_line_per_mode_not_a_warning_each_and_the_same_every_
     assert figures(runs[1].out) == figures(out)  # same seed, same figures and lines
 
 
+def test_a_session_on_a_moving_scene_is_scored_where_its_objects_were(tmp_path, capsys):
+    import numpy as np
+
+    from semsafe.sim.scene_setup import SceneSetup
+    from semsafe.world.scene import load_scene
+
+    scene = SCENE_DIR / "moving_laptop_cup_of_water.yaml"
+    q = np.asarray(SceneSetup(load_scene(scene)).start_q, float)  # the cup where the laptop is slid to by 5 s
+    arrays = {"t": np.array([0.0, 0.1]), "q": np.stack([q, q]), "dq": np.zeros((2, 7))}
+    arrays["scene"] = np.asarray("moving_laptop_cup_of_water")
+    np.savez(tmp_path / "timed.npz", scene_t=np.array([0.0, 5.0]), **arrays)
+    assert main(["eval", str(scene), "--session", str(tmp_path / "timed.npz"), "--json"]) == 0
+    scored = json.loads(capsys.readouterr().out)
+    assert scored["samples"] == 2 and scored["violating_steps"] == 1 == scored["per_kind"]["semantic"]
+    np.savez(tmp_path / "untimed.npz", **arrays)  # a real robot's session: no scene clock
+    assert main(["eval", str(scene), "--session", str(tmp_path / "untimed.npz")]) == 2
+    assert "has no scene times" in capsys.readouterr().err
+
+
 def test_a_session_is_not_scored_against_another_scene(tmp_path, capsys):
     from semsafe.control.runtime.session_log import SessionLog
 

@@ -206,6 +206,62 @@ def test_an_object_moving_at_its_bound_towards_the_arm_never_touches_it(
         q = q + result.u_cert * dt
 
 
+def _cube_starting_from_rest(setup_small, angle: float, start: float, speed: float, duration: float):
+    """``_approach_scene``'s cube 6 cm from the held object, at rest until ``start`` [s], then
+    moving straight at where the held object was at ``speed`` [m/s] until ``duration``."""
+    scene = _approach_scene(setup_small, angle, 0.06, speed, duration - start)
+    cube = scene.objects[0]
+    motion = replace(cube.motion, times=cube.motion.times + start)
+    return replace(scene, objects=(replace(cube, motion=motion),))
+
+
+@pytest.mark.parametrize("angle", [0.0, np.pi])  # the cube ahead of the held object, or behind it
+@pytest.mark.parametrize("start", [0.41, 0.47])  # 10 ms after a view (the worst case), or 70 ms
+def test_an_object_at_rest_that_starts_towards_the_arm_between_views_never_touches_it(
+    small_setup, angle, start
+):
+    """The operator drives the held object at the cube, which the map sees at rest; between two
+    views the cube starts at the held object at the start-up bound (``SpeedBounds.at_rest``),
+    seen moving only by the next view, which reaches the filter 30 ms later. Every 1 ms of the
+    arm's motion, no sphere touches the true cube: the start-up growth kept the arm that far out
+    (with at_rest = 0 the cube starting 10 ms after a view touches the arm 0.53 s in)."""
+    bound, duration = small_setup.settings.speed_bounds.at_rest, 0.8
+    scene = _cube_starting_from_rest(small_setup, angle, start, bound, duration)
+    setup = SceneSetup(scene, small_setup.settings)
+    truth = TruthUpdates(scene, setup.settings.map_period, latency=0.03)
+    filt = LiveFilter(
+        truth.capture(None, 0.0)[0],
+        setup.robot,
+        "geometric",
+        RATE,
+        setup.settings,
+        (setup.kinematics, setup.held_indices),
+    )
+    kin, q, dt = setup.kinematics, setup.start_q.copy(), 1.0 / RATE
+    cube_at_rest = scene.object("cube").parts_at(0.0)[0]
+    assert (cube_at_rest.signed_distance(kin.compute(q).p_spheres) - kin.radii).min() > 0.05  # clear
+    towards = -np.array([np.cos(angle), np.sin(angle), 0.0])  # from the cube to the held object
+    next_capture, in_flight = truth.period, []
+    for k in range(int(duration / dt)):
+        now = k * dt
+        if now >= next_capture:
+            seen, latency = truth.capture(None, now)
+            in_flight.append((now + latency, seen, now))
+            next_capture += truth.period
+        for item in [u for u in in_flight if u[0] <= now]:
+            filt.update(item[1], item[2], now)
+            in_flight.remove(item)
+        state = kin.compute(q)
+        J_held = state.J_spheres[setup.held_indices].mean(axis=0)  # (3, n): the held object's centre
+        u_cmd = np.linalg.pinv(J_held) @ (-0.3 * towards)  # 0.3 m/s at the cube
+        result = filt.step(q, u_cmd, now)
+        for s in np.linspace(0.0, dt, 23)[1:]:
+            cube = scene.object("cube").parts_at(now + s)[0]
+            gaps = cube.signed_distance(kin.compute(q + result.u_cert * s).p_spheres) - kin.radii
+            assert gaps.min() > 0.0, (now + s, gaps.min())
+        q = q + result.u_cert * dt
+
+
 def _small_live_filter(small_setup, safety_map=None):
     return LiveFilter(
         safety_map or small_setup.safety_map,

@@ -67,7 +67,10 @@ def run_scenes(
 
 
 def score_session(args: argparse.Namespace) -> int:
-    """``eval SCENE --session FILE``: a recorded run's joint states against the scene's ground truth."""
+    """``eval SCENE --session FILE``: a recorded run's joint states against the scene's ground truth,
+    each where the scene's moving objects were at its scene time (an error when it has none)."""
+    import numpy as np
+
     from semsafe.control.runtime.session_log import load_session
     from semsafe.sim.scene_setup import SceneSetup
     from semsafe.world.scene import load_scene
@@ -88,8 +91,19 @@ def score_session(args: argparse.Namespace) -> int:
         print(
             f"semsafe: warning: {args.session} names no scene: scored against {scene.name!r}", file=sys.stderr
         )
+    times = session.get("scene_t")
+    timed = times is not None and len(times) == len(session["q"]) and bool(np.isfinite(times).all())
+    if not timed and any(o.motion.dynamic for o in scene.objects):
+        raise SceneError(
+            "eval",
+            "--session",
+            f"{args.session} has no scene times (not recorded on a simulated robot, or by an older "
+            f"semsafe), and {scene.name!r} has objects that move: there is nothing to score them at",
+        )
     setup = SceneSetup(scene)
-    score = setup.ground_truth().score_joint_states(setup.kinematics, session["q"], session["dq"])
+    score = setup.ground_truth().score_joint_states(
+        setup.kinematics, session["q"], session["dq"], times if timed else None
+    )
     if args.json:
         print_json(score)
     else:

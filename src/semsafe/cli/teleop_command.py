@@ -130,7 +130,6 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
         filters = {mode: setup.make_filter(mode, args.rate) for mode in MODES}
     robot = _robot(args, setup, timeout)
     view = feed = None
-    scene_times: list[float] = []
     try:
         if watching or source_name == "browser" or getattr(args, "view", False):
             from semsafe.viz.live_view import LiveView
@@ -158,7 +157,8 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
                 view.show_map if view is not None else None,
             )
         source = _source(source_name, scene, view, args.seed)
-        log = SessionLog(filters["semantic"].barrier_names, args.rate, args.mode, scene.name)
+        scene_clock = getattr(robot, "scene_time", None)
+        log = SessionLog(filters["semantic"].barrier_names, args.rate, args.mode, scene.name, scene_clock)
         steps = [log.add] + ([view.on_step] if view is not None else [])
         if args.duration is None and not args.json:
             steps.append(
@@ -166,8 +166,6 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
                     f"semsafe: {'view' if watching else 'teleop'} running at {args.rate:g} Hz; Ctrl+C stops"
                 )
             )
-        if hasattr(robot, "scene_time"):
-            steps.append(lambda step: scene_times.append(robot.scene_time(step.reading.stamp)))
         loop = CertifiedLoop(
             robot,
             setup.kinematics,
@@ -190,7 +188,7 @@ def run_teleop(args: argparse.Namespace, watching: bool = False) -> int:
     score = None
     if truth_scene is not None:
         states = log.arrays()
-        times = np.asarray(scene_times) if len(scene_times) == len(states["q"]) else None
+        times = states["scene_t"] if np.isfinite(states["scene_t"]).all() else None
         score = setup.ground_truth().score_joint_states(setup.kinematics, states["q"], states["dq"], times)
     summary["violating_steps"] = None if score is None else score["violating_steps"]
     summary["per_kind"] = None if score is None else score["per_kind"]

@@ -72,11 +72,29 @@ class ForbiddenRegion:
     """[m/s] Its object's speed bound when it moves (0: at rest)."""
 
 
+@dataclass(frozen=True)
+class Grown:
+    """A part grown by ``by`` [m] (what an object can move until its map's next update)."""
+
+    part: Enclosable
+    by: float
+
+    def envelope(self, margin: float = 0.0) -> Superquadric:
+        """The part's envelope for ``margin + by``."""
+        return self.part.envelope(margin + self.by)
+
+
+def as_seen(part: Enclosable) -> Enclosable:
+    """The part as its view saw it (a ``Grown`` part without its growth)."""
+    return part.part if isinstance(part, Grown) else part
+
+
 class EnvelopeCache:
     """Envelopes of parts already grown: ``envelope(part, margin)`` is ``part.envelope(margin)``,
-    computed once per (part, margin) while the part is in use. Parts are immutable, and the cache
-    holds each part it keys by ``id``, so a key names one shape. ``next_round()`` (at the end of
-    each ``build_constraints``) forgets what that round did not use."""
+    computed once per (part, margin) while the part is in use (a ``Grown`` part: its part's, for
+    ``margin + by``). Parts are immutable, and the cache holds each part it keys by ``id``, so a
+    key names one shape. ``next_round()`` (at the end of each ``build_constraints``) forgets what
+    that round did not use."""
 
     def __init__(self) -> None:
         self._last: dict[tuple[int, float], tuple[Enclosable, Superquadric]] = {}
@@ -84,6 +102,8 @@ class EnvelopeCache:
 
     def envelope(self, part: Enclosable, margin: float) -> Superquadric:
         """``part.envelope(margin)``, from the cache when it holds it."""
+        if isinstance(part, Grown):
+            part, margin = part.part, margin + part.by
         key = (id(part), float(margin))
         hit = self._this.get(key) or self._last.get(key)
         if hit is None:
@@ -138,7 +158,7 @@ def build_constraints(
         return base.caution(gains.caution_weight) if careful else base
 
     fixed = fixed_spheres(kinematics)[0]
-    at_rest = [(ob.name, part) for ob in obstacles if ob.speed <= 0.0 for part in ob.parts]
+    at_rest = [(ob.name, as_seen(part)) for ob in obstacles if ob.speed <= 0.0 for part in ob.parts]
     overlaps = fixed_overlaps(kinematics, at_rest, margin.cartesian, envelope)
     idx, envs, rows, ks, speeds = [], [], [], [], []
     for ob in obstacles:

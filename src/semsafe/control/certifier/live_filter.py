@@ -11,10 +11,15 @@ what it can move from the view until the next update is due plus one control per
 of the moving kind (``barriers.moving_envelope``), whose h_t = -v_bar ||d|| keeps the robot
 ahead of the growth.
 
-The guarantee: every point of an object moving no faster than its bound lies inside its grown
-envelope until ``covered_until`` = t + horizon, so a robot outside it there touches nothing. An
-object at rest in the map is trusted to stay at rest until a view shows it moving (its bound
-``at_rest``, 0 by default).
+An object the map saw at rest may start to move before a view shows it (a hand slides it): its
+envelopes and regions are grown by the start-up speed ``at_rest`` (0.2 m/s by default) times
+the same reach, rounded up to the millimetre, with rows of the static kind (h_t = 0: it asks
+the robot to keep out of that reach, not to retreat ahead of it). When a view shows it moving,
+its growth becomes its moving bound's, from an envelope the robot was already kept out of.
+
+The guarantee: every point of an object moving no faster than its bound (an object at rest:
+starting no faster than ``at_rest``) lies inside its grown envelope until ``covered_until`` =
+t + horizon, so a robot outside it there touches nothing.
 
 The rows of an update are built by the caller of ``update`` (a perception thread: the build is
 part of the map's latency); the loop's step only installs them. When no command keeps ahead of
@@ -203,15 +208,19 @@ class LiveFilter:
         return now - captured_at > self.settings.stale_after
 
     def _motion(self, safety_map: SafetyMap, captured_at: float, now: float) -> dict:
-        """{object: (speed bound, growth)} of every object with a bound > 0 (module doc)."""
+        """{object: (speed bound [m/s], growth [m])} of every object that may move: a bound > 0,
+        or 0 with the start-up growth of one at rest (module doc)."""
         reach = now - captured_at + self.horizon
         stale = self._stale(captured_at, now)
         bounds = self.settings.speed_bounds
+        start_up = np.ceil(1e3 * bounds.at_rest * reach) / 1e3  # whole mm: unchanged parts hit the cache
         motion = {}
         for o in safety_map.objects:
             speed = bounds.of(o.alive, o.moving, stale)
             if speed > 0.0:
                 motion[o.name] = (speed, speed * reach)
+            elif start_up > 0.0:
+                motion[o.name] = (0.0, float(start_up))
         return motion
 
     def _rows(self, safety_map: SafetyMap, captured_at: float, now: float) -> ConstraintSet:

@@ -21,6 +21,7 @@ from semsafe.control.barriers.constraint_builder import (
     EnvelopeCache,
     FilterGains,
     ForbiddenRegion,
+    Grown,
     Obstacle,
     build_constraints,
 )
@@ -57,18 +58,6 @@ class FilterSettings:
     """[s] Age of a live map's last view beyond which the filter reports ``stale_map``."""
 
 
-@dataclass(frozen=True)
-class Grown:
-    """A part grown by ``by`` [m] (a moving object's reach until its next view)."""
-
-    part: object
-    by: float
-
-    def envelope(self, margin: float = 0.0):
-        """The part's envelope for ``margin + by``."""
-        return self.part.envelope(margin + self.by)
-
-
 def constraints_from_map(
     safety_map: SafetyMap,
     kinematics: tuple[Kinematics, list[int]],
@@ -77,8 +66,9 @@ def constraints_from_map(
     motion: dict[str, tuple[float, float]] | None = None,
     envelopes: EnvelopeCache | None = None,
 ) -> ConstraintSet:
-    """The rows of a map (module doc). ``motion`` gives a moving object's (speed bound [m/s],
-    growth [m]): its envelopes and regions grown by the growth, its rows of the moving kind;
+    """The rows of a map (module doc). ``motion`` gives an object's (speed bound [m/s], growth
+    [m]): its envelopes and regions grown by the growth, its rows of the moving kind when the
+    bound is > 0 (an object at rest with a growth: ``live_filter``'s start-up growth);
     with ``motion`` given (even empty) that kind is always there (``build_constraints``).
     ``envelopes`` keeps unchanged parts' envelopes between a live map's swaps."""
     kin, held_indices = kinematics
