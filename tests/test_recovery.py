@@ -11,7 +11,9 @@ import pytest
 
 from semsafe.cli.main import main
 from semsafe.control.certifier.escape_route import EscapeRoute, shifted_gauges
+from semsafe.control.certifier.map_filter import FilterSettings
 from semsafe.control.certifier.safety_filter import FilterStatus, SafetyFilter
+from semsafe.control.certifier.speed_bounds import SpeedBounds
 from semsafe.sim.evaluate import run_task, scene_from
 from semsafe.sim.map_updates import TruthUpdates
 from semsafe.sim.rollout import Simulation
@@ -186,7 +188,9 @@ def test_a_stalled_route_hands_over_though_a_live_map_swaps_the_rows_every_tenth
     ``Recovery``, its stall count restarted, and a route that stalled was never handed over:
     2.42 s to safe from this start. The monotone route is forced here (the cup is deeper than
     the rule plans one for), and so is the L1 speed cap (the state's own cap takes the cup out
-    in 0.15 s, before the route stalls), so that the route stalls."""
+    in 0.15 s, before the route stalls), so that the route stalls. Objects at rest are trusted
+    to stay put (``SpeedBounds.at_rest`` 0): with the default start-up growth the regions
+    differ and this route does not stall (safe in 0.21 s)."""
     monkeypatch.setattr(EscapeRoute, "_near_surface", lambda self, p, gauges: True)
     swap = SafetyFilter.swap
 
@@ -196,7 +200,8 @@ def test_a_stalled_route_hands_over_though_a_live_map_swaps_the_rows_every_tenth
 
     monkeypatch.setattr(SafetyFilter, "swap", swap_at_the_l1_cap)
     scene = load_scene(SCENE_DIR / "moving_cluttered_desk.yaml")
-    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(STALLED_ACROSS_UPDATES)))
+    settings = FilterSettings(speed_bounds=SpeedBounds(at_rest=0.0))
+    setup = SceneSetup(dataclasses.replace(scene, start_q=np.array(STALLED_ACROSS_UPDATES)), settings)
     filt = setup.make_live_filter("semantic", 45.0)
     strategies, step = [], filt.step
 
