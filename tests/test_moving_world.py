@@ -224,7 +224,8 @@ def test_an_object_at_rest_that_starts_towards_the_arm_between_views_never_touch
     views the cube starts at the held object at the start-up bound (``SpeedBounds.at_rest``),
     seen moving only by the next view, which reaches the filter 30 ms later. Every 1 ms of the
     arm's motion, no sphere touches the true cube: the start-up growth kept the arm that far out
-    (with at_rest = 0 the cube starting 10 ms after a view touches the arm 0.53 s in)."""
+    (a filter with at_rest = 0 lets a cube starting at 0.2 m/s 10 ms after a view touch the arm
+    0.53 s in)."""
     bound, duration = small_setup.settings.speed_bounds.at_rest, 0.8
     scene = _cube_starting_from_rest(small_setup, angle, start, bound, duration)
     setup = SceneSetup(scene, small_setup.settings)
