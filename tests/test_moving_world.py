@@ -181,27 +181,40 @@ def test_an_object_moving_at_its_bound_towards_the_arm_never_touches_it(
     scene = _approach_scene(small_setup, angle, gap, speed_fraction * bound, duration)
     setup = SceneSetup(scene, small_setup.settings)
     truth = TruthUpdates(scene, setup.settings.map_period)
-    first = safety_map_from_scene(scene, 0.0)
-    first = replace(first, objects=tuple(replace(o, moving=True) for o in first.objects))
+    first = _all_moving(safety_map_from_scene(scene, 0.0))
     filt = LiveFilter(
         first, setup.robot, "geometric", RATE, setup.settings, (setup.kinematics, setup.held_indices)
     )
+    _drive_clear_of_the_cube(setup, filt, truth, 0.05, duration, seen_as=_all_moving)
+
+
+def _all_moving(seen):
+    """The map ``seen`` with every object marked moving."""
+    return replace(seen, objects=tuple(replace(o, moving=True) for o in seen.objects))
+
+
+def _drive_clear_of_the_cube(setup, filt, truth, latency, duration, seen_as=None, command=None):
+    """Run ``filt`` on ``setup``'s arm for ``duration`` [s] at ``RATE``, fed ``truth``'s view
+    every period (``seen_as(map)``, default as seen), each ``latency`` [s] after it, with the
+    nominal command ``command(state)`` (n,) [rad/s] (default 0), u held over each period; every
+    1 ms of the arm's motion, no sphere may touch the scene's true cube."""
     kin, q, dt = setup.kinematics, setup.start_q.copy(), 1.0 / RATE
-    latency, next_capture, in_flight = 0.05, truth.period, []
+    cube_of = setup.scene.object("cube").parts_at
+    next_capture, in_flight = truth.period, []
     for k in range(int(duration / dt)):
         now = k * dt
         if now >= next_capture:
             seen, _ = truth.capture(None, now)
-            seen = replace(seen, objects=tuple(replace(o, moving=True) for o in seen.objects))
-            in_flight.append((now + latency, seen, now))
+            in_flight.append((now + latency, seen if seen_as is None else seen_as(seen), now))
             next_capture += truth.period
         for item in [u for u in in_flight if u[0] <= now]:
             filt.update(item[1], item[2], now)
             in_flight.remove(item)
-        result = filt.step(q, np.zeros(kin.dof), now)
+        u_cmd = np.zeros(kin.dof) if command is None else command(kin.compute(q))
+        result = filt.step(q, u_cmd, now)
         for s in np.linspace(0.0, dt, 23)[1:]:
-            cube = scene.object("cube").parts_at(now + s)[0]
-            gaps = cube.signed_distance(kin.compute(q + result.u_cert * s).p_spheres) - kin.radii
+            p_spheres = kin.compute(q + result.u_cert * s).p_spheres
+            gaps = cube_of(now + s)[0].signed_distance(p_spheres) - kin.radii
             assert gaps.min() > 0.0, (now + s, gaps.min())
         q = q + result.u_cert * dt
 
@@ -238,29 +251,16 @@ def test_an_object_at_rest_that_starts_towards_the_arm_between_views_never_touch
         setup.settings,
         (setup.kinematics, setup.held_indices),
     )
-    kin, q, dt = setup.kinematics, setup.start_q.copy(), 1.0 / RATE
+    kin = setup.kinematics
     cube_at_rest = scene.object("cube").parts_at(0.0)[0]
-    assert (cube_at_rest.signed_distance(kin.compute(q).p_spheres) - kin.radii).min() > 0.05  # clear
-    towards = -np.array([np.cos(angle), np.sin(angle), 0.0])  # from the cube to the held object
-    next_capture, in_flight = truth.period, []
-    for k in range(int(duration / dt)):
-        now = k * dt
-        if now >= next_capture:
-            seen, latency = truth.capture(None, now)
-            in_flight.append((now + latency, seen, now))
-            next_capture += truth.period
-        for item in [u for u in in_flight if u[0] <= now]:
-            filt.update(item[1], item[2], now)
-            in_flight.remove(item)
-        state = kin.compute(q)
+    assert (cube_at_rest.signed_distance(kin.compute(setup.start_q).p_spheres) - kin.radii).min() > 0.05
+    at_the_cube = 0.3 * np.array([np.cos(angle), np.sin(angle), 0.0])  # [m/s] the held object's velocity
+
+    def command(state):
         J_held = state.J_spheres[setup.held_indices].mean(axis=0)  # (3, n): the held object's centre
-        u_cmd = np.linalg.pinv(J_held) @ (-0.3 * towards)  # 0.3 m/s at the cube
-        result = filt.step(q, u_cmd, now)
-        for s in np.linspace(0.0, dt, 23)[1:]:
-            cube = scene.object("cube").parts_at(now + s)[0]
-            gaps = cube.signed_distance(kin.compute(q + result.u_cert * s).p_spheres) - kin.radii
-            assert gaps.min() > 0.0, (now + s, gaps.min())
-        q = q + result.u_cert * dt
+        return np.linalg.pinv(J_held) @ at_the_cube
+
+    _drive_clear_of_the_cube(setup, filt, truth, truth.latency, duration, command=command)
 
 
 def _small_live_filter(small_setup, safety_map=None):
